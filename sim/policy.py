@@ -1,0 +1,50 @@
+"""The one interface that every decision maker implements: teachers, learned agents, remote seats.
+
+A policy is told at the start of every trial who it plays (``SeatSpec``), then asked for one action
+per cycle from that seat's observation. Policies that can decide for many trials at once (a torch
+network) also implement ``act_batch``; ``Policy.act_batch``'s default loops over ``act`` for stateless
+policies. ``sim`` defines the interface so the server can call local policies; ``teachers`` and
+``agents`` implement it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.actions import Action
+
+
+@dataclass(frozen=True)
+class SeatSpec:
+    """What a policy learns about its seat at the start of a trial."""
+
+    team: str  #: "offense" or "defense"
+    unum: int  #: uniform number, 1-based; the goalie of the defense is unum 1
+    goalie: bool
+    teammates: int  #: other players of the same team
+    opponents: int
+    features: str = "low"  #: "low", "high" or "fullstate"
+    observation_size: int = 0
+
+
+class Policy:
+    """Base class: subclasses implement ``act``; ``reset`` and ``act_batch`` have defaults."""
+
+    #: a short name used in tables and logs
+    name: str = "policy"
+
+    def reset(self, spec: SeatSpec | None = None, seed: int | None = None) -> None:
+        """Called at the start of every trial (or arena round), before the first ``act``.
+        Arena policies get ``spec=None``."""
+        self.spec = spec
+
+    def act(self, observation: np.ndarray) -> Action:
+        raise NotImplementedError
+
+    def act_batch(self, observations: np.ndarray, starts: np.ndarray) -> np.ndarray:
+        """Actions for many independent trials at once: ``observations`` is (n, size), ``starts``
+        marks the trials whose first cycle this is. Returns an (n, 3) array of
+        ``(type, power, direction)``. The default suits stateless policies only."""
+        return np.array([self.act(observation) for observation in observations], dtype=np.float64)
