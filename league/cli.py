@@ -1,0 +1,58 @@
+"""The ``touchline`` command. Each subcommand lives in its own module under ``league.commands``
+with ``add_arguments(parser)`` and ``run(args) -> int``; modules are imported only when used, so
+``touchline --help`` stays fast and a missing optional extra breaks only its own command."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from sim.params import ConfigError
+
+#: name -> (module, one-line help)
+COMMANDS = {
+    "hfo": ("league.commands.hfo", "run HFO trials in-process and print the outcome table"),
+    "serve": ("league.commands.serve", "run an HFO session that network agents join over zenoh"),
+    "play": ("league.commands.play", "connect a policy to a running server as a network agent"),
+    "record": ("league.commands.record", "record demonstrations of a policy"),
+    "train": ("league.commands.train", "train a learned policy from a TOML config"),
+    "evaluate": ("league.commands.evaluate", "evaluate and compare policies over seeded trials"),
+    "reproduce": ("league.commands.reproduce", "regenerate the thesis's HFO imitation experiment"),
+    "tournament": ("league.commands.tournament", "run (or resume) an HFO tournament from a TOML file"),
+    "report": ("league.commands.report", "print and write the report of a tournament"),
+    "replay": ("league.commands.replay", "open a stored trial in Rerun or save it as .rrd"),
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    parser = argparse.ArgumentParser(prog="touchline", description="Touchline: HFO soccer for imitation learning")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    wanted = argv[0] if argv and not argv[0].startswith("-") else None
+    for name, (module_name, help_text) in COMMANDS.items():
+        sub = subparsers.add_parser(name, help=help_text, description=help_text)
+        if name == wanted:
+            try:
+                module = importlib.import_module(module_name)
+            except ModuleNotFoundError as error:
+                print(f"touchline {name}: not available ({error})", file=sys.stderr)
+                return 2
+            module.add_arguments(sub)
+            sub.set_defaults(handler=module.run)
+    args = parser.parse_args(argv)
+    if not getattr(args, "handler", None):
+        parser.print_help()
+        return 0 if args.command is None else 2
+    try:
+        return int(args.handler(args) or 0)
+    except ConfigError as error:
+        print(f"touchline {args.command}: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"touchline {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""One module per ``touchline`` subcommand (see league.cli.COMMANDS)."""

@@ -1,0 +1,75 @@
+"""``touchline hfo``: run seeded HFO trials in-process with built-in policies."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+from tqdm import tqdm
+
+import teachers
+from league.stats import format_table, outcome_summary
+from sim.hfo import HFOConfig, run_trials
+from sim.params import ServerParams
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--offense", default="teacher", help="offense policy (one per offense player, "
+                        "comma-separated, or one name for all): teacher, offense, random, module:Class")
+    parser.add_argument("--defense", default="goalie", help="defense policies; the first is the goalie "
+                        "(default: goalie; further players default to defender)")
+    parser.add_argument("--offense-players", type=int, default=None, help="offense player count (default: "
+                        "the number of --offense names)")
+    parser.add_argument("--defense-players", type=int, default=None, help="defense player count")
+    parser.add_argument("--trials", type=int, default=1000)
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--frames-per-trial", type=int, default=1000)
+    parser.add_argument("--untouched-time", type=int, default=100)
+    parser.add_argument("--fullstate", action="store_true", help="perfect perception")
+    parser.add_argument("--deterministic", action="store_true", help="no action noise")
+    parser.add_argument("--config", help="TOML file with [hfo] and [server] tables (flags override [hfo])")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+
+def _names(text: str, count: int | None, fill: str) -> list[str]:
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    count = len(names) if count is None else count
+    if len(names) == 1 and count > 1:
+        names = names + [fill if fill else names[0]] * (count - 1)
+    names = (names + [fill] * count)[:count]
+    return names
+
+
+def run(args: argparse.Namespace) -> int:
+    params = ServerParams.from_toml(args.config) if args.config else ServerParams()
+    base = HFOConfig.from_toml(args.config) if args.config else HFOConfig()
+    offense_names = _names(args.offense, args.offense_players, "")
+    offense_names = [name or offense_names[0] for name in offense_names]
+    defense_names = _names(args.defense, args.defense_players, "defender") if args.defense else []
+    config = base.replace(offense=len(offense_names), defense=len(defense_names), trials=args.trials,
+                          seed=args.seed, frames_per_trial=args.frames_per_trial,
+                          untouched_time=args.untouched_time, fullstate=args.fullstate or base.fullstate,
+                          deterministic=args.deterministic or base.deterministic)
+    try:
+        policies = [teachers.make(name) for name in offense_names + defense_names]
+    except ValueError as error:
+        print(f"touchline hfo: {error}", file=sys.stderr)
+        return 2
+    started = time.perf_counter()
+    with tqdm(total=config.trials, unit="trial", disable=args.json or None, file=sys.stderr) as bar:
+        records = run_trials(config, policies, params=params, on_trial=lambda record: bar.update(1))
+    elapsed = time.perf_counter() - started
+    summary = outcome_summary(records)
+    label = f"{'+'.join(offense_names)} v {'+'.join(defense_names) or 'nobody'}"
+    summary.update({"offense": offense_names, "defense": defense_names, "seed": config.seed,
+                    "seconds": round(elapsed, 3), "cycles_per_second": round(sum(r.cycles for r in records)
+                                                                             / max(elapsed, 1e-9))})
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(f"HFO {config.offense}v{config.defense}, {config.trials} trials, seed {config.seed} "
+              f"({elapsed:.1f} s, {summary['cycles_per_second']} cycles/s)")
+        print(format_table([(label, summary)]))
+    return 0

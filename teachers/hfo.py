@@ -1,0 +1,261 @@
+"""Hand-coded HFO players. Each decides from its own low-level feature vector only (no privileged
+state), so any of them can label whatever state a learner reaches.
+
+Angles in a feature vector are (sin, cos) pairs relative to the body; positions are recovered from
+landmark directions and proximities (self-localisation is exact, see sim.perception).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sim import features as F
+from sim.actions import Catch, Dash, Kick, Turn
+from sim.policy import Policy, SeatSpec
+from sim.world import normalize_angle
+
+GOAL_X, POST_Y = 52.5, 7.01
+PITCH_CENTRE = F.LANDMARK_START + 3 * 6  # the "pitch centre" landmark
+
+
+class View:
+    """Readable accessors over one low-level vector (team frame: attacking x = +52.5)."""
+
+    def __init__(self, observation: np.ndarray, spec: SeatSpec):
+        self.o = observation
+        self.layout = F.LowLevelLayout(spec.teammates, spec.opponents)
+
+    def angle(self, index: int) -> float:
+        """Relative direction (degrees) of the (sin, cos) pair at ``index``."""
+        return F.angle_of(self.o[index], self.o[index + 1])
+
+    def distance(self, index: int) -> float:
+        return float(F.distance_from_proximity(self.o[index]))
+
+    @property
+    def body(self) -> float:
+        return F.angle_of(self.o[F.SELF_BODY_SIN], self.o[F.SELF_BODY_COS])
+
+    @property
+    def kickable(self) -> bool:
+        return self.o[F.KICKABLE] > 0
+
+    @property
+    def ball_known(self) -> bool:
+        return self.o[F.BALL_POSITION_VALID] > 0
+
+    @property
+    def position(self) -> np.ndarray:
+        """Own position, from the direction and distance of the pitch centre."""
+        heading = math.radians(self.body + self.angle(PITCH_CENTRE))
+        d = self.distance(PITCH_CENTRE + 2)
+        return np.array([-d * math.cos(heading), -d * math.sin(heading)])
+
+    def where(self, angle_index: int, proximity_index: int) -> np.ndarray:
+        """Team-frame position of an object seen at the given angle pair and proximity."""
+        heading = math.radians(self.body + self.angle(angle_index))
+        d = self.distance(proximity_index)
+        return self.position + d * np.array([math.cos(heading), math.sin(heading)])
+
+    @property
+    def ball(self) -> np.ndarray:
+        return self.where(F.BALL_ANGLE_SIN, F.BALL_PROXIMITY)
+
+    @property
+    def ball_velocity(self) -> np.ndarray:
+        if self.o[F.BALL_VELOCITY_VALID] <= 0:
+            return np.zeros(2)
+        speed = float(F.denormalize(self.o[F.BALL_SPEED], *F.BALL_SPEED_RANGE))
+        return speed * np.array([self.o[F.BALL_VELOCITY_COS], self.o[F.BALL_VELOCITY_SIN]])
+
+    def players(self, group: str) -> list[np.ndarray]:
+        """Known positions of teammates or opponents, closest first."""
+        count = self.layout.teammates if group == "teammates" else self.layout.opponents
+        start = self.layout.teammate if group == "teammates" else self.layout.opponent
+        found = []
+        for k in range(count):
+            base = start(k)
+            if not self.o[base:base + 3].any():
+                continue
+            found.append(self.where(base, base + 2))
+        return found
+
+    def direction_to(self, point: np.ndarray) -> float:
+        """Relative direction (degrees) from the body to a team-frame point."""
+        delta = point - self.position
+        return normalize_angle(math.degrees(math.atan2(delta[1], delta[0])) - self.body)
+
+
+class ThesisTeacher(Policy):
+    """The thesis's hand-coded HFO offense teacher: shoot at the top post when near the goal,
+    dribble towards the goal centre otherwise, dash towards the ball when it is not kickable.
+    It never turns or tackles."""
+
+    name = "teacher"
+    shoot_proximity = 0.5  #: goal-centre proximity above which it shoots (about 21.5 m)
+
+    def act(self, observation):
+        o = observation
+        if o[F.KICKABLE] > 0:
+            if o[F.GOAL_CENTRE + 2] > self.shoot_proximity:
+                return Kick(100.0, F.angle_of(o[F.GOAL_POST_TOP], o[F.GOAL_POST_TOP + 1]))
+            return Kick(20.0, F.angle_of(o[F.GOAL_CENTRE], o[F.GOAL_CENTRE + 1]))
+        if o[F.BALL_POSITION_VALID] > 0:
+            return Dash(100.0, F.angle_of(o[F.BALL_ANGLE_SIN], o[F.BALL_ANGLE_COS]))
+        return Dash(100.0, 0.0)
+
+
+def _face_then_dash(view: View, target_direction: float, power: float = 100.0, tolerance: float = 20.0):
+    """Turn when the target is far off the body direction (dashing sideways is slow), else dash."""
+    if abs(target_direction) > tolerance:
+        return Turn(target_direction)
+    return Dash(power, target_direction)
+
+
+class StrongOffense(Policy):
+    """An agent2d-like offense player: runs onto the ball facing it, dribbles around the nearest
+    defender towards the goal, shoots at the corner the goalie leaves open, passes to a teammate who
+    is clearly better placed."""
+
+    name = "offense"
+    shoot_distance = 24.0
+    dribble_power = 35.0
+
+    def act(self, observation):
+        view = View(observation, self.spec)
+        if not view.ball_known:
+            return Turn(60.0)
+        me, ball = view.position, view.ball
+        opponents = view.players("opponents")
+        if view.kickable:
+            goal = np.array([GOAL_X, 0.0])
+            if np.hypot(*(goal - me)) < self.shoot_distance:
+                return Kick(100.0, view.direction_to(self._open_corner(me, opponents)))
+            mate = self._open_teammate(me, view.players("teammates"), opponents)
+            if mate is not None:
+                distance = float(np.hypot(*(mate - me)))
+                return Kick(min(100.0, 25.0 + 3.0 * distance), view.direction_to(mate))
+            return Kick(self.dribble_power, view.direction_to(self._dribble_target(me, opponents)))
+        target = ball + 2.0 * view.ball_velocity  # meet the ball where it will be
+        return _face_then_dash(view, view.direction_to(target), tolerance=35.0)
+
+    @staticmethod
+    def _open_corner(me, opponents):
+        keeper = min(opponents, key=lambda o: abs(o[0] - GOAL_X) + abs(o[1]), default=None)
+        aim = POST_Y - 1.0
+        if keeper is None:
+            return np.array([GOAL_X, 0.0])
+        return np.array([GOAL_X, aim if keeper[1] < me[1] * 0.0 + 0.0 else -aim]) if keeper[1] != 0 else \
+            np.array([GOAL_X, aim if me[1] < 0 else -aim])
+
+    @staticmethod
+    def _dribble_target(me, opponents):
+        goal = np.array([GOAL_X, 0.0])
+        direction = (goal - me) / max(1e-6, float(np.hypot(*(goal - me))))
+        if opponents:
+            nearest = min(opponents, key=lambda o: float(np.hypot(*(o - me))))
+            offset = nearest - me
+            distance = float(np.hypot(*offset))
+            if distance < 10.0 and float(np.dot(offset, direction)) > 0:
+                # sidestep: turn the dribble away from the defender
+                side = np.array([-direction[1], direction[0]])
+                sign = -1.0 if float(np.dot(offset, side)) > 0 else 1.0
+                direction = direction + sign * side * (1.2 - distance / 10.0)
+        return me + 6.0 * direction / max(1e-6, float(np.hypot(*direction)))
+
+    @staticmethod
+    def _open_teammate(me, mates, opponents):
+        goal = np.array([GOAL_X, 0.0])
+        my_goal_distance = float(np.hypot(*(goal - me)))
+        best = None
+        for mate in mates:
+            if float(np.hypot(*(goal - mate))) > my_goal_distance - 8.0:
+                continue
+            blocked = any(float(np.hypot(*(o - mate))) < 4.0 for o in opponents)
+            if not blocked:
+                best = mate if best is None or mate[0] > best[0] else best
+        return best
+
+
+class Goalie(Policy):
+    """Keeps between the ball and the centre of its goal, comes out to intercept a ball that is
+    close or coming at the goal, catches what it can reach.
+
+    In its own frame the defense attacks x = +52.5, so its own goal is at x = -52.5."""
+
+    name = "goalie"
+    #: how far out of its goal it stands, as a fraction of the ball's distance (capped)
+    depth_fraction = 0.12
+    max_depth = 6.0
+    #: distance within which it leaves its line to attack the ball
+    intercept_distance = 12.0
+
+    def act(self, observation):
+        view = View(observation, self.spec)
+        if not view.ball_known:
+            return Turn(60.0)
+        me, ball = view.position, view.ball
+        ball_direction = view.direction_to(ball)
+        distance = float(np.hypot(*(ball - me)))
+        if distance < F.MAX_DISTANCE and distance <= 1.3:
+            return Catch(ball_direction)
+        goal = np.array([-GOAL_X, 0.0])
+        coming = ball + 3.0 * view.ball_velocity
+        if distance < self.intercept_distance:
+            return Dash(100.0, view.direction_to(coming if distance > 3.0 else ball))
+        to_ball = ball - goal
+        depth = min(self.max_depth, self.depth_fraction * float(np.hypot(*to_ball)))
+        target = goal + depth * to_ball / max(1e-6, float(np.hypot(*to_ball)))
+        target[1] = float(np.clip(target[1], -POST_Y, POST_Y))
+        gap = float(np.hypot(*(target - me)))
+        if gap < 0.4:
+            return Turn(ball_direction) if abs(ball_direction) > 10 else Dash(0.0, 0.0)
+        return Dash(100.0 if gap > 1.0 else 40.0, view.direction_to(target))
+
+
+class Defender(Policy):
+    """Marks: the defender nearest the ball attacks it, the others cover the line between the ball
+    and the goal."""
+
+    name = "defender"
+
+    def act(self, observation):
+        view = View(observation, self.spec)
+        if not view.ball_known:
+            return Turn(60.0)
+        me, ball = view.position, view.ball
+        if view.kickable:
+            # clear the ball away from the goal
+            return Kick(100.0, view.direction_to(np.array([GOAL_X, float(np.sign(me[1]) or 1.0) * 30.0])))
+        mates = view.players("teammates")
+        my_gap = float(np.hypot(*(ball - me)))
+        nearest = all(float(np.hypot(*(ball - m))) > my_gap for m in mates)
+        if nearest or my_gap < 4.0:
+            if my_gap < 1.8:
+                return Dash(100.0, view.direction_to(ball))
+            return _face_then_dash(view, view.direction_to(ball + 2.0 * view.ball_velocity), tolerance=35.0)
+        goal = np.array([-GOAL_X, 0.0])
+        cover = goal + 0.6 * (ball - goal)
+        return _face_then_dash(view, view.direction_to(cover), tolerance=45.0)
+
+
+class RandomPolicy(Policy):
+    """Uniformly random low-level commands (dash, turn, kick), seeded at every reset."""
+
+    name = "random"
+
+    def reset(self, spec=None, seed=None):
+        super().reset(spec, seed)
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, observation):
+        if not hasattr(self, "rng"):
+            self.rng = np.random.default_rng()
+        kind = int(self.rng.integers(0, 3))
+        if kind == 0:
+            return Dash(float(self.rng.uniform(-100, 100)), float(self.rng.uniform(-180, 180)))
+        if kind == 1:
+            return Turn(float(self.rng.uniform(-180, 180)))
+        return Kick(float(self.rng.uniform(0, 100)), float(self.rng.uniform(-180, 180)))

@@ -1,0 +1,150 @@
+"""Teachers for the navigation arenas: they read the arena's privileged state, not the pixels.
+
+- ``GridTeacher``: the shortest path on the grid (columns first, then rows).
+- ``RoomTeacher``: the oracle of each first-person task (what MASH's teacher provides): it knows
+  where the flag, the trophy, the decoy, the line and the disks are. With ``memoryless=True`` it
+  decides only from what is in view now (inside the horizontal field of view), and turns left when
+  nothing useful is in view; active imitation needs such a teacher, whose action does not depend on
+  what it saw before.
+
+All of them implement ``sim.policy.Policy``: ``act(observation)`` ignores the observation and reads
+the arena they were built on (an engine or its Gymnasium env).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sim.arenas.grid import GridAction, GridWorld
+from sim.arenas.rooms import polyline_distance
+from sim.arenas.tasks import AGENT_RADIUS, RoomAction, RoomArena
+from sim.policy import Policy
+
+#: a target within this bearing counts as straight ahead (half of MASH's 3 degree turn, so that
+#: turning always brings the bearing inside it and the teacher never oscillates)
+AIM_TOLERANCE = math.radians(1.5)
+DETOUR_TRIGGER = 1.0  #: the decoy this close to the straight path is avoided
+DETOUR_OFFSET = 1.1  #: the detour passes this far from the decoy
+VERTEX_REACHED = 0.1  #: a line corner this close is done
+
+
+def _engine(arena, kind):
+    engine = getattr(getattr(arena, "unwrapped", arena), "engine", arena)
+    if not isinstance(engine, kind):
+        raise TypeError(f"expected a {kind.__name__} or its env, got {type(arena).__name__}")
+    return engine
+
+
+class GridTeacher(Policy):
+    """Moves along a shortest path to the target: columns first, then rows."""
+
+    name = "grid-teacher"
+
+    def __init__(self, arena) -> None:
+        self.arena = arena
+
+    def act(self, observation=None) -> int:
+        world: GridWorld = _engine(self.arena, GridWorld)
+        (column, row), (target_column, target_row) = world.position, world.target
+        if column != target_column:
+            return int(GridAction.RIGHT if target_column > column else GridAction.LEFT)
+        if row != target_row:
+            return int(GridAction.UP if target_row > row else GridAction.DOWN)
+        return int(GridAction.UP)  # on the target already: any move (the round has ended)
+
+
+def bearing(arena: RoomArena, point) -> float:
+    """Angle from the agent's heading to ``point``, in (-pi, pi], positive = to the left."""
+    d = np.asarray(point) - arena.position
+    angle = math.atan2(d[1], d[0]) - arena.heading
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+def steer(arena: RoomArena, point) -> int:
+    """Turn in place towards ``point`` until it is straight ahead, then go forward."""
+    angle = bearing(arena, point)
+    if angle > AIM_TOLERANCE:
+        return int(RoomAction.TURN_LEFT)
+    if angle < -AIM_TOLERANCE:
+        return int(RoomAction.TURN_RIGHT)
+    return int(RoomAction.FORWARD)
+
+
+def in_view(arena: RoomArena, point) -> bool:
+    """Inside the horizontal field of view (items at the agent's feet included)."""
+    return abs(bearing(arena, point)) <= math.radians(arena.camera.horizontal_fov_deg) / 2
+
+
+class RoomTeacher(Policy):
+    """The oracle for the arena's task; ``memoryless`` restricts it to what is in view."""
+
+    def __init__(self, arena, *, memoryless: bool = False) -> None:
+        self.arena = arena
+        self.memoryless = memoryless
+        self.name = "room-teacher-memoryless" if memoryless else "room-teacher"
+
+    def act(self, observation=None) -> int:
+        arena: RoomArena = _engine(self.arena, RoomArena)
+        return int(getattr(self, "_" + arena.task.name)(arena))
+
+    def _search(self) -> int:
+        return int(RoomAction.TURN_LEFT)
+
+    def _flag(self, arena: RoomArena) -> int:
+        if self.memoryless and not in_view(arena, arena.flag):
+            return self._search()
+        return steer(arena, arena.flag)
+
+    def _object(self, arena: RoomArena) -> int:
+        trophy, decoy = arena.trophy, arena.decoy
+        if self.memoryless and not in_view(arena, trophy):
+            return self._search()
+        if self.memoryless and not in_view(arena, decoy):
+            return steer(arena, trophy)
+        return steer(arena, self._detour(arena, trophy, decoy))
+
+    def _detour(self, arena: RoomArena, trophy, decoy):
+        """The trophy, or a point beside the decoy when the decoy is on the way."""
+        path = trophy - arena.position
+        length = float(np.linalg.norm(path))
+        if np.linalg.norm(decoy - arena.position) >= length:
+            return trophy
+        gap, _ = polyline_distance(np.array([arena.position, trophy]), decoy)
+        if gap[0] >= DETOUR_TRIGGER:
+            return trophy
+        direction = path / length
+        perpendicular = np.array([-direction[1], direction[0]])
+        rel = decoy - arena.position
+        side = -1.0 if direction[0] * rel[1] - direction[1] * rel[0] > 0 else 1.0
+        for sign in (side, -side):
+            point = decoy + sign * DETOUR_OFFSET * perpendicular
+            if arena.room.contains(point, AGENT_RADIUS + 0.2):
+                return point
+        return trophy
+
+    def _line(self, arena: RoomArena) -> int:
+        # Aim at the far end of the segment the agent is on (the next corner once this one is
+        # reached); both variants use only the line around the agent, which is in view.
+        line = arena.line
+        a, b = line[:-1], line[1:]
+        rel = arena.position - a
+        seg = b - a
+        s = np.clip((rel * seg).sum(axis=1) / (seg * seg).sum(axis=1), 0.0, 1.0)
+        gaps = np.linalg.norm(rel - s[:, None] * seg, axis=1)
+        k = int(gaps.argmin())
+        target = line[k + 1]
+        if np.linalg.norm(target - arena.position) < VERTEX_REACHED and k + 2 < len(line):
+            target = line[k + 2]
+        return steer(arena, target)
+
+    def _disks(self, arena: RoomArena) -> int:
+        disks = [d for d in arena.disks if not self.memoryless or in_view(arena, d)]
+        if not disks:
+            return self._search()
+        # Nearest by the time it takes: turning costs 3 degrees per frame, walking 0.1 m per frame.
+        def cost(d):
+            return abs(bearing(arena, d)) / math.radians(3.0) + np.linalg.norm(d - arena.position) / 0.1
+
+        return steer(arena, min(disks, key=cost))
