@@ -143,6 +143,7 @@ class RoomTeacher(Policy):
         disks = [d for d in arena.disks if not self.memoryless or in_view(arena, d)]
         if not disks:
             return self._search()
+
         # Nearest by the time it takes: turning costs 3 degrees per frame, walking 0.1 m per frame.
         def cost(d):
             return abs(bearing(arena, d)) / math.radians(3.0) + np.linalg.norm(d - arena.position) / 0.1

@@ -138,7 +138,12 @@ class RoomEnv(gym.Env):
 
     def _info(self) -> dict:
         a = self.engine
-        return {"outcome": a.outcome, "frames": a.frames, "collisions": a.collisions, "disks_eaten": a.disks_eaten}
+        return {
+            "outcome": a.outcome,
+            "frames": a.frames,
+            "collisions": a.collisions,
+            "disks_eaten": a.disks_eaten,
+        }
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
