@@ -85,6 +85,8 @@ class ServerParams:
     #: largest distance a body may move in one physics substep; below ball_size + player_size
     #: (0.385 m) so a 3 m/cycle ball cannot tunnel through a player
     max_substep_distance: float = 0.3
+    #: the same near a goal post: below ball_size + goal_post_radius (0.145 m)
+    post_substep_distance: float = 0.12
     ball_elasticity: float = 0.5
     player_mass: float = 60.0
     ball_mass: float = 0.45

@@ -19,12 +19,16 @@ rotated by 180 degrees), so the same situation seen by either team gives the sam
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 from sim import features as F
 from sim.params import ServerParams
 
 _LANDMARKS = np.array([(x, y) for _, x, y in F.LANDMARKS], dtype=np.float64)
+_NEVER = np.iinfo(np.int64).max // 2  # memory age of an object never seen
 
 
 def quantize(values: np.ndarray, step: float) -> np.ndarray:
@@ -38,7 +42,11 @@ def quantize_distance(distance: np.ndarray, step: float) -> np.ndarray:
 
 
 class Perception:
-    """Per-player memories of the ball and the other players, updated once a cycle."""
+    """Per-player memories of the ball and the other players, updated once a cycle.
+
+    The per-cycle work runs in numba-compiled loops (``_look`` and ``_low_level``): a 1v1 cycle
+    needs two 68-value vectors, and numpy's per-call overhead on such small arrays would cost more
+    than the physics."""
 
     def __init__(self, params: ServerParams, offense: int, defense: int, fullstate: bool = False):
         self.params = params
@@ -46,173 +54,56 @@ class Perception:
         self.num_players = offense + defense
         self.fullstate = fullstate
         n, objects = self.num_players, self.num_players + 1
-        self.sign = np.concatenate([np.ones(offense), -np.ones(defense)])
         self.unums = np.concatenate([np.arange(1, offense + 1), np.arange(1, defense + 1)]).astype(np.float64)
         self.memory_position = np.zeros((n, objects, 2))
         self.memory_velocity = np.zeros((n, objects, 2))
         self.memory_body = np.zeros((n, objects))
-        self.memory_age = np.full((n, objects), np.iinfo(np.int64).max // 2, dtype=np.int64)
-        self.visible = np.zeros((n, objects), dtype=bool)
-        decay = np.full(objects, params.player_decay)
-        decay[0] = params.ball_decay
-        self._decay = decay[None, :, None]
-        self._self_mask = np.zeros((n, objects), dtype=bool)
-        self._self_mask[np.arange(n), np.arange(n) + 1] = True
-        # index tables: for each team, the object indices of teammates and of opponents
-        offense_ids = np.arange(offense) + 1
-        defense_ids = np.arange(defense) + 1 + offense
+        self.memory_age = np.full((n, objects), _NEVER, dtype=np.int64)
+        self.visible = np.zeros((n, objects), dtype=np.bool_)
+        # for each team: its players' seat indices, and the object indices of teammates and opponents
+        offense_ids = np.arange(offense, dtype=np.int64) + 1
+        defense_ids = np.arange(defense, dtype=np.int64) + 1 + offense
         self._teams = []
-        for ids, others in ((offense_ids, defense_ids), (defense_ids, offense_ids)):
-            mates = np.array([[j for j in ids if j != i] for i in ids], dtype=np.int64).reshape(len(ids), -1)
-            opponents = np.tile(others, (len(ids), 1)).reshape(len(ids), -1)
-            self._teams.append((ids - 1, mates, opponents))
+        for sign, ids, others in ((1.0, offense_ids, defense_ids), (-1.0, defense_ids, offense_ids)):
+            mates = np.array([[j for j in ids if j != i] for i in ids], dtype=np.int64).reshape(
+                len(ids), max(len(ids) - 1, 0))
+            opponents = np.tile(others, (len(ids), 1)).reshape(len(ids), len(others))
+            self._teams.append((sign, ids - 1, mates, opponents))
+        self._scalars = np.array([
+            params.visible_distance, params.view_width / 2, params.quantize_step, params.ball_decay,
+            params.player_decay, params.player_size, params.ball_size, params.kickable_margin,
+            params.goal_post_radius, params.stamina_max, float(params.memory_cycles),
+        ])
+        self._posts = np.array([[sx * params.pitch_length / 2, sy * params.goal_width / 2]
+                                for sx in (-1, 1) for sy in (-1, 1)])
 
     def reset(self) -> None:
-        self.memory_age[:] = np.iinfo(np.int64).max // 2
+        self.memory_age[:] = _NEVER
 
-    # -- the percept ------------------------------------------------------------------------------
     def update(self, world) -> None:
         """Look once: refresh memories of what each player sees, age the rest."""
-        p = self.params
-        position, velocity = world.position, world.velocity
-        bodies = np.concatenate([[0.0], world.body_angle])
-        observers = position[1:]
-        delta = position[None, :, :] - observers[:, None, :]  # (n, objects, 2)
-        if self.fullstate:
-            self.memory_position[:] = position[None]
-            self.memory_velocity[:] = velocity[None]
-            self.memory_body[:] = bodies[None]
-            self.memory_age[:] = 0
-            self.visible[:] = ~self._self_mask
-            return
-        distance = np.hypot(delta[..., 0], delta[..., 1])
-        world_direction = np.degrees(np.arctan2(delta[..., 1], delta[..., 0]))
-        relative = (world_direction - world.body_angle[:, None] + 180.0) % 360.0 - 180.0
-        visible = (distance <= p.visible_distance) | (np.abs(relative) <= p.view_width / 2)
-        visible &= ~self._self_mask
-        seen_distance = quantize_distance(distance, p.quantize_step)
-        seen_direction = np.radians(np.round(relative) + world.body_angle[:, None])
-        seen = observers[:, None, :] + seen_distance[..., None] * np.stack(
-            [np.cos(seen_direction), np.sin(seen_direction)], axis=-1
-        )
-        # unseen objects drift on in memory
-        self.memory_position += self.memory_velocity
-        self.memory_velocity *= self._decay
-        self.memory_age += 1
-        self.memory_position[visible] = seen[visible]
-        self.memory_velocity[visible] = np.broadcast_to(velocity[None], delta.shape)[visible]
-        self.memory_body[visible] = np.broadcast_to(bodies[None], distance.shape)[visible]
-        self.memory_age[visible] = 0
-        self.visible = visible
+        _look(world.position, world.velocity, world.body_angle, self.memory_position, self.memory_velocity,
+              self.memory_body, self.memory_age, self.visible, self._scalars, self.fullstate)
+
+    def known(self, player: int, obj: int) -> bool:
+        """Whether ``player`` currently has a valid memory of object ``obj`` (0 = ball)."""
+        return bool(self.memory_age[player, obj] < self.params.memory_cycles)
 
     # -- low-level features ---------------------------------------------------------------------
     def low_level(self, world) -> list[np.ndarray]:
         """The HFO low-level vector of every player, in seat order."""
         out: list[np.ndarray] = [None] * self.num_players  # type: ignore[list-item]
-        collisions = world.collisions()
-        kickable = world.kickable()
-        for team, (players, mates, opponents) in enumerate(self._teams):
+        for sign, players, mates, opponents in self._teams:
             if len(players) == 0:
                 continue
-            sign = 1.0 if team == 0 else -1.0
-            block = self._team_low_level(world, players, mates, opponents, sign, collisions, kickable)
+            block = np.empty((len(players), F.low_level_size(mates.shape[1], opponents.shape[1])))
+            _low_level(block, players, mates, opponents, sign, world.position, world.velocity,
+                       world.body_angle, world.stamina, world.frozen, world.last_action_ok,
+                       self.memory_position, self.memory_velocity, self.memory_body, self.memory_age,
+                       self.unums, _LANDMARKS, self._posts, self._scalars)
             for row, player in enumerate(players):
                 out[player] = block[row]
         return out
-
-    def _team_low_level(self, world, players, mates, opponents, sign, collisions, kickable) -> np.ndarray:
-        p = self.params
-        k = len(players)
-        teammates, others = mates.shape[1], opponents.shape[1]
-        size = F.low_level_size(teammates, others)
-        result = np.zeros((k, size))
-        flip = 0.0 if sign > 0 else 180.0
-        position = sign * world.position[players + 1]
-        velocity = sign * world.velocity[players + 1]
-        body = np.radians(world.body_angle[players] + flip)
-        cos_b, sin_b = np.cos(body), np.sin(body)
-
-        def relative(vectors: np.ndarray):
-            """(sin, cos, length) of vectors given in the team frame, relative to each body."""
-            x = vectors[..., 0] * cos_b.reshape((k,) + (1,) * (vectors.ndim - 2)) + vectors[..., 1] * \
-                sin_b.reshape((k,) + (1,) * (vectors.ndim - 2))
-            y = -vectors[..., 0] * sin_b.reshape((k,) + (1,) * (vectors.ndim - 2)) + vectors[..., 1] * \
-                cos_b.reshape((k,) + (1,) * (vectors.ndim - 2))
-            length = np.hypot(x, y)
-            safe = np.where(length > 1e-9, length, 1.0)
-            return np.where(length > 1e-9, y / safe, 0.0), np.where(length > 1e-9, x / safe, 1.0), length
-
-        result[:, F.SELF_POSITION_VALID] = 1.0
-        result[:, F.SELF_VELOCITY_VALID] = 1.0
-        s, c, speed = relative(velocity)
-        result[:, F.SELF_VELOCITY_ANGLE_SIN], result[:, F.SELF_VELOCITY_ANGLE_COS] = s, c
-        result[:, F.SELF_SPEED] = F.normalize(speed, *F.SELF_SPEED_RANGE)
-        result[:, F.SELF_BODY_SIN], result[:, F.SELF_BODY_COS] = sin_b, cos_b
-        result[:, F.STAMINA] = F.normalize(world.stamina[players], 0.0, p.stamina_max)
-        result[:, F.FROZEN] = np.where(world.frozen[players] > 0, 1.0, -1.0)
-        with_ball, with_player, with_post = collisions
-        result[:, F.COLLIDING_BALL] = np.where(with_ball[players], 1.0, -1.0)
-        result[:, F.COLLIDING_PLAYER] = np.where(with_player[players], 1.0, -1.0)
-        result[:, F.COLLIDING_POST] = np.where(with_post[players], 1.0, -1.0)
-        result[:, F.KICKABLE] = np.where(kickable[players], 1.0, -1.0)
-        s, c, distance = relative(_LANDMARKS[None, :, :] - position[:, None, :])
-        landmark_block = np.stack([s, c, F.proximity(distance)], axis=-1).reshape(k, -1)
-        result[:, F.LANDMARK_START:F.OUT_OF_BOUNDS_START] = landmark_block
-        x, y = position[:, 0], position[:, 1]
-        result[:, 46] = F.proximity(np.maximum(x, 0.0), F.OUT_OF_BOUNDS_X)
-        result[:, 47] = F.proximity(np.maximum(52.5 - x, 0.0), F.OUT_OF_BOUNDS_X)
-        result[:, 48] = F.proximity(np.maximum(34.0 + y, 0.0), F.OUT_OF_BOUNDS_Y)
-        result[:, 49] = F.proximity(np.maximum(34.0 - y, 0.0), F.OUT_OF_BOUNDS_Y)
-
-        # the ball, from memory
-        valid = self.memory_age[players, 0] < p.memory_cycles
-        ball = sign * self.memory_position[players, 0] - position
-        s, c, distance = relative(ball)
-        ball_velocity = sign * self.memory_velocity[players, 0]
-        ball_speed = np.hypot(ball_velocity[:, 0], ball_velocity[:, 1])
-        safe = np.where(ball_speed > 1e-9, ball_speed, 1.0)
-        ball_block = np.stack([
-            np.ones(k), s, c, F.proximity(distance), np.ones(k),
-            F.normalize(ball_speed, *F.BALL_SPEED_RANGE),
-            np.where(ball_speed > 1e-9, ball_velocity[:, 1] / safe, 0.0),
-            np.where(ball_speed > 1e-9, ball_velocity[:, 0] / safe, 1.0),
-        ], axis=1)
-        ball_block[~valid] = 0.0
-        ball_block[~valid, 0] = -1.0
-        ball_block[~valid, 4] = -1.0
-        result[:, F.BALL_POSITION_VALID:F.FIXED_SIZE] = ball_block
-
-        # other players, closest first; unknown ones last, as zeros with unum -1
-        start = F.FIXED_SIZE
-        unum_start = F.FIXED_SIZE + F.PLAYER_FEATURES * (teammates + others)
-        for group, count in ((mates, teammates), (opponents, others)):
-            if count == 0:
-                continue
-            rows = players[:, None]
-            known = self.memory_age[rows, group] < p.memory_cycles
-            where = sign * self.memory_position[rows, group] - position[:, None, :]
-            s, c, distance = relative(where)
-            order = np.argsort(np.where(known, distance, np.inf), axis=1, kind="stable")
-            body_other = np.radians(self.memory_body[rows, group] + flip)
-            vel = sign * self.memory_velocity[rows, group]
-            speed_other = np.hypot(vel[..., 0], vel[..., 1])
-            safe = np.where(speed_other > 1e-9, speed_other, 1.0)
-            block = np.stack([
-                s, c, F.proximity(distance), np.sin(body_other), np.cos(body_other),
-                F.normalize(speed_other, *F.PLAYER_SPEED_RANGE),
-                np.where(speed_other > 1e-9, vel[..., 1] / safe, 0.0),
-                np.where(speed_other > 1e-9, vel[..., 0] / safe, 1.0),
-            ], axis=-1)
-            block[~known] = 0.0
-            unums = np.where(known, self.unums[group - 1] / 100.0, -1.0)
-            block = np.take_along_axis(block, order[..., None], axis=1)
-            unums = np.take_along_axis(unums, order, axis=1)
-            result[:, start:start + F.PLAYER_FEATURES * count] = block.reshape(k, -1)
-            result[:, unum_start:unum_start + count] = unums
-            start += F.PLAYER_FEATURES * count
-            unum_start += count
-        result[:, -1] = np.where(world.last_action_ok[players], 1.0, -1.0)
-        return result
 
     # -- high-level features --------------------------------------------------------------------
     def high_level(self, world) -> list[np.ndarray]:
@@ -220,8 +111,7 @@ class Perception:
         p = self.params
         out: list[np.ndarray] = [None] * self.num_players  # type: ignore[list-item]
         kickable = world.kickable()
-        for team, (players, mates, opponents) in enumerate(self._teams):
-            sign = 1.0 if team == 0 else -1.0
+        for sign, players, mates, opponents in self._teams:
             flip = 0.0 if sign > 0 else 180.0
             for row, player in enumerate(players):
                 me = sign * world.position[player + 1]
@@ -320,3 +210,185 @@ def _largest_gap(low: float, high: float, blocked: list[tuple[float, float]]) ->
         best = max(best, a - cursor)
         cursor = max(cursor, b)
     return max(best, high - cursor)
+
+
+# -- compiled kernels --------------------------------------------------------------------------------
+# _scalars: visible_distance, half view width, quantize_step, ball_decay, player_decay, player_size,
+# ball_size, kickable_margin, goal_post_radius, stamina_max, memory_cycles
+
+
+@njit(cache=True)
+def _wrap(degrees):
+    return (degrees + 180.0) % 360.0 - 180.0
+
+
+@njit(cache=True)
+def _look(position, velocity, body_angle, memory_position, memory_velocity, memory_body, memory_age, visible,
+          scalars, fullstate):
+    n = body_angle.shape[0]
+    visible_distance, half_view, step = scalars[0], scalars[1], scalars[2]
+    for i in range(n):
+        ox, oy = position[i + 1, 0], position[i + 1, 1]
+        for j in range(n + 1):
+            if j == i + 1:
+                visible[i, j] = False
+                continue
+            body_j = body_angle[j - 1] if j > 0 else 0.0
+            if fullstate:
+                memory_position[i, j, 0], memory_position[i, j, 1] = position[j, 0], position[j, 1]
+                memory_velocity[i, j, 0], memory_velocity[i, j, 1] = velocity[j, 0], velocity[j, 1]
+                memory_body[i, j] = body_j
+                memory_age[i, j] = 0
+                visible[i, j] = True
+                continue
+            dx, dy = position[j, 0] - ox, position[j, 1] - oy
+            distance = math.sqrt(dx * dx + dy * dy)
+            relative = _wrap(math.degrees(math.atan2(dy, dx)) - body_angle[i])
+            seen = distance <= visible_distance or abs(relative) <= half_view
+            visible[i, j] = seen
+            if seen:
+                # rcssserver: d' = q(exp(q(ln d, step)), 0.1); directions in whole degrees
+                quantized = np.round(math.exp(np.round(math.log(max(distance, 1e-6)) / step) * step) / 0.1) * 0.1
+                heading = math.radians(np.round(relative) + body_angle[i])
+                memory_position[i, j, 0] = ox + quantized * math.cos(heading)
+                memory_position[i, j, 1] = oy + quantized * math.sin(heading)
+                memory_velocity[i, j, 0], memory_velocity[i, j, 1] = velocity[j, 0], velocity[j, 1]
+                memory_body[i, j] = body_j
+                memory_age[i, j] = 0
+            else:  # unseen objects drift on in memory
+                decay = scalars[3] if j == 0 else scalars[4]
+                memory_position[i, j, 0] += memory_velocity[i, j, 0]
+                memory_position[i, j, 1] += memory_velocity[i, j, 1]
+                memory_velocity[i, j, 0] *= decay
+                memory_velocity[i, j, 1] *= decay
+                memory_age[i, j] += 1
+
+
+@njit(cache=True)
+def _proximity(distance, max_distance):
+    return 2.0 * (1.0 - min(max(distance / max_distance, 0.0), 1.0)) - 1.0
+
+
+@njit(cache=True)
+def _norm(value, low, high):
+    return min(max(2.0 * (value - low) / (high - low) - 1.0, -1.0), 1.0)
+
+
+@njit(cache=True)
+def _relative(out, index, x, y, cos_b, sin_b, max_distance):
+    """Write (sin, cos, proximity) of the team-frame vector (x, y) seen from a body at angle b."""
+    along = x * cos_b + y * sin_b
+    across = -x * sin_b + y * cos_b
+    length = math.sqrt(along * along + across * across)
+    if length > 1e-9:
+        out[index], out[index + 1] = across / length, along / length
+    else:
+        out[index], out[index + 1] = 0.0, 1.0
+    out[index + 2] = _proximity(length, max_distance)
+    return length
+
+
+@njit(cache=True)
+def _low_level(block, players, mates, opponents, sign, position, velocity, body_angle, stamina, frozen,
+               last_action_ok, memory_position, memory_velocity, memory_body, memory_age, unums, landmarks,
+               posts, scalars):
+    player_size, ball_size, kickable_margin, post_radius = scalars[5], scalars[6], scalars[7], scalars[8]
+    stamina_max, memory_cycles = scalars[9], scalars[10]
+    max_distance = math.hypot(52.5, 68.0)
+    flip = 0.0 if sign > 0 else 180.0
+    teammates, others = mates.shape[1], opponents.shape[1]
+    n = body_angle.shape[0]
+    tolerance = 0.02
+    scratch = np.zeros(3)
+    for row in range(players.shape[0]):
+        out = block[row]
+        out[:] = 0.0
+        i = players[row]
+        px, py = sign * position[i + 1, 0], sign * position[i + 1, 1]
+        vx, vy = sign * velocity[i + 1, 0], sign * velocity[i + 1, 1]
+        body = math.radians(body_angle[i] + flip)
+        cos_b, sin_b = math.cos(body), math.sin(body)
+        out[0], out[1] = 1.0, 1.0
+        speed = _relative(scratch, 0, vx, vy, cos_b, sin_b, max_distance)
+        out[2], out[3] = scratch[0], scratch[1]
+        out[4] = _norm(speed, 0.0, 0.46)
+        out[5], out[6] = sin_b, cos_b
+        out[7] = _norm(stamina[i], 0.0, stamina_max)
+        out[8] = 1.0 if frozen[i] > 0 else -1.0
+        # contacts, from the true state (a player feels what it touches)
+        bx, by = position[0, 0] - position[i + 1, 0], position[0, 1] - position[i + 1, 1]
+        ball_gap = math.sqrt(bx * bx + by * by) - player_size - ball_size
+        out[9] = 1.0 if ball_gap <= tolerance else -1.0
+        touching = -1.0
+        for j in range(n):
+            if j != i:
+                dx, dy = position[j + 1, 0] - position[i + 1, 0], position[j + 1, 1] - position[i + 1, 1]
+                if math.sqrt(dx * dx + dy * dy) <= 2 * player_size + tolerance:
+                    touching = 1.0
+        out[10] = touching
+        touching = -1.0
+        for k in range(posts.shape[0]):
+            dx, dy = posts[k, 0] - position[i + 1, 0], posts[k, 1] - position[i + 1, 1]
+            if math.sqrt(dx * dx + dy * dy) <= player_size + post_radius + tolerance:
+                touching = 1.0
+        out[11] = touching
+        out[12] = 1.0 if ball_gap <= kickable_margin else -1.0
+        for k in range(landmarks.shape[0]):
+            _relative(out, 13 + 3 * k, landmarks[k, 0] - px, landmarks[k, 1] - py, cos_b, sin_b, max_distance)
+        out[46] = _proximity(max(px, 0.0), 57.75)
+        out[47] = _proximity(max(52.5 - px, 0.0), 57.75)
+        out[48] = _proximity(max(34.0 + py, 0.0), 71.4)
+        out[49] = _proximity(max(34.0 - py, 0.0), 71.4)
+        # the ball, from memory
+        if memory_age[i, 0] < memory_cycles:
+            out[50] = 1.0
+            _relative(out, 51, sign * memory_position[i, 0, 0] - px, sign * memory_position[i, 0, 1] - py,
+                      cos_b, sin_b, max_distance)
+            out[54] = 1.0
+            bvx, bvy = sign * memory_velocity[i, 0, 0], sign * memory_velocity[i, 0, 1]
+            ball_speed = math.sqrt(bvx * bvx + bvy * bvy)
+            out[55] = _norm(ball_speed, 0.0, 5.0)
+            if ball_speed > 1e-9:
+                out[56], out[57] = bvy / ball_speed, bvx / ball_speed
+            else:
+                out[56], out[57] = 0.0, 1.0
+        else:
+            out[50], out[54] = -1.0, -1.0
+        # other players, closest first; unknown ones last, as zeros with unum -1
+        start = 58
+        unum_start = 58 + 8 * (teammates + others)
+        for group_index in range(2):
+            group = mates[row] if group_index == 0 else opponents[row]
+            count = group.shape[0]
+            distances = np.empty(count)
+            for k in range(count):
+                j = group[k]
+                if memory_age[i, j] < memory_cycles:
+                    dx = sign * memory_position[i, j, 0] - px
+                    dy = sign * memory_position[i, j, 1] - py
+                    distances[k] = math.sqrt(dx * dx + dy * dy)
+                else:
+                    distances[k] = np.inf
+            order = np.argsort(distances, kind="mergesort")
+            for slot in range(count):
+                k = order[slot]
+                j = group[k]
+                base = start + 8 * slot
+                if distances[k] == np.inf:
+                    out[unum_start + slot] = -1.0
+                    continue
+                _relative(out, base, sign * memory_position[i, j, 0] - px, sign * memory_position[i, j, 1] - py,
+                          cos_b, sin_b, max_distance)
+                other_body = math.radians(memory_body[i, j] + flip)
+                out[base + 3], out[base + 4] = math.sin(other_body), math.cos(other_body)
+                ovx, ovy = sign * memory_velocity[i, j, 0], sign * memory_velocity[i, j, 1]
+                other_speed = math.sqrt(ovx * ovx + ovy * ovy)
+                out[base + 5] = _norm(other_speed, 0.0, 0.75)
+                if other_speed > 1e-9:
+                    out[base + 6], out[base + 7] = ovy / other_speed, ovx / other_speed
+                else:
+                    out[base + 6], out[base + 7] = 0.0, 1.0
+                out[unum_start + slot] = unums[j - 1] / 100.0
+            start += 8 * count
+            unum_start += count
+        out[block.shape[1] - 1] = 1.0 if last_action_ok[i] else -1.0

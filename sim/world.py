@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 import pymunk
+from numba import njit
 
 from sim.actions import ActionType
 from sim.params import ServerParams
@@ -95,6 +96,9 @@ class World:
         self.caught_by = -1  # player index holding the ball after a catch, or -1
         self.kicked_by: list[int] = []  # players that touched the ball in the last cycle
         self.substeps = 1
+        self._no_noise = np.zeros((num_players + 1, 6))
+        self._kicked = np.zeros(num_players, dtype=np.int64)
+        self._scalars = np.array([getattr(params, name) for name in _SCALARS], dtype=np.float64)
 
     # -- state ---------------------------------------------------------------------------------
     def set_state(self, ball_position, ball_velocity, player_positions, body_angles, player_velocities=None):
@@ -120,149 +124,38 @@ class World:
     def step(self, actions: np.ndarray, rng: np.random.Generator | None) -> None:
         """Apply one sanitized action per player, ``actions[i] = (type, power, direction)``, and
         advance one cycle. ``rng=None`` means deterministic mode: no noise at all."""
-        p = self.params
-        position, velocity, angle = self.position, self.velocity, self.body_angle
-        ball_accel_x = ball_accel_y = 0.0
-        accel = np.zeros((self.num_players, 2))
-        dash_cost = np.zeros(self.num_players)
-        self.kicked_by = []
-        ball_x, ball_y = position[0]
-        for i in range(self.num_players):
-            kind, power, direction = int(actions[i, 0]), float(actions[i, 1]), float(actions[i, 2])
-            ok = True
-            if self.frozen[i] > 0:
-                self.frozen[i] -= 1
-                self.last_action_ok[i] = kind == ActionType.NOOP
-                continue
-            px, py = position[i + 1]
-            if kind == ActionType.DASH:
-                power = min(max(power, p.min_dash_power), p.max_power)
-                cost = power if power >= 0 else -2.0 * power
-                if cost > self.stamina[i]:  # not enough stamina: dash with what is left
-                    power = self.stamina[i] if power >= 0 else -self.stamina[i] / 2.0
-                    cost = self.stamina[i]
-                dash_cost[i] = cost
-                dash_direction = normalize_angle(direction)
-                if power < 0:  # a backward dash is a forward dash the other way
-                    power, dash_direction = -power, normalize_angle(dash_direction + 180.0)
-                rate = dash_direction_rate(dash_direction, p)
-                magnitude = self.effort[i] * power * p.dash_power_rate * rate
-                magnitude = min(magnitude, p.player_accel_max)
-                heading = math.radians(angle[i] + dash_direction)
-                accel[i] = magnitude * math.cos(heading), magnitude * math.sin(heading)
-            elif kind == ActionType.TURN:
-                moment = min(max(direction, -p.max_moment), p.max_moment)
-                speed = math.hypot(velocity[i + 1, 0], velocity[i + 1, 1])
-                angle[i] = normalize_angle(angle[i] + moment / (1.0 + p.inertia_moment * speed))
-            elif kind == ActionType.KICK:
-                dx, dy = ball_x - px, ball_y - py
-                gap = math.hypot(dx, dy) - p.player_size - p.ball_size
-                if gap <= p.kickable_margin and self.caught_by < 0:
-                    power = min(max(power, 0.0), p.max_power)
-                    dir_diff = normalize_angle(math.degrees(math.atan2(dy, dx)) - angle[i])
-                    magnitude = power * kick_effective_rate(dir_diff, max(gap, 0.0), p)
-                    heading = math.radians(angle[i] + direction)
-                    kx, ky = magnitude * math.cos(heading), magnitude * math.sin(heading)
-                    if rng is not None and p.kick_rand > 0:
-                        # rcssserver: the worse the position and the faster the ball, the noisier
-                        position_rate = 0.5 + 0.25 * (abs(dir_diff) / 180.0 + max(gap, 0.0) / p.kickable_margin)
-                        ball_speed = math.hypot(velocity[0, 0], velocity[0, 1])
-                        speed_rate = 0.5 + 0.5 * ball_speed / (p.ball_speed_max * p.ball_decay)
-                        max_noise = p.kick_rand * power / p.max_power * (position_rate + speed_rate)
-                        noise_length, noise_angle = rng.uniform(0.0, max_noise), rng.uniform(-math.pi, math.pi)
-                        kx += noise_length * math.cos(noise_angle)
-                        ky += noise_length * math.sin(noise_angle)
-                    ball_accel_x += kx
-                    ball_accel_y += ky
-                    self.kicked_by.append(i)
-                else:
-                    ok = False
-            elif kind == ActionType.TACKLE:
-                self.frozen[i] = p.tackle_cycles
-                dx, dy = ball_x - px, ball_y - py
-                body = math.radians(angle[i])
-                along = dx * math.cos(body) + dy * math.sin(body)
-                across = -dx * math.sin(body) + dy * math.cos(body)
-                reach = p.tackle_dist if along > 0 else p.tackle_back_dist
-                if reach > 0:
-                    fail = (abs(along) / reach) ** p.tackle_exponent + (abs(across) / p.tackle_width) ** (
-                        p.tackle_exponent
-                    )
-                else:
-                    fail = 1.0
-                draw = rng.uniform() if rng is not None else 0.5
-                ok = fail < 1.0 and (draw >= fail if rng is not None else fail < 0.5)
-                if ok and self.caught_by < 0:
-                    magnitude = p.max_tackle_power * p.tackle_power_rate * (1.0 - 0.5 * abs(direction) / 180.0)
-                    heading = math.radians(angle[i] + direction)
-                    ball_accel_x += magnitude * math.cos(heading)
-                    ball_accel_y += magnitude * math.sin(heading)
-                    self.kicked_by.append(i)
-            elif kind == ActionType.CATCH:
-                ok = False
-                if self.goalies[i]:
-                    dx, dy = ball_x - px, ball_y - py
-                    heading = math.radians(angle[i] + direction)
-                    along = dx * math.cos(heading) + dy * math.sin(heading)
-                    across = -dx * math.sin(heading) + dy * math.cos(heading)
-                    inside = 0.0 <= along <= p.catchable_area_l and abs(across) <= p.catchable_area_w / 2
-                    if inside:
-                        draw = rng.uniform() if rng is not None else 0.0
-                        ok = draw < p.catch_probability
-                    if ok:
-                        self.caught_by = i
-                        self.kicked_by.append(i)
-            self.last_action_ok[i] = ok
-
-        # velocities: u = v + a, clipped, with noise (rcssserver's MPObject::_inc)
-        ball_accel = math.hypot(ball_accel_x, ball_accel_y)
-        if ball_accel > p.ball_accel_max:
-            scale = p.ball_accel_max / ball_accel
-            ball_accel_x, ball_accel_y = ball_accel_x * scale, ball_accel_y * scale
-        velocity[0, 0] += ball_accel_x
-        velocity[0, 1] += ball_accel_y
-        velocity[1:] += accel
-        if rng is not None:
-            rates = np.empty(self.num_players + 1)
-            rates[0], rates[1:] = p.ball_rand, p.player_rand
-            speeds = np.hypot(velocity[:, 0], velocity[:, 1])
-            velocity += rng.uniform(-1.0, 1.0, size=velocity.shape) * (rates * speeds)[:, None]
-        speeds = np.hypot(velocity[:, 0], velocity[:, 1])
-        limits = np.full(self.num_players + 1, p.player_speed_max)
-        limits[0] = p.ball_speed_max
-        too_fast = speeds > limits
-        if too_fast.any():
-            velocity[too_fast] *= (limits[too_fast] / speeds[too_fast])[:, None]
-            speeds = np.minimum(speeds, limits)
-        if self.caught_by >= 0:  # the goalie holds the ball: it moves with the goalie
-            velocity[0] = velocity[self.caught_by + 1]
-
+        p, n = self.params, self.num_players
+        if rng is None:
+            draws = self._no_noise
+        else:  # the same number of draws every cycle, whatever the players do
+            draws = rng.random((n + 1, 6))
+        self.caught_by, kicked = _actuate(
+            np.ascontiguousarray(actions, dtype=np.float64), self.position, self.velocity, self.body_angle,
+            self.stamina, self.effort, self.frozen, self.last_action_ok, self.goalies, self.caught_by, draws,
+            rng is not None, self._scalars, self._kicked)
+        self.kicked_by = [int(i) for i in self._kicked[:kicked]]
         # move inside pymunk, fine enough that nothing tunnels
+        position, velocity = self.position, self.velocity
+        speeds = np.sqrt((velocity * velocity).sum(axis=1))
         substeps = max(1, math.ceil(float(speeds.max()) / p.max_substep_distance))
+        ball_speed = float(speeds[0])
+        if ball_speed > p.post_substep_distance:
+            to_posts = np.abs(self.posts - position[0]).max(axis=1).min()
+            if to_posts < ball_speed + 0.5:  # a thin post needs finer steps than a player
+                substeps = max(substeps, math.ceil(ball_speed / p.post_substep_distance))
         self.substeps = substeps
-        for body, v in zip(self.bodies, velocity, strict=True):
-            body.velocity = (float(v[0]), float(v[1]))
+        bodies = self.bodies
+        for index in range(n + 1):
+            bodies[index].velocity = (velocity[index, 0], velocity[index, 1])
         dt = 1.0 / substeps
+        step = self.space.step
         for _ in range(substeps):
-            self.space.step(dt)
-        for index, body in enumerate(self.bodies):
-            x, y = body.position
-            vx, vy = body.velocity
-            position[index] = x, y
-            velocity[index] = vx, vy
-        velocity[0] *= p.ball_decay
-        velocity[1:] *= p.player_decay
-
-        # stamina (rcssserver's updateStamina, once a cycle)
-        self.stamina -= dash_cost
-        threshold = p.stamina_max
-        low_recovery = self.stamina <= p.recover_dec_thr * threshold
-        self.recovery[low_recovery] = np.maximum(p.recover_min, self.recovery[low_recovery] - p.recover_dec)
-        low_effort = self.stamina <= p.effort_dec_thr * threshold
-        self.effort[low_effort] = np.maximum(p.effort_min, self.effort[low_effort] - p.effort_dec)
-        high_effort = self.stamina >= p.effort_inc_thr * threshold
-        self.effort[high_effort] = np.minimum(1.0, self.effort[high_effort] + p.effort_inc)
-        self.stamina = np.minimum(p.stamina_max, self.stamina + self.recovery * p.stamina_inc_max)
+            step(dt)
+        for index in range(n + 1):
+            body = bodies[index]
+            position[index] = body.position
+            velocity[index] = body.velocity
+        _recover(velocity, self.stamina, self.effort, self.recovery, self._scalars)
 
     # -- derived facts -------------------------------------------------------------------------
     def ball_gaps(self) -> np.ndarray:
@@ -286,3 +179,176 @@ class World:
         post_distance = np.hypot(post_delta[..., 0], post_delta[..., 1])
         with_post = (post_distance <= p.player_size + p.goal_post_radius + tolerance).any(axis=1)
         return with_ball, with_player, with_post
+
+
+# -- compiled kernels --------------------------------------------------------------------------------
+_SCALARS = (
+    "min_dash_power", "max_power", "max_moment", "dash_power_rate", "side_dash_rate", "back_dash_rate",
+    "player_accel_max", "inertia_moment", "player_size", "ball_size", "kickable_margin", "kick_power_rate",
+    "kick_rand", "ball_speed_max", "ball_decay", "tackle_dist", "tackle_back_dist", "tackle_width",
+    "tackle_exponent", "tackle_cycles", "max_tackle_power", "tackle_power_rate", "catchable_area_l",
+    "catchable_area_w", "catch_probability", "ball_accel_max", "ball_rand", "player_rand", "player_speed_max",
+    "player_decay", "stamina_max", "recover_dec_thr", "recover_dec", "recover_min", "effort_dec_thr",
+    "effort_dec", "effort_inc_thr", "effort_inc", "stamina_inc_max", "effort_min",
+)
+(MIN_DASH, MAX_POWER, MAX_MOMENT, DASH_RATE, SIDE_RATE, BACK_RATE, PLAYER_ACCEL, INERTIA, PLAYER_SIZE,
+ BALL_SIZE, KICKABLE_MARGIN, KICK_RATE, KICK_RAND, BALL_SPEED_MAX, BALL_DECAY, TACKLE_DIST, TACKLE_BACK,
+ TACKLE_WIDTH, TACKLE_EXPONENT, TACKLE_CYCLES, TACKLE_POWER, TACKLE_RATE, CATCH_LENGTH, CATCH_WIDTH,
+ CATCH_PROBABILITY, BALL_ACCEL_MAX, BALL_RAND, PLAYER_RAND, PLAYER_SPEED_MAX, PLAYER_DECAY, STAMINA_MAX,
+ RECOVER_DEC_THR, RECOVER_DEC, RECOVER_MIN, EFFORT_DEC_THR, EFFORT_DEC, EFFORT_INC_THR, EFFORT_INC,
+ STAMINA_INC, EFFORT_MIN) = range(len(_SCALARS))
+
+_DASH, _TURN, _TACKLE, _KICK, _CATCH, _NOOP = (int(t) for t in ActionType)
+
+
+@njit(cache=True)
+def _wrap(degrees):
+    degrees = np.fmod(degrees, 360.0)
+    if degrees > 180.0:
+        degrees -= 360.0
+    elif degrees <= -180.0:
+        degrees += 360.0
+    return degrees
+
+
+@njit(cache=True)
+def _actuate(actions, position, velocity, body_angle, stamina, effort, frozen, last_ok, goalies, caught_by,
+             draws, noisy, c, kicked):
+    """rcssserver's actuators for every player, then u = v + a, noise and speed caps.
+    ``draws[k]`` are six uniform [0, 1) numbers for object k (ball first): kick noise, tackle, catch,
+    movement noise; returns the goalie holding
+    the ball (or -1) and how many players touched the ball (their indices in ``kicked``)."""
+    n = body_angle.shape[0]
+    ball_ax, ball_ay = 0.0, 0.0
+    ball_x, ball_y = position[0, 0], position[0, 1]
+    touched = 0
+    for i in range(n):
+        kind, power, direction = int(actions[i, 0]), actions[i, 1], actions[i, 2]
+        ok = True
+        cost = 0.0
+        if frozen[i] > 0:
+            frozen[i] -= 1
+            last_ok[i] = kind == _NOOP
+            continue
+        px, py = position[i + 1, 0], position[i + 1, 1]
+        r = draws[i + 1]
+        if kind == _DASH:
+            power = min(max(power, c[MIN_DASH]), c[MAX_POWER])
+            cost = power if power >= 0 else -2.0 * power
+            if cost > stamina[i]:  # not enough stamina: dash with what is left
+                power = stamina[i] if power >= 0 else -stamina[i] / 2.0
+                cost = stamina[i]
+            dash_direction = _wrap(direction)
+            if power < 0:  # a backward dash is a forward dash the other way
+                power, dash_direction = -power, _wrap(dash_direction + 180.0)
+            magnitude_direction = abs(dash_direction)
+            if magnitude_direction > 90.0:
+                rate = c[BACK_RATE] - (c[BACK_RATE] - c[SIDE_RATE]) * (1.0 - (magnitude_direction - 90.0) / 90.0)
+            else:
+                rate = c[SIDE_RATE] + (1.0 - c[SIDE_RATE]) * (1.0 - magnitude_direction / 90.0)
+            magnitude = min(effort[i] * power * c[DASH_RATE] * rate, c[PLAYER_ACCEL])
+            heading = math.radians(body_angle[i] + dash_direction)
+            velocity[i + 1, 0] += magnitude * math.cos(heading)
+            velocity[i + 1, 1] += magnitude * math.sin(heading)
+        elif kind == _TURN:
+            moment = min(max(direction, -c[MAX_MOMENT]), c[MAX_MOMENT])
+            speed = math.sqrt(velocity[i + 1, 0] ** 2 + velocity[i + 1, 1] ** 2)
+            body_angle[i] = _wrap(body_angle[i] + moment / (1.0 + c[INERTIA] * speed))
+        elif kind == _KICK:
+            dx, dy = ball_x - px, ball_y - py
+            gap = math.sqrt(dx * dx + dy * dy) - c[PLAYER_SIZE] - c[BALL_SIZE]
+            if gap <= c[KICKABLE_MARGIN] and caught_by < 0:
+                power = min(max(power, 0.0), c[MAX_POWER])
+                gap = max(gap, 0.0)
+                dir_diff = abs(_wrap(math.degrees(math.atan2(dy, dx)) - body_angle[i]))
+                magnitude = power * c[KICK_RATE] * (1.0 - 0.25 * dir_diff / 180.0 - 0.25 * gap / c[KICKABLE_MARGIN])
+                heading = math.radians(body_angle[i] + direction)
+                kx, ky = magnitude * math.cos(heading), magnitude * math.sin(heading)
+                if noisy and c[KICK_RAND] > 0:
+                    # rcssserver: the worse the position and the faster the ball, the noisier
+                    position_rate = 0.5 + 0.25 * (dir_diff / 180.0 + gap / c[KICKABLE_MARGIN])
+                    ball_speed = math.sqrt(velocity[0, 0] ** 2 + velocity[0, 1] ** 2)
+                    speed_rate = 0.5 + 0.5 * ball_speed / (c[BALL_SPEED_MAX] * c[BALL_DECAY])
+                    max_noise = c[KICK_RAND] * power / c[MAX_POWER] * (position_rate + speed_rate)
+                    noise_length, noise_angle = r[0] * max_noise, (2.0 * r[1] - 1.0) * math.pi
+                    kx += noise_length * math.cos(noise_angle)
+                    ky += noise_length * math.sin(noise_angle)
+                ball_ax += kx
+                ball_ay += ky
+                kicked[touched] = i
+                touched += 1
+            else:
+                ok = False
+        elif kind == _TACKLE:
+            frozen[i] = int(c[TACKLE_CYCLES])
+            dx, dy = ball_x - px, ball_y - py
+            body = math.radians(body_angle[i])
+            along = dx * math.cos(body) + dy * math.sin(body)
+            across = -dx * math.sin(body) + dy * math.cos(body)
+            reach = c[TACKLE_DIST] if along > 0 else c[TACKLE_BACK]
+            fail = 1.0
+            if reach > 0:
+                exponent = c[TACKLE_EXPONENT]
+                fail = (abs(along) / reach) ** exponent + (abs(across) / c[TACKLE_WIDTH]) ** exponent
+            # deterministic mode: a tackle succeeds when it is more likely than not
+            ok = fail < 1.0 and (r[2] >= fail if noisy else fail < 0.5)
+            if ok and caught_by < 0:
+                magnitude = c[TACKLE_POWER] * c[TACKLE_RATE] * (1.0 - 0.5 * abs(direction) / 180.0)
+                heading = math.radians(body_angle[i] + direction)
+                ball_ax += magnitude * math.cos(heading)
+                ball_ay += magnitude * math.sin(heading)
+                kicked[touched] = i
+                touched += 1
+        elif kind == _CATCH:
+            ok = False
+            if goalies[i]:
+                dx, dy = ball_x - px, ball_y - py
+                heading = math.radians(body_angle[i] + direction)
+                along = dx * math.cos(heading) + dy * math.sin(heading)
+                across = -dx * math.sin(heading) + dy * math.cos(heading)
+                if 0.0 <= along <= c[CATCH_LENGTH] and abs(across) <= c[CATCH_WIDTH] / 2:
+                    ok = (r[3] < c[CATCH_PROBABILITY]) if noisy else c[CATCH_PROBABILITY] > 0
+                if ok:
+                    caught_by = i
+                    kicked[touched] = i
+                    touched += 1
+        last_ok[i] = ok
+        stamina[i] -= cost
+    # the ball: accel clipped, then u = v + a (rcssserver's MPObject::_inc)
+    accel = math.sqrt(ball_ax * ball_ax + ball_ay * ball_ay)
+    if accel > c[BALL_ACCEL_MAX]:
+        ball_ax *= c[BALL_ACCEL_MAX] / accel
+        ball_ay *= c[BALL_ACCEL_MAX] / accel
+    velocity[0, 0] += ball_ax
+    velocity[0, 1] += ball_ay
+    for k in range(n + 1):
+        limit = c[BALL_SPEED_MAX] if k == 0 else c[PLAYER_SPEED_MAX]
+        rand = c[BALL_RAND] if k == 0 else c[PLAYER_RAND]
+        speed = math.sqrt(velocity[k, 0] ** 2 + velocity[k, 1] ** 2)
+        if noisy and rand > 0:  # rcssserver: uniform noise up to rand * speed on each axis
+            velocity[k, 0] += (2.0 * draws[k, 4] - 1.0) * rand * speed
+            velocity[k, 1] += (2.0 * draws[k, 5] - 1.0) * rand * speed
+            speed = math.sqrt(velocity[k, 0] ** 2 + velocity[k, 1] ** 2)
+        if speed > limit:
+            velocity[k, 0] *= limit / speed
+            velocity[k, 1] *= limit / speed
+    if caught_by >= 0:  # the goalie holds the ball: it moves with the goalie
+        velocity[0, 0], velocity[0, 1] = velocity[caught_by + 1, 0], velocity[caught_by + 1, 1]
+    return caught_by, touched
+
+
+@njit(cache=True)
+def _recover(velocity, stamina, effort, recovery, c):
+    """Decay once a cycle, and rcssserver's stamina recovery (updateStamina)."""
+    velocity[0, 0] *= c[BALL_DECAY]
+    velocity[0, 1] *= c[BALL_DECAY]
+    for i in range(stamina.shape[0]):
+        velocity[i + 1, 0] *= c[PLAYER_DECAY]
+        velocity[i + 1, 1] *= c[PLAYER_DECAY]
+        if stamina[i] <= c[RECOVER_DEC_THR] * c[STAMINA_MAX]:
+            recovery[i] = max(c[RECOVER_MIN], recovery[i] - c[RECOVER_DEC])
+        if stamina[i] <= c[EFFORT_DEC_THR] * c[STAMINA_MAX]:
+            effort[i] = max(c[EFFORT_MIN], effort[i] - c[EFFORT_DEC])
+        if stamina[i] >= c[EFFORT_INC_THR] * c[STAMINA_MAX]:
+            effort[i] = min(1.0, effort[i] + c[EFFORT_INC])
+        stamina[i] = min(c[STAMINA_MAX], stamina[i] + recovery[i] * c[STAMINA_INC])

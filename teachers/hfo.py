@@ -21,22 +21,21 @@ PITCH_CENTRE = F.LANDMARK_START + 3 * 6  # the "pitch centre" landmark
 
 
 class View:
-    """Readable accessors over one low-level vector (team frame: attacking x = +52.5)."""
+    """Readable accessors over one low-level vector (team frame: attacking x = +52.5). Positions
+    are numpy pairs; everything is computed from the vector alone."""
 
     def __init__(self, observation: np.ndarray, spec: SeatSpec):
-        self.o = observation
+        self.o = o = observation
         self.layout = F.LowLevelLayout(spec.teammates, spec.opponents)
+        self.body = math.degrees(math.atan2(o[F.SELF_BODY_SIN], o[F.SELF_BODY_COS]))
+        # own position, from the direction and distance of the pitch centre
+        heading = math.radians(self.body) + math.atan2(o[PITCH_CENTRE], o[PITCH_CENTRE + 1])
+        d = _distance(o[PITCH_CENTRE + 2])
+        self.position = np.array([-d * math.cos(heading), -d * math.sin(heading)])
 
     def angle(self, index: int) -> float:
         """Relative direction (degrees) of the (sin, cos) pair at ``index``."""
-        return F.angle_of(self.o[index], self.o[index + 1])
-
-    def distance(self, index: int) -> float:
-        return float(F.distance_from_proximity(self.o[index]))
-
-    @property
-    def body(self) -> float:
-        return F.angle_of(self.o[F.SELF_BODY_SIN], self.o[F.SELF_BODY_COS])
+        return math.degrees(math.atan2(self.o[index], self.o[index + 1]))
 
     @property
     def kickable(self) -> bool:
@@ -46,18 +45,11 @@ class View:
     def ball_known(self) -> bool:
         return self.o[F.BALL_POSITION_VALID] > 0
 
-    @property
-    def position(self) -> np.ndarray:
-        """Own position, from the direction and distance of the pitch centre."""
-        heading = math.radians(self.body + self.angle(PITCH_CENTRE))
-        d = self.distance(PITCH_CENTRE + 2)
-        return np.array([-d * math.cos(heading), -d * math.sin(heading)])
-
     def where(self, angle_index: int, proximity_index: int) -> np.ndarray:
         """Team-frame position of an object seen at the given angle pair and proximity."""
-        heading = math.radians(self.body + self.angle(angle_index))
-        d = self.distance(proximity_index)
-        return self.position + d * np.array([math.cos(heading), math.sin(heading)])
+        heading = math.radians(self.body) + math.atan2(self.o[angle_index], self.o[angle_index + 1])
+        d = _distance(self.o[proximity_index])
+        return self.position + (d * math.cos(heading), d * math.sin(heading))
 
     @property
     def ball(self) -> np.ndarray:
@@ -65,10 +57,12 @@ class View:
 
     @property
     def ball_velocity(self) -> np.ndarray:
-        if self.o[F.BALL_VELOCITY_VALID] <= 0:
+        o = self.o
+        if o[F.BALL_VELOCITY_VALID] <= 0:
             return np.zeros(2)
-        speed = float(F.denormalize(self.o[F.BALL_SPEED], *F.BALL_SPEED_RANGE))
-        return speed * np.array([self.o[F.BALL_VELOCITY_COS], self.o[F.BALL_VELOCITY_SIN]])
+        low, high = F.BALL_SPEED_RANGE
+        speed = low + (o[F.BALL_SPEED] + 1.0) * (high - low) / 2.0
+        return np.array([speed * o[F.BALL_VELOCITY_COS], speed * o[F.BALL_VELOCITY_SIN]])
 
     def players(self, group: str) -> list[np.ndarray]:
         """Known positions of teammates or opponents, closest first."""
@@ -82,10 +76,18 @@ class View:
             found.append(self.where(base, base + 2))
         return found
 
-    def direction_to(self, point: np.ndarray) -> float:
+    def direction_to(self, point) -> float:
         """Relative direction (degrees) from the body to a team-frame point."""
-        delta = point - self.position
-        return normalize_angle(math.degrees(math.atan2(delta[1], delta[0])) - self.body)
+        return normalize_angle(math.degrees(math.atan2(point[1] - self.position[1], point[0] - self.position[0]))
+                               - self.body)
+
+
+def _distance(proximity: float) -> float:
+    return (1.0 - (proximity + 1.0) / 2.0) * F.MAX_DISTANCE
+
+
+def _length(vector) -> float:
+    return math.hypot(vector[0], vector[1])
 
 
 class ThesisTeacher(Policy):
@@ -131,11 +133,11 @@ class StrongOffense(Policy):
         opponents = view.players("opponents")
         if view.kickable:
             goal = np.array([GOAL_X, 0.0])
-            if np.hypot(*(goal - me)) < self.shoot_distance:
+            if _length(goal - me) < self.shoot_distance:
                 return Kick(100.0, view.direction_to(self._open_corner(me, opponents)))
             mate = self._open_teammate(me, view.players("teammates"), opponents)
             if mate is not None:
-                distance = float(np.hypot(*(mate - me)))
+                distance = _length(mate - me)
                 return Kick(min(100.0, 25.0 + 3.0 * distance), view.direction_to(mate))
             return Kick(self.dribble_power, view.direction_to(self._dribble_target(me, opponents)))
         target = ball + 2.0 * view.ball_velocity  # meet the ball where it will be
@@ -153,27 +155,27 @@ class StrongOffense(Policy):
     @staticmethod
     def _dribble_target(me, opponents):
         goal = np.array([GOAL_X, 0.0])
-        direction = (goal - me) / max(1e-6, float(np.hypot(*(goal - me))))
+        direction = (goal - me) / max(1e-6, _length(goal - me))
         if opponents:
-            nearest = min(opponents, key=lambda o: float(np.hypot(*(o - me))))
+            nearest = min(opponents, key=lambda o: _length(o - me))
             offset = nearest - me
-            distance = float(np.hypot(*offset))
+            distance = _length(offset)
             if distance < 10.0 and float(np.dot(offset, direction)) > 0:
                 # sidestep: turn the dribble away from the defender
                 side = np.array([-direction[1], direction[0]])
                 sign = -1.0 if float(np.dot(offset, side)) > 0 else 1.0
                 direction = direction + sign * side * (1.2 - distance / 10.0)
-        return me + 6.0 * direction / max(1e-6, float(np.hypot(*direction)))
+        return me + 6.0 * direction / max(1e-6, _length(direction))
 
     @staticmethod
     def _open_teammate(me, mates, opponents):
         goal = np.array([GOAL_X, 0.0])
-        my_goal_distance = float(np.hypot(*(goal - me)))
+        my_goal_distance = _length(goal - me)
         best = None
         for mate in mates:
-            if float(np.hypot(*(goal - mate))) > my_goal_distance - 8.0:
+            if _length(goal - mate) > my_goal_distance - 8.0:
                 continue
-            blocked = any(float(np.hypot(*(o - mate))) < 4.0 for o in opponents)
+            blocked = any(_length(o - mate) < 4.0 for o in opponents)
             if not blocked:
                 best = mate if best is None or mate[0] > best[0] else best
         return best
@@ -198,7 +200,7 @@ class Goalie(Policy):
             return Turn(60.0)
         me, ball = view.position, view.ball
         ball_direction = view.direction_to(ball)
-        distance = float(np.hypot(*(ball - me)))
+        distance = _length(ball - me)
         if distance < F.MAX_DISTANCE and distance <= 1.3:
             return Catch(ball_direction)
         goal = np.array([-GOAL_X, 0.0])
@@ -206,10 +208,10 @@ class Goalie(Policy):
         if distance < self.intercept_distance:
             return Dash(100.0, view.direction_to(coming if distance > 3.0 else ball))
         to_ball = ball - goal
-        depth = min(self.max_depth, self.depth_fraction * float(np.hypot(*to_ball)))
-        target = goal + depth * to_ball / max(1e-6, float(np.hypot(*to_ball)))
+        depth = min(self.max_depth, self.depth_fraction * _length(to_ball))
+        target = goal + depth * to_ball / max(1e-6, _length(to_ball))
         target[1] = float(np.clip(target[1], -POST_Y, POST_Y))
-        gap = float(np.hypot(*(target - me)))
+        gap = _length(target - me)
         if gap < 0.4:
             return Turn(ball_direction) if abs(ball_direction) > 10 else Dash(0.0, 0.0)
         return Dash(100.0 if gap > 1.0 else 40.0, view.direction_to(target))
@@ -230,8 +232,8 @@ class Defender(Policy):
             # clear the ball away from the goal
             return Kick(100.0, view.direction_to(np.array([GOAL_X, float(np.sign(me[1]) or 1.0) * 30.0])))
         mates = view.players("teammates")
-        my_gap = float(np.hypot(*(ball - me)))
-        nearest = all(float(np.hypot(*(ball - m))) > my_gap for m in mates)
+        my_gap = _length(ball - me)
+        nearest = all(_length(ball - m) > my_gap for m in mates)
         if nearest or my_gap < 4.0:
             if my_gap < 1.8:
                 return Dash(100.0, view.direction_to(ball))
