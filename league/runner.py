@@ -1,0 +1,143 @@
+"""Running a tournament: schedule the missing trials, execute them, commit each batch.
+
+Crash safety: the store is the only state. A batch is committed in one transaction with its trials'
+(pairing, trial) keys, so after a kill (even SIGKILL) ``resume`` finds exactly the trials that are
+missing and plays them with the same seeds; a half-written batch is simply played again.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import sys
+import time
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+from tqdm import tqdm
+
+from league.executor import make_executor
+from league.store import Store, file_hash
+from league.tournament import Tournament
+from sim.params import ConfigError
+
+SHORT = {"GOAL": "goal", "CAPTURED_BY_DEFENSE": "captured", "OUT_OF_BOUNDS": "out", "OUT_OF_TIME": "time"}
+
+
+@dataclass
+class RunSummary:
+    tournament_id: int
+    store: Path
+    played: int  #: trials played by this run
+    total: int  #: trials stored now
+    seconds: float
+    failed_pairings: list[str]
+
+
+def _units(tournament: Tournament, store: Store, tournament_id: int, log_dir: str) -> tuple[list[dict], int]:
+    participants = {p.name: dataclasses.asdict(p) for p in tournament.participants}
+    hfo, server = dataclasses.asdict(tournament.hfo), dataclasses.asdict(tournament.server)
+    units, done_total = [], 0
+    for row in store.pairings(tournament_id):
+        done = store.done_trials(row["id"])
+        done_total += len(done)
+        if row["status"] != "PENDING":
+            continue
+        missing = [k for k in range(tournament.trials) if k not in done]
+        members = [*json.loads(row["offense_members"]), *json.loads(row["defense_members"])]
+        seats = [participants[name] for name in members]
+        remote = any(seat["kind"] == "remote" for seat in seats)
+        # a remote agent is one process: its pairing runs as one unit, not as parallel batches
+        size = len(missing) if remote else tournament.execution.batch
+        for start in range(0, len(missing), max(size, 1)):
+            chunk = missing[start:start + size]
+            unit = {"tournament": tournament.name, "pairing_id": row["id"],
+                    "pairing": f"{row['offense']} v {row['defense']}", "trials": chunk, "hfo": hfo,
+                    "server": server, "seats": seats, "log_path": None, "log_ref": None}
+            if tournament.match_logs:
+                relative = f"{log_dir}/p{row['id']:04d}/{chunk[0]:06d}-{chunk[-1]:06d}.npz"
+                unit["log_path"] = str(store.path.parent / relative)
+                unit["log_ref"] = relative
+            units.append(unit)
+    return units, done_total
+
+
+def run_tournament(tournament: Tournament, *, resume: bool = False, progress: bool = True,
+                   workers: int | None = None, backend: str | None = None) -> RunSummary:
+    """Run (or, with ``resume``, finish) a tournament into its store."""
+    started = time.perf_counter()
+    store = Store(tournament.store, create=True)
+    try:
+        existing = store.tournament(tournament.name)
+        if existing is not None and not resume:
+            raise ConfigError(f"{tournament.store} already holds tournament {tournament.name!r}: pass --resume to "
+                              "finish it, or remove the store to start again")
+        if existing is not None and existing["spec_hash"] != tournament.fingerprint_hash():
+            raise ConfigError(f"{tournament.source or tournament.name}: the tournament changed since its run began "
+                              f"(participants, HFO settings, seed or trials differ from {tournament.store}); "
+                              "resume needs the same file")
+        log_dir = os.path.relpath(tournament.log_dir, tournament.store.parent)
+        if existing is None:
+            hashes = {p.name: file_hash(p.source) for p in tournament.participants if p.kind == "checkpoint"}
+            tournament_id = store.create_tournament(tournament, hashes, log_dir)
+        else:
+            tournament_id = existing["id"]
+        units, done_before = _units(tournament, store, tournament_id, log_dir)
+        pairing_names = {row["id"]: f"{row['offense']} v {row['defense']}" for row in store.pairings(tournament_id)}
+        remaining = Counter(unit["pairing_id"] for unit in units)
+        total = tournament.trials * len(pairing_names)
+        counts = Counter(row["outcome"] for row in store.trials(tournament_id))
+        failed: dict[int, str] = {}
+        played = 0
+        executor = make_executor(backend or tournament.execution.backend,
+                                 tournament.execution.workers if workers is None else workers,
+                                 tournament.execution.ray_address)
+        with tqdm(total=total, initial=done_before, unit="trial", disable=not progress or None, file=sys.stderr,
+                  desc=tournament.name, smoothing=0.1) as bar:
+            bar.set_postfix_str(_counts_text(counts))
+            for result in executor.run(units):
+                pairing_id = result["pairing_id"]
+                remaining[pairing_id] -= 1
+                with store.transaction():
+                    if pairing_id in failed:
+                        pass  # the pairing already failed: later batches are not counted
+                    elif result["failure"] is not None:
+                        failure = result["failure"]
+                        participant = failure["participant"] or "?"
+                        store.add_status(pairing_id, participant, failure["status"], failure["detail"])
+                        store.set_pairing_status(pairing_id, failure["status"], f"{participant}: {failure['detail']}")
+                        failed[pairing_id] = failure["status"]
+                        bar.write(f"{pairing_names[pairing_id]}: {participant} {failure['status']}: "
+                                  f"{failure['detail'].splitlines()[0]} (pairing skipped)")
+                    else:
+                        added = store.add_trials(pairing_id, result["rows"])
+                        for status in result["statuses"]:
+                            store.add_status(pairing_id, status["participant"], status["status"], status["detail"],
+                                             seat=status["seat"], trial=status["trial"])
+                        if remaining[pairing_id] == 0:
+                            store.set_pairing_status(pairing_id, "DONE")
+                        played += added
+                        counts.update(row["outcome"] for row in result["rows"])
+                        bar.update(added)
+                bar.set_postfix_str(_counts_text(counts))
+        # pairings with nothing left to play (already complete when resuming) are done too
+        with store.transaction():
+            for row in store.pairings(tournament_id):
+                if row["status"] == "PENDING" and len(store.done_trials(row["id"])) == tournament.trials:
+                    store.set_pairing_status(row["id"], "DONE")
+        store.finish_tournament(tournament_id)
+        stored = len(store.trials(tournament_id))
+    finally:
+        store.close()
+    return RunSummary(tournament_id=tournament_id, store=tournament.store, played=played, total=stored,
+                      seconds=time.perf_counter() - started,
+                      failed_pairings=[pairing_names[p] for p in failed])
+
+
+def _counts_text(counts: Counter) -> str:
+    return " ".join(f"{short}={counts.get(name, 0)}" for name, short in SHORT.items())
+
+
+__all__ = ["RunSummary", "run_tournament"]

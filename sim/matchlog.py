@@ -1,0 +1,252 @@
+"""Match logs: every trial kept as the source of truth for replays, in a versioned format of ours.
+
+A match log file is a compressed ``.npz`` holding one or more trials of one line-up. Its
+``header`` entry is UTF-8 JSON::
+
+    {"format": "touchline-matchlog", "schema_version": 1, "writer": {"touchline": ..., "rerun_sdk": ...},
+     "hfo": {HFOConfig fields}, "server": {ServerParams fields},
+     "seats": [{"team", "unum", "goalie", "policy"}, ...],
+     "trials": [{"trial", "seed", "outcome", "cycles", "scorer", "last_touch", "invalid_actions": [per seat],
+                 "events": [[cycle, text], ...], "state_digest": sha256 hex}, ...]}
+
+and, per trial ``k``, arrays named ``t{k}.<name>``:
+
+- ``actions``  (cycles, seats, 3) float64: the sanitized command each seat executed each cycle;
+- ``ball``     (cycles + 1, 4) float32: ball x, y, vx, vy after each cycle (row 0: the placement);
+- ``players``  (cycles + 1, seats, 4) float32: player x, y, vx, vy;
+- ``body``     (cycles + 1, seats) float32: body angles in degrees;
+- ``stamina``  (cycles + 1, seats) float32.
+
+Re-simulation needs only the header and ``actions``: ``HFOGame.reset(seed)`` and
+``step_commands(actions[t])`` reproduce the trial, and ``state_digest`` (a SHA-256 over the float64
+state after every cycle) proves it bit for bit. The float32 arrays are for re-rendering.
+Schema changes bump ``SCHEMA_VERSION``; readers refuse versions they do not know.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+import json
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+from sim.actions import sanitize
+from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord, _safe_act
+from sim.params import ConfigError, ServerParams
+from sim.policy import Policy
+
+FORMAT = "touchline-matchlog"
+SCHEMA_VERSION = 1
+
+
+def _package_version(name: str) -> str | None:
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return None
+
+
+@dataclass
+class TrialLog:
+    """One trial as played: its record, per-seat invalid-action counts, events and arrays."""
+
+    record: TrialRecord
+    invalid_actions: list[int]
+    events: list[tuple[int, str]] = field(default_factory=list)
+    state_digest: str = ""
+    arrays: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+
+
+class _Recorder:
+    """Collects the state after every cycle with as few allocations as possible."""
+
+    def __init__(self, game: HFOGame, keep_arrays: bool):
+        self.keep = keep_arrays
+        self.digest = hashlib.sha256()
+        self.states: list[np.ndarray] = []
+        self.actions: list[np.ndarray] = []
+        self.add(game, None)
+
+    def add(self, game: HFOGame, commands: np.ndarray | None) -> None:
+        world = game.world
+        # one float64 row per cycle: positions, velocities, body angles, stamina
+        state = np.concatenate((world.position.ravel(), world.velocity.ravel(), world.body_angle, world.stamina))
+        self.digest.update(state.tobytes())
+        if self.keep:
+            self.states.append(state)
+            if commands is not None:
+                self.actions.append(commands)
+
+    def arrays(self, seats: int) -> dict[str, np.ndarray]:
+        if not self.keep:
+            return {}
+        states = np.stack(self.states)
+        bodies = seats + 1
+        position = states[:, : 2 * bodies].reshape(-1, bodies, 2)
+        velocity = states[:, 2 * bodies: 4 * bodies].reshape(-1, bodies, 2)
+        body = states[:, 4 * bodies: 4 * bodies + seats]
+        stamina = states[:, 4 * bodies + seats:]
+        return {
+            "actions": np.stack(self.actions) if self.actions else np.zeros((0, seats, 3)),
+            "ball": np.concatenate((position[:, 0], velocity[:, 0]), axis=1).astype(np.float32),
+            "players": np.concatenate((position[:, 1:], velocity[:, 1:]), axis=2).astype(np.float32),
+            "body": body.astype(np.float32),
+            "stamina": stamina.astype(np.float32),
+        }
+
+
+def play_trials(
+    config: HFOConfig,
+    policies: Sequence[Policy],
+    trials: Sequence[int],
+    *,
+    params: ServerParams | None = None,
+    keep_arrays: bool = True,
+    game: HFOGame | None = None,
+) -> list[TrialLog]:
+    """Play the given trial indices of ``config`` exactly as ``sim.hfo.run_trials`` does (same
+    seeds, same policy resets, same outcomes), keeping what a match log needs."""
+    from sim.hfo import trial_seed
+
+    if len(policies) != config.num_players:
+        raise ValueError(f"{config.offense}v{config.defense} needs {config.num_players} policies, got {len(policies)}")
+    game = game or HFOGame(config, params)
+    seats = config.num_players
+    logs = []
+    for trial in trials:
+        seed = trial_seed(config.seed, trial)
+        observations = game.reset(seed)
+        for index, (policy, spec) in enumerate(zip(policies, game.specs, strict=True)):
+            policy.reset(spec, seed=seed + index)
+        recorder = _Recorder(game, keep_arrays)
+        events: list[tuple[int, str]] = []
+        commands = np.empty((seats, 3))
+        status = Outcome.IN_GAME
+        while status == Outcome.IN_GAME:
+            commands = np.empty((seats, 3))
+            for index, (policy, observation) in enumerate(zip(policies, observations, strict=True)):
+                clean, reason = sanitize(_safe_act(policy, observation))
+                game.last_invalid[index] = reason
+                if reason is not None:
+                    game.invalid_actions[index] += 1
+                commands[index] = clean
+            result = game.step_commands(commands)
+            observations, status = result.observations, result.status
+            recorder.add(game, commands)
+            for text in result.events:
+                events.append((game.cycle, text))
+        logs.append(TrialLog(record=game.record(trial, seed), invalid_actions=list(game.invalid_actions),
+                             events=events, state_digest=recorder.digest.hexdigest(),
+                             arrays=recorder.arrays(seats)))
+    return logs
+
+
+def resimulate(config: HFOConfig, params: ServerParams, seed: int, actions: np.ndarray) -> tuple[TrialRecord, str]:
+    """Replay stored commands from a trial's seed; returns the record and the state digest."""
+    game = HFOGame(config, params)
+    game.reset(seed)
+    recorder = _Recorder(game, keep_arrays=False)
+    for commands in actions:
+        if game.status != Outcome.IN_GAME:
+            break
+        game.step_commands(np.asarray(commands, dtype=np.float64))
+        recorder.add(game, None)
+    return game.record(-1, seed), recorder.digest.hexdigest()
+
+
+# -- files ------------------------------------------------------------------------------------------
+def write(path: str | Path, config: HFOConfig, params: ServerParams, seat_policies: Sequence[str],
+          logs: Sequence[TrialLog], extra: dict | None = None) -> Path:
+    """Write trials to a match log file atomically (a temporary file, then a rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    seats = [{"team": spec.team, "unum": spec.unum, "goalie": spec.goalie, "policy": name}
+             for spec, name in zip(config.seat_specs(), seat_policies, strict=True)]
+    header = {
+        "format": FORMAT, "schema_version": SCHEMA_VERSION,
+        "writer": {"touchline": _package_version("touchline"), "rerun_sdk": _package_version("rerun-sdk")},
+        "hfo": dataclasses.asdict(config), "server": dataclasses.asdict(params), "seats": seats,
+        "trials": [], **(extra or {}),
+    }
+    arrays: dict[str, np.ndarray] = {}
+    for log in logs:
+        entry = log.record.summary()
+        entry.update(invalid_actions=log.invalid_actions, events=[list(e) for e in log.events],
+                     state_digest=log.state_digest)
+        header["trials"].append(entry)
+        for name, array in log.arrays.items():
+            arrays[f"t{log.record.trial}.{name}"] = array
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8), **arrays)
+    temporary = path.with_name(path.name + f".tmp{os.getpid()}")
+    temporary.write_bytes(buffer.getvalue())
+    os.replace(temporary, path)
+    return path
+
+
+@dataclass
+class StoredTrial:
+    """One trial read back from a match log."""
+
+    header: dict
+    info: dict
+    arrays: dict[str, np.ndarray]
+
+    @property
+    def config(self) -> HFOConfig:
+        return HFOConfig(**self.header["hfo"])
+
+    @property
+    def params(self) -> ServerParams:
+        return ServerParams(**self.header["server"])
+
+
+class MatchLog:
+    """A match log file opened for reading: ``header``, ``trials`` (their numbers), ``trial(k)``."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        try:
+            self._npz = np.load(self.path, allow_pickle=False)
+            self.header = json.loads(self._npz["header"].tobytes().decode())
+        except FileNotFoundError as error:
+            raise ConfigError(f"{self.path}: no such match log") from error
+        except (OSError, ValueError, KeyError) as error:
+            raise ConfigError(f"{self.path}: not a Touchline match log ({error})") from error
+        if self.header.get("format") != FORMAT:
+            raise ConfigError(f"{self.path}: not a Touchline match log (format {self.header.get('format')!r})")
+        version = self.header.get("schema_version")
+        if version != SCHEMA_VERSION:
+            raise ConfigError(f"{self.path}: match log schema version {version}; this Touchline reads "
+                              f"version {SCHEMA_VERSION}")
+        self._info = {entry["trial"]: entry for entry in self.header["trials"]}
+
+    @property
+    def trials(self) -> list[int]:
+        return list(self._info)
+
+    def trial(self, number: int) -> StoredTrial:
+        if number not in self._info:
+            raise ConfigError(f"{self.path}: no trial {number} (it holds {', '.join(map(str, self._info))})")
+        prefix = f"t{number}."
+        arrays = {name[len(prefix):]: self._npz[name] for name in self._npz.files if name.startswith(prefix)}
+        return StoredTrial(self.header, self._info[number], arrays)
+
+    def close(self) -> None:
+        self._npz.close()
+
+    def __enter__(self) -> MatchLog:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+__all__ = ["FORMAT", "SCHEMA_VERSION", "MatchLog", "StoredTrial", "TrialLog", "play_trials", "resimulate", "write"]
