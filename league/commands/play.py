@@ -1,0 +1,68 @@
+"""``touchline play``: connect a policy to a running server as a network agent."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import sys
+from pathlib import Path
+
+import teachers
+from agents.client import Client, JoinError
+from sim.server import DEFAULT_ENDPOINT
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--policy", required=True, help="built-in name (teacher, goalie, ...) or module:Class")
+    parser.add_argument("--connect", action="append", metavar="ENDPOINT",
+                        help=f"the server's (or a router's) zenoh endpoint (default {DEFAULT_ENDPOINT})")
+    parser.add_argument("--team", choices=("offense", "defense", "base_left", "base_right"),
+                        help="the team to play for (base_left/base_right: HFO's names)")
+    parser.add_argument("--role", choices=("player", "goalie", "any"), help="ask for the goalie or a field player")
+    parser.add_argument("--unum", type=int, help="preferred uniform number")
+    parser.add_argument("--server", default="touchline", help="server name in the keys")
+    parser.add_argument("--match", default="match", help="match name in the keys")
+    parser.add_argument("--name", help="the agent's name in the server's logs (default: the policy name)")
+    parser.add_argument("--token-file", metavar="FILE", help="keep the seat token here; if the file exists, rejoin "
+                        "the seat it names (after a crash)")
+    parser.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the server to come up")
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        policy = teachers.make(args.policy)
+    except ValueError as error:
+        print(f"touchline play: {error}", file=sys.stderr)
+        return 2
+    token_path = Path(args.token_file) if args.token_file else None
+    token = token_path.read_text().strip() if token_path and token_path.exists() else None
+    team = {"base_left": "offense", "base_right": "defense"}.get(args.team, args.team)
+    client = Client(args.connect or [DEFAULT_ENDPOINT], server=args.server, match=args.match, team=team,
+                    role=args.role, unum=args.unum, token=token, name=args.name or args.policy, wait_s=args.wait)
+    signal.signal(signal.SIGTERM, _interrupt)  # leave cleanly: close the session, drop the token
+    try:
+        seat = client.join()
+        if token_path is not None:
+            token_path.write_text(seat.token)
+            os.chmod(token_path, 0o600)
+        print(f"touchline play: {'rejoined' if token else 'joined'} seat {seat.index}: {seat.team} {seat.unum}"
+              f"{' (goalie)' if seat.goalie else ''}, {seat.spec.observation_size} {seat.spec.features}-level "
+              "features", flush=True)
+        results = client.play(policy)
+        counts: dict[str, int] = {}
+        for result in results:
+            counts[result["status"]] = counts.get(result["status"], 0) + 1
+        late = client.error_counts.get("late", 0)
+        print(f"touchline play: {getattr(client, 'end_reason', 'ended')}; {len(results)} trials here: "
+              f"{', '.join(f'{k} {v}' for k, v in sorted(counts.items())) or 'none'}; late actions: {late}", flush=True)
+        return 0
+    except JoinError as error:
+        print(f"touchline play: {error}", file=sys.stderr)
+        return 1
+    finally:
+        client.close()

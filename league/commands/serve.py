@@ -1,0 +1,154 @@
+"""``touchline serve``: run an HFO session whose remote seats are played by network agents.
+
+The config file has ``[hfo]`` (HFO's options), ``[server]`` (physics), ``[serve]`` (names, mode,
+deadlines, endpoints: ``sim.server.ServeOptions``) and ``[seats]``::
+
+    [seats]
+    offense = ["remote"]          # one entry per offense player: "remote" or a policy name
+    defense = ["goalie"]          # the first defender is the goalie
+    fallback = "noop"             # who plays a remote seat whose agent is gone: "noop" or a policy
+
+See examples/serve_1v1.toml and docs/PROTOCOL.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import signal
+import sys
+import time
+from collections import Counter
+
+import numpy as np
+
+import teachers
+from league.stats import format_table, wilson_interval
+from sim.hfo import OUTCOMES, HFOConfig, TrialRecord
+from sim.params import ConfigError, ServerParams, load_toml
+from sim.server import MatchServer, ServeOptions
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--config", required=True, help="TOML file with [hfo], [server], [serve] and [seats]")
+    parser.add_argument("--listen", action="append", metavar="ENDPOINT",
+                        help="zenoh endpoint to listen on (repeatable; default tcp/127.0.0.1:7450, loopback only)")
+    parser.add_argument("--connect", action="append", metavar="ENDPOINT",
+                        help="zenoh endpoint to connect to, e.g. a router tcp/10.0.0.5:7447 (repeatable)")
+    parser.add_argument("--server", help="server name in the keys (default from [serve], else 'touchline')")
+    parser.add_argument("--match", help="match name in the keys (default from [serve], else 'match')")
+    parser.add_argument("--mode", choices=("sync", "realtime"), help="override [serve] mode")
+    parser.add_argument("--deadline-ms", type=float, help="sync mode: longest wait for an action")
+    parser.add_argument("--trials", type=int, help="override [hfo] trials")
+    parser.add_argument("--seed", type=int, help="override [hfo] seed")
+    parser.add_argument("--results", metavar="FILE", help="append one JSON line per trial as trials end")
+    parser.add_argument("--trajectories", metavar="FILE.npz", help="save every trial's trajectory at the end")
+    parser.add_argument("--quiet", action="store_true", help="no per-event log lines on stderr")
+
+
+def load_session(path: str) -> tuple[HFOConfig, ServerParams, ServeOptions, list[str], str]:
+    """Read a serve config: (hfo config, physics, serve options, one seat name per player, fallback)."""
+    data = load_toml(path)
+    seats = data.get("seats", {})
+    if not isinstance(seats, dict):
+        raise ConfigError("[seats] must be a table")
+    unknown = sorted(set(seats) - {"offense", "defense", "fallback"})
+    if unknown:
+        raise ConfigError(f"[seats] unknown option(s): {', '.join(unknown)}")
+    hfo = dict(data.get("hfo", {}))
+    names = {}
+    for team, default in (("offense", ["remote"]), ("defense", ["goalie"])):
+        value = seats.get(team, default)
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise ConfigError(f"[seats] {team} must be a list of names (\"remote\" or a policy), got {value!r}")
+        if team in hfo and hfo[team] != len(value):
+            raise ConfigError(f"[hfo] {team} = {hfo[team]} but [seats] {team} names {len(value)} seats")
+        hfo[team] = len(value)
+        names[team] = value
+    fallback = seats.get("fallback", "noop")
+    if not isinstance(fallback, str):
+        raise ConfigError(f"[seats] fallback must be a policy name or \"noop\", got {fallback!r}")
+    config = HFOConfig.from_mapping(hfo)
+    options = ServeOptions.from_mapping(data.get("serve", {}))
+    params = ServerParams.from_mapping(data.get("server", {}))
+    return config, params, options, names["offense"] + names["defense"], fallback
+
+
+def _summary(counts: Counter, cycles: int) -> dict:
+    total = sum(counts.values())
+    outcomes = {}
+    for outcome in OUTCOMES:
+        low, high = wilson_interval(counts[outcome.name], total)
+        outcomes[outcome.name] = {"count": counts[outcome.name], "rate": counts[outcome.name] / total if total else 0.0,
+                                  "ci95": [low, high]}
+    return {"trials": total, "mean_cycles": cycles / total if total else 0.0, "outcomes": outcomes}
+
+
+def run(args: argparse.Namespace) -> int:
+    config, params, options, names, fallback_name = load_session(args.config)
+    config = config.replace(**{k: v for k, v in (("trials", args.trials), ("seed", args.seed)) if v is not None})
+    options = options.replace(server=args.server, match=args.match, mode=args.mode, deadline_ms=args.deadline_ms,
+                              listen=tuple(args.listen) if args.listen else None,
+                              connect=tuple(args.connect) if args.connect else None)
+    if args.connect and not args.listen:
+        options = options.replace(listen=())  # a client of a router listens nowhere itself
+    try:
+        seats = [None if name == "remote" else teachers.make(name) for name in names]
+        fallback = {i: teachers.make(fallback_name) for i, name in enumerate(names)
+                    if name == "remote" and fallback_name != "noop"}
+    except ValueError as error:
+        print(f"touchline serve: {error}", file=sys.stderr)
+        return 2
+    if not args.quiet:
+        logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s", stream=sys.stderr)
+
+    counts: Counter = Counter()
+    totals = {"cycles": 0}
+    results = open(args.results, "a", encoding="utf-8") if args.results else None
+    trajectories: dict[str, np.ndarray] = {}
+
+    def on_trial(record: TrialRecord) -> None:
+        counts[record.outcome.name] += 1
+        totals["cycles"] += record.cycles
+        if results is not None:
+            results.write(json.dumps(record.summary()) + "\n")
+            results.flush()
+        if record.trajectory is not None:
+            trajectories.update({f"trial{record.trial}/{key}": value for key, value in record.trajectory.items()})
+
+    server = MatchServer(config, seats, params=params, options=options, fallback=fallback, on_trial=on_trial,
+                         record_trajectories=bool(args.trajectories), keep_records=False)
+    try:
+        server.open()
+    except Exception as error:  # a taken port, a bad endpoint
+        print(f"touchline serve: cannot open zenoh on {', '.join(options.listen or options.connect)}: {error}",
+              file=sys.stderr)
+        return 1
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda number, frame: server.stop(f"server shutdown ({signal.Signals(number).name})"))
+    remote = [f"{s.team} {s.unum}{' (goalie)' if s.goalie else ''}" for s in server.remote_seats]
+    where = ", ".join(options.listen) if options.listen else "nowhere (connected to " + ", ".join(options.connect) + ")"
+    print(f"touchline serve: listening on {where}; keys {server.keys.base}/...", flush=True)
+    print(f"touchline serve: ready: HFO {config.offense}v{config.defense}, {config.trials} trials, seed {config.seed}, "
+          f"{options.mode} mode; remote seats: {', '.join(remote) or 'none'}", flush=True)
+    started = time.perf_counter()
+    try:
+        server.run()
+    finally:
+        server.close()
+        if results is not None:
+            results.close()
+    elapsed = time.perf_counter() - started
+    if args.trajectories:
+        np.savez_compressed(args.trajectories, **trajectories)
+    label = "+".join(names)
+    print(f"HFO {config.offense}v{config.defense}, {server.trials_played} trials, seed {config.seed} "
+          f"({elapsed:.1f} s, {totals['cycles'] / max(elapsed, 1e-9):.0f} cycles/s)")
+    print(format_table([(label, _summary(counts, totals["cycles"]))]))
+    errors = {f"seat {s['seat']}": s["errors"] for s in server.status()["seats"] if s["errors"]}
+    if errors:
+        print(f"refused messages: {json.dumps(errors)}")
+    if server.stop_reason:
+        print(f"touchline serve: stopped early: {server.stop_reason}")
+    return 0

@@ -1,0 +1,712 @@
+"""The match server: HFO trials whose seats are local policies or network agents over Eclipse Zenoh.
+
+A ``MatchServer`` steps an ``HFOGame`` exactly as ``sim.hfo.run_trials`` does (trial ``i`` seeded
+``trial_seed(config.seed, i)``, every policy reset with ``seed = trial_seed + seat_index``), so a
+session whose remote agents run the same policies gives the same outcomes and trajectories as an
+in-process run. The wire protocol (keys, JSON messages, the join handshake, errors, deadlines) is
+documented in docs/PROTOCOL.md; this docstring documents the Python API.
+
+Python API (for the league and for tests)::
+
+    from sim.hfo import HFOConfig
+    from sim.server import MatchServer, ServeOptions
+    import teachers
+
+    config = HFOConfig(offense=1, defense=1, trials=20, seed=7)
+    seats = [None, teachers.make("goalie")]       # None: a remote seat, a policy: a local seat
+    options = ServeOptions(server="lab", match="m1", listen=("tcp/127.0.0.1:7450",))
+    with MatchServer(config, seats, options=options, record_trajectories=True,
+                     sink=lambda cycle: None, on_trial=print) as server:
+        server.wait_for_seats(timeout=60)        # optional: run() waits for them too
+        records = server.run()                   # list[TrialRecord], as run_trials returns
+
+- ``seats``: one entry per player, offense first then defense (the first defender is the goalie);
+  ``None`` marks a remote seat, anything with ``act``/``reset`` is a local policy called in-process.
+- ``fallback``: ``{seat_index: policy}`` for remote seats whose agent is gone (default: NOOP).
+- ``sink(cycle_record)``: called after every cycle with a dict ``{"trial", "cycle", "status",
+  "events", "actions" (n, 3) array, "late" (seat indices), "ball", "ball_velocity", "players",
+  "player_velocities", "body_angles", "stamina"}`` (arrays are copies: keep them); the live Rerun
+  streamer plugs in here. The same record goes to the monitor key when someone subscribes to it.
+- ``on_trial(record)`` and ``on_event(event_dict)``: called as trials end and agents come and go.
+- ``run(trials=None)`` plays ``config.trials`` (or ``trials``) trials from ``first_trial`` and
+  returns their records (``keep_records=False`` keeps none: for endless sessions). ``stop(reason)``
+  may be called from any thread or a signal handler: the current trial is abandoned, agents are told.
+- ``status()`` returns seats, connection state, per-seat error counts and the current cycle.
+
+Threads: zenoh delivers actions on its own threads; they are validated there (bad input is answered
+on the seat's error key and never reaches the game) and the main thread is woken once a cycle when
+every connected remote seat has acted. Nothing is queried per cycle; publishers are declared once.
+"""
+
+from __future__ import annotations
+
+import hmac
+import json
+import logging
+import math
+import secrets
+import threading
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import zenoh
+
+from sim.actions import NOOP, ActionType, sanitize
+from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord, _safe_act, _Trajectory, trial_seed
+from sim.params import ConfigError, ServerParams, _from_mapping
+from sim.policy import Policy
+
+PROTOCOL_VERSION = 1
+DEFAULT_ENDPOINT = "tcp/127.0.0.1:7450"
+KEY_ROOT = "touchline"
+MODES = ("sync", "realtime")
+ACTION_NAMES = {kind.name: int(kind) for kind in ActionType}
+ACTION_FIELDS = {"trial", "cycle", "token", "action"}
+
+log = logging.getLogger("touchline.server")
+
+
+# -- configuration --------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ServeOptions:
+    """The ``[serve]`` table of a server config."""
+
+    server: str = "touchline"  #: server name, the second part of every key
+    match: str = "match"  #: match name, the third part of every key
+    mode: str = "sync"  #: "sync": a cycle runs when every seat acted or the deadline passed; "realtime"
+    deadline_ms: float = 1000.0  #: sync mode: the longest wait for an action
+    cycle_ms: float = 100.0  #: realtime mode: the cycle length
+    max_message_bytes: int = 4096  #: larger action messages are refused unread
+    max_messages_per_cycle: int = 16  #: more messages on one seat's key in one cycle are a flood
+    listen: tuple = (DEFAULT_ENDPOINT,)  #: zenoh endpoints to listen on
+    connect: tuple = ()  #: zenoh endpoints (routers, peers) to connect to
+
+    def __post_init__(self):
+        problems = []
+        for name in ("server", "match"):
+            value = getattr(self, name)
+            if not value or any(c in value for c in "/*$?#@ ") or not value.isprintable():
+                problems.append(f"{name} must be a non-empty name without / * $ ? # @ or spaces, got {value!r}")
+        if self.mode not in MODES:
+            problems.append(f"mode must be one of {MODES}, got {self.mode!r}")
+        if not self.deadline_ms > 0 or not self.cycle_ms > 0:
+            problems.append("deadline_ms and cycle_ms must be > 0")
+        if self.max_message_bytes < 64 or self.max_messages_per_cycle < 1:
+            problems.append("max_message_bytes must be >= 64 and max_messages_per_cycle >= 1")
+        for name in ("listen", "connect"):
+            value = getattr(self, name)
+            if isinstance(value, str) or not all(isinstance(v, str) and "/" in v for v in value):
+                problems.append(f"{name} must be a list of zenoh endpoints like 'tcp/127.0.0.1:7450'")
+        if problems:
+            raise ConfigError("[serve] " + "; ".join(problems))
+        object.__setattr__(self, "listen", tuple(self.listen))
+        object.__setattr__(self, "connect", tuple(self.connect))
+
+    @classmethod
+    def from_mapping(cls, values: dict) -> ServeOptions:
+        return _from_mapping(cls, values, "serve")
+
+    def replace(self, **changes) -> ServeOptions:
+        values = asdict(self)
+        values.update({key: value for key, value in changes.items() if value is not None})
+        return ServeOptions(**values)
+
+
+def zenoh_config(*, listen: Sequence[str] = (), connect: Sequence[str] = (), mode: str | None = None) -> zenoh.Config:
+    """A zenoh config that opens nothing but the given endpoints: multicast scouting off, so no UDP
+    socket and nothing off the machine unless an endpoint says so. ``mode`` defaults to "peer"
+    when listening and "client" otherwise."""
+    config = zenoh.Config()
+    config.insert_json5("mode", json.dumps(mode or ("peer" if listen else "client")))
+    config.insert_json5("scouting/multicast/enabled", "false")
+    config.insert_json5("listen/endpoints", json.dumps(list(listen)))
+    config.insert_json5("connect/endpoints", json.dumps(list(connect)))
+    return config
+
+
+class Keys:
+    """The key expressions of one match (docs/PROTOCOL.md, "Keys")."""
+
+    def __init__(self, server: str, match: str):
+        self.base = f"{KEY_ROOT}/{server}/{match}"
+        self.join = f"{self.base}/join"
+        self.status = f"{self.base}/status"
+        self.events = f"{self.base}/events"
+        self.monitor = f"{self.base}/monitor"
+        self.server_alive = f"{self.base}/alive/server"
+        self.agents_alive = f"{self.base}/alive/agent"
+
+    def seat(self, index: int) -> str:
+        return f"{self.base}/seat/{index}"
+
+    def observation(self, index: int) -> str:
+        return f"{self.seat(index)}/obs"
+
+    def action(self, index: int) -> str:
+        return f"{self.seat(index)}/act"
+
+    def error(self, index: int) -> str:
+        return f"{self.seat(index)}/error"
+
+    def agent_alive(self, index: int, presence: str) -> str:
+        return f"{self.agents_alive}/{index}/{presence}"
+
+
+# -- input checking ---------------------------------------------------------------------------------
+class BadMessage(Exception):
+    """An action message the server refuses; ``code`` is the machine-readable error name."""
+
+    def __init__(self, code: str, detail: str):
+        super().__init__(detail)
+        self.code = code
+        self.detail = detail
+
+
+def _reject_constant(name: str):
+    raise BadMessage("not_finite", f"{name} is not a number JSON allows (NaN and infinities are refused)")
+
+
+def decode_json(payload: bytes) -> object:
+    """Parse a message: bytes that are not UTF-8 JSON raise ``BadMessage('not_json')``."""
+    try:
+        text = payload.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise BadMessage("not_json", f"message is not UTF-8 text: {error}") from None
+    try:
+        return json.loads(text, parse_constant=_reject_constant)
+    except BadMessage:
+        raise
+    except (ValueError, RecursionError) as error:
+        raise BadMessage("not_json", f"message is not JSON: {error}") from None
+
+
+def _integer(message: dict, name: str) -> int:
+    value = message[name]
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise BadMessage("wrong_type", f"'{name}' must be an integer, got {type(value).__name__} {value!r:.40}")
+    return value
+
+
+def parse_action(value) -> list:
+    """The ``action`` field: ``[type, power, direction]`` (power and direction optional), type an
+    integer 0..5 or its name. Returns ``[type, power, direction]`` with the numbers as sent."""
+    if isinstance(value, (int, str)) and not isinstance(value, bool):
+        value = [value]
+    if not isinstance(value, list) or not 1 <= len(value) <= 3:
+        raise BadMessage("wrong_type", f"'action' must be a list [type, power, direction], got {value!r:.60}")
+    kind = value[0]
+    if isinstance(kind, str):
+        if kind.upper() not in ACTION_NAMES:
+            raise BadMessage("unknown_action", f"unknown action type {kind!r:.40}; known: {', '.join(ACTION_NAMES)}")
+        kind = ACTION_NAMES[kind.upper()]
+    elif isinstance(kind, bool) or not isinstance(kind, int):
+        raise BadMessage("wrong_type", f"action type must be an integer 0..5 or a name, got {kind!r:.40}")
+    elif not 0 <= kind < len(ACTION_NAMES):
+        raise BadMessage("unknown_action", f"unknown action type {kind} (0..5: {' '.join(ACTION_NAMES)})")
+    numbers = [0.0, 0.0]
+    for position, name in ((1, "power"), (2, "direction")):
+        if len(value) > position:
+            number = value[position]
+            if isinstance(number, bool) or not isinstance(number, (int, float)):
+                raise BadMessage("wrong_type", f"{name} must be a number, got {number!r:.40}")
+            if not math.isfinite(number):
+                raise BadMessage("not_finite", f"{name} must be finite, got {number}")
+            numbers[position - 1] = float(number)
+    return [kind, numbers[0], numbers[1]]
+
+
+# -- seats ------------------------------------------------------------------------------------------
+@dataclass
+class _Seat:
+    index: int
+    team: str
+    unum: int
+    goalie: bool
+    policy: Policy | None  #: local seats
+    fallback: Policy | None = None
+    token: str = ""
+    presence: str = ""
+    name: str = ""
+    taken: bool = False
+    connected: bool = False
+    errors: dict = field(default_factory=dict)
+    late: int = 0
+    messages_this_cycle: int = 0
+    flood_reported: bool = False
+    publisher_obs: object = None
+    publisher_error: object = None
+
+    @property
+    def remote(self) -> bool:
+        return self.policy is None
+
+
+class MatchServer:
+    """An HFO session served over zenoh; see the module docstring for the API."""
+
+    def __init__(
+        self,
+        config: HFOConfig,
+        seats: Sequence[Policy | None],
+        *,
+        params: ServerParams | None = None,
+        options: ServeOptions | None = None,
+        fallback: dict[int, Policy] | None = None,
+        sink: Callable[[dict], None] | None = None,
+        on_trial: Callable[[TrialRecord], None] | None = None,
+        on_event: Callable[[dict], None] | None = None,
+        record_trajectories: bool = False,
+        keep_records: bool = True,
+        first_trial: int = 0,
+        session: zenoh.Session | None = None,
+    ):
+        if len(seats) != config.num_players:
+            raise ConfigError(f"{config.offense}v{config.defense} needs {config.num_players} seats, got {len(seats)}")
+        self.config = config
+        self.options = options or ServeOptions()
+        self.game = HFOGame(config, params)
+        self.keys = Keys(self.options.server, self.options.match)
+        self.sink, self.on_trial, self.on_event = sink, on_trial, on_event
+        self.record_trajectories, self.keep_records, self.first_trial = record_trajectories, keep_records, first_trial
+        self.seats = [_Seat(i, spec.team, spec.unum, spec.goalie, policy)
+                      for i, (spec, policy) in enumerate(zip(self.game.specs, seats, strict=True))]
+        for index, policy in (fallback or {}).items():
+            self.seats[index].fallback = policy
+        self.remote_seats = [seat for seat in self.seats if seat.remote]
+        self._session = session
+        self._own_session = session is None
+        self._lock = threading.Lock()
+        self._acted = threading.Event()  # every connected remote seat has acted this cycle
+        self._seats_changed = threading.Event()
+        self._stop_reason: str | None = None
+        self._open_cycle: tuple[int, int] | None = None  # (trial, cycle) whose actions are accepted
+        self._last_cycle: tuple[int, int] = (-1, -1)
+        self._actions: list = [None] * config.num_players
+        self._pending = 0
+        self._watchers = False  # somebody subscribes to the monitor key
+        self._declared: list = []
+        self.trial = first_trial
+        self.cycle = 0
+        self.trials_played = 0
+        self.started = False
+
+    # -- lifecycle ------------------------------------------------------------------------------
+    def __enter__(self) -> MatchServer:
+        return self.open()
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def open(self) -> MatchServer:
+        """Open the zenoh session (unless one was given) and declare every key."""
+        if self._session is None:
+            self._session = zenoh.open(zenoh_config(listen=self.options.listen, connect=self.options.connect))
+        session, keys = self._session, self.keys
+        express = {"express": True, "congestion_control": zenoh.CongestionControl.BLOCK}
+        for seat in self.remote_seats:
+            seat.publisher_obs = session.declare_publisher(keys.observation(seat.index), **express)
+            seat.publisher_error = session.declare_publisher(keys.error(seat.index), express=True)
+            self._declared += [seat.publisher_obs, seat.publisher_error,
+                               session.declare_subscriber(keys.action(seat.index), self._action_callback(seat))]
+        self._events = session.declare_publisher(keys.events)
+        self._monitor = session.declare_publisher(keys.monitor, express=True)
+        self._declared += [
+            self._events, self._monitor,
+            self._monitor.declare_matching_listener(self._on_matching),
+            session.declare_queryable(keys.join, self._on_join),
+            session.declare_queryable(keys.status, self._on_status),
+            session.liveliness().declare_subscriber(f"{keys.agents_alive}/**", self._on_presence, history=True),
+        ]
+        self._alive = session.liveliness().declare_token(keys.server_alive)
+        return self
+
+    def close(self) -> None:
+        """Undeclare everything and close the session (a held Python callback otherwise hangs exit)."""
+        if self._session is None:
+            return
+        try:
+            self._alive.undeclare()
+            for entity in reversed(self._declared):
+                try:
+                    entity.undeclare()
+                except Exception:  # already gone with its publisher
+                    pass
+            self._declared = []
+        finally:
+            if self._own_session:
+                self._session.close()
+            self._session = None
+
+    def stop(self, reason: str = "stopped") -> None:
+        """Ask the session to end after the current cycle (safe from signal handlers and threads)."""
+        self._stop_reason = reason
+        self._acted.set()
+        self._seats_changed.set()
+
+    @property
+    def stop_reason(self) -> str | None:
+        """Why ``stop`` was called (None while the session runs or after it ended normally)."""
+        return self._stop_reason
+
+    @property
+    def endpoints(self) -> tuple[str, ...]:
+        return self.options.listen
+
+    # -- joining and presence --------------------------------------------------------------------
+    def _emit(self, event: dict) -> None:
+        log.info("%s", event)
+        self._events.put(json.dumps(event))
+        if self.on_event is not None:
+            self.on_event(event)
+
+    def _on_join(self, query: zenoh.Query) -> None:
+        try:
+            request = decode_json(query.payload.to_bytes() if query.payload is not None else b"{}")
+            reply = self._join(request)
+        except BadMessage as error:
+            query.reply_err(json.dumps({"error": error.code, "detail": error.detail}))
+            return
+        except Exception as error:  # never let a join crash the queryable
+            query.reply_err(json.dumps({"error": "internal", "detail": repr(error)}))
+            return
+        query.reply(self.keys.join, json.dumps(reply))
+
+    def _join(self, request) -> dict:
+        if not isinstance(request, dict):
+            raise BadMessage("wrong_schema", "a join request is a JSON object")
+        version = request.get("protocol")
+        if version != PROTOCOL_VERSION:
+            raise BadMessage("protocol_version", f"this server speaks protocol {PROTOCOL_VERSION}, the join asked "
+                             f"for {version!r}")
+        team, role, unum, token = (request.get(k) for k in ("team", "role", "unum", "token"))
+        name = str(request.get("name", ""))[:64]
+        if team not in (None, "offense", "defense"):
+            raise BadMessage("wrong_schema", f"team must be 'offense' or 'defense', got {team!r:.40}")
+        if role not in (None, "player", "goalie", "any"):
+            raise BadMessage("wrong_schema", f"role must be 'player', 'goalie' or 'any', got {role!r:.40}")
+        if unum is not None and (isinstance(unum, bool) or not isinstance(unum, int)):
+            raise BadMessage("wrong_type", f"unum must be an integer, got {unum!r:.40}")
+        with self._lock:
+            if token is not None:
+                seat = next((s for s in self.remote_seats if s.token and isinstance(token, str)
+                             and hmac.compare_digest(s.token, token)), None)
+                if seat is None:
+                    raise BadMessage("bad_token", "no seat holds this token (tokens are valid for one server run)")
+                rejoin = True
+            else:
+                free = [s for s in self.remote_seats if not s.taken and (team is None or s.team == team)
+                        and (role in (None, "any") or s.goalie == (role == "goalie"))]
+                if not free:
+                    wanted = " ".join(str(v) for v in (team, role) if v) or "any"
+                    raise BadMessage("no_seat", f"no free remote seat for {wanted}; remote seats: " + ", ".join(
+                        f"{s.team} {s.unum}{' (goalie)' if s.goalie else ''}{' taken' if s.taken else ''}"
+                        for s in self.remote_seats))
+                seat = next((s for s in free if s.unum == unum), free[0])
+                seat.token = secrets.token_hex(16)
+                rejoin = False
+            seat.presence = secrets.token_hex(8)
+            seat.taken = seat.connected = True
+            seat.name = name or seat.name
+        self._emit({"event": "rejoined" if rejoin else "joined", "seat": seat.index, "team": seat.team,
+                    "unum": seat.unum, "name": seat.name})
+        self._seats_changed.set()
+        spec = self.game.specs[seat.index]
+        keys = self.keys
+        return {
+            "protocol": PROTOCOL_VERSION, "seat": seat.index, "team": seat.team,
+            "side": "left" if seat.team == "offense" else "right", "unum": seat.unum, "goalie": seat.goalie,
+            "token": seat.token, "rejoined": rejoin,
+            "liveliness": keys.agent_alive(seat.index, seat.presence),
+            "keys": {"observation": keys.observation(seat.index), "action": keys.action(seat.index),
+                     "error": keys.error(seat.index), "events": keys.events, "monitor": keys.monitor,
+                     "server_alive": keys.server_alive},
+            "observation": {"features": spec.features, "size": spec.observation_size,
+                            "teammates": spec.teammates, "opponents": spec.opponents},
+            "actions": ACTION_NAMES,
+            "mode": self.options.mode, "deadline_ms": self.options.deadline_ms, "cycle_ms": self.options.cycle_ms,
+            "trials": self.config.trials, "max_message_bytes": self.options.max_message_bytes,
+            "trial": self.trial, "cycle": self.cycle,
+        }
+
+    def _on_presence(self, sample: zenoh.Sample) -> None:
+        parts = str(sample.key_expr).rsplit("/", 2)
+        if sample.kind != zenoh.SampleKind.DELETE or len(parts) != 3:
+            return
+        try:
+            seat = self.seats[int(parts[1])]
+        except (ValueError, IndexError):
+            return
+        with self._lock:
+            if not seat.remote or seat.presence != parts[2] or not seat.connected:
+                return  # an old connection that was replaced by a rejoin
+            seat.connected = False
+            if not self.started:
+                seat.taken = False  # before the match a seat whose agent left is free again
+                seat.token = ""
+            if self._open_cycle is not None and self._actions[seat.index] is None:
+                self._pending -= 1
+                if self._pending <= 0:
+                    self._acted.set()
+        fallback = "fallback policy" if seat.fallback is not None else "NOOP"
+        self._emit({"event": "left", "seat": seat.index, "team": seat.team, "unum": seat.unum,
+                    "trial": self.trial, "cycle": self.cycle, "plays": fallback})
+        self._seats_changed.set()
+
+    def _on_matching(self, status: zenoh.MatchingStatus) -> None:
+        self._watchers = status.matching
+
+    def _on_status(self, query: zenoh.Query) -> None:
+        query.reply(self.keys.status, json.dumps(self.status()))
+
+    def status(self) -> dict:
+        return {"protocol": PROTOCOL_VERSION, "server": self.options.server, "match": self.options.match,
+                "mode": self.options.mode, "trial": self.trial, "cycle": self.cycle, "started": self.started,
+                "trials_played": self.trials_played,
+                "seats": [{"seat": s.index, "team": s.team, "unum": s.unum, "goalie": s.goalie,
+                           "remote": s.remote, "taken": s.taken, "connected": s.connected, "name": s.name,
+                           "late": s.late, "errors": dict(s.errors)} for s in self.seats]}
+
+    def wait_for_seats(self, timeout: float | None = None) -> bool:
+        """Block until every remote seat has an agent (True), or timeout / stop (False)."""
+        end = None if timeout is None else time.monotonic() + timeout
+        while self._stop_reason is None:
+            self._seats_changed.clear()
+            if all(seat.connected for seat in self.remote_seats):
+                return True
+            left = None if end is None else end - time.monotonic()
+            if left is not None and left <= 0:
+                return False
+            self._seats_changed.wait(0.5 if left is None else min(left, 0.5))
+        return False
+
+    # -- actions from the network ----------------------------------------------------------------
+    def _action_callback(self, seat: _Seat) -> Callable[[zenoh.Sample], None]:
+        def on_action(sample: zenoh.Sample) -> None:
+            try:
+                self._accept(seat, sample)
+            except BadMessage as error:
+                self._refuse(seat, error.code, error.detail)
+            except Exception as error:  # a bug must not kill the subscriber
+                self._refuse(seat, "internal", repr(error))
+        return on_action
+
+    def _accept(self, seat: _Seat, sample: zenoh.Sample) -> None:
+        # cheap checks first: a flood or a huge message costs no parsing
+        seat.messages_this_cycle += 1
+        if seat.messages_this_cycle > self.options.max_messages_per_cycle:
+            self._count(seat, "flood")
+            if not seat.flood_reported:
+                seat.flood_reported = True
+                self._send_error(seat, "flood", f"more than {self.options.max_messages_per_cycle} messages on "
+                                 f"this seat's action key in one cycle: the rest of this cycle's are dropped unread")
+            return
+        size = len(sample.payload)
+        if size > self.options.max_message_bytes:
+            raise BadMessage("too_large", f"action message of {size} bytes refused unread (limit "
+                             f"{self.options.max_message_bytes} bytes)")
+        message = decode_json(sample.payload.to_bytes())
+        if not isinstance(message, dict):
+            raise BadMessage("wrong_schema", f"an action message is a JSON object, got {type(message).__name__}")
+        missing = ACTION_FIELDS - message.keys()
+        if "token" in missing:
+            raise BadMessage("missing_token", "the action has no 'token': send the token the join reply gave")
+        token = message["token"]
+        if not isinstance(token, str) or not seat.token or not hmac.compare_digest(token, seat.token):
+            owner = next((s for s in self.remote_seats if isinstance(token, str) and s.token
+                          and hmac.compare_digest(token, s.token)), None)
+            if owner is not None:
+                self._count(seat, "wrong_seat")
+                self._refuse(owner, "wrong_seat", f"seat {owner.index}'s token was sent on seat {seat.index}'s "
+                             f"action key: acting for another seat is refused")
+                return
+            raise BadMessage("bad_token", f"the token is not seat {seat.index}'s")
+        unknown = message.keys() - ACTION_FIELDS
+        if missing or unknown:
+            raise BadMessage("wrong_schema", "an action message has exactly the fields action, cycle, token, "
+                             f"trial; missing: {sorted(missing) or 'none'}, unknown: {sorted(unknown) or 'none'}")
+        when = (_integer(message, "trial"), _integer(message, "cycle"))
+        action = parse_action(message["action"])
+        with self._lock:
+            current = self._open_cycle
+            if current is None or when != current:
+                now = current or self._last_cycle
+                code = "past_cycle" if when < now else "future_cycle"
+                waiting = " (between cycles)" if current is None else ""
+                raise BadMessage(code, f"action for trial {when[0]} cycle {when[1]} refused: the server is at trial "
+                                 f"{now[0]} cycle {now[1]}{waiting}")
+            if self._actions[seat.index] is not None:
+                raise BadMessage("duplicate", f"seat {seat.index} already acted in cycle {when[1]}: one body "
+                                 "command per cycle, the first one counts")
+            self._actions[seat.index] = action
+            if seat.connected:
+                self._pending -= 1
+                if self._pending <= 0:
+                    self._acted.set()
+
+    def _count(self, seat: _Seat, code: str) -> int:
+        seat.errors[code] = seat.errors.get(code, 0) + 1
+        if seat.errors[code] == 1:
+            log.warning("seat %d: first %s error", seat.index, code)
+        return seat.errors[code]
+
+    def _refuse(self, seat: _Seat, code: str, detail: str) -> None:
+        self._count(seat, code)
+        self._send_error(seat, code, detail)
+
+    def _send_error(self, seat: _Seat, code: str, detail: str) -> None:
+        trial, cycle = self._open_cycle or self._last_cycle
+        seat.publisher_error.put(json.dumps({"error": code, "detail": detail, "seat": seat.index, "trial": trial,
+                                             "cycle": cycle, "count": seat.errors.get(code, 0)}))
+
+    # -- the match loop --------------------------------------------------------------------------
+    def run(self, trials: int | None = None) -> list[TrialRecord]:
+        """Wait for the remote seats, play the trials, tell the agents the match is over."""
+        if self._session is None:
+            self.open()
+        count = self.config.trials if trials is None else trials
+        records = []
+        reason = "match over"
+        try:
+            if self.remote_seats:
+                self._emit({"event": "waiting", "seats": [s.index for s in self.remote_seats if not s.connected]})
+                self.wait_for_seats()
+            self.started = True
+            for trial in range(self.first_trial, self.first_trial + count):
+                if self._stop_reason is not None:
+                    break
+                record = self._play_trial(trial)
+                if record is None:
+                    break
+                self.trials_played += 1
+                if self.keep_records:
+                    records.append(record)
+                self._emit({"event": "trial_end", **record.summary()})
+                if self.on_trial is not None:
+                    self.on_trial(record)
+        finally:
+            reason = self._stop_reason or reason
+            end = json.dumps({"type": "end", "reason": reason, "trials": self.trials_played})
+            for seat in self.remote_seats:
+                seat.publisher_obs.put(end)
+            self._emit({"event": "match_end", "reason": reason, "trials": self.trials_played})
+            self._wait_for_agents_to_leave(1.0)
+        return records
+
+    def _wait_for_agents_to_leave(self, timeout: float) -> None:
+        end = time.monotonic() + timeout
+        while any(seat.connected for seat in self.remote_seats) and time.monotonic() < end:
+            self._seats_changed.clear()
+            self._seats_changed.wait(max(0.0, min(0.1, end - time.monotonic())))
+
+    def _play_trial(self, trial: int) -> TrialRecord | None:
+        game, seats = self.game, self.seats
+        seed = trial_seed(self.config.seed, trial)
+        self.trial, self.cycle = trial, 0
+        observations = game.reset(seed)
+        for seat, spec in zip(seats, game.specs, strict=True):
+            for policy in (seat.policy, seat.fallback):
+                if policy is not None:
+                    policy.reset(spec, seed=seed + seat.index)
+        trajectory = _Trajectory(game) if self.record_trajectories else None
+        watch = self.sink is not None or self._watchers
+        status = Outcome.IN_GAME
+        cycle = 0
+        while True:
+            self._publish_observations(trial, cycle, status, seed, observations)
+            if status != Outcome.IN_GAME:
+                break
+            actions, late = self._collect(observations)
+            if self._stop_reason is not None:
+                return None
+            result = game.step(actions)
+            observations, status = result.observations, result.status
+            cycle += 1
+            self.cycle = cycle
+            if trajectory is not None:
+                trajectory.add(game, actions)
+            watch = self.sink is not None or self._watchers
+            if watch:
+                self._cycle_record(trial, cycle, status, result.events, actions, late)
+        record = game.record(trial, seed)
+        if trajectory is not None:
+            record.trajectory = trajectory.arrays()
+        return record
+
+    def _publish_observations(self, trial: int, cycle: int, status: Outcome, seed: int, observations) -> None:
+        playing = status == Outcome.IN_GAME
+        with self._lock:
+            self._actions = [None] * len(self.seats)
+            self._open_cycle = (trial, cycle) if playing else None
+            self._last_cycle = (trial, cycle)
+            self._pending = sum(1 for seat in self.remote_seats if seat.connected) if playing else 0
+            self._acted.clear()
+            for seat in self.remote_seats:
+                seat.messages_this_cycle = 0
+                seat.flood_reported = False
+        # formatted by hand: this is the per-cycle hot path (one json.dumps of the vector)
+        head = f'{{"type":"obs","trial":{trial},"cycle":{cycle},"status":"{status.name}","seed":'
+        for seat in self.remote_seats:
+            if seat.connected:
+                vector = json.dumps(observations[seat.index].tolist())
+                seat.publisher_obs.put(f'{head}{seed + seat.index},"obs":{vector}}}')
+
+    def _collect(self, observations) -> tuple[list, list[int]]:
+        """This cycle's actions: local policies in-process while remote agents think, then the
+        remote seats' actions, waiting until all arrived or the deadline (sync) / the tick (realtime)."""
+        options = self.options
+        started = time.monotonic()
+        actions: list = [None] * len(self.seats)
+        for seat in self.seats:
+            if not seat.remote:
+                actions[seat.index] = _safe_act(seat.policy, observations[seat.index])
+        if self.remote_seats:
+            if options.mode == "realtime":
+                end = started + options.cycle_ms / 1000
+                while self._stop_reason is None and (left := end - time.monotonic()) > 0:
+                    time.sleep(left)
+            elif self._pending > 0:
+                self._acted.wait(options.deadline_ms / 1000)
+        with self._lock:
+            received = self._actions
+            self._open_cycle = None
+        late = []
+        for seat in self.remote_seats:
+            action = received[seat.index]
+            if action is None:
+                if not seat.connected:
+                    policy = seat.fallback
+                    action = NOOP if policy is None else _safe_act(policy, observations[seat.index])
+                else:
+                    action = NOOP
+                    late.append(seat.index)
+                    seat.late += 1
+                    self._count(seat, "late")
+                    self._send_error(seat, "late", f"no action for trial {self.trial} cycle {self.cycle} within "
+                                     f"{self._window_ms():g} ms: NOOP was played")
+            actions[seat.index] = action
+        return actions, late
+
+    def _window_ms(self) -> float:
+        return self.options.cycle_ms if self.options.mode == "realtime" else self.options.deadline_ms
+
+    def _cycle_record(self, trial, cycle, status, events, actions, late) -> None:
+        record = {"trial": trial, "cycle": cycle, "status": status.name, "events": events, "late": late,
+                  "actions": np.array([sanitize(a)[0] for a in actions], dtype=np.float64),
+                  **self.game.snapshot()}
+        if self.sink is not None:
+            self.sink(record)
+        if self._watchers:
+            self._monitor.put(json.dumps({key: value.tolist() if isinstance(value, np.ndarray) else value
+                                          for key, value in record.items()}))
+
+
+def serve(config: HFOConfig, seats: Sequence[Policy | None], **kwargs) -> list[TrialRecord]:
+    """Open a server, play ``config.trials`` trials, close it; keyword arguments go to ``MatchServer``."""
+    with MatchServer(config, seats, **kwargs) as server:
+        return server.run()
+
+
+__all__ = ["DEFAULT_ENDPOINT", "PROTOCOL_VERSION", "BadMessage", "Keys", "MatchServer", "ServeOptions",
+           "decode_json", "parse_action", "serve", "zenoh_config"]
