@@ -96,6 +96,11 @@ def sanitize(action) -> tuple[Action, str | None]:
     cannot be read becomes NOOP, out-of-range parameters are clipped (as rcssserver clips them).
     Never raises.
     """
+    if type(action) is Action:  # the common case, checked without conversions
+        kind, power, direction = action
+        if (type(kind) is ActionType or type(kind) is int) and 0 <= kind < NUM_ACTION_TYPES \
+                and -100.0 <= power <= 100.0 and -180.0 <= direction <= 180.0:  # False for NaN
+            return action, None
     try:
         if isinstance(action, Action):
             raw = tuple(action)

@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 import pymunk
+import pymunk.batch
 from numba import njit
 
 from sim.actions import ActionType
@@ -96,6 +97,23 @@ class World:
         self.caught_by = -1  # player index holding the ball after a catch, or -1
         self.kicked_by: list[int] = []  # players that touched the ball in the last cycle
         self.substeps = 1
+        # bulk access to pymunk's bodies (pymunk.batch), in pymunk's own order of bodies
+        ids = pymunk.batch.Buffer()
+        pymunk.batch.get_space_bodies(self.space, pymunk.batch.BodyFields.BODY_ID, ids)
+        native_ids = np.frombuffer(ids.int_buf(), dtype=np.int64)
+        index_of = {body.id: index for index, body in enumerate(self.bodies)}
+        # pymunk lists its static body too (the posts hang on it): its records are skipped
+        native = [(row, index_of[int(i)]) for row, i in enumerate(native_ids) if int(i) in index_of]
+        self._native_rows = np.array([row for row, _ in native], dtype=np.int64)
+        self._native_order = np.array([index for _, index in native], dtype=np.int64)
+        rows, order = self._native_rows, self._native_order
+        if np.array_equal(order, np.arange(count)) and np.array_equal(rows, rows[0] + np.arange(count)):
+            # the usual case: pymunk keeps our order, so plain slices replace fancy indexing
+            self._native_rows, self._native_order = slice(int(rows[0]), int(rows[0]) + count), slice(0, count)
+        self._velocity_buffer = np.zeros((len(native_ids), 2))
+        self._velocity_batch = pymunk.batch.Buffer()
+        self._velocity_batch.set_float_buf(self._velocity_buffer.ravel())
+        self._state_batch = pymunk.batch.Buffer()
         self._no_noise = np.zeros((num_players + 1, 6))
         self._kicked = np.zeros(num_players, dtype=np.int64)
         self._scalars = np.array([getattr(params, name) for name in _SCALARS], dtype=np.float64)
@@ -135,33 +153,29 @@ class World:
             rng is not None, self._scalars, self._kicked)
         self.kicked_by = [int(i) for i in self._kicked[:kicked]]
         # move inside pymunk, fine enough that nothing tunnels
-        position, velocity = self.position, self.velocity
-        speeds = np.sqrt((velocity * velocity).sum(axis=1))
-        substeps = max(1, math.ceil(float(speeds.max()) / p.max_substep_distance))
-        ball_speed = float(speeds[0])
-        if ball_speed > p.post_substep_distance:
-            to_posts = np.abs(self.posts - position[0]).max(axis=1).min()
-            if to_posts < ball_speed + 0.5:  # a thin post needs finer steps than a player
-                substeps = max(substeps, math.ceil(ball_speed / p.post_substep_distance))
+        substeps = _substeps(self.position, self.velocity, self.posts, p.max_substep_distance,
+                             p.post_substep_distance)
         self.substeps = substeps
-        bodies = self.bodies
-        for index in range(n + 1):
-            bodies[index].velocity = (velocity[index, 0], velocity[index, 1])
+        self._velocity_buffer[self._native_rows] = self.velocity[self._native_order]
+        pymunk.batch.set_space_bodies(self.space, _VELOCITY, self._velocity_batch)
         dt = 1.0 / substeps
         step = self.space.step
         for _ in range(substeps):
             step(dt)
-        for index in range(n + 1):
-            body = bodies[index]
-            position[index] = body.position
-            velocity[index] = body.velocity
+        self._state_batch.clear()
+        pymunk.batch.get_space_bodies(self.space, _POSITION_VELOCITY, self._state_batch)
+        records = np.frombuffer(self._state_batch.float_buf()).reshape(-1, 4)
+        self.position[self._native_order] = records[self._native_rows, :2]
+        self.velocity[self._native_order] = records[self._native_rows, 2:]
+        velocity = self.velocity
         _recover(velocity, self.stamina, self.effort, self.recovery, self._scalars)
 
     # -- derived facts -------------------------------------------------------------------------
     def ball_gaps(self) -> np.ndarray:
         """Distance from each player's surface to the ball's surface."""
-        delta = self.position[1:] - self.position[0]
-        return np.hypot(delta[:, 0], delta[:, 1]) - self.params.player_size - self.params.ball_size
+        gaps = np.empty(self.num_players)
+        _ball_gaps(self.position, gaps, self.params.player_size + self.params.ball_size)
+        return gaps
 
     def kickable(self) -> np.ndarray:
         return self.ball_gaps() <= self.params.kickable_margin
@@ -199,6 +213,32 @@ _SCALARS = (
  STAMINA_INC, EFFORT_MIN) = range(len(_SCALARS))
 
 _DASH, _TURN, _TACKLE, _KICK, _CATCH, _NOOP = (int(t) for t in ActionType)
+_VELOCITY = pymunk.batch.BodyFields.VELOCITY
+_POSITION_VELOCITY = pymunk.batch.BodyFields.POSITION | pymunk.batch.BodyFields.VELOCITY
+
+
+@njit(cache=True)
+def _ball_gaps(position, out, radii):
+    for i in range(out.shape[0]):
+        out[i] = math.sqrt((position[i + 1, 0] - position[0, 0]) ** 2 + (position[i + 1, 1] - position[0, 1]) ** 2) \
+            - radii
+
+
+@njit(cache=True)
+def _substeps(position, velocity, posts, max_distance, post_distance):
+    """Physics substeps for this cycle: nothing may move more than ``max_distance`` per substep,
+    and a ball near a goal post no more than ``post_distance`` (a post is thinner than a player)."""
+    fastest = 0.0
+    for k in range(position.shape[0]):
+        fastest = max(fastest, math.sqrt(velocity[k, 0] ** 2 + velocity[k, 1] ** 2))
+    substeps = max(1, int(math.ceil(fastest / max_distance)))
+    ball_speed = math.sqrt(velocity[0, 0] ** 2 + velocity[0, 1] ** 2)
+    if ball_speed > post_distance:
+        for k in range(posts.shape[0]):
+            near = max(abs(posts[k, 0] - position[0, 0]), abs(posts[k, 1] - position[0, 1]))
+            if near < ball_speed + 0.5:
+                substeps = max(substeps, int(math.ceil(ball_speed / post_distance)))
+    return substeps
 
 
 @njit(cache=True)

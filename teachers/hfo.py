@@ -185,7 +185,8 @@ class Goalie(Policy):
     """Keeps between the ball and the centre of its goal, comes out to intercept a ball that is
     close or coming at the goal, catches what it can reach.
 
-    In its own frame the defense attacks x = +52.5, so its own goal is at x = -52.5."""
+    In its own frame the defense attacks x = +52.5, so its own goal is at x = -52.5. Written with
+    plain floats: it runs every cycle of every trial."""
 
     name = "goalie"
     #: how far out of its goal it stands, as a fraction of the ball's distance (capped)
@@ -193,28 +194,43 @@ class Goalie(Policy):
     max_depth = 6.0
     #: distance within which it leaves its line to attack the ball
     intercept_distance = 12.0
+    #: how many cycles ahead it aims when intercepting
+    lead_cycles = 3.0
 
     def act(self, observation):
-        view = View(observation, self.spec)
-        if not view.ball_known:
+        o = observation
+        if o[F.BALL_POSITION_VALID] <= 0:
             return Turn(60.0)
-        me, ball = view.position, view.ball
-        ball_direction = view.direction_to(ball)
-        distance = _length(ball - me)
-        if distance < F.MAX_DISTANCE and distance <= 1.3:
-            return Catch(ball_direction)
-        goal = np.array([-GOAL_X, 0.0])
-        coming = ball + 3.0 * view.ball_velocity
+        body = math.atan2(o[F.SELF_BODY_SIN], o[F.SELF_BODY_COS])
+        heading = body + math.atan2(o[PITCH_CENTRE], o[PITCH_CENTRE + 1])
+        d = _distance(o[PITCH_CENTRE + 2])
+        x, y = -d * math.cos(heading), -d * math.sin(heading)
+        ball_relative = math.atan2(o[F.BALL_ANGLE_SIN], o[F.BALL_ANGLE_COS])
+        distance = _distance(o[F.BALL_PROXIMITY])
+        ball_x, ball_y = x + distance * math.cos(body + ball_relative), y + distance * math.sin(body + ball_relative)
+        if distance <= 1.3:
+            return Catch(math.degrees(ball_relative))
+
+        def towards(tx, ty):
+            return normalize_angle(math.degrees(math.atan2(ty - y, tx - x) - body))
+
         if distance < self.intercept_distance:
-            return Dash(100.0, view.direction_to(coming if distance > 3.0 else ball))
-        to_ball = ball - goal
-        depth = min(self.max_depth, self.depth_fraction * _length(to_ball))
-        target = goal + depth * to_ball / max(1e-6, _length(to_ball))
-        target[1] = float(np.clip(target[1], -POST_Y, POST_Y))
-        gap = _length(target - me)
+            if distance > 3.0 and o[F.BALL_VELOCITY_VALID] > 0:
+                low, high = F.BALL_SPEED_RANGE
+                speed = (low + (o[F.BALL_SPEED] + 1.0) * (high - low) / 2.0) * self.lead_cycles
+                return Dash(100.0, towards(ball_x + speed * o[F.BALL_VELOCITY_COS],
+                                           ball_y + speed * o[F.BALL_VELOCITY_SIN]))
+            return Dash(100.0, math.degrees(ball_relative))
+        goal_x = -GOAL_X
+        to_ball_x, to_ball_y = ball_x - goal_x, ball_y
+        length = max(1e-6, math.hypot(to_ball_x, to_ball_y))
+        depth = min(self.max_depth, self.depth_fraction * length)
+        target_x = goal_x + depth * to_ball_x / length
+        target_y = min(max(depth * to_ball_y / length, -POST_Y), POST_Y)
+        gap = math.hypot(target_x - x, target_y - y)
         if gap < 0.4:
-            return Turn(ball_direction) if abs(ball_direction) > 10 else Dash(0.0, 0.0)
-        return Dash(100.0 if gap > 1.0 else 40.0, view.direction_to(target))
+            return Turn(math.degrees(ball_relative)) if abs(math.degrees(ball_relative)) > 10 else Dash(0.0, 0.0)
+        return Dash(100.0 if gap > 1.0 else 40.0, towards(target_x, target_y))
 
 
 class Defender(Policy):
