@@ -43,9 +43,7 @@ def grid_rate(steps: int, size: int = 30, seed: int = 0) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--frames", type=int, default=20_000, help="first-person frames per task")
     parser.add_argument("--grid-steps", type=int, default=200_000)
     args = parser.parse_args()

@@ -88,9 +88,7 @@ class GridWorld:
             raise ValueError(f"grid size must be an integer >= 2, got {size!r}")
         self.size = int(size)
         self.start_cell = self._checked_cell(1 if start is None else start, "start")
-        self.target_cell = self._checked_cell(
-            self.size * self.size - 1 if target is None else target, "target"
-        )
+        self.target_cell = self._checked_cell(self.size * self.size - 1 if target is None else target, "target")
         if self.start_cell == self.target_cell:
             raise ValueError(f"start and target are the same cell ({self.start_cell})")
         self.max_steps = 8 * self.size if max_steps is None else int(max_steps)
@@ -174,9 +172,7 @@ def checked_action(action, count: int) -> int:
     """``action`` as a Python int in ``0..count-1``, or a ValueError naming what was wrong."""
     if isinstance(action, np.ndarray):
         if action.size != 1:
-            raise ValueError(
-                f"action must be a single integer in 0..{count - 1}, got an array of shape {action.shape}"
-            )
+            raise ValueError(f"action must be a single integer in 0..{count - 1}, got an array of shape {action.shape}")
         action = action.reshape(()).item()
     if isinstance(action, (bool, np.bool_)):
         raise ValueError(f"action must be an integer in 0..{count - 1}, got the boolean {action!r}")
@@ -185,9 +181,7 @@ def checked_action(action, count: int) -> int:
             raise ValueError(f"action must be an integer in 0..{count - 1}, got {action!r}")
         action = int(action)
     if not isinstance(action, (int, np.integer)):
-        raise ValueError(
-            f"action must be an integer in 0..{count - 1}, got {type(action).__name__} {action!r}"
-        )
+        raise ValueError(f"action must be an integer in 0..{count - 1}, got {type(action).__name__} {action!r}")
     if not 0 <= int(action) < count:
         raise ValueError(f"action {int(action)} is out of range: valid actions are 0..{count - 1}")
     return int(action)

@@ -84,9 +84,7 @@ class Room:
         light = np.array([math.cos(self.light_direction), math.sin(self.light_direction)])
         # Walls facing the light are brighter; ambient keeps the dark side visible.
         facing = np.clip(-(self.normals @ light), 0.0, 1.0)
-        self.wall_levels = (self.wall_tone * (self.ambient + (1.0 - self.ambient) * facing)).astype(
-            np.float32
-        )
+        self.wall_levels = (self.wall_tone * (self.ambient + (1.0 - self.ambient) * facing)).astype(np.float32)
         self.paint_floor()
 
     # -- geometry ------------------------------------------------------------------------------------
@@ -133,18 +131,16 @@ class Room:
         inside = (sub_x[None, :] - centre[0]) ** 2 + (sub_y[:, None] - centre[1]) ** 2 <= radius**2
         patch = self.floor[r0:r1, c0:c1]
         if level is None:
-            joint = (np.abs(sub_x - np.round(sub_x)) < 0.025)[None, :] | (
-                np.abs(sub_y - np.round(sub_y)) < 0.025
-            )[:, None]
+            joint = (np.abs(sub_x - np.round(sub_x)) < 0.025)[None, :] | (np.abs(sub_y - np.round(sub_y)) < 0.025)[
+                :, None
+            ]
             base = self.floor_tone * (0.55 + 0.45 * self.ambient)
             restored = np.where(joint, base * 0.8, base).astype(np.float32)
             patch[inside] = restored[inside]
         else:
             patch[inside] = level
 
-    def paint_polyline(
-        self, points: np.ndarray, half_width: float, start_level: float, end_level: float
-    ) -> None:
+    def paint_polyline(self, points: np.ndarray, half_width: float, start_level: float, end_level: float) -> None:
         """Paint a directed line: its shade goes from ``start_level`` to ``end_level`` along it."""
         xs, ys = self.texel_centres()
         total = polyline_length(points)
@@ -212,9 +208,7 @@ def random_room(
         angles = base + rng.uniform(-0.35, 0.35, sides) * (2 * math.pi / sides) + rng.uniform(0, 2 * math.pi)
         # Scale up so that the polygon's inscribed area is close to the rectangle's.
         scale = 1.0 / math.cos(math.pi / sides)
-        vertices = np.stack(
-            [0.5 * width * scale * np.cos(angles), 0.5 * depth * scale * np.sin(angles)], axis=1
-        )
+        vertices = np.stack([0.5 * width * scale * np.cos(angles), 0.5 * depth * scale * np.sin(angles)], axis=1)
     else:
         w, d = 0.5 * width, 0.5 * depth
         vertices = np.array([(-w, -d), (w, -d), (w, d), (-w, d)])
@@ -332,11 +326,7 @@ class RayCaster:
                 continue
             bitmap = sprite.bitmap
             bh, bw = bitmap.shape
-            u = (
-                ((np.arange(cc0, cc1) + 0.5 - (centre - half)) / (2 * half) * bw)
-                .astype(np.int64)
-                .clip(0, bw - 1)
-            )
+            u = ((np.arange(cc0, cc1) + 0.5 - (centre - half)) / (2 * half) * bw).astype(np.int64).clip(0, bw - 1)
             v = ((np.arange(rr0, rr1) + 0.5 - top) / (bottom - top) * bh).astype(np.int64).clip(0, bh - 1)
             patch = bitmap[v[:, None], u[None, :]]
             mask = ~np.isnan(patch) & (depth[cc0:cc1] > z)[None, :]

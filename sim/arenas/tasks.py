@@ -80,9 +80,7 @@ class Task:
         raise NotImplementedError
 
 
-def _place_agent(
-    arena: RoomArena, rng: np.random.Generator, away_from: list[np.ndarray], distance: float
-) -> None:
+def _place_agent(arena: RoomArena, rng: np.random.Generator, away_from: list[np.ndarray], distance: float) -> None:
     for _ in range(1000):
         p = arena.room.random_point(rng, PLACEMENT_MARGIN * 0.5)
         if all(np.linalg.norm(p - q) >= distance for q in away_from):
@@ -133,9 +131,7 @@ class FollowLine(Task):
                     p = points[-1] + length * np.array([math.cos(d), math.sin(d)])
                     if room.contains(p, PLACEMENT_MARGIN) and (
                         len(points) < 3
-                        or polyline_distance(np.array(points[:-1]), np.array([p, 0.5 * (p + points[-1])]))[
-                            0
-                        ].min()
+                        or polyline_distance(np.array(points[:-1]), np.array([p, 0.5 * (p + points[-1])]))[0].min()
                         > 1.5
                     ):
                         points.append(p)
@@ -220,9 +216,7 @@ TASKS: dict[str, type[Task]] = {t.name: t for t in (ReachFlag, FollowLine, Reach
 class RoomArena:
     """One agent in a first-person room with a task; ``reset(rng)`` draws a new room and layout."""
 
-    def __init__(
-        self, task: str = "flag", *, camera: Camera | None = None, max_frames: int | None = None
-    ) -> None:
+    def __init__(self, task: str = "flag", *, camera: Camera | None = None, max_frames: int | None = None) -> None:
         if task not in TASKS:
             raise ValueError(f"unknown room task {task!r}; known tasks: {', '.join(TASKS)}")
         self.task = TASKS[task]()

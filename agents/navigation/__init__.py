@@ -1,0 +1,3 @@
+"""Pixel agents for the navigation arenas: the thesis's CNN (direct and active imitation), Nature
+DQN with fixed and adaptive target updates, and DQN with reward shaping from demonstrations.
+``python -m agents.navigation.reproduce`` regenerates docs/results/navigation.md."""

@@ -1,0 +1,203 @@
+"""The thesis's CNN for first-person frames, direct imitation of a room teacher, and evaluation.
+
+Network: 3 convolutions 20@7x9, 50@5x5, 70@4x5, each followed by ReLU and 2x2 max-pool, a fully
+connected layer of 500 ReLU units, and a softmax over the three actions the teacher uses
+(forward, turn left, turn right). Trained with RMSprop on cross-entropy against teacher actions.
+
+``downsample`` averages 2x2 (or kxk) pixel blocks before the network; 1 keeps the 120x90 frame.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from sim.arenas.tasks import Outcome, RoomArena
+from sim.policy import Policy
+from teachers.navigation import RoomTeacher
+
+ACTIONS = 3  #: forward, turn left, turn right: RoomAction 0..2
+
+
+def downsample_frames(frames: np.ndarray, factor: int) -> np.ndarray:
+    """Average ``factor`` x ``factor`` blocks of uint8 frames (n, h, w) -> uint8."""
+    if factor == 1:
+        return frames
+    n, h, w = frames.shape
+    h2, w2 = h // factor, w // factor
+    blocks = frames[:, : h2 * factor, : w2 * factor].reshape(n, h2, factor, w2, factor)
+    return blocks.mean(axis=(2, 4)).astype(np.uint8)
+
+
+def to_tensor(frames: np.ndarray) -> torch.Tensor:
+    """uint8 (n, h, w) -> float (n, 1, h, w) in [0, 1]."""
+    return torch.from_numpy(np.ascontiguousarray(frames)).float().div_(255.0).unsqueeze(1)
+
+
+class ThesisCNN(nn.Module):
+    def __init__(self, height: int = 90, width: int = 120, actions: int = ACTIONS) -> None:
+        super().__init__()
+        self.features = nn.Sequential(
+            nn.Conv2d(1, 20, (7, 9)),
+            nn.ReLU(),
+            nn.MaxPool2d(2),
+            nn.Conv2d(20, 50, (5, 5)),
+            nn.ReLU(),
+            nn.MaxPool2d(2),
+            nn.Conv2d(50, 70, (4, 5)),
+            nn.ReLU(),
+            nn.MaxPool2d(2),
+            nn.Flatten(),
+        )
+        with torch.no_grad():
+            flat = self.features(torch.zeros(1, 1, height, width)).shape[1]
+        self.head = nn.Sequential(nn.Linear(flat, 500), nn.ReLU(), nn.Linear(500, actions))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Logits; the softmax is in the loss (and in ``probabilities``)."""
+        return self.head(self.features(x))
+
+    @torch.no_grad()
+    def probabilities(self, frames: np.ndarray) -> np.ndarray:
+        return F.softmax(self(to_tensor(frames)), dim=1).numpy()
+
+
+def collect_demonstrations(
+    task: str, frames: int, *, seed: int, downsample: int = 2, memoryless: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """``frames`` (observation, teacher action) pairs from whole teacher rounds."""
+    arena = RoomArena(task)
+    teacher = RoomTeacher(arena, memoryless=memoryless)
+    observations, actions = [], []
+    round_index = 0
+    while len(actions) < frames:
+        arena.reset(np.random.default_rng([seed, round_index]))
+        round_index += 1
+        while not arena.done and len(actions) < frames:
+            observations.append(arena.observation())
+            action = teacher.act(None)
+            actions.append(action)
+            arena.step(action)
+    return downsample_frames(np.stack(observations), downsample), np.array(actions, dtype=np.int64)
+
+
+def train_classifier(
+    model: nn.Module,
+    frames: np.ndarray,
+    actions: np.ndarray,
+    *,
+    epochs: int,
+    seed: int,
+    batch_size: int = 64,
+    lr: float = 1e-4,
+) -> list[float]:
+    """RMSprop on cross-entropy; returns the mean loss of each epoch."""
+    generator = torch.Generator().manual_seed(seed)
+    optimizer = torch.optim.RMSprop(model.parameters(), lr=lr)
+    x_all, y_all = to_tensor(frames), torch.from_numpy(actions)
+    losses = []
+    model.train()
+    for _ in range(epochs):
+        order = torch.randperm(len(y_all), generator=generator)
+        total = 0.0
+        for start in range(0, len(order), batch_size):
+            index = order[start : start + batch_size]
+            loss = F.cross_entropy(model(x_all[index]), y_all[index])
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            total += loss.item() * len(index)
+        losses.append(total / len(order))
+    model.eval()
+    return losses
+
+
+class CNNPolicy(Policy):
+    """Plays the most probable action of a ``ThesisCNN``."""
+
+    name = "cnn"
+
+    def __init__(self, model: ThesisCNN, *, downsample: int = 2) -> None:
+        self.model = model
+        self.downsample = downsample
+
+    def act_frames(self, frames: np.ndarray) -> np.ndarray:
+        probabilities = self.model.probabilities(downsample_frames(frames, self.downsample))
+        return probabilities.argmax(axis=1)
+
+    def act(self, observation: np.ndarray) -> int:
+        return int(self.act_frames(observation[None])[0])
+
+
+def evaluate_rooms(
+    task: str, decide: Callable[[np.ndarray], np.ndarray], *, rounds: int, seed: int, batch: int = 50
+) -> dict:
+    """Play ``rounds`` rounds with a deterministic, memoryless ``decide`` (frames -> actions).
+
+    Rounds run side by side so that the network sees one batch per frame. A round whose agent comes
+    back to a pose it held before, with nothing in the room changed since, is stopped: such a
+    policy repeats itself until the time limit, so the round is counted as the time-out it would
+    become (exact, and it saves most of the cost of evaluating turning-in-place policies).
+    """
+    outcomes: dict[str, int] = {}
+    disks = frames_played = 0
+    for first in range(0, rounds, batch):
+        arenas = []
+        for r in range(first, min(rounds, first + batch)):
+            arena = RoomArena(task)
+            arena.reset(np.random.default_rng([seed, r]))
+            arenas.append(arena)
+        seen = [set() for _ in arenas]
+        eaten = [0 for _ in arenas]
+        active = list(range(len(arenas)))
+        while active:
+            frames = np.stack([arenas[i].observation() for i in active])
+            actions = decide(frames)
+            still = []
+            for i, action in zip(active, actions, strict=True):
+                arena = arenas[i]
+                arena.step(int(action))
+                if arena.disks_eaten != eaten[i]:
+                    eaten[i] = arena.disks_eaten
+                    seen[i].clear()
+                pose = (round(arena.position[0], 6), round(arena.position[1], 6), round(arena.heading, 6))
+                if not arena.done and pose in seen[i]:
+                    arena.done, arena.outcome = True, Outcome.TIME
+                seen[i].add(pose)
+                if arena.done:
+                    outcomes[arena.outcome] = outcomes.get(arena.outcome, 0) + 1
+                    disks += arena.disks_eaten
+                    frames_played += arena.frames
+                else:
+                    still.append(i)
+            active = still
+    return {
+        "rounds": rounds,
+        "success": outcomes.get(Outcome.SUCCESS, 0) / rounds,
+        "outcomes": outcomes,
+        "disks": disks,
+        "frames": frames_played,
+    }
+
+
+def evaluate_teacher(task: str, *, rounds: int, seed: int, memoryless: bool = False) -> dict:
+    arena = RoomArena(task)
+    teacher = RoomTeacher(arena, memoryless=memoryless)
+    outcomes: dict[str, int] = {}
+    disks = 0
+    for r in range(rounds):
+        arena.reset(np.random.default_rng([seed, r]))
+        while not arena.done:
+            arena.step(teacher.act(None))
+        outcomes[arena.outcome] = outcomes.get(arena.outcome, 0) + 1
+        disks += arena.disks_eaten
+    return {
+        "rounds": rounds,
+        "success": outcomes.get(Outcome.SUCCESS, 0) / rounds,
+        "outcomes": outcomes,
+        "disks": disks,
+    }

@@ -1,0 +1,173 @@
+"""Navigation agents: the thesis CNN, active imitation's query rule, DQN target updates, shaping."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from agents.navigation.active import QueryLog, entropy, play_with_queries
+from agents.navigation.cnn import CNNPolicy, ThesisCNN, collect_demonstrations, downsample_frames, train_classifier
+from agents.navigation.dqn import DQNConfig, Learner, grid_tensor, grid_test, room_frames, train_grid
+from agents.navigation.shaping import CellPotential, fit_potential, shaping_term, teacher_trajectories
+from sim.arenas.grid import MOVES, REWARD_OFF_GRID, REWARD_TARGET, GridWorld
+from sim.arenas.tasks import RoomAction, RoomArena
+from sim.policy import Policy
+
+torch.set_num_threads(1)
+
+
+def test_thesis_cnn_layers_and_output():
+    model = ThesisCNN(90, 120)
+    convs = [m for m in model.features if isinstance(m, torch.nn.Conv2d)]
+    assert [(c.out_channels, c.kernel_size) for c in convs] == [(20, (7, 9)), (50, (5, 5)), (70, (4, 5))]
+    assert model.head[0].out_features == 500 and model.head[-1].out_features == 3
+    p = model.probabilities(np.zeros((2, 90, 120), np.uint8))
+    assert p.shape == (2, 3) and np.allclose(p.sum(axis=1), 1.0)
+
+
+def test_cnn_overfits_a_tiny_set():
+    frames, labels = collect_demonstrations("object", 240, seed=0, downsample=2)
+    frames, labels = frames[::20], labels[::20]  # 12 frames from several rounds
+    torch.manual_seed(0)
+    model = ThesisCNN(45, 60)
+    losses = train_classifier(model, frames, labels, epochs=150, seed=0, batch_size=12, lr=1e-3)
+    assert losses[-1] < 0.1 < losses[0]
+    predicted = model.probabilities(frames).argmax(axis=1)
+    assert np.array_equal(predicted, labels)
+    policy = CNNPolicy(model, downsample=1)
+    assert isinstance(policy, Policy) and policy.act(frames[0]) == labels[0]
+
+
+def test_downsample_averages_blocks():
+    frames = np.arange(16, dtype=np.uint8).reshape(1, 4, 4)
+    assert downsample_frames(frames, 2).tolist() == [[[2, 4], [10, 12]]]
+
+
+def test_entropy():
+    assert entropy(np.ones(3) / 3) == pytest.approx(math.log(3))
+    assert entropy(np.array([1.0, 0.0, 0.0])) == pytest.approx(0.0, abs=1e-9)
+
+
+class RecordingTeacher(Policy):
+    def __init__(self):
+        self.calls = 0
+
+    def act(self, observation):
+        self.calls += 1
+        return int(RoomAction.TURN_LEFT)
+
+
+def test_active_imitation_queries_exactly_above_the_threshold():
+    arena = RoomArena("flag", max_frames=40)
+    arena.reset(np.random.default_rng(0))
+    performed = []
+    step = arena.step
+    arena.step = lambda action: performed.append(action) or step(action)
+    confident = np.array([0.98, 0.01, 0.01])  # argmax FORWARD, entropy ~0.11
+    unsure = np.array([0.2, 0.5, 0.3])  # entropy ~1.03
+    threshold = float(entropy(np.array([0.8, 0.1, 0.1])))  # ~0.64
+    boundary = np.array([0.8, 0.1, 0.1])  # exactly at the threshold: not queried
+    schedule = [unsure if i % 3 == 0 else (boundary if i % 3 == 1 else confident) for i in range(40)]
+    calls = iter(schedule)
+    teacher = RecordingTeacher()
+    log = play_with_queries(arena, lambda frame: next(calls), teacher, threshold=threshold, log=QueryLog())
+    expected = [i for i in range(log.steps) if i % 3 == 0]
+    assert log.queried_steps == expected
+    assert teacher.calls == log.queries == len(expected) == len(log.frames)
+    assert all(a == RoomAction.TURN_LEFT for a in log.actions)
+    assert all(
+        performed[i] == (RoomAction.TURN_LEFT if i % 3 == 0 else RoomAction.FORWARD) for i in range(len(performed))
+    )
+
+
+def test_fixed_target_update_copies_on_its_period_only():
+    learner = Learner(4, DQNConfig(target="fixed", target_period=3))
+    for step in range(1, 10):
+        learner.step_done(step)
+    assert learner.target_updates == 3
+
+
+def test_adaptive_target_update_copies_when_the_loss_is_small():
+    learner = Learner(4, DQNConfig(target="adaptive", adaptive_threshold=0.02, gamma=0.0))
+    x = grid_tensor(np.zeros((4, 84, 84), np.uint8))
+    with torch.no_grad():
+        q = learner.q(x)[:, 0]
+    actions = torch.zeros(4, dtype=torch.long)
+    learner.update(x, actions, q.clone(), x, torch.ones(4))  # targets equal Q: loss ~0
+    assert learner.target_updates == 1
+    learner.update(x, actions, q + 5.0, x, torch.ones(4))  # a large error: no copy
+    assert learner.target_updates == 1
+    with pytest.raises(ValueError, match="target"):
+        DQNConfig(target="sometimes")
+
+
+def test_grid_test_stops_a_looping_greedy_policy():
+    learner = Learner(4, DQNConfig())
+    for p in learner.q.parameters():
+        torch.nn.init.zeros_(p)
+    images = grid_tensor(np.stack([GridWorld(5).cell_image(c) for c in range(1, 26)]))
+    assert grid_test(5, learner, images) is False  # all-equal Q: always UP, bumps the top wall
+
+
+def test_train_grid_runs_and_scores_each_epoch():
+    result = train_grid(3, DQNConfig(steps=60, learning_starts=20, batch_size=8), epoch_steps=20)
+    assert len(result["scores"]) == 3 and result["scores"] == sorted(result["scores"])
+
+
+def test_room_frames_are_84_square():
+    assert room_frames(np.zeros((2, 90, 120), np.uint8)).shape == (2, 84, 84)
+
+
+def _optimal_q(world: GridWorld, gamma: float, potential: np.ndarray | None) -> np.ndarray:
+    """Exact value iteration on the grid's MDP (rewards as GridWorld gives them, plus shaping)."""
+    cells = world.cells
+    q = np.zeros((cells + 1, 4))
+    for _ in range(2000):
+        v = q.max(axis=1)
+        new = np.zeros_like(q)
+        for cell in range(1, cells + 1):
+            if cell == world.target_cell:
+                continue  # terminal
+            column, row = world.cell_position(cell)
+            for a, (dc, dr) in enumerate(MOVES):
+                c2, r2 = column + dc, row + dr
+                if 0 <= c2 < world.size and 0 <= r2 < world.size:
+                    nxt = world.cell_number((c2, r2))
+                    reward = REWARD_TARGET if nxt == world.target_cell else 0.0
+                else:
+                    nxt, reward = cell, REWARD_OFF_GRID
+                terminated = nxt == world.target_cell
+                if potential is not None:
+                    reward += shaping_term(potential[cell], potential[nxt], np.array(terminated), gamma)
+                new[cell, a] = reward + (0.0 if terminated else gamma * v[nxt])
+        if np.abs(new - q).max() < 1e-12:
+            break
+        q = new
+    return q[1:]
+
+
+def test_shaping_leaves_the_optimal_policy_unchanged_on_a_tiny_grid():
+    world = GridWorld(3, start=1, target=6)
+    gamma = 0.9
+    rng = np.random.default_rng(0)
+    potential = np.concatenate([[0.0], rng.normal(0, 3, world.cells)])  # an arbitrary, large potential
+    q = _optimal_q(world, gamma, None)
+    shaped = _optimal_q(world, gamma, potential)
+    for cell in range(1, world.cells + 1):
+        if cell == world.target_cell:
+            continue
+        # Ng et al.: Q_shaped(s, a) = Q(s, a) - Phi(s), so the ordering of actions is the same.
+        assert np.allclose(shaped[cell - 1], q[cell - 1] - potential[cell], atol=1e-8)
+        best = set(np.flatnonzero(np.isclose(q[cell - 1], q[cell - 1].max())))
+        best_shaped = set(np.flatnonzero(np.isclose(shaped[cell - 1], shaped[cell - 1].max())))
+        assert best == best_shaped
+
+
+def test_potential_is_fitted_on_teacher_actions():
+    world = GridWorld(3)
+    frames, targets = teacher_trajectories(world, 3, seed=0)
+    assert frames.shape[1:] == (84, 84) and np.allclose(targets.sum(axis=1), 1.0)
+    model = fit_potential(frames, targets, updates=40, seed=0)
+    values = CellPotential(model, GridWorld(3)).values
+    assert values.shape == (9,) and np.isfinite(values).all()
