@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib
 
 from sim.policy import Policy
+from teachers import envs  # noqa: F401 - registers touchline/HFO-v0
 from teachers.hfo import Defender, Goalie, RandomPolicy, StrongOffense, ThesisTeacher
 
 #: The thesis teacher under the name the CLI examples use.

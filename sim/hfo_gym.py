@@ -1,0 +1,73 @@
+"""HFO as a single-agent Gymnasium env: one offense player against policies in the other seats.
+
+Registered as ``touchline/HFO-v0`` by ``import teachers`` (which supplies the built-in goalie and
+defenders; ``sim`` itself knows no policies, so they are injected here).
+
+## Action space
+``Tuple(Discrete(6), Box([-100, -180], [100, 180]))`` as in ``sim.hfo_v0``: type (0 DASH, 1 TURN,
+2 TACKLE, 3 KICK, 4 CATCH, 5 NOOP) and ``(power, direction)``.
+
+## Observation space
+The controlled player's HFO low-level vector, ``Box(-1, 1, (58 + 9T + 9O + 1,), float32)``.
+
+## Rewards
+``reward="none"`` (default, as HFO), ``"goal"`` (+1 GOAL, -1 CAPTURED_BY_DEFENSE) or ``"shaped"``
+(Hausknecht & Stone 2016), as documented in ``sim.hfo_v0``.
+
+## Episode end
+Terminated on GOAL, CAPTURED_BY_DEFENSE, OUT_OF_BOUNDS; truncated on OUT_OF_TIME; ``info["status"]``.
+
+## Arguments
+``others``: one policy per other seat (other offense players first, then the defense; the first
+defender is the goalie); any ``HFOConfig`` field; ``reward``.
+
+## Version history
+- v0: first release.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import gymnasium as gym
+import numpy as np
+
+from sim.hfo_v0 import HFOParallelEnv
+from sim.policy import Policy
+
+
+class HFOSingleAgentEnv(gym.Env):
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(self, others: Sequence[Policy], *, offense_agents: int = 1, defense_agents: int = 1,
+                 reward: str = "none", render_mode: str | None = None, **config):
+        self.parallel = HFOParallelEnv(offense_agents, defense_agents, reward=reward, render_mode=render_mode,
+                                       **config)
+        if len(others) != len(self.parallel.possible_agents) - 1:
+            raise ValueError(f"need {len(self.parallel.possible_agents) - 1} other policies, got {len(others)}")
+        self.me = self.parallel.possible_agents[0]
+        self.others = dict(zip(self.parallel.possible_agents[1:], others, strict=True))
+        self.observation_space = self.parallel.observation_space(self.me)
+        self.action_space = self.parallel.action_space(self.me)
+        self.render_mode = render_mode
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        observations, infos = self.parallel.reset(seed=seed, options=options)
+        seed_base = infos[self.me]["trial_seed"]
+        for index, (agent, policy) in enumerate(self.others.items(), start=1):
+            policy.reset(self.parallel.game.specs[index], seed=seed_base + index)
+        self._observations = observations
+        return observations[self.me], infos[self.me]
+
+    def step(self, action):
+        actions = {agent: policy.act(self._observations[agent].astype(np.float64))
+                   for agent, policy in self.others.items()}
+        actions[self.me] = action
+        observations, rewards, terminations, truncations, infos = self.parallel.step(actions)
+        self._observations = observations
+        return (observations[self.me], rewards.get(self.me, 0.0), terminations[self.me], truncations[self.me],
+                infos[self.me])
+
+    def render(self):
+        return self.parallel.render()

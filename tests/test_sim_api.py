@@ -1,0 +1,92 @@
+"""The PettingZoo and Gymnasium APIs over the HFO engine."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from pettingzoo.test import parallel_api_test, parallel_seed_test
+
+import teachers  # noqa: F401 - registers the Gymnasium ids
+from sim import hfo_v0
+from sim.hfo import HFOConfig, run_trials
+
+LINE_UPS = [(1, 0), (1, 1), (2, 1), (2, 2), (3, 3), (4, 4)]
+
+
+@pytest.mark.parametrize("offense, defense", LINE_UPS)
+def test_parallel_api_and_seed_tests_pass(offense, defense):
+    parallel_api_test(hfo_v0.parallel_env(offense_agents=offense, defense_agents=defense), num_cycles=150)
+    parallel_seed_test(lambda: hfo_v0.parallel_env(offense_agents=offense, defense_agents=defense), num_cycles=80)
+
+
+def test_observation_sizes_follow_hfo_layout():
+    env = hfo_v0.parallel_env(offense_agents=2, defense_agents=3)
+    observations, _ = env.reset(seed=0)
+    assert observations["offense_1"].shape == (58 + 9 * 1 + 9 * 3 + 1,)
+    assert observations["defense_1"].shape == (58 + 9 * 2 + 9 * 2 + 1,)
+    high = hfo_v0.parallel_env(offense_agents=1, defense_agents=0, features="high")
+    observations, _ = high.reset(seed=0)
+    assert observations["offense_1"].shape == (12,)
+
+
+def test_env_plays_the_same_trials_as_the_fast_loop():
+    config = HFOConfig(trials=3, seed=21)
+    policies = [teachers.make("teacher"), teachers.make("goalie")]
+    records = run_trials(config, policies)
+    env = hfo_v0.parallel_env(offense_agents=1, defense_agents=1)
+    for trial, record in enumerate(records):
+        observations, infos = env.reset(seed=21) if trial == 0 else env.reset()
+        for index, (policy, spec) in enumerate(zip(policies, env.game.specs, strict=True)):
+            policy.reset(spec, seed=infos["offense_1"]["trial_seed"] + index)  # as run_trials does
+        cycles = 0
+        while env.agents:
+            actions = {agent: policy.act(observations[agent].astype(np.float64))
+                       for agent, policy in zip(env.possible_agents, policies, strict=True)}
+            observations, _, _, _, infos = env.step(actions)
+            cycles += 1
+        assert infos["offense_1"]["status"] == record.outcome.name
+        assert cycles == record.cycles
+
+
+def test_rewards_are_zero_by_default_and_goal_reward_signs():
+    env = hfo_v0.parallel_env(offense_agents=1, defense_agents=1)
+    env.reset(seed=0)
+    _, rewards, _, _, _ = env.step({})
+    assert set(rewards.values()) == {0.0}
+    env = hfo_v0.parallel_env(offense_agents=1, defense_agents=0, reward="goal", deterministic=True)
+    env.reset(seed=0)
+    env.game.world.set_state(np.array([50.0, 0.0]), np.array([2.0, 0.0]), np.array([[30.0, 20.0]]), [0.0])
+    _, rewards, terminations, _, infos = env.step({})
+    while not terminations["offense_1"]:
+        _, rewards, terminations, _, infos = env.step({})
+    assert infos["offense_1"]["status"] == "GOAL" and rewards["offense_1"] == 1.0
+
+
+def test_shaped_reward_rewards_approaching_the_ball():
+    env = hfo_v0.parallel_env(offense_agents=1, defense_agents=0, reward="shaped", deterministic=True)
+    observations, _ = env.reset(seed=3)
+    ball_angle = np.degrees(np.arctan2(observations["offense_1"][51], observations["offense_1"][52]))
+    _, rewards, _, _, _ = env.step({"offense_1": (0, np.array([100.0, ball_angle]))})
+    assert rewards["offense_1"] > 0
+
+
+def test_rgb_render_draws_the_pitch():
+    env = hfo_v0.parallel_env(offense_agents=2, defense_agents=2, render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    colours = {tuple(c) for c in frame.reshape(-1, 3)[::7]}
+    assert (220, 50, 40) in colours or len(colours) > 3
+
+
+def test_gymnasium_env_passes_check_env():
+    env = gym.make("touchline/HFO-v0")
+    check_env(env.unwrapped)
+    observation, _ = env.reset(seed=1)
+    assert observation.shape == (68,)
+    total = 0
+    terminated = truncated = False
+    while not (terminated or truncated):
+        observation, reward, terminated, truncated, info = env.step((0, np.array([100.0, 0.0], np.float32)))
+        total += 1
+    assert info["status"] in {"GOAL", "CAPTURED_BY_DEFENSE", "OUT_OF_BOUNDS", "OUT_OF_TIME"}
