@@ -75,7 +75,13 @@ def run_unit(unit: dict) -> dict:
         if any(seat["kind"] == "remote" for seat in unit["seats"]):
             from league.remote import play_remote_trials
 
-            logs = play_remote_trials(config, params, unit)
+            logs, left = play_remote_trials(config, params, unit)
+            for event in left:
+                seat = event.get("seat")
+                result["statuses"].append({"participant": unit["seats"][seat]["name"] if seat is not None else "?",
+                                           "seat": seat, "trial": event.get("trial"), "status": "ERROR",
+                                           "detail": f"left the match at cycle {event.get('cycle')}; "
+                                                     f"{event.get('plays')} played for it"})
         else:
             logs = matchlog.play_trials(config, _policies(unit), unit["trials"], params=params,
                                         keep_arrays=unit["log_path"] is not None)
@@ -93,6 +99,11 @@ def run_unit(unit: dict) -> dict:
                     result["statuses"].append({"participant": unit["seats"][seat]["name"], "seat": seat,
                                                "trial": log.record.trial, "status": "INVALID",
                                                "detail": f"{count} unreadable or failing action(s)"})
+            for seat, count in enumerate(log.late):
+                if count:
+                    result["statuses"].append({"participant": unit["seats"][seat]["name"], "seat": seat,
+                                               "trial": log.record.trial, "status": "TIMEOUT",
+                                               "detail": f"{count} cycle(s) past the deadline (NOOP played)"})
     except AgentFailure as failure:
         result["failure"] = {"participant": failure.participant, "status": failure.status, "detail": failure.detail}
     except Exception as error:  # a bug in a worker must not stop the tournament either
@@ -115,14 +126,24 @@ def _watch_parent(parent: int) -> None:
     threading.Thread(target=watch, daemon=True, name="parent-watch").start()
 
 
+def _is_remote(unit: dict) -> bool:
+    return any(seat["kind"] == "remote" for seat in unit["seats"])
+
+
 class ProcessExecutor:
-    """A local pool of worker processes (spawned, so no thread or lock state is inherited)."""
+    """A local pool of worker processes (spawned, so no thread or lock state is inherited). Units
+    with a remote agent are served one at a time in this process, beside the pool, since they
+    share the tournament's zenoh endpoint."""
 
     def __init__(self, workers: int):
         self.workers = workers or os.cpu_count() or 1
 
     def run(self, units: Iterable[dict]) -> Iterator[dict]:
         units = list(units)
+        remote = [unit for unit in units if _is_remote(unit)]
+        units = [unit for unit in units if not _is_remote(unit)]
+        for unit in remote:
+            yield run_unit(unit)
         if not units:
             return
         context = multiprocessing.get_context("spawn")

@@ -55,7 +55,8 @@ def _units(tournament: Tournament, store: Store, tournament_id: int, log_dir: st
             chunk = missing[start:start + size]
             unit = {"tournament": tournament.name, "pairing_id": row["id"],
                     "pairing": f"{row['offense']} v {row['defense']}", "trials": chunk, "hfo": hfo,
-                    "server": server, "seats": seats, "log_path": None, "log_ref": None}
+                    "server": server, "seats": seats, "log_path": None, "log_ref": None,
+                    "remote": tournament.remote}
             if tournament.match_logs:
                 relative = f"{log_dir}/p{row['id']:04d}/{chunk[0]:06d}-{chunk[-1]:06d}.npz"
                 unit["log_path"] = str(store.path.parent / relative)

@@ -15,6 +15,10 @@ A tournament file is TOML::
 
     [server]                  # optional ServerParams overrides
 
+    [remote]                  # where remote participants join (zenoh), see league.remote
+    server = "touchline"
+    listen = ["tcp/127.0.0.1:7450"]
+
     [execution]
     backend = "process"       # "process" (a local pool) or "ray"
     workers = 2               # worker processes (0: one per CPU core)
@@ -114,6 +118,7 @@ class Tournament:
     execution: Execution
     store: Path
     match_logs: bool = True
+    remote: dict = field(default_factory=lambda: {"server": "touchline", "listen": ["tcp/127.0.0.1:7450"]})
     source: Path | None = field(default=None, compare=False)
 
     @property
@@ -147,7 +152,8 @@ class Tournament:
 
 
 # -- parsing -----------------------------------------------------------------------------------------
-_TOP = {"tournament", "hfo", "server", "execution", "participant", "lineup"}
+_TOP = {"tournament", "hfo", "server", "execution", "remote", "participant", "lineup"}
+_REMOTE_KEYS = {"server", "listen"}
 _TOURNAMENT_KEYS = {"name", "seed", "trials", "store", "match_logs"}
 _PARTICIPANT_KEYS = {"name", "policy", "checkpoint", "learned", "remote", "roles", "join_timeout", "action_timeout"}
 _LINEUP_KEYS = {"name", "side", "members"}
@@ -262,6 +268,14 @@ def from_mapping(data: dict, base: Path, source: Path | None = None) -> Tourname
     if not isinstance(execution.ray_address, str):
         _fail(f"{label} [execution] ray_address", "must be a string")
 
+    remote = {"server": "touchline", "listen": ["tcp/127.0.0.1:7450"], **data.get("remote", {})}
+    _check_keys(f"{label} [remote]", remote, _REMOTE_KEYS)
+    if isinstance(remote["listen"], str):
+        remote["listen"] = [remote["listen"]]
+    if not isinstance(remote["server"], str) or not all(isinstance(e, str) and "/" in e for e in remote["listen"]):
+        _fail(f"{label} [remote]", "server must be a name and listen a list of zenoh endpoints like "
+              "'tcp/127.0.0.1:7450'")
+
     tables = data.get("participant")
     if not isinstance(tables, list) or not tables:
         _fail(label, "needs at least one [[participant]] table")
@@ -296,7 +310,7 @@ def from_mapping(data: dict, base: Path, source: Path | None = None) -> Tourname
             _fail(label, f"{hfo.offense}v{hfo.defense} needs at least one {side} participant (roles = [\"{side}\"])")
     return Tournament(name=name, seed=seed, trials=trials, hfo=hfo, server=server,
                       participants=tuple(participants), lineups=tuple(lineups), execution=execution,
-                      store=store_path, match_logs=match_logs, source=source)
+                      store=store_path, match_logs=match_logs, remote=remote, source=source)
 
 
 def load(path: str | os.PathLike) -> Tournament:

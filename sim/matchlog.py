@@ -62,6 +62,7 @@ class TrialLog:
     events: list[tuple[int, str]] = field(default_factory=list)
     state_digest: str = ""
     arrays: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    late: list[int] = field(default_factory=list)  #: per seat: cycles a remote seat missed its deadline
 
 
 class _Recorder:
