@@ -25,7 +25,7 @@ import queue
 import threading
 import time
 from collections import Counter, deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,11 +77,13 @@ class Client:
 
     def __init__(self, connect: Sequence[str] = (DEFAULT_ENDPOINT,), *, server: str = "touchline",
                  match: str = "match", team: str | None = None, role: str | None = None, unum: int | None = None,
-                 token: str | None = None, name: str = "agent", wait_s: float = 60.0):
+                 token: str | None = None, name: str = "agent", wait_s: float = 60.0,
+                 on_waiting: Callable[[str], None] | None = None):
         self.connect, self.keys = tuple(connect), Keys(server, match)
         self.request = {"protocol": PROTOCOL_VERSION, "team": team, "role": role, "unum": unum, "token": token,
                         "name": name}
         self.wait_s = wait_s
+        self.on_waiting = on_waiting  #: called once if the server is not up yet, with what is awaited
         self.session: zenoh.Session | None = None
         self.seat: Seat | None = None
         self.errors: deque[dict] = deque(maxlen=100)  #: the latest error replies from the server
@@ -104,6 +106,9 @@ class Client:
                 self.session = zenoh.open(zenoh_config(connect=self.connect))
                 return
             except zenoh.ZError as error:  # the server's endpoint is not up yet: wait for it
+                if self.on_waiting is not None:
+                    self.on_waiting(f"no zenoh endpoint at {', '.join(self.connect)} yet")
+                    self.on_waiting = None
                 if time.monotonic() > deadline:
                     raise JoinError(f"no zenoh endpoint answered at {', '.join(self.connect)}: {error}") from None
                 time.sleep(0.1)

@@ -487,26 +487,33 @@ class MatchServer:
             try:
                 self._accept(seat, sample)
             except BadMessage as error:
-                self._refuse(seat, error.code, error.detail)
+                if seat.messages_this_cycle > self.options.max_messages_per_cycle:
+                    self._count(seat, error.code)  # flooding: counted, not answered
+                else:
+                    self._refuse(seat, error.code, error.detail)
             except Exception as error:  # a bug must not kill the subscriber
                 self._refuse(seat, "internal", repr(error))
         return on_action
 
     def _accept(self, seat: _Seat, sample: zenoh.Sample) -> None:
-        # cheap checks first: a flood or a huge message costs no parsing
+        # cheap checks first: a huge message or a flood costs no parsing
+        size = len(sample.payload)
+        if size > self.options.max_message_bytes:
+            raise BadMessage("too_large", f"action message of {size} bytes refused unread (limit "
+                             f"{self.options.max_message_bytes} bytes)")
+        payload = sample.payload.to_bytes()
         seat.messages_this_cycle += 1
         if seat.messages_this_cycle > self.options.max_messages_per_cycle:
             self._count(seat, "flood")
             if not seat.flood_reported:
                 seat.flood_reported = True
                 self._send_error(seat, "flood", f"more than {self.options.max_messages_per_cycle} messages on "
-                                 f"this seat's action key in one cycle: the rest of this cycle's are dropped unread")
-            return
-        size = len(sample.payload)
-        if size > self.options.max_message_bytes:
-            raise BadMessage("too_large", f"action message of {size} bytes refused unread (limit "
-                             f"{self.options.max_message_bytes} bytes)")
-        message = decode_json(sample.payload.to_bytes())
+                                 "this seat's action key in one cycle: the rest of this cycle's are dropped unread "
+                                 "and unanswered, except those that carry the seat's token")
+            # the seat's own action still gets through someone else's flood (a substring test, no parsing)
+            if not seat.token or seat.token.encode() not in payload:
+                return
+        message = decode_json(payload)
         if not isinstance(message, dict):
             raise BadMessage("wrong_schema", f"an action message is a JSON object, got {type(message).__name__}")
         missing = ACTION_FIELDS - message.keys()

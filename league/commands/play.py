@@ -43,7 +43,8 @@ def run(args: argparse.Namespace) -> int:
     token = token_path.read_text().strip() if token_path and token_path.exists() else None
     team = {"base_left": "offense", "base_right": "defense"}.get(args.team, args.team)
     client = Client(args.connect or [DEFAULT_ENDPOINT], server=args.server, match=args.match, team=team,
-                    role=args.role, unum=args.unum, token=token, name=args.name or args.policy, wait_s=args.wait)
+                    role=args.role, unum=args.unum, token=token, name=args.name or args.policy, wait_s=args.wait,
+                    on_waiting=lambda what: print(f"touchline play: waiting for the server ({what})", flush=True))
     signal.signal(signal.SIGTERM, _interrupt)  # leave cleanly: close the session, drop the token
     try:
         seat = client.join()
