@@ -89,6 +89,37 @@ class Perception:
         """Whether ``player`` currently has a valid memory of object ``obj`` (0 = ball)."""
         return bool(self.memory_age[player, obj] < self.params.memory_cycles)
 
+    def percept(self, world, player: int) -> list[dict]:
+        """What ``player`` sees this cycle, as rcssserver's see message would say it: for each visible
+        object (``"ball"`` or ``("offense"|"defense", unum)``) the distance, direction (degrees,
+        relative to the body), distance change, direction change and, for players, body direction.
+        Call after ``update``; for inspection and clients, not the hot path."""
+        me = world.position[player + 1]
+        my_velocity = world.velocity[player + 1]
+        seen = []
+        for obj in range(self.num_players + 1):
+            if not self.visible[player, obj]:
+                continue
+            offset = world.position[obj] - me
+            distance = float(np.hypot(*offset))
+            direction = (np.degrees(np.arctan2(offset[1], offset[0])) - world.body_angle[player] + 180) % 360 - 180
+            unit = offset / max(distance, 1e-9)
+            relative_velocity = world.velocity[obj] - my_velocity
+            entry = {
+                "object": "ball" if obj == 0 else (("offense", obj) if obj <= self.offense
+                                                   else ("defense", obj - self.offense)),
+                "distance": float(quantize_distance(np.array(distance), self.params.quantize_step))
+                if not self.fullstate else distance,
+                "direction": float(np.round(direction)) if not self.fullstate else float(direction),
+                "distance_change": float(relative_velocity @ unit),
+                "direction_change": float(np.degrees((unit[0] * relative_velocity[1] - unit[1] * relative_velocity[0])
+                                                     / max(distance, 1e-9))),
+            }
+            if obj > 0:
+                entry["body_direction"] = float((world.body_angle[obj - 1] - world.body_angle[player] + 180) % 360 - 180)
+            seen.append(entry)
+        return seen
+
     # -- low-level features ---------------------------------------------------------------------
     def low_level(self, world) -> list[np.ndarray]:
         """The HFO low-level vector of every player, in seat order."""
