@@ -122,8 +122,9 @@ class StrongOffense(Policy):
     is clearly better placed."""
 
     name = "offense"
-    shoot_distance = 24.0
-    dribble_power = 35.0
+    shoot_distance = 22.0
+    pressure_distance = 10.0  #: an opponent this close makes it shoot from up to 30 m
+    dribble_power = 25.0
 
     def act(self, observation):
         view = View(observation, self.spec)
@@ -133,7 +134,8 @@ class StrongOffense(Policy):
         opponents = view.players("opponents")
         if view.kickable:
             goal = np.array([GOAL_X, 0.0])
-            if _length(goal - me) < self.shoot_distance:
+            keeper_close = any(_length(o - me) < self.pressure_distance for o in opponents)
+            if _length(goal - me) < self.shoot_distance or (keeper_close and _length(goal - me) < 30.0):
                 return Kick(100.0, view.direction_to(self._open_corner(me, opponents)))
             mate = self._open_teammate(me, view.players("teammates"), opponents)
             if mate is not None:
@@ -145,12 +147,15 @@ class StrongOffense(Policy):
 
     @staticmethod
     def _open_corner(me, opponents):
-        keeper = min(opponents, key=lambda o: abs(o[0] - GOAL_X) + abs(o[1]), default=None)
-        aim = POST_Y - 1.0
+        """A point just inside the post on the side the goalie (the opponent nearest the goal
+        centre) leaves open."""
+        keeper = min(opponents, key=lambda o: _length(o - np.array([GOAL_X, 0.0])), default=None)
+        aim = POST_Y - 1.2
         if keeper is None:
             return np.array([GOAL_X, 0.0])
-        return np.array([GOAL_X, aim if keeper[1] < me[1] * 0.0 + 0.0 else -aim]) if keeper[1] != 0 else \
-            np.array([GOAL_X, aim if me[1] < 0 else -aim])
+        # the goalie's offset from the shooting line to the goal centre decides the open side
+        line_y = me[1] + (0.0 - me[1]) * (keeper[0] - me[0]) / max(1e-6, GOAL_X - me[0])
+        return np.array([GOAL_X, aim if keeper[1] < line_y else -aim])
 
     @staticmethod
     def _dribble_target(me, opponents):

@@ -1,0 +1,74 @@
+"""Regenerate docs/results/hfo_baselines.md: each hand-coded offense policy against the goalie.
+
+Run: ``python -m league.baselines [--trials 1000] [--seed 1]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import teachers
+from league.stats import outcome_summary
+from sim.hfo import OUTCOMES, HFOConfig, run_trials
+
+OFFENSE = ("teacher", "offense", "random")
+THESIS_TEACHER = {"GOAL": 44.37, "CAPTURED_BY_DEFENSE": 51.43, "OUT_OF_BOUNDS": 4.19, "OUT_OF_TIME": 0.0}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--trials", type=int, default=1000)
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--out", default="docs/results/hfo_baselines.md")
+    args = parser.parse_args(argv)
+    rows = []
+    for name in OFFENSE:
+        started = time.perf_counter()
+        records = run_trials(HFOConfig(trials=args.trials, seed=args.seed),
+                             [teachers.make(name), teachers.make("goalie")])
+        seconds = time.perf_counter() - started
+        rows.append((name, outcome_summary(records), seconds))
+        print(f"{name}: done in {seconds:.1f} s")
+    lines = [
+        "# HFO baselines: hand-coded offense against the goalie",
+        "",
+        f"1v1 (one offense player against the goalie), {args.trials} trials per row, seed {args.seed}, "
+        "noise on, HFO defaults (untouched 100, 1000 frames per trial). Rates with 95% Wilson intervals.",
+        "",
+        f"Regenerate: `.venv/bin/python -m league.baselines --trials {args.trials} --seed {args.seed}`",
+        "",
+        "| offense | " + " | ".join(o.name for o in OUTCOMES) + " | mean cycles | seconds |",
+        "|---|" + "---|" * (len(OUTCOMES) + 2),
+    ]
+    for name, summary, seconds in rows:
+        cells = []
+        for outcome in OUTCOMES:
+            entry = summary["outcomes"][outcome.name]
+            low, high = entry["ci95"]
+            cells.append(f"{100 * entry['rate']:.1f}% [{100 * low:.1f}, {100 * high:.1f}]")
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {summary['mean_cycles']:.1f} | {seconds:.1f} |")
+    lines += [
+        "",
+        "For comparison, the thesis's teacher against HFO's agent2d goalie (its Table 8.1): "
+        + ", ".join(f"{k} {v}%" for k, v in THESIS_TEACHER.items()) + ".",
+        "",
+        "- `teacher`: the thesis's hand-coded teacher (shoot at the top post from within ~21.5 m, dribble "
+        "otherwise, dash to the ball; never turns).",
+        "- `offense`: the stronger hand-coded player (faces the ball, dribbles around the nearest defender, "
+        "shoots at the corner the goalie leaves open).",
+        "- `random`: uniformly random dash, turn and kick commands.",
+        "",
+        "The goalie's parameters (`teachers.hfo.Goalie`) put the thesis teacher's goal rate inside 30-60%, "
+        "as the thesis saw 44% against HFO's goalie; `tests/test_teachers.py` checks that on other seeds.",
+        "",
+    ]
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text("\n".join(lines))
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

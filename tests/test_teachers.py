@@ -1,0 +1,77 @@
+"""The hand-coded policies: what they do, and how strong they are against the goalie."""
+
+from collections import Counter
+
+import numpy as np
+import pytest
+
+import teachers
+from league.stats import wilson_interval
+from sim.actions import ActionType
+from sim.hfo import HFOConfig, Outcome, run_trials
+
+
+def goal_rate(offense: str, trials: int, seed: int, defense: int = 1) -> tuple[int, int]:
+    config = HFOConfig(offense=1, defense=defense, trials=trials, seed=seed)
+    defenders = [teachers.make("goalie")] + [teachers.make("defender") for _ in range(defense - 1)]
+    records = run_trials(config, [teachers.make(offense)] + defenders)
+    return sum(r.outcome == Outcome.GOAL for r in records), trials
+
+
+def test_thesis_teacher_never_turns_or_tackles():
+    used = Counter()
+
+    class Watched(teachers.ThesisTeacher):
+        def act(self, observation):
+            action = super().act(observation)
+            used[ActionType(action.type)] += 1
+            return action
+
+    run_trials(HFOConfig(trials=20, seed=2), [Watched(), teachers.make("goalie")])
+    assert set(used) <= {ActionType.DASH, ActionType.KICK} and used[ActionType.KICK] > 0
+
+
+def test_goalie_is_calibrated_for_the_thesis_teacher():
+    goals, trials = goal_rate("teacher", 400, seed=101)
+    low, high = wilson_interval(goals, trials)
+    assert 0.30 <= low and high <= 0.60, (goals, trials)
+
+
+def test_stronger_offense_beats_the_thesis_teacher():
+    strong, trials = goal_rate("offense", 300, seed=202)
+    thesis, _ = goal_rate("teacher", 300, seed=202)
+    strong_low, _ = wilson_interval(strong, trials)
+    _, thesis_high = wilson_interval(thesis, trials)
+    assert strong_low > thesis_high, (strong, thesis)
+
+
+def test_random_agent_rarely_scores_and_is_reproducible():
+    goals, _ = goal_rate("random", 50, seed=3)
+    assert goals <= 2
+    first = run_trials(HFOConfig(trials=3, seed=4), [teachers.make("random"), teachers.make("goalie")])
+    second = run_trials(HFOConfig(trials=3, seed=4), [teachers.make("random"), teachers.make("goalie")])
+    assert [(r.outcome, r.cycles) for r in first] == [(r.outcome, r.cycles) for r in second]
+
+
+def test_defenders_make_scoring_harder():
+    alone, trials = goal_rate("offense", 150, seed=5, defense=1)
+    guarded, _ = goal_rate("offense", 150, seed=5, defense=3)
+    assert guarded < alone
+
+
+def test_make_knows_names_and_module_paths():
+    assert isinstance(teachers.make("teachers:Teacher"), teachers.ThesisTeacher)
+    with pytest.raises(ValueError, match="unknown policy"):
+        teachers.make("nobody")
+    with pytest.raises(ValueError, match="cannot load"):
+        teachers.make("nowhere.module:Thing")
+
+
+def test_teachers_decide_from_the_observation_alone():
+    config = HFOConfig(trials=1, seed=9)
+    policy = teachers.make("offense")
+    policy.reset(config.seat_specs()[0])
+    observation = np.zeros(68)
+    observation[0:2] = 1
+    observation[50] = -1  # no ball known: it looks around instead of guessing
+    assert policy.act(observation).type == ActionType.TURN
