@@ -47,6 +47,7 @@ import math
 import secrets
 import threading
 import time
+from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 
@@ -62,6 +63,7 @@ PROTOCOL_VERSION = 1
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7450"
 KEY_ROOT = "touchline"
 MODES = ("sync", "realtime")
+JOIN_GRACE_S = 10.0  #: a joined agent whose liveliness token has not appeared by then loses the seat
 ACTION_NAMES = {kind.name: int(kind) for kind in ActionType}
 ACTION_FIELDS = {"trial", "cycle", "token", "action"}
 
@@ -230,6 +232,8 @@ class _Seat:
     presence: str = ""
     name: str = ""
     taken: bool = False
+    joined_at: float = 0.0
+    rejoin: bool = False
     connected: bool = False
     errors: dict = field(default_factory=dict)
     late: int = 0
@@ -258,6 +262,7 @@ class MatchServer:
         on_trial: Callable[[TrialRecord], None] | None = None,
         on_event: Callable[[dict], None] | None = None,
         record_trajectories: bool = False,
+        timing: bool = False,
         keep_records: bool = True,
         first_trial: int = 0,
         session: zenoh.Session | None = None,
@@ -284,13 +289,17 @@ class MatchServer:
         self._open_cycle: tuple[int, int] | None = None  # (trial, cycle) whose actions are accepted
         self._last_cycle: tuple[int, int] = (-1, -1)
         self._actions: list = [None] * config.num_players
-        self._pending = 0
+        self._awaited: set[int] = set()  # connected remote seats that have not acted this cycle
         self._watchers = False  # somebody subscribes to the monitor key
         self._declared: list = []
         self.trial = first_trial
         self.cycle = 0
         self.trials_played = 0
         self.started = False
+        #: with ``timing=True``: seconds from publishing an observation to each accepted action
+        #: (bounded), and the main loop's seconds spent waiting for agents and stepping the game
+        self.timing = {"action_rtt": deque(maxlen=200_000), "wait": 0.0, "step": 0.0, "cycles": 0} if timing else None
+        self._published_at = 0.0
 
     # -- lifecycle ------------------------------------------------------------------------------
     def __enter__(self) -> MatchServer:
@@ -396,6 +405,10 @@ class MatchServer:
                     raise BadMessage("bad_token", "no seat holds this token (tokens are valid for one server run)")
                 rejoin = True
             else:
+                now = time.monotonic()
+                for s in self.remote_seats:  # a join whose agent never showed up frees its seat again
+                    if s.taken and not s.connected and not self.started and now - s.joined_at > JOIN_GRACE_S:
+                        s.taken, s.token = False, ""
                 free = [s for s in self.remote_seats if not s.taken and (team is None or s.team == team)
                         and (role in (None, "any") or s.goalie == (role == "goalie"))]
                 if not free:
@@ -406,12 +419,11 @@ class MatchServer:
                 seat = next((s for s in free if s.unum == unum), free[0])
                 seat.token = secrets.token_hex(16)
                 rejoin = False
+            # the seat counts as connected once the agent's liveliness token appears: the agent
+            # declares it after its subscribers, so observations published from then on reach it
             seat.presence = secrets.token_hex(8)
-            seat.taken = seat.connected = True
+            seat.taken, seat.rejoin, seat.joined_at = True, rejoin, time.monotonic()
             seat.name = name or seat.name
-        self._emit({"event": "rejoined" if rejoin else "joined", "seat": seat.index, "team": seat.team,
-                    "unum": seat.unum, "name": seat.name})
-        self._seats_changed.set()
         spec = self.game.specs[seat.index]
         keys = self.keys
         return {
@@ -432,22 +444,31 @@ class MatchServer:
 
     def _on_presence(self, sample: zenoh.Sample) -> None:
         parts = str(sample.key_expr).rsplit("/", 2)
-        if sample.kind != zenoh.SampleKind.DELETE or len(parts) != 3:
+        if len(parts) != 3:
             return
         try:
             seat = self.seats[int(parts[1])]
         except (ValueError, IndexError):
             return
+        if not seat.remote or seat.presence != parts[2]:
+            return  # a stranger's token, or an old connection that a rejoin replaced
+        if sample.kind == zenoh.SampleKind.PUT:
+            with self._lock:
+                seat.connected = True
+            self._emit({"event": "rejoined" if seat.rejoin else "joined", "seat": seat.index, "team": seat.team,
+                        "unum": seat.unum, "name": seat.name})
+            self._seats_changed.set()
+            return
         with self._lock:
-            if not seat.remote or seat.presence != parts[2] or not seat.connected:
-                return  # an old connection that was replaced by a rejoin
+            if not seat.connected:
+                return
             seat.connected = False
             if not self.started:
                 seat.taken = False  # before the match a seat whose agent left is free again
                 seat.token = ""
-            if self._open_cycle is not None and self._actions[seat.index] is None:
-                self._pending -= 1
-                if self._pending <= 0:
+            if seat.index in self._awaited:
+                self._awaited.discard(seat.index)
+                if not self._awaited:
                     self._acted.set()
         fallback = "fallback policy" if seat.fallback is not None else "NOOP"
         self._emit({"event": "left", "seat": seat.index, "team": seat.team, "unum": seat.unum,
@@ -547,9 +568,11 @@ class MatchServer:
                 raise BadMessage("duplicate", f"seat {seat.index} already acted in cycle {when[1]}: one body "
                                  "command per cycle, the first one counts")
             self._actions[seat.index] = action
-            if seat.connected:
-                self._pending -= 1
-                if self._pending <= 0:
+            if self.timing is not None:
+                self.timing["action_rtt"].append(time.perf_counter() - self._published_at)
+            if seat.index in self._awaited:
+                self._awaited.discard(seat.index)
+                if not self._awaited:
                     self._acted.set()
 
     def _count(self, seat: _Seat, code: str) -> int:
@@ -627,7 +650,13 @@ class MatchServer:
             actions, late = self._collect(observations)
             if self._stop_reason is not None:
                 return None
-            result = game.step(actions)
+            if self.timing is None:
+                result = game.step(actions)
+            else:
+                stepped = time.perf_counter()
+                result = game.step(actions)
+                self.timing["step"] += time.perf_counter() - stepped
+                self.timing["cycles"] += 1
             observations, status = result.observations, result.status
             cycle += 1
             self.cycle = cycle
@@ -647,13 +676,14 @@ class MatchServer:
             self._actions = [None] * len(self.seats)
             self._open_cycle = (trial, cycle) if playing else None
             self._last_cycle = (trial, cycle)
-            self._pending = sum(1 for seat in self.remote_seats if seat.connected) if playing else 0
+            self._awaited = {seat.index for seat in self.remote_seats if seat.connected} if playing else set()
             self._acted.clear()
             for seat in self.remote_seats:
                 seat.messages_this_cycle = 0
                 seat.flood_reported = False
         # formatted by hand: this is the per-cycle hot path (one json.dumps of the vector)
         head = f'{{"type":"obs","trial":{trial},"cycle":{cycle},"status":"{status.name}","seed":'
+        self._published_at = time.perf_counter()
         for seat in self.remote_seats:
             if seat.connected:
                 vector = json.dumps(observations[seat.index].tolist())
@@ -673,8 +703,11 @@ class MatchServer:
                 end = started + options.cycle_ms / 1000
                 while self._stop_reason is None and (left := end - time.monotonic()) > 0:
                     time.sleep(left)
-            elif self._pending > 0:
+            elif self._awaited:
+                waited = time.perf_counter()
                 self._acted.wait(options.deadline_ms / 1000)
+                if self.timing is not None:
+                    self.timing["wait"] += time.perf_counter() - waited
         with self._lock:
             received = self._actions
             self._open_cycle = None

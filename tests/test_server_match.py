@@ -109,7 +109,7 @@ def test_sigkilled_client_falls_back_and_rejoins_with_its_token(tmp_path):
         assert all(frame["actions"][0][0] == ActionType.NOOP for frame in after)
         rejoined = start_agent(endpoint, "teacher", "offense", "--token-file", str(token_file))
         rejoined.wait_for("rejoined seat 0")
-        assert any(e["event"] == "rejoined" and e["seat"] == 0 for e in events)
+        _wait(lambda: any(e["event"] == "rejoined" and e["seat"] == 0 for e in events), what="the rejoin event")
         seen = len(monitor)
         _wait(lambda: any(frame["actions"][0][0] != ActionType.NOOP for frame in monitor[seen:]),
               what="the rejoined agent's actions")
