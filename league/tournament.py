@@ -255,8 +255,11 @@ def from_mapping(data: dict, base: Path, source: Path | None = None) -> Tourname
     for key in ("trials", "seed"):
         if key in hfo_table:
             _fail(f"{label} [hfo]", f"{key} is set in [tournament], not [hfo]")
-    hfo = HFOConfig.from_mapping(hfo_table).replace(trials=trials, seed=seed)
-    server = ServerParams.from_mapping(data.get("server", {}))
+    try:
+        hfo = HFOConfig.from_mapping(hfo_table).replace(trials=trials, seed=seed)
+        server = ServerParams.from_mapping(data.get("server", {}))
+    except ConfigError as error:
+        _fail(label, str(error))
 
     execution_table = data.get("execution", {})
     _check_keys(f"{label} [execution]", execution_table, {f.name for f in dataclasses.fields(Execution)})

@@ -110,19 +110,22 @@ def play_trials(
     *,
     params: ServerParams | None = None,
     keep_arrays: bool = True,
-    game: HFOGame | None = None,
 ) -> list[TrialLog]:
-    """Play the given trial indices of ``config`` exactly as ``sim.hfo.run_trials`` does (same
-    seeds, same policy resets, same outcomes), keeping what a match log needs."""
+    """Play the given trial indices of ``config`` as ``sim.hfo.run_trials(first_trial=k, trials=1)``
+    does (same seeds, same policy resets), keeping what a match log needs.
+
+    Each trial gets a fresh ``HFOGame`` (under a millisecond): a reused pymunk space carries contact
+    state from one trial into the next, which would make a trial depend on the batch it ran in and
+    break bit-identical re-simulation from its seed alone."""
     from sim.hfo import trial_seed
 
     if len(policies) != config.num_players:
         raise ValueError(f"{config.offense}v{config.defense} needs {config.num_players} policies, got {len(policies)}")
-    game = game or HFOGame(config, params)
     seats = config.num_players
     logs = []
     for trial in trials:
         seed = trial_seed(config.seed, trial)
+        game = HFOGame(config, params)
         observations = game.reset(seed)
         for index, (policy, spec) in enumerate(zip(policies, game.specs, strict=True)):
             policy.reset(spec, seed=seed + index)

@@ -1,0 +1,89 @@
+"""``touchline evaluate``: outcome rates with 95% Wilson intervals for one or more policies over
+exactly N seeded trials against the goalie (noise on), and tests between them."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from tqdm import tqdm
+
+import teachers
+from agents.hfo.evaluate import compare, evaluate, format_comparisons
+from agents.hfo.policy import load_policy
+from league.stats import format_table
+from sim.hfo import HFOConfig
+from sim.params import ConfigError
+from sim.policy import Policy
+
+
+def resolve_policy(name: str) -> Policy:
+    """A checkpoint path (an existing file or ``*.pt``) or a built-in/``module:Class`` policy name."""
+    if name.endswith(".pt") or Path(name).is_file():
+        return load_policy(name)
+    try:
+        return teachers.make(name)
+    except ValueError as error:
+        raise ConfigError(f"{error} (or give a checkpoint file)") from error
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--policy",
+        action="append",
+        required=True,
+        help="checkpoint file or policy name; repeat to compare (the first is the reference)",
+    )
+    parser.add_argument("--trials", type=int, default=1000, help="exactly this many trials per policy")
+    parser.add_argument("--seed", type=int, default=1, help="HFO seed (trial i uses trial_seed(seed, i))")
+    parser.add_argument("--defense", default="goalie", help="the goalie's policy")
+    parser.add_argument("--slots", type=int, default=500, help="trials played side by side (batched)")
+    parser.add_argument("--config", help="TOML file with an [hfo] table (offense/defense stay 1v1)")
+    parser.add_argument("--json", action="store_true", help="print the summaries and tests as JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    base = HFOConfig.from_toml(args.config) if args.config else HFOConfig()
+    if args.trials < 1:
+        raise ConfigError(f"--trials must be >= 1, got {args.trials}")
+    config = base.replace(offense=1, defense=1, trials=args.trials, seed=args.seed)
+    named = []
+    for name in args.policy:
+        policy = resolve_policy(name)
+        label = getattr(policy, "name", name)
+        with tqdm(
+            total=config.trials, desc=label, unit="trial", disable=args.json or None, file=sys.stderr, leave=False
+        ) as bar:
+            summary = evaluate(
+                policy,
+                [resolve_policy(args.defense)],
+                config,
+                slots=args.slots,
+                on_trial=lambda record, bar=bar: bar.update(1),
+            )
+        summary.pop("records")
+        summary["policy"] = name
+        named.append((label, summary))
+    tests = compare(named) if len(named) > 1 else []
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "config": {"trials": config.trials, "seed": config.seed, "defense": args.defense},
+                    "policies": [s for _, s in named],
+                    "tests": tests,
+                },
+                indent=2,
+            )
+        )
+        return 0
+    print(f"HFO 1v1 against {args.defense}, {config.trials} trials each, seed {config.seed}")
+    print(format_table(named))
+    for label, summary in named:
+        print(f"  {label}: {summary['seconds']:.1f} s, {summary['cycles_per_second']} cycles/s")
+    if tests:
+        print("\ntests against the first policy (chi-square on the outcomes, two-proportion z on goals):")
+        print(format_comparisons(tests))
+    return 0

@@ -1,0 +1,64 @@
+"""``touchline record``: record a policy's play as demonstrations (docs/AGENTS.md has the format).
+
+In-process by default (the policy in the offense seat against the goalie); with ``--connect`` the
+policy joins a running server session (``touchline serve``) as a network agent and its seat is
+recorded from what it sees and does."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from tqdm import tqdm
+
+from agents.hfo.rollout import collect
+from league.commands.evaluate import resolve_policy
+from sim.hfo import HFOConfig
+from sim.params import ConfigError
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--policy", default="teacher", help="policy name or checkpoint to record")
+    parser.add_argument("--samples", type=int, default=20000, help="exactly this many (observation, action) rows")
+    parser.add_argument("--seed", type=int, default=1, help="HFO seed of the recorded trials")
+    parser.add_argument("--out", required=True, help="output directory (meta.json + arrays.npz)")
+    parser.add_argument("--defense", default="goalie", help="the goalie's policy (in-process)")
+    parser.add_argument("--config", help="TOML file with an [hfo] table")
+    parser.add_argument(
+        "--connect",
+        action="append",
+        help="record a seat of a server session instead (zenoh endpoint, e.g. tcp/127.0.0.1:7450; repeatable)",
+    )
+    parser.add_argument("--server", default="touchline", help="server name (with --connect)")
+    parser.add_argument("--match", default="match", help="match name (with --connect)")
+    parser.add_argument("--team", default="offense", help="team to join (with --connect)")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.samples < 1:
+        raise ConfigError(f"--samples must be >= 1, got {args.samples}")
+    policy = resolve_policy(args.policy)
+    started = time.perf_counter()
+    if args.connect:
+        from agents.hfo.remote import record_seat
+
+        data = record_seat(
+            policy, args.samples, connect=args.connect, server=args.server, match=args.match, team=args.team
+        )
+    else:
+        base = HFOConfig.from_toml(args.config) if args.config else HFOConfig()
+        config = base.replace(offense=1, defense=1, seed=args.seed)
+        with tqdm(total=args.samples, unit="sample", file=sys.stderr) as bar:
+            data = collect(
+                config,
+                [policy, resolve_policy(args.defense)],
+                args.samples,
+                on_trial=lambda record: bar.update(min(record.cycles, bar.total - bar.n)),
+            )
+    data.save(args.out)
+    print(
+        f"recorded {len(data)} samples in {data.num_trials} trials of {data.meta.get('policy')} to {args.out} "
+        f"({time.perf_counter() - started:.1f} s)"
+    )
+    return 0

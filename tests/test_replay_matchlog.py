@@ -1,0 +1,147 @@
+"""Match logs re-simulate bit for bit; replays built from them pass ``rerun rrd verify``."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import teachers
+from league import tournament as tournament_file
+from league.report import write_report
+from league.runner import run_tournament
+from sim import matchlog
+from sim.hfo import HFOConfig, run_trials
+from sim.params import ConfigError, ServerParams
+
+RERUN = str(Path(sys.executable).parent / "rerun")
+TOUCHLINE = [sys.executable, "-m", "league.cli"]
+
+
+def test_play_trials_equals_run_trials_and_logs_re_simulate(tmp_path):
+    config = HFOConfig(offense=1, defense=1, trials=6, seed=21)
+    policies = [teachers.make("offense"), teachers.make("goalie")]
+    reference = [run_trials(config, [teachers.make("offense"), teachers.make("goalie")], first_trial=k, trials=1)[0]
+                 for k in range(6)]
+    logs = matchlog.play_trials(config, policies, range(6))
+    assert [(r.outcome, r.cycles, r.scorer) for r in reference] == \
+        [(log.record.outcome, log.record.cycles, log.record.scorer) for log in logs]
+    path = matchlog.write(tmp_path / "log.npz", config, ServerParams(), ["offense", "goalie"], logs)
+    with matchlog.MatchLog(path) as log:
+        assert log.header["schema_version"] == matchlog.SCHEMA_VERSION
+        assert log.header["writer"]["rerun_sdk"]
+        for number in log.trials:
+            stored = log.trial(number)
+            record, digest = matchlog.resimulate(stored.config, stored.params, stored.info["seed"],
+                                                 stored.arrays["actions"])
+            assert (record.outcome.name, record.cycles) == (stored.info["outcome"], stored.info["cycles"])
+            assert digest == stored.info["state_digest"]
+            assert stored.arrays["players"].shape == (stored.info["cycles"] + 1, 2, 4)
+            # a changed command changes the digest: the check is not vacuous
+            bent = stored.arrays["actions"].copy()
+            bent[0, 0] = [0, 100.0, 90.0]
+            assert matchlog.resimulate(stored.config, stored.params, stored.info["seed"], bent)[1] != digest
+
+
+def test_unknown_schema_versions_and_junk_are_refused(tmp_path):
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"not a zip")
+    with pytest.raises(ConfigError, match="not a Touchline match log"):
+        matchlog.MatchLog(junk)
+    header = {"format": matchlog.FORMAT, "schema_version": 99, "trials": []}
+    future = tmp_path / "future.npz"
+    np.savez(future, header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8))
+    with pytest.raises(ConfigError, match="schema version 99"):
+        matchlog.MatchLog(future)
+
+
+@pytest.fixture(scope="module")
+def small_tournament(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("replay")
+    path = folder / "t.toml"
+    path.write_text(textwrap.dedent("""
+        [tournament]
+        name = "replays"
+        seed = 5
+        trials = 4
+        store = "r.sqlite"
+
+        [hfo]
+        offense = 2
+        defense = 2
+
+        [execution]
+        workers = 1
+        batch = 4
+
+        [[participant]]
+        name = "teacher"
+        policy = "teacher"
+        roles = ["offense"]
+
+        [[participant]]
+        name = "offense"
+        policy = "offense"
+        roles = ["offense"]
+
+        [[participant]]
+        name = "goalie"
+        policy = "goalie"
+        roles = []
+
+        [[participant]]
+        name = "defender"
+        policy = "defender"
+        roles = ["defense"]
+
+        [[lineup]]
+        name = "keeper+back"
+        side = "defense"
+        members = ["goalie", "defender"]
+    """).replace("roles = []", 'roles = ["defense"]'))
+    run_tournament(tournament_file.load(path), progress=False)
+    return path
+
+
+def test_replay_cli_checks_and_writes_verified_rrd(small_tournament, tmp_path):
+    out = tmp_path / "rrd"
+    result = subprocess.run([*TOUCHLINE, "replay", str(small_tournament), "--pairing", "teacher v keeper+back",
+                             "--limit", "0", "--save", str(out), "--check"],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.count("re-simulates bit for bit") == 4
+    files = sorted(out.glob("*.rrd"))
+    assert len(files) == 4
+    verify = subprocess.run([RERUN, "rrd", "verify", *map(str, files)], capture_output=True, text=True, timeout=120)
+    assert verify.returncode == 0, verify.stdout + verify.stderr
+    # the recording holds what the blueprint lays out
+    printed = subprocess.run([RERUN, "rrd", "print", str(files[0])], capture_output=True, text=True, timeout=60)
+    for entity in ("pitch/players", "pitch/ball_trail", "pitch/view_cones", "referee", "stamina/O1",
+                   "action/G1/type"):
+        assert entity in printed.stdout
+
+
+def test_single_trial_reference_and_report(small_tournament, tmp_path):
+    store = small_tournament.parent / "r.sqlite"
+    target = tmp_path / "one.rrd"
+    result = subprocess.run([*TOUCHLINE, "replay", str(store), "--pairing", "offense v defender", "--trial", "2",
+                             "--save", str(target), "--no-cones"], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert subprocess.run([RERUN, "rrd", "verify", str(target)], capture_output=True, timeout=60).returncode == 0
+    bad = subprocess.run([*TOUCHLINE, "replay", str(store), "--pairing", "nobody-here"], capture_output=True,
+                         text=True, timeout=60)
+    assert bad.returncode == 2 and "no pairing 'nobody-here'" in bad.stderr
+
+    report, text = write_report(store, tmp_path / "report", html_page=True, bootstrap_samples=20)
+    assert {p.name for p in report.parent.glob("*.png")} == {"outcomes.png", "ratings.png", "crosstable.png"}
+    body = report.read_text()
+    assert "keeper+back" in body and "Holm" in body and (report.parent / "report.html").exists()
+    analysis = json.loads((report.parent / "analysis.json").read_text())
+    assert len(analysis["pairings"]) == 6  # 2 offense line-ups x (goalie, defender, keeper+back)
+    assert sum(p["summary"]["trials"] for p in analysis["pairings"]) == 24
+    assert "teacher" in text and "offense" in text
