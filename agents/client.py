@@ -19,6 +19,7 @@ of the join reply, ``client.seat.token``).
 
 from __future__ import annotations
 
+import base64
 import json
 import math
 import queue
@@ -78,10 +79,10 @@ class Client:
     def __init__(self, connect: Sequence[str] = (DEFAULT_ENDPOINT,), *, server: str = "touchline",
                  match: str = "match", team: str | None = None, role: str | None = None, unum: int | None = None,
                  token: str | None = None, name: str = "agent", wait_s: float = 60.0,
-                 on_waiting: Callable[[str], None] | None = None):
+                 on_waiting: Callable[[str], None] | None = None, observation_encoding: str = "f64-base64"):
         self.connect, self.keys = tuple(connect), Keys(server, match)
         self.request = {"protocol": PROTOCOL_VERSION, "team": team, "role": role, "unum": unum, "token": token,
-                        "name": name}
+                        "name": name, "observation_encoding": observation_encoding}
         self.wait_s = wait_s
         self.on_waiting = on_waiting  #: called once if the server is not up yet, with what is awaited
         self.session: zenoh.Session | None = None
@@ -192,8 +193,11 @@ class Client:
         data = json.loads(raw)
         if data.get("type") == "end":
             return Message("end", reason=data.get("reason", ""))
-        return Message("obs", data["trial"], data["cycle"], data["status"], data["seed"],
-                       np.asarray(data["obs"], dtype=np.float64))
+        if "obs_f64" in data:  # exact float64 values, little-endian, base64
+            observation = np.frombuffer(base64.b64decode(data["obs_f64"]), dtype="<f8").astype(np.float64)
+        else:
+            observation = np.asarray(data["obs"], dtype=np.float64)
+        return Message("obs", data["trial"], data["cycle"], data["status"], data["seed"], observation)
 
     def send(self, trial: int, cycle: int, action) -> None:
         """Send one body command for (trial, cycle). Numbers go as given (the server clips, as it

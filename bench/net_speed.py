@@ -76,6 +76,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
     config = HFOConfig(trials=args.trials, seed=args.seed)
+    run_trials(config.replace(trials=2), [teachers.make("teacher"), teachers.make("goalie")])  # compile, warm caches
     net, local = [], []
     for _ in range(args.repeats):
         local.append(in_process(config))

@@ -40,6 +40,7 @@ every connected remote seat has acted. Nothing is queried per cycle; publishers 
 
 from __future__ import annotations
 
+import base64
 import hmac
 import json
 import logging
@@ -54,7 +55,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import zenoh
 
-from sim.actions import NOOP, ActionType, sanitize
+from sim.actions import NOOP, Action, ActionType, sanitize
 from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord, _safe_act, _Trajectory, trial_seed
 from sim.params import ConfigError, ServerParams, _from_mapping
 from sim.policy import Policy
@@ -63,6 +64,7 @@ PROTOCOL_VERSION = 1
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7450"
 KEY_ROOT = "touchline"
 MODES = ("sync", "realtime")
+OBSERVATION_ENCODINGS = ("json", "f64-base64")
 JOIN_GRACE_S = 10.0  #: a joined agent whose liveliness token has not appeared by then loses the seat
 ACTION_NAMES = {kind.name: int(kind) for kind in ActionType}
 ACTION_FIELDS = {"trial", "cycle", "token", "action"}
@@ -241,6 +243,7 @@ class _Seat:
     flood_reported: bool = False
     publisher_obs: object = None
     publisher_error: object = None
+    binary: bool = False  #: observations as base64 float64 ("f64-base64") instead of JSON numbers
 
     @property
     def remote(self) -> bool:
@@ -391,6 +394,10 @@ class MatchServer:
                              f"for {version!r}")
         team, role, unum, token = (request.get(k) for k in ("team", "role", "unum", "token"))
         name = str(request.get("name", ""))[:64]
+        encoding = request.get("observation_encoding", "json")
+        if encoding not in OBSERVATION_ENCODINGS:
+            raise BadMessage("wrong_schema", f"observation_encoding must be one of {OBSERVATION_ENCODINGS}, "
+                             f"got {encoding!r:.40}")
         if team not in (None, "offense", "defense"):
             raise BadMessage("wrong_schema", f"team must be 'offense' or 'defense', got {team!r:.40}")
         if role not in (None, "player", "goalie", "any"):
@@ -424,6 +431,7 @@ class MatchServer:
             seat.presence = secrets.token_hex(8)
             seat.taken, seat.rejoin, seat.joined_at = True, rejoin, time.monotonic()
             seat.name = name or seat.name
+            seat.binary = encoding == "f64-base64"
         spec = self.game.specs[seat.index]
         keys = self.keys
         return {
@@ -439,7 +447,7 @@ class MatchServer:
             "actions": ACTION_NAMES,
             "mode": self.options.mode, "deadline_ms": self.options.deadline_ms, "cycle_ms": self.options.cycle_ms,
             "trials": self.config.trials, "max_message_bytes": self.options.max_message_bytes,
-            "trial": self.trial, "cycle": self.cycle,
+            "trial": self.trial, "cycle": self.cycle, "observation_encoding": encoding,
         }
 
     def _on_presence(self, sample: zenoh.Sample) -> None:
@@ -555,7 +563,7 @@ class MatchServer:
             raise BadMessage("wrong_schema", "an action message has exactly the fields action, cycle, token, "
                              f"trial; missing: {sorted(missing) or 'none'}, unknown: {sorted(unknown) or 'none'}")
         when = (_integer(message, "trial"), _integer(message, "cycle"))
-        action = parse_action(message["action"])
+        action = Action(*parse_action(message["action"]))  # an Action takes sanitize's fast path
         with self._lock:
             current = self._open_cycle
             if current is None or when != current:
@@ -591,15 +599,17 @@ class MatchServer:
                                              "cycle": cycle, "count": seat.errors.get(code, 0)}))
 
     # -- the match loop --------------------------------------------------------------------------
-    def run(self, trials: int | None = None) -> list[TrialRecord]:
-        """Wait for the remote seats, play the trials, tell the agents the match is over."""
+    def run(self, trials: int | None = None, *, end_match: bool = True) -> list[TrialRecord]:
+        """Wait for the remote seats, play the trials, tell the agents the match is over (unless
+        ``end_match=False``: more ``run`` calls follow, e.g. with another ``first_trial``)."""
         if self._session is None:
             self.open()
         count = self.config.trials if trials is None else trials
         records = []
         reason = "match over"
+        finished = False
         try:
-            if self.remote_seats:
+            if self.remote_seats and not self.started:
                 self._emit({"event": "waiting", "seats": [s.index for s in self.remote_seats if not s.connected]})
                 self.wait_for_seats()
             self.started = True
@@ -615,14 +625,19 @@ class MatchServer:
                 self._emit({"event": "trial_end", **record.summary()})
                 if self.on_trial is not None:
                     self.on_trial(record)
+            finished = True
         finally:
-            reason = self._stop_reason or reason
-            end = json.dumps({"type": "end", "reason": reason, "trials": self.trials_played})
-            for seat in self.remote_seats:
-                seat.publisher_obs.put(end)
-            self._emit({"event": "match_end", "reason": reason, "trials": self.trials_played})
-            self._wait_for_agents_to_leave(1.0)
+            if not (finished and not end_match and self._stop_reason is None):
+                self._end_match(self._stop_reason or reason)
         return records
+
+    def _end_match(self, reason: str) -> None:
+        """Tell every agent (on its observation key) and watcher (events key) that the match ended."""
+        end = json.dumps({"type": "end", "reason": reason, "trials": self.trials_played})
+        for seat in self.remote_seats:
+            seat.publisher_obs.put(end)
+        self._emit({"event": "match_end", "reason": reason, "trials": self.trials_played})
+        self._wait_for_agents_to_leave(1.0)
 
     def _wait_for_agents_to_leave(self, timeout: float) -> None:
         end = time.monotonic() + timeout
@@ -686,8 +701,12 @@ class MatchServer:
         self._published_at = time.perf_counter()
         for seat in self.remote_seats:
             if seat.connected:
-                vector = json.dumps(observations[seat.index].tolist())
-                seat.publisher_obs.put(f'{head}{seed + seat.index},"obs":{vector}}}')
+                vector = observations[seat.index]
+                if seat.binary:  # ~1 us instead of ~60 us for json.dumps of 68 floats
+                    text = base64.b64encode(vector.astype("<f8", copy=False).tobytes()).decode("ascii")
+                    seat.publisher_obs.put(f'{head}{seed + seat.index},"obs_f64":"{text}"}}')
+                else:
+                    seat.publisher_obs.put(f'{head}{seed + seat.index},"obs":{json.dumps(vector.tolist())}}}')
 
     def _collect(self, observations) -> tuple[list, list[int]]:
         """This cycle's actions: local policies in-process while remote agents think, then the
