@@ -79,11 +79,13 @@ class Client:
     def __init__(self, connect: Sequence[str] = (DEFAULT_ENDPOINT,), *, server: str = "touchline",
                  match: str = "match", team: str | None = None, role: str | None = None, unum: int | None = None,
                  token: str | None = None, name: str = "agent", wait_s: float = 60.0,
-                 on_waiting: Callable[[str], None] | None = None, observation_encoding: str = "f64-base64"):
+                 on_waiting: Callable[[str], None] | None = None, observation_encoding: str = "f64-base64",
+                 zenoh_config_file: str | None = None):
         self.connect, self.keys = tuple(connect), Keys(server, match)
         self.request = {"protocol": PROTOCOL_VERSION, "team": team, "role": role, "unum": unum, "token": token,
                         "name": name, "observation_encoding": observation_encoding}
         self.wait_s = wait_s
+        self.zenoh_config_file = zenoh_config_file  #: a zenoh JSON5 config (TLS, user/password): docs/DEPLOY.md
         self.on_waiting = on_waiting  #: called once if the server is not up yet, with what is awaited
         self.session: zenoh.Session | None = None
         self.seat: Seat | None = None
@@ -104,7 +106,7 @@ class Client:
     def _open(self, deadline: float) -> None:
         while True:
             try:
-                self.session = zenoh.open(zenoh_config(connect=self.connect))
+                self.session = zenoh.open(zenoh_config(connect=self.connect, file=self.zenoh_config_file))
                 return
             except zenoh.ZError as error:  # the server's endpoint is not up yet: wait for it
                 if self.on_waiting is not None:

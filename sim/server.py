@@ -86,6 +86,7 @@ class ServeOptions:
     max_messages_per_cycle: int = 16  #: more messages on one seat's key in one cycle are a flood
     listen: tuple = (DEFAULT_ENDPOINT,)  #: zenoh endpoints to listen on
     connect: tuple = ()  #: zenoh endpoints (routers, peers) to connect to
+    zenoh_config: str = ""  #: a zenoh JSON5 config file to start from (TLS, authentication, access control)
 
     def __post_init__(self):
         problems = []
@@ -118,15 +119,27 @@ class ServeOptions:
         return ServeOptions(**values)
 
 
-def zenoh_config(*, listen: Sequence[str] = (), connect: Sequence[str] = (), mode: str | None = None) -> zenoh.Config:
+def zenoh_config(*, listen: Sequence[str] = (), connect: Sequence[str] = (), mode: str | None = None,
+                 file: str | None = None) -> zenoh.Config:
     """A zenoh config that opens nothing but the given endpoints: multicast scouting off, so no UDP
     socket and nothing off the machine unless an endpoint says so. ``mode`` defaults to "peer"
-    when listening and "client" otherwise."""
-    config = zenoh.Config()
-    config.insert_json5("mode", json.dumps(mode or ("peer" if listen else "client")))
-    config.insert_json5("scouting/multicast/enabled", "false")
-    config.insert_json5("listen/endpoints", json.dumps(list(listen)))
-    config.insert_json5("connect/endpoints", json.dumps(list(connect)))
+    when listening and "client" otherwise. With ``file`` (a zenoh JSON5 config: TLS, user/password,
+    access control; docs/DEPLOY.md) that file is the base, and only the endpoints given here and
+    the mode override it."""
+    if file:
+        try:
+            config = zenoh.Config.from_file(str(file))
+        except Exception as error:
+            raise ConfigError(f"zenoh config {file}: {error}") from None
+    else:
+        config = zenoh.Config()
+        config.insert_json5("scouting/multicast/enabled", "false")
+    if mode or not file:
+        config.insert_json5("mode", json.dumps(mode or ("peer" if listen else "client")))
+    if listen or not file:
+        config.insert_json5("listen/endpoints", json.dumps(list(listen)))
+    if connect or not file:
+        config.insert_json5("connect/endpoints", json.dumps(list(connect)))
     return config
 
 
@@ -314,7 +327,8 @@ class MatchServer:
     def open(self) -> MatchServer:
         """Open the zenoh session (unless one was given) and declare every key."""
         if self._session is None:
-            self._session = zenoh.open(zenoh_config(listen=self.options.listen, connect=self.options.connect))
+            self._session = zenoh.open(zenoh_config(listen=self.options.listen, connect=self.options.connect,
+                                                    file=self.options.zenoh_config or None))
         session, keys = self._session, self.keys
         express = {"express": True, "congestion_control": zenoh.CongestionControl.BLOCK}
         for seat in self.remote_seats:

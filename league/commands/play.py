@@ -26,6 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--name", help="the agent's name in the server's logs (default: the policy name)")
     parser.add_argument("--token-file", metavar="FILE", help="keep the seat token here; if the file exists, rejoin "
                         "the seat it names (after a crash)")
+    parser.add_argument("--zenoh-config", metavar="FILE", help="zenoh JSON5 config to start from (TLS, "
+                        "user/password; docs/DEPLOY.md)")
     parser.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the server to come up")
 
 
@@ -44,6 +46,7 @@ def run(args: argparse.Namespace) -> int:
     team = {"base_left": "offense", "base_right": "defense"}.get(args.team, args.team)
     client = Client(args.connect or [DEFAULT_ENDPOINT], server=args.server, match=args.match, team=team,
                     role=args.role, unum=args.unum, token=token, name=args.name or args.policy, wait_s=args.wait,
+                    zenoh_config_file=args.zenoh_config,
                     on_waiting=lambda what: print(f"touchline play: waiting for the server ({what})", flush=True))
     signal.signal(signal.SIGTERM, _interrupt)  # leave cleanly: close the session, drop the token
     try:

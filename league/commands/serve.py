@@ -36,6 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="zenoh endpoint to listen on (repeatable; default tcp/127.0.0.1:7450, loopback only)")
     parser.add_argument("--connect", action="append", metavar="ENDPOINT",
                         help="zenoh endpoint to connect to, e.g. a router tcp/10.0.0.5:7447 (repeatable)")
+    parser.add_argument("--zenoh-config", metavar="FILE", help="zenoh JSON5 config to start from (TLS, "
+                        "user/password, access control; docs/DEPLOY.md)")
     parser.add_argument("--server", help="server name in the keys (default from [serve], else 'touchline')")
     parser.add_argument("--match", help="match name in the keys (default from [serve], else 'match')")
     parser.add_argument("--mode", choices=("sync", "realtime"), help="override [serve] mode")
@@ -90,7 +92,8 @@ def run(args: argparse.Namespace) -> int:
     config = config.replace(**{k: v for k, v in (("trials", args.trials), ("seed", args.seed)) if v is not None})
     options = options.replace(server=args.server, match=args.match, mode=args.mode, deadline_ms=args.deadline_ms,
                               listen=tuple(args.listen) if args.listen else None,
-                              connect=tuple(args.connect) if args.connect else None)
+                              connect=tuple(args.connect) if args.connect else None,
+                              zenoh_config=args.zenoh_config)
     if args.connect and not args.listen:
         options = options.replace(listen=())  # a client of a router listens nowhere itself
     try:
