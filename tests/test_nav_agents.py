@@ -8,7 +8,15 @@ import torch
 
 from agents.navigation.active import QueryLog, entropy, play_with_queries
 from agents.navigation.cnn import CNNPolicy, ThesisCNN, collect_demonstrations, downsample_frames, train_classifier
-from agents.navigation.dqn import DQNConfig, Learner, grid_tensor, grid_test, room_frames, train_grid
+from agents.navigation.dqn import (
+    DQNConfig,
+    DQNPolicy,
+    Learner,
+    grid_tensor,
+    grid_test,
+    room_frames,
+    train_grid,
+)
 from agents.navigation.shaping import CellPotential, fit_potential, shaping_term, teacher_trajectories
 from sim.arenas.grid import MOVES, REWARD_OFF_GRID, REWARD_TARGET, GridWorld
 from sim.arenas.tasks import RoomAction, RoomArena
@@ -171,3 +179,18 @@ def test_potential_is_fitted_on_teacher_actions():
     model = fit_potential(frames, targets, updates=40, seed=0)
     values = CellPotential(model, GridWorld(3)).values
     assert values.shape == (9,) and np.isfinite(values).all()
+
+
+def test_dqn_policy_plays_grid_and_room_frames_through_the_policy_interface():
+    import gymnasium as gym
+
+    import sim.arenas  # noqa: F401
+
+    policy = DQNPolicy(Learner(3, DQNConfig()).q)
+    policy.reset(None, seed=0)
+    for env_id in ("touchline/Grid5-v0", "touchline/RoomFlag-v0"):
+        env = gym.make(env_id)
+        observation, _ = env.reset(seed=0)
+        action = policy.act(observation)
+        assert isinstance(action, int) and 0 <= action < 3
+        env.step(action)

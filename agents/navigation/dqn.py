@@ -25,6 +25,7 @@ from torch import nn
 
 from sim.arenas.grid import GridWorld
 from sim.arenas.tasks import RoomArena
+from sim.policy import Policy
 
 FRAME = 84
 
@@ -251,3 +252,19 @@ def train_room(task: str, cfg: DQNConfig, *, actions: int = 3) -> Learner:
 def room_decider(learner: Learner) -> Callable[[np.ndarray], np.ndarray]:
     """Greedy actions for a batch of 120x90 frames (for ``cnn.evaluate_rooms``)."""
     return lambda frames: learner.greedy(grid_tensor(room_frames(frames)))
+
+
+class DQNPolicy(Policy):
+    """The greedy policy of a trained Q network, for grid frames (84x84) or room frames (90x120)."""
+
+    name = "dqn"
+
+    def __init__(self, q: NatureQNetwork) -> None:
+        self.q = q
+
+    def act(self, observation: np.ndarray) -> int:
+        frame = np.asarray(observation, dtype=np.uint8)
+        if frame.shape != (FRAME, FRAME):
+            frame = room_frames(frame[None])[0]
+        with torch.no_grad():
+            return int(self.q(grid_tensor(frame[None])).argmax(dim=1)[0])

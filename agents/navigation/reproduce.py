@@ -11,6 +11,7 @@ sized for about 15 minutes on one CPU core; every number on the page comes from 
 from __future__ import annotations
 
 import argparse
+import copy
 import dataclasses
 import json
 import time
@@ -47,12 +48,11 @@ THESIS_DQN = {"flag": 0.064, "object": 0.060, "line": 0.0, "disks": 51}
 class Config:
     out: str = field(default="docs/results/navigation.md", metadata={"help": "the results page to write"})
     seed: int = field(default=1, metadata={"help": "base seed of every run"})
-    demo_frames: int = field(default=3000, metadata={"help": "teacher frames per room task (thesis: 20,000)"})
-    cnn_epochs: int = field(default=4, metadata={"help": "training epochs of the CNN"})
+    demo_frames: int = field(default=4000, metadata={"help": "teacher frames per room task (thesis: 20,000)"})
+    cnn_epochs: int = field(default=5, metadata={"help": "training epochs of the CNN"})
     cnn_lr: float = field(default=2e-4, metadata={"help": "RMSprop learning rate of the CNN"})
     downsample: int = field(default=2, metadata={"help": "frames are averaged in k x k blocks before the CNN"})
     eval_rounds: int = field(default=100, metadata={"help": "evaluation rounds per room task (thesis: 1000)"})
-    active_initial: int = field(default=500, metadata={"help": "teacher frames before active imitation starts"})
     active_iterations: int = field(default=3, metadata={"help": "play-query-retrain iterations"})
     active_rounds: int = field(default=4, metadata={"help": "rounds played per active iteration"})
     active_threshold: float = field(default=0.6, metadata={"help": "entropy (nats) above which the teacher is asked"})
@@ -82,15 +82,20 @@ def parse_args() -> Config:
 
 
 class Clock:
+    """Wall and CPU seconds of each part (the machine is shared, so CPU time is the budget)."""
+
     def __init__(self) -> None:
         self.sections: dict[str, float] = {}
+        self.cpu: dict[str, float] = {}
         self._start = time.perf_counter()
+        self._cpu = time.process_time()
 
     def lap(self, name: str) -> None:
-        now = time.perf_counter()
+        now, cpu = time.perf_counter(), time.process_time()
         self.sections[name] = now - self._start
-        self._start = now
-        print(f"[{name}] {self.sections[name]:.0f} s", flush=True)
+        self.cpu[name] = cpu - self._cpu
+        self._start, self._cpu = now, cpu
+        print(f"[{name}] {self.sections[name]:.0f} s wall, {self.cpu[name]:.0f} s CPU", flush=True)
 
 
 # -- experiments -------------------------------------------------------------------------------------
@@ -108,7 +113,13 @@ def imitation(cfg: Config, clock: Clock) -> dict:
         eval_seed = 10_000 + cfg.seed * 100 + i
         agent = evaluate_rooms(task, policy.act_frames, rounds=cfg.eval_rounds, seed=eval_seed)
         teacher = evaluate_teacher(task, rounds=cfg.eval_rounds, seed=eval_seed)
-        results[task] = {"agent": agent, "teacher": teacher, "losses": losses, "model": model}
+        results[task] = {
+            "agent": agent,
+            "teacher": teacher,
+            "losses": losses,
+            "model": model,
+            "data": (frames, actions),
+        }
         print(
             f"  imitation {task}: agent {agent['success']:.2f} disks {agent['disks']}, teacher {teacher['success']:.2f}"
         )
@@ -116,25 +127,15 @@ def imitation(cfg: Config, clock: Clock) -> dict:
     return results
 
 
-def active_imitation(cfg: Config, clock: Clock) -> dict:
+def active_imitation(cfg: Config, clock: Clock, start: dict) -> dict:
+    """Active imitation on follow the line, starting from the direct-imitation network and its
+    teacher frames: the queried frames come on top of those."""
     task = "line"
-    h, w = 90 // cfg.downsample, 120 // cfg.downsample
-    frames, actions = collect_demonstrations(
-        task, cfg.active_initial, seed=cfg.seed * 100 + 50, downsample=cfg.downsample, memoryless=True
-    )
-    torch.manual_seed(cfg.seed + 50)
-    model = ThesisCNN(h, w)
-    train_classifier(model, frames, actions, epochs=cfg.cnn_epochs, seed=cfg.seed + 50, lr=cfg.cnn_lr)
+    model = copy.deepcopy(start["model"])
+    frames, actions = start["data"]
     policy = CNNPolicy(model, downsample=cfg.downsample)
-    eval_seed = 20_000 + cfg.seed
-    history = [
-        {
-            "queries": 0,
-            "samples": len(actions),
-            "success": evaluate_rooms(task, policy.act_frames, rounds=cfg.eval_rounds, seed=eval_seed)["success"],
-            "played": 0,
-        }
-    ]
+    eval_seed = 10_000 + cfg.seed * 100 + ROOM_TASKS.index(task)  # the direct-imitation rounds
+    history = [{"queries": 0, "samples": len(actions), "success": start["agent"]["success"], "played": 0}]
     total_queries = played = 0
     arena = RoomArena(task)
     teacher = RoomTeacher(arena, memoryless=True)
@@ -323,8 +324,12 @@ def write_page(path: Path, cfg: Config, imit: dict, active: dict, dqn: dict, gri
         + ", ".join(f"{s}x{s}: {n} steps" for s, n in zip(cfg.grid_sizes, cfg.grid_steps, strict=True))
         + f"; a greedy test round every {cfg.grid_epoch_steps} steps |"
     )
-    L.append(f"| wall time of this run | | {total / 60:.1f} min on one CPU thread (shared 2-core machine) |\n")
-    L.append("Time per part: " + ", ".join(f"{k} {v:.0f} s" for k, v in clock.sections.items()) + ".\n")
+    cpu = sum(clock.cpu.values())
+    L.append(
+        f"| time of this run | | {cpu / 60:.1f} min CPU, {total / 60:.1f} min wall "
+        "(one torch thread, on a 2-core machine shared with other work) |\n"
+    )
+    L.append("CPU seconds per part: " + ", ".join(f"{k} {v:.0f}" for k, v in clock.cpu.items()) + ".\n")
 
     L.append("## Direct imitation on the rooms\n")
     L.append(f"![rooms]({rel.name}/rooms.png)\n")
@@ -356,7 +361,7 @@ def write_page(path: Path, cfg: Config, imit: dict, active: dict, dqn: dict, gri
     for i, h in enumerate(active["history"]):
         L.append(f"| {i} | {h['queries']} | {h['samples']} | {h['played']} | {percent(h['success'])} |")
     L.append(
-        f"\nStart: {cfg.active_initial} frames of the memoryless teacher; "
+        f"\nStart: the direct-imitation network and its {cfg.demo_frames} teacher frames; "
         f"each iteration plays {cfg.active_rounds} rounds, "
         f"querying the teacher when the entropy of the CNN's action distribution exceeds {cfg.active_threshold} nats, "
         f"then retrains {cfg.active_epochs} epochs on the augmented set.\n"
@@ -473,18 +478,19 @@ def main(cfg: Config) -> None:
     out_dir.mkdir(parents=True, exist_ok=True)
     clock = Clock()
     imit = imitation(cfg, clock)
-    active = active_imitation(cfg, clock)
+    active = active_imitation(cfg, clock, imit["line"])
     dqn = room_dqn(cfg, clock)
     grids = grid_experiments(cfg, clock)
     plots(out_dir, imit, active, dqn, grids, cfg)
     write_page(out, cfg, imit, active, dqn, grids, clock)
     raw = {
         "config": dataclasses.asdict(cfg),
-        "imitation": {t: {k: v for k, v in r.items() if k != "model"} for t, r in imit.items()},
+        "imitation": {t: {k: v for k, v in r.items() if k not in ("model", "data")} for t, r in imit.items()},
         "active": active,
         "room_dqn": dqn,
         "grids": {str(k): v for k, v in grids.items()},
         "seconds": clock.sections,
+        "cpu_seconds": clock.cpu,
     }
     (out_dir / "results.json").write_text(json.dumps(raw, indent=1, default=float))
     print(f"wrote {out} and {out_dir}/")
