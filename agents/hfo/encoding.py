@@ -1,0 +1,155 @@
+"""Action encodings: how a network's output vector maps to and from ``(type, power, direction)``.
+
+``thesis``: the thesis's 6-output regression layout ``[dash power/100, dash direction/180,
+turn/180, tackle/180, kick power/100, kick direction/180]``, trained with MSE against a target that
+holds the demonstrated action's parameters in its own slots and zeros elsewhere. Decoding takes
+the argmax over the six raw outputs (0, 1 -> DASH, 2 -> TURN, 3 -> TACKLE, 4, 5 -> KICK) and reads
+the parameters from the same vector, as the thesis's agent did (so a weak kick, target 0.2, competes
+with a dash direction: a defect kept for a faithful reproduction).
+
+``typed`` (the default): a classifier head over the six action types (cross-entropy) and a
+parameter head with ``(power/100, sin direction, cos direction)`` per type, regressed (MSE) only for
+the demonstrated type; decoding takes the most likely type and that type's parameters. The
+direction is regressed as a unit vector so that -179 and 179 degrees are neighbours.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+import torch.nn.functional as functional
+
+from sim.actions import NUM_ACTION_TYPES, ActionType
+
+
+class Encoding:
+    """Base class. ``encode`` turns (N, 3) actions into (N, target_size) float32 targets;
+    ``loss`` compares (..., output_size) network outputs with targets over a mask; ``decode`` turns
+    (N, output_size) outputs back into (N, 3) actions."""
+
+    name = "encoding"
+    output_size = 0
+    target_size = 0
+
+    def encode(self, actions: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def loss(self, outputs: torch.Tensor, targets: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
+        raise NotImplementedError
+
+    def decode(self, outputs: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+
+def _masked_mean(values: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor:
+    """Mean of per-step ``values`` (any leading shape) over the steps where ``mask`` is true."""
+    if mask is None:
+        return values.mean()
+    mask = mask.to(values.dtype)
+    return (values * mask).sum() / mask.sum().clamp_min(1.0)
+
+
+class ThesisEncoding(Encoding):
+    name = "thesis"
+    output_size = 6
+    target_size = 6
+    #: output slot -> action type, as the thesis's agent decoded its argmax
+    SLOT_TYPES = (
+        ActionType.DASH,
+        ActionType.DASH,
+        ActionType.TURN,
+        ActionType.TACKLE,
+        ActionType.KICK,
+        ActionType.KICK,
+    )
+
+    def encode(self, actions):
+        actions = np.asarray(actions, dtype=np.float64)
+        targets = np.zeros((len(actions), 6), dtype=np.float32)
+        kind, power, direction = actions[:, 0].astype(int), actions[:, 1] / 100.0, actions[:, 2] / 180.0
+        rows = np.arange(len(actions))
+        dash, turn, tackle, kick = (
+            kind == ActionType.DASH,
+            kind == ActionType.TURN,
+            kind == ActionType.TACKLE,
+            kind == ActionType.KICK,
+        )
+        targets[rows[dash], 0], targets[rows[dash], 1] = power[dash], direction[dash]
+        targets[rows[turn], 2] = direction[turn]
+        targets[rows[tackle], 3] = direction[tackle]
+        targets[rows[kick], 4], targets[rows[kick], 5] = power[kick], direction[kick]
+        return targets
+
+    def loss(self, outputs, targets, mask=None):
+        return _masked_mean(((outputs - targets) ** 2).mean(dim=-1), mask)
+
+    def decode(self, outputs):
+        outputs = np.asarray(outputs, dtype=np.float64)
+        slot = outputs.argmax(axis=1)
+        kind = np.array(self.SLOT_TYPES, dtype=np.float64)[slot]
+        actions = np.zeros((len(outputs), 3))
+        actions[:, 0] = kind
+        dash, turn, tackle, kick = (
+            kind == ActionType.DASH,
+            kind == ActionType.TURN,
+            kind == ActionType.TACKLE,
+            kind == ActionType.KICK,
+        )
+        actions[dash, 1], actions[dash, 2] = 100 * outputs[dash, 0], 180 * outputs[dash, 1]
+        actions[turn, 2] = 180 * outputs[turn, 2]
+        actions[tackle, 2] = 180 * outputs[tackle, 3]
+        actions[kick, 1], actions[kick, 2] = 100 * outputs[kick, 4], 180 * outputs[kick, 5]
+        return _clip(actions)
+
+
+class TypedEncoding(Encoding):
+    name = "typed"
+    output_size = NUM_ACTION_TYPES * 4  #: 6 type logits, then (power, sin, cos) for each type
+    target_size = 4  #: type, power/100, sin direction, cos direction
+
+    def encode(self, actions):
+        actions = np.asarray(actions, dtype=np.float64)
+        radians = np.radians(actions[:, 2])
+        return np.stack([actions[:, 0], actions[:, 1] / 100.0, np.sin(radians), np.cos(radians)], axis=1).astype(
+            np.float32
+        )
+
+    def loss(self, outputs, targets, mask=None):
+        logits = outputs[..., :NUM_ACTION_TYPES]
+        parameters = outputs[..., NUM_ACTION_TYPES:].unflatten(-1, (NUM_ACTION_TYPES, 3))
+        kind = targets[..., 0].long()
+        classification = functional.cross_entropy(
+            logits.reshape(-1, NUM_ACTION_TYPES), kind.reshape(-1), reduction="none"
+        ).reshape(kind.shape)
+        chosen = torch.gather(parameters, -2, kind[..., None, None].expand(*kind.shape, 1, 3)).squeeze(-2)
+        regression = ((chosen - targets[..., 1:]) ** 2).mean(dim=-1)
+        return _masked_mean(classification + regression, mask)
+
+    def decode(self, outputs):
+        outputs = np.asarray(outputs, dtype=np.float64)
+        kind = outputs[:, :NUM_ACTION_TYPES].argmax(axis=1)
+        parameters = outputs[:, NUM_ACTION_TYPES:].reshape(len(outputs), NUM_ACTION_TYPES, 3)
+        chosen = parameters[np.arange(len(outputs)), kind]
+        actions = np.stack(
+            [kind.astype(np.float64), 100 * chosen[:, 0], np.degrees(np.arctan2(chosen[:, 1], chosen[:, 2]))],
+            axis=1,
+        )
+        return _clip(actions)
+
+
+def _clip(actions: np.ndarray) -> np.ndarray:
+    actions[:, 1] = np.clip(actions[:, 1], -100.0, 100.0)
+    actions[:, 2] = np.clip(actions[:, 2], -180.0, 180.0)
+    return actions
+
+
+ENCODINGS = {"thesis": ThesisEncoding, "typed": TypedEncoding}
+
+
+def make_encoding(name: str) -> Encoding:
+    if name not in ENCODINGS:
+        raise ValueError(f"unknown action encoding {name!r}; choose from {', '.join(ENCODINGS)}")
+    return ENCODINGS[name]()
+
+
+__all__ = ["ENCODINGS", "Encoding", "ThesisEncoding", "TypedEncoding", "make_encoding"]
