@@ -55,7 +55,7 @@ class HFOSingleAgentEnv(gym.Env):
         super().reset(seed=seed)
         observations, infos = self.parallel.reset(seed=seed, options=options)
         seed_base = infos[self.me]["trial_seed"]
-        for index, (agent, policy) in enumerate(self.others.items(), start=1):
+        for index, policy in enumerate(self.others.values(), start=1):
             policy.reset(self.parallel.game.specs[index], seed=seed_base + index)
         self._observations = observations
         return observations[self.me], infos[self.me]

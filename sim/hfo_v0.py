@@ -78,13 +78,13 @@ class HFOParallelEnv(ParallelEnv):
         self._seed = int(np.random.SeedSequence().entropy % (2**31))
         self._trial = 0
 
-    @functools.lru_cache(maxsize=None)  # noqa: B019 - spaces must be the same object on every call
+    @functools.cache  # noqa: B019 - spaces must be the same object on every call
     def observation_space(self, agent: str) -> spaces.Box:
         spec = self.game.specs[self.possible_agents.index(agent)]
         low = -1.0 if self.config.features == "low" else -2.0
         return spaces.Box(low, 1.0, (spec.observation_size,), dtype=np.float32)
 
-    @functools.lru_cache(maxsize=None)  # noqa: B019
+    @functools.cache  # noqa: B019
     def action_space(self, agent: str) -> spaces.Tuple:
         return spaces.Tuple((spaces.Discrete(NUM_ACTION_TYPES),
                              spaces.Box(np.array([-100.0, -180.0], np.float32),

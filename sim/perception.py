@@ -116,7 +116,8 @@ class Perception:
                                                      / max(distance, 1e-9))),
             }
             if obj > 0:
-                entry["body_direction"] = float((world.body_angle[obj - 1] - world.body_angle[player] + 180) % 360 - 180)
+                relative_body = world.body_angle[obj - 1] - world.body_angle[player]
+                entry["body_direction"] = float((relative_body + 180) % 360 - 180)
             seen.append(entry)
         return seen
 

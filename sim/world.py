@@ -62,29 +62,10 @@ class World:
         self.params = params
         self.num_players = num_players
         self.goalies = np.array(goalies if goalies is not None else [False] * num_players, dtype=bool)
-        self.space = pymunk.Space()
-        self.space.iterations = 10
-        self.space.damping = 1.0  # decay is applied once per cycle, by hand, as rcssserver does
-        self.bodies: list[pymunk.Body] = []
-        ball = pymunk.Body(params.ball_mass, pymunk.moment_for_circle(params.ball_mass, 0, params.ball_size))
-        shape = pymunk.Circle(ball, params.ball_size)
-        shape.elasticity, shape.friction, shape.collision_type = params.ball_elasticity, 0.0, BALL_COLLISION
-        self.space.add(ball, shape)
-        self.bodies.append(ball)
-        for _ in range(num_players):
-            body = pymunk.Body(params.player_mass, float("inf"))  # orientation is ours, not pymunk's
-            shape = pymunk.Circle(body, params.player_size)
-            shape.elasticity, shape.friction, shape.collision_type = 0.2, 0.0, PLAYER_COLLISION
-            self.space.add(body, shape)
-            self.bodies.append(body)
         half_length, half_goal = params.pitch_length / 2, params.goal_width / 2
         self.posts = np.array(
             [[sx * half_length, sy * half_goal] for sx in (-1, 1) for sy in (-1, 1)], dtype=np.float64
         )
-        for x, y in self.posts:
-            post = pymunk.Circle(self.space.static_body, params.goal_post_radius, (x, y))
-            post.elasticity, post.collision_type = 0.6, POST_COLLISION
-            self.space.add(post)
         count = num_players + 1
         self.position = np.zeros((count, 2))
         self.velocity = np.zeros((count, 2))
@@ -97,6 +78,38 @@ class World:
         self.caught_by = -1  # player index holding the ball after a catch, or -1
         self.kicked_by: list[int] = []  # players that touched the ball in the last cycle
         self.substeps = 1
+        self._no_noise = np.zeros((num_players + 1, 6))
+        self._kicked = np.zeros(num_players, dtype=np.int64)
+        self._scalars = np.array([getattr(params, name) for name in _SCALARS], dtype=np.float64)
+        self._build_space()
+
+    def _build_space(self) -> None:
+        """A fresh pymunk space: nothing (cached contacts, the spatial index's order) survives from
+        one trial into the next, so a trial's trajectory depends on its seed alone. Bodies start at
+        ``self.position``."""
+        params, num_players = self.params, self.num_players
+        count = num_players + 1
+        self.space = pymunk.Space()
+        self.space.iterations = 10
+        self.space.damping = 1.0  # decay is applied once per cycle, by hand, as rcssserver does
+        self.bodies: list[pymunk.Body] = []
+        ball = pymunk.Body(params.ball_mass, pymunk.moment_for_circle(params.ball_mass, 0, params.ball_size))
+        ball.position = (float(self.position[0, 0]), float(self.position[0, 1]))
+        shape = pymunk.Circle(ball, params.ball_size)
+        shape.elasticity, shape.friction, shape.collision_type = params.ball_elasticity, 0.0, BALL_COLLISION
+        self.space.add(ball, shape)
+        self.bodies.append(ball)
+        for index in range(num_players):
+            body = pymunk.Body(params.player_mass, float("inf"))  # orientation is ours, not pymunk's
+            body.position = (float(self.position[index + 1, 0]), float(self.position[index + 1, 1]))
+            shape = pymunk.Circle(body, params.player_size)
+            shape.elasticity, shape.friction, shape.collision_type = 0.2, 0.0, PLAYER_COLLISION
+            self.space.add(body, shape)
+            self.bodies.append(body)
+        for x, y in self.posts:
+            post = pymunk.Circle(self.space.static_body, params.goal_post_radius, (x, y))
+            post.elasticity, post.collision_type = 0.6, POST_COLLISION
+            self.space.add(post)
         # bulk access to pymunk's bodies (pymunk.batch), in pymunk's own order of bodies
         ids = pymunk.batch.Buffer()
         pymunk.batch.get_space_bodies(self.space, pymunk.batch.BodyFields.BODY_ID, ids)
@@ -114,9 +127,6 @@ class World:
         self._velocity_batch = pymunk.batch.Buffer()
         self._velocity_batch.set_float_buf(self._velocity_buffer.ravel())
         self._state_batch = pymunk.batch.Buffer()
-        self._no_noise = np.zeros((num_players + 1, 6))
-        self._kicked = np.zeros(num_players, dtype=np.int64)
-        self._scalars = np.array([getattr(params, name) for name in _SCALARS], dtype=np.float64)
 
     # -- state ---------------------------------------------------------------------------------
     def set_state(self, ball_position, ball_velocity, player_positions, body_angles, player_velocities=None):
@@ -133,10 +143,7 @@ class World:
         self.last_action_ok[:] = True
         self.caught_by = -1
         self.kicked_by = []
-        for body, position in zip(self.bodies, self.position, strict=True):
-            body.position = (float(position[0]), float(position[1]))
-            body.velocity = (0.0, 0.0)
-        self.space.reindex_shapes_for_body(self.bodies[0])
+        self._build_space()
 
     # -- one cycle -----------------------------------------------------------------------------
     def step(self, actions: np.ndarray, rng: np.random.Generator | None) -> None:

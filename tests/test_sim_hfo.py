@@ -87,13 +87,20 @@ def test_same_seed_gives_bit_identical_trajectories_with_noise_on():
     assert not np.array_equal(first[0].trajectory["ball"][:5], other[0].trajectory["ball"][:5])
 
 
-def test_a_trial_replays_alone_from_its_seed():
-    config = HFOConfig(trials=4, seed=5)
-    policies = [teachers.make("teacher"), teachers.make("goalie")]
-    whole = run_trials(config, policies)
-    alone = run_trials(config, policies, first_trial=2, trials=1)
-    assert alone[0].seed == whole[2].seed == trial_seed(5, 2)
-    assert (alone[0].outcome, alone[0].cycles) == (whole[2].outcome, whole[2].cycles)
+@pytest.mark.parametrize("offense, defense", [(1, 1), (2, 2)])
+def test_a_trial_replays_alone_from_its_seed(offense, defense):
+    config = HFOConfig(offense=offense, defense=defense, trials=12, seed=8)
+
+    def policies():
+        return [teachers.make("offense") for _ in range(offense)] + [teachers.make("goalie")] + [
+            teachers.make("defender") for _ in range(defense - 1)]
+
+    whole = run_trials(config, policies(), record_trajectories=True)
+    for trial in range(config.trials):
+        alone = run_trials(config, policies(), first_trial=trial, trials=1, record_trajectories=True)[0]
+        assert alone.seed == whole[trial].seed == trial_seed(8, trial)
+        for key, values in alone.trajectory.items():
+            assert np.array_equal(values, whole[trial].trajectory[key]), (trial, key)
 
 
 def test_placement_follows_hfo_ranges():
