@@ -81,6 +81,8 @@ class World:
         self._no_noise = np.zeros((num_players + 1, 6))
         self._kicked = np.zeros(num_players, dtype=np.int64)
         self._scalars = np.array([getattr(params, name) for name in _SCALARS], dtype=np.float64)
+        self._radii = np.full(count, params.player_size)
+        self._radii[0] = params.ball_size
         self._build_space()
 
     def _build_space(self) -> None:
@@ -123,9 +125,9 @@ class World:
         if np.array_equal(order, np.arange(count)) and np.array_equal(rows, rows[0] + np.arange(count)):
             # the usual case: pymunk keeps our order, so plain slices replace fancy indexing
             self._native_rows, self._native_order = slice(int(rows[0]), int(rows[0]) + count), slice(0, count)
-        self._velocity_buffer = np.zeros((len(native_ids), 2))
-        self._velocity_batch = pymunk.batch.Buffer()
-        self._velocity_batch.set_float_buf(self._velocity_buffer.ravel())
+        self._io = np.zeros((len(native_ids), 4))  # x, y, vx, vy per pymunk body, pymunk's order
+        self._io_batch = pymunk.batch.Buffer()
+        self._io_batch.set_float_buf(self._io.ravel())
         self._state_batch = pymunk.batch.Buffer()
 
     # -- state ---------------------------------------------------------------------------------
@@ -159,12 +161,24 @@ class World:
             self.stamina, self.effort, self.frozen, self.last_action_ok, self.goalies, self.caught_by, draws,
             rng is not None, self._scalars, self._kicked)
         self.kicked_by = [int(i) for i in self._kicked[:kicked]]
-        # move inside pymunk, fine enough that nothing tunnels
+        if _free_flight(self.position, self.velocity, self._radii, self.posts, p.goal_post_radius):
+            # nothing can touch anything this cycle: p += u exactly as pymunk would, without it
+            self.substeps = 0
+        else:
+            self._move_in_pymunk()
+        velocity = self.velocity
+        _recover(velocity, self.stamina, self.effort, self.recovery, self._scalars)
+
+    def _move_in_pymunk(self) -> None:
+        """Move every body by its velocity inside pymunk, which resolves the contacts; substeps fine
+        enough that nothing tunnels."""
+        p = self.params
         substeps = _substeps(self.position, self.velocity, self.posts, p.max_substep_distance,
                              p.post_substep_distance)
         self.substeps = substeps
-        self._velocity_buffer[self._native_rows] = self.velocity[self._native_order]
-        pymunk.batch.set_space_bodies(self.space, _VELOCITY, self._velocity_batch)
+        self._io[self._native_rows, :2] = self.position[self._native_order]
+        self._io[self._native_rows, 2:] = self.velocity[self._native_order]
+        pymunk.batch.set_space_bodies(self.space, _POSITION_VELOCITY, self._io_batch)
         dt = 1.0 / substeps
         step = self.space.step
         for _ in range(substeps):
@@ -174,8 +188,6 @@ class World:
         records = np.frombuffer(self._state_batch.float_buf()).reshape(-1, 4)
         self.position[self._native_order] = records[self._native_rows, :2]
         self.velocity[self._native_order] = records[self._native_rows, 2:]
-        velocity = self.velocity
-        _recover(velocity, self.stamina, self.effort, self.recovery, self._scalars)
 
     # -- derived facts -------------------------------------------------------------------------
     def ball_gaps(self) -> np.ndarray:
@@ -220,7 +232,6 @@ _SCALARS = (
  STAMINA_INC, EFFORT_MIN) = range(len(_SCALARS))
 
 _DASH, _TURN, _TACKLE, _KICK, _CATCH, _NOOP = (int(t) for t in ActionType)
-_VELOCITY = pymunk.batch.BodyFields.VELOCITY
 _POSITION_VELOCITY = pymunk.batch.BodyFields.POSITION | pymunk.batch.BodyFields.VELOCITY
 
 
@@ -229,6 +240,30 @@ def _ball_gaps(position, out, radii):
     for i in range(out.shape[0]):
         out[i] = math.sqrt((position[i + 1, 0] - position[0, 0]) ** 2 + (position[i + 1, 1] - position[0, 1]) ** 2) \
             - radii
+
+
+@njit(cache=True)
+def _free_flight(position, velocity, radii, posts, post_radius):
+    """When no two bodies (nor a body and a post) can meet this cycle, move them all by their
+    velocity and return True; otherwise change nothing and return False."""
+    count = position.shape[0]
+    margin = 0.05
+    speeds = np.empty(count)
+    for k in range(count):
+        speeds[k] = math.sqrt(velocity[k, 0] ** 2 + velocity[k, 1] ** 2)
+    for a in range(count):
+        for b in range(a + 1, count):
+            gap = math.sqrt((position[a, 0] - position[b, 0]) ** 2 + (position[a, 1] - position[b, 1]) ** 2)
+            if gap - radii[a] - radii[b] <= speeds[a] + speeds[b] + margin:
+                return False
+        for k in range(posts.shape[0]):
+            gap = math.sqrt((position[a, 0] - posts[k, 0]) ** 2 + (position[a, 1] - posts[k, 1]) ** 2)
+            if gap - radii[a] - post_radius <= speeds[a] + margin:
+                return False
+    for k in range(count):
+        position[k, 0] += velocity[k, 0]
+        position[k, 1] += velocity[k, 1]
+    return True
 
 
 @njit(cache=True)

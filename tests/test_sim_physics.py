@@ -99,7 +99,6 @@ def test_fast_ball_cannot_pass_through_a_player():
     for _ in range(10):
         world.step(np.array([NOOP]), None)
         assert world.position[0, 0] < 10.0, "the ball tunnelled through the player"
-    assert world.substeps >= 1
 
 
 def test_ball_bounces_off_a_post():
