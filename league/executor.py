@@ -38,13 +38,16 @@ def build_policy(participant: dict):
 
             return teachers.make(source)
         if kind == "checkpoint":
+            import torch
+
             from agents.hfo.policy import load_policy
 
-            return load_policy(source)
+            torch.set_num_threads(1)  # one worker process per core: more threads only contend
+            return load_policy(source, name=name)
         if kind == "learned":
             from league.learned import learned_policy
 
-            return learned_policy(source)
+            return learned_policy(source, checkpoint=participant.get("checkpoint"))
     except AgentFailure:
         raise
     except Exception as error:  # a broken checkpoint or class is this participant's failure, not ours

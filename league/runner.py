@@ -36,8 +36,12 @@ class RunSummary:
     failed_pairings: list[str]
 
 
-def _units(tournament: Tournament, store: Store, tournament_id: int, log_dir: str) -> tuple[list[dict], int]:
+def _units(tournament: Tournament, store: Store, tournament_id: int, log_dir: str,
+           learned: dict[str, Path]) -> tuple[list[dict], int]:
     participants = {p.name: dataclasses.asdict(p) for p in tournament.participants}
+    for participant in participants.values():
+        if participant["kind"] == "learned":  # workers load the file resolved here, they never train
+            participant["checkpoint"] = str(learned[participant["source"]])
     hfo, server = dataclasses.asdict(tournament.hfo), dataclasses.asdict(tournament.server)
     units, done_total = [], 0
     for row in store.pairings(tournament_id):
@@ -80,12 +84,15 @@ def run_tournament(tournament: Tournament, *, resume: bool = False, progress: bo
                               f"(participants, HFO settings, seed or trials differ from {tournament.store}); "
                               "resume needs the same file")
         log_dir = os.path.relpath(tournament.log_dir, tournament.store.parent)
+        learned = _learned_checkpoints(tournament, progress)
+        hashes = {p.name: file_hash(p.source) for p in tournament.participants if p.kind == "checkpoint"}
+        hashes.update({p.name: file_hash(learned[p.source]) for p in tournament.participants if p.kind == "learned"})
         if existing is None:
-            hashes = {p.name: file_hash(p.source) for p in tournament.participants if p.kind == "checkpoint"}
             tournament_id = store.create_tournament(tournament, hashes, log_dir)
         else:
             tournament_id = existing["id"]
-        units, done_before = _units(tournament, store, tournament_id, log_dir)
+            _check_same_agents(tournament, store, tournament_id, hashes)
+        units, done_before = _units(tournament, store, tournament_id, log_dir, learned)
         pairing_names = {row["id"]: f"{row['offense']} v {row['defense']}" for row in store.pairings(tournament_id)}
         remaining = Counter(unit["pairing_id"] for unit in units)
         total = tournament.trials * len(pairing_names)
@@ -135,6 +142,30 @@ def run_tournament(tournament: Tournament, *, resume: bool = False, progress: bo
     return RunSummary(tournament_id=tournament_id, store=tournament.store, played=played, total=stored,
                       seconds=time.perf_counter() - started,
                       failed_pairings=[pairing_names[p] for p in failed])
+
+
+def _learned_checkpoints(tournament: Tournament, progress: bool) -> dict[str, Path]:
+    """Train (first use) or read back the learned agents, once, in this process."""
+    names = [p.source for p in tournament.participants if p.kind == "learned"]
+    if not names:
+        return {}
+    from league.learned import resolve
+
+    started = time.perf_counter()
+    log = (lambda message: print(message, file=sys.stderr)) if progress else (lambda message: None)
+    paths = resolve(names, tournament.learned_settings(), log=log)
+    log(f"learned agents ready in {time.perf_counter() - started:.1f} s: "
+        + ", ".join(f"{name}={path}" for name, path in paths.items()))
+    return paths
+
+
+def _check_same_agents(tournament: Tournament, store: Store, tournament_id: int, hashes: dict[str, str]) -> None:
+    """Resuming with a checkpoint that changed since the run began would mix two agents' trials."""
+    stored = {row["name"]: row["checkpoint_hash"] for row in store.participants(tournament_id)}
+    changed = sorted(name for name, digest in hashes.items() if stored.get(name) not in (None, digest))
+    if changed:
+        raise ConfigError(f"{tournament.store}: the checkpoint of {', '.join(changed)} changed since the run began "
+                          "(retrained or replaced); resume needs the same agents, or remove the store to start again")
 
 
 def _counts_text(counts: Counter) -> str:

@@ -36,6 +36,16 @@ A tournament file is TOML::
     roles = ["offense"]
 
     [[participant]]
+    name = "dagger"
+    learned = "dagger"        # ... or a default learned agent: mlp, lstm, dagger (see league.learned) ...
+    roles = ["offense"]
+
+    [learned]                 # optional: where learned agents are cached, what they learn from
+    cache = "../../runs/agents"   # relative to this file
+    samples = 20000
+    seed = 101
+
+    [[participant]]
     name = "visitor"
     remote = true             # ... or an agent that joins over zenoh under this name
     join_timeout = 30.0
@@ -120,6 +130,7 @@ class Tournament:
     match_logs: bool = True
     remote: dict = field(default_factory=lambda: {"server": "touchline", "listen": ["tcp/127.0.0.1:7450"]})
     source: Path | None = field(default=None, compare=False)
+    learned: dict = field(default_factory=dict)  #: ``[learned]``: cache (absolute), samples, seed
 
     @property
     def participant(self) -> dict[str, Participant]:
@@ -145,14 +156,24 @@ class Tournament:
             "server": dataclasses.asdict(self.server), "match_logs": self.match_logs,
             "participants": [dataclasses.asdict(p) for p in self.participants],
             "lineups": [dataclasses.asdict(lineup) for lineup in self.lineups],
+            # what the learned agents learn from decides how they play; where they are cached does not
+            **({"learned": {k: v for k, v in dataclasses.asdict(self.learned_settings()).items() if k != "cache"}}
+               if any(p.kind == "learned" for p in self.participants) else {}),
         }
+
+    def learned_settings(self):
+        """``league.learned.LearnedSettings`` from the ``[learned]`` table."""
+        from league.learned import LearnedSettings
+
+        return LearnedSettings(**self.learned)
 
     def fingerprint_hash(self) -> str:
         return hashlib.sha256(json.dumps(self.fingerprint(), sort_keys=True).encode()).hexdigest()
 
 
 # -- parsing -----------------------------------------------------------------------------------------
-_TOP = {"tournament", "hfo", "server", "execution", "remote", "participant", "lineup"}
+_TOP = {"tournament", "hfo", "server", "execution", "remote", "participant", "lineup", "learned"}
+_LEARNED_KEYS = {"cache", "samples", "seed"}
 _REMOTE_KEYS = {"server", "listen"}
 _TOURNAMENT_KEYS = {"name", "seed", "trials", "store", "match_logs"}
 _PARTICIPANT_KEYS = {"name", "policy", "checkpoint", "learned", "remote", "roles", "join_timeout", "action_timeout"}
@@ -214,6 +235,12 @@ def _participant(where: str, table: dict, base: Path) -> Participant:
                 _fail(where, f"checkpoint {str(path)!r} does not exist")
             kind_name, source = "checkpoint", str(path.resolve())
         else:
+            from league.learned import check_name
+
+            try:
+                check_name(value)
+            except ConfigError as error:
+                _fail(where, str(error))
             kind_name, source = "learned", value
     roles = table.get("roles")
     if isinstance(roles, str):
@@ -279,6 +306,18 @@ def from_mapping(data: dict, base: Path, source: Path | None = None) -> Tourname
         _fail(f"{label} [remote]", "server must be a name and listen a list of zenoh endpoints like "
               "'tcp/127.0.0.1:7450'")
 
+    learned_table = data.get("learned", {})
+    _check_keys(f"{label} [learned]", learned_table, _LEARNED_KEYS)
+    learned = {}
+    if "cache" in learned_table:
+        cache = learned_table["cache"]
+        if not isinstance(cache, str) or not cache:
+            _fail(f"{label} [learned] cache", "must be a directory path")
+        learned["cache"] = str(Path(cache) if Path(cache).is_absolute() else (base / cache).resolve())
+    for key in ("samples", "seed"):
+        if key in learned_table:
+            learned[key] = _integer(f"{label} [learned] {key}", learned_table[key], 100 if key == "samples" else 0)
+
     tables = data.get("participant")
     if not isinstance(tables, list) or not tables:
         _fail(label, "needs at least one [[participant]] table")
@@ -313,7 +352,7 @@ def from_mapping(data: dict, base: Path, source: Path | None = None) -> Tourname
             _fail(label, f"{hfo.offense}v{hfo.defense} needs at least one {side} participant (roles = [\"{side}\"])")
     return Tournament(name=name, seed=seed, trials=trials, hfo=hfo, server=server,
                       participants=tuple(participants), lineups=tuple(lineups), execution=execution,
-                      store=store_path, match_logs=match_logs, remote=remote, source=source)
+                      store=store_path, match_logs=match_logs, remote=remote, source=source, learned=learned)
 
 
 def load(path: str | os.PathLike) -> Tournament:
