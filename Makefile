@@ -10,7 +10,8 @@ $(STAMP): pyproject.toml
 	$(VENV)/bin/pip install -q --upgrade pip
 	# pinned: the CPU build on this machine's disk; an unpinned torch pulls a multi-GB CUDA build
 	$(VENV)/bin/pip install -q torch==2.13.0
-	$(VENV)/bin/pip install -q -e '.[dev]'
+	# the ray extra too, so the test suite exercises the Ray backend against a local instance
+	$(VENV)/bin/pip install -q -e '.[dev,ray]'
 	touch $(STAMP)
 
 main: $(STAMP)
