@@ -79,7 +79,9 @@ def test_active_imitation_queries_exactly_above_the_threshold():
     schedule = [unsure if i % 3 == 0 else (boundary if i % 3 == 1 else confident) for i in range(40)]
     calls = iter(schedule)
     teacher = RecordingTeacher()
-    log = play_with_queries(arena, lambda frame: next(calls), teacher, threshold=threshold, log=QueryLog())
+    log = play_with_queries(
+        arena, lambda frame: next(calls), teacher, threshold=threshold, log=QueryLog(), stop_loops=False
+    )
     expected = [i for i in range(log.steps) if i % 3 == 0]
     assert log.queried_steps == expected
     assert teacher.calls == log.queries == len(expected) == len(log.frames)
@@ -87,6 +89,17 @@ def test_active_imitation_queries_exactly_above_the_threshold():
     assert all(
         performed[i] == (RoomAction.TURN_LEFT if i % 3 == 0 else RoomAction.FORWARD) for i in range(len(performed))
     )
+
+
+def test_active_play_stops_a_confident_loop():
+    arena = RoomArena("flag")
+    arena.reset(np.random.default_rng(1))
+    d = arena.flag - arena.position
+    arena.heading = float(np.arctan2(d[1], d[0])) + np.pi  # facing away: turning left passes the flag by
+    turning = np.array([0.01, 0.98, 0.01])  # confidently TURN_LEFT, never queries
+    log = play_with_queries(arena, lambda frame: turning, RecordingTeacher(), threshold=0.5)
+    assert log.queries == 0 and arena.outcome == "time"
+    assert log.steps == 120  # a full turn of 3-degree steps brings back the first pose
 
 
 def test_fixed_target_update_copies_on_its_period_only():

@@ -12,6 +12,7 @@ steer: use ``RoomTeacher(..., memoryless=True)``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -39,6 +40,11 @@ class QueryLog:
         return len(self.actions)
 
 
+def _pose(arena: RoomArena) -> tuple[float, float, float]:
+    heading = (arena.heading + math.pi) % (2 * math.pi) - math.pi
+    return (round(arena.position[0], 6), round(arena.position[1], 6), round(heading, 6))
+
+
 def play_with_queries(
     arena: RoomArena,
     probabilities: Callable[[np.ndarray], np.ndarray],
@@ -46,12 +52,18 @@ def play_with_queries(
     *,
     threshold: float,
     log: QueryLog | None = None,
+    stop_loops: bool = True,
 ) -> QueryLog:
     """Play one round from the arena's current state, querying the teacher above ``threshold``.
 
-    ``probabilities`` maps one frame (h, w) to the network's action distribution.
+    ``probabilities`` maps one frame (h, w) to the network's action distribution. With
+    ``stop_loops`` a round that comes back to a pose it held before is stopped as a time-out:
+    network and teacher both decide from the current frame alone, so it would repeat itself until
+    the time limit without asking anything new.
     """
     log = log or QueryLog()
+    seen = {_pose(arena)}
+    eaten = arena.disks_eaten
     while not arena.done:
         frame = arena.observation()
         p = probabilities(frame)
@@ -64,4 +76,12 @@ def play_with_queries(
             action = int(np.argmax(p))
         arena.step(action)
         log.steps += 1
+        if stop_loops and not arena.done:
+            if arena.disks_eaten != eaten:
+                eaten = arena.disks_eaten
+                seen.clear()
+            pose = _pose(arena)
+            if pose in seen:
+                arena.done, arena.outcome = True, "time"
+            seen.add(pose)
     return log

@@ -9,6 +9,7 @@ connected layer of 500 ReLU units, and a softmax over the three actions the teac
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -133,6 +134,11 @@ class CNNPolicy(Policy):
         return int(self.act_frames(observation[None])[0])
 
 
+def _pose(arena: RoomArena) -> tuple[float, float, float]:
+    heading = (arena.heading + math.pi) % (2 * math.pi) - math.pi
+    return (round(arena.position[0], 6), round(arena.position[1], 6), round(heading, 6))
+
+
 def evaluate_rooms(
     task: str, decide: Callable[[np.ndarray], np.ndarray], *, rounds: int, seed: int, batch: int = 50
 ) -> dict:
@@ -151,7 +157,7 @@ def evaluate_rooms(
             arena = RoomArena(task)
             arena.reset(np.random.default_rng([seed, r]))
             arenas.append(arena)
-        seen = [set() for _ in arenas]
+        seen = [{_pose(a)} for a in arenas]
         eaten = [0 for _ in arenas]
         active = list(range(len(arenas)))
         while active:
@@ -164,7 +170,7 @@ def evaluate_rooms(
                 if arena.disks_eaten != eaten[i]:
                     eaten[i] = arena.disks_eaten
                     seen[i].clear()
-                pose = (round(arena.position[0], 6), round(arena.position[1], 6), round(arena.heading, 6))
+                pose = _pose(arena)
                 if not arena.done and pose in seen[i]:
                     arena.done, arena.outcome = True, Outcome.TIME
                 seen[i].add(pose)
