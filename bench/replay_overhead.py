@@ -1,9 +1,19 @@
-"""How much keeping match logs slows trials: plain run_trials vs the league's logged loop (arrays
-kept and written as a compressed match log). Prints seconds and the overhead in percent."""
+"""How much keeping match logs slows trials. Three loops over the same trials, interleaved in every
+repetition so that machine noise hits them alike; times are this process's CPU time
+(time.process_time), which other load on a shared machine disturbs far less than wall time:
+
+- ``run_trials``: sim.hfo's loop (one game reused for all trials);
+- ``unlogged``: the league's loop with logging off (``matchlog.play_trials(record=False)``: a fresh
+  game per trial, no digest, no arrays, no file);
+- ``logged``: the league's loop as tournaments run it: digest, arrays kept, the match log written.
+
+The logging overhead is logged / unlogged; logged / run_trials is printed beside it (it adds the
+cost of a fresh game per trial, which the league pays with logging off too)."""
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -17,25 +27,34 @@ from sim.params import ServerParams
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--trials", type=int, default=200)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
     config = HFOConfig(offense=1, defense=1, trials=args.trials, seed=1)
     make = lambda: [teachers.make("teacher"), teachers.make("goalie")]  # noqa: E731
     run_trials(config, make(), trials=5)  # warm-up (compilation, imports)
-    plain, logged = [], []
+    matchlog.play_trials(config, make(), range(5))
     folder = Path(tempfile.mkdtemp())
+    times: dict[str, list[float]] = {"run_trials": [], "unlogged": [], "logged": []}
     for _ in range(args.repeats):
-        started = time.perf_counter()
+        started = time.process_time()
         run_trials(config, make())
-        plain.append(time.perf_counter() - started)
-        started = time.perf_counter()
+        times["run_trials"].append(time.process_time() - started)
+        started = time.process_time()
+        matchlog.play_trials(config, make(), range(args.trials), record=False)
+        times["unlogged"].append(time.process_time() - started)
+        started = time.process_time()
         logs = matchlog.play_trials(config, make(), range(args.trials))
         matchlog.write(folder / "bench.npz", config, ServerParams(), ["teacher", "goalie"], logs)
-        logged.append(time.perf_counter() - started)
-    best_plain, best_logged = min(plain), min(logged)
-    print(f"{args.trials} trials, best of {args.repeats}: run_trials {best_plain:.2f} s, logged + written "
-          f"{best_logged:.2f} s, overhead {100 * (best_logged / best_plain - 1):+.1f}% "
-          f"(match log {(folder / 'bench.npz').stat().st_size / 1024:.0f} KiB)")
+        times["logged"].append(time.process_time() - started)
+    ratios = [logged / unlogged - 1 for logged, unlogged in zip(times["logged"], times["unlogged"], strict=True)]
+    medians = {name: statistics.median(values) for name, values in times.items()}
+    print(f"{args.trials} trials x {args.repeats} repetitions, median CPU s of this process (min-max):")
+    for name, values in times.items():
+        print(f"  {name:10s} {medians[name]:.3f} ({min(values):.3f}-{max(values):.3f})")
+    print(f"logging overhead, logged vs unlogged: median {100 * statistics.median(ratios):+.1f}% "
+          f"(per repetition: {', '.join(f'{100 * r:+.1f}%' for r in ratios)}); "
+          f"logged vs run_trials: {100 * (medians['logged'] / medians['run_trials'] - 1):+.1f}%; "
+          f"match log {(folder / 'bench.npz').stat().st_size / 1024:.0f} KiB")
 
 
 if __name__ == "__main__":

@@ -10,13 +10,11 @@ an agent that leaves mid-match as ERROR (the server plays NOOP for it from then 
 
 from __future__ import annotations
 
-import hashlib
-
 import numpy as np
 
 from league.executor import AgentFailure, build_policy
 from sim.hfo import HFOConfig
-from sim.matchlog import TrialLog
+from sim.matchlog import TrialLog, state_arrays, state_digest
 from sim.params import ServerParams
 
 
@@ -84,23 +82,14 @@ def play_remote_trials(config: HFOConfig, params: ServerParams, unit: dict) -> t
                 trajectory = record.trajectory or {}
                 actions = np.stack([s["actions"] for s in steps]) if steps else np.zeros((0, len(seats), 3))
                 states = _state_rows(trajectory)
-                digest = hashlib.sha256()
-                for row in states:
-                    digest.update(row.tobytes())
                 late = [0] * len(seats)
                 for step in steps:
                     for index in step["late"]:
                         late[index] += 1
                 events = [(k + 1, text) for k, step in enumerate(steps) for text in step["events"]]
-                ball = np.concatenate((trajectory["ball"], trajectory["ball_velocity"]), 1)
-                arrays = {"actions": actions, "ball": ball.astype(np.float32),
-                          "players": np.concatenate((trajectory["players"], trajectory["player_velocities"]),
-                                                    2).astype(np.float32),
-                          "body": trajectory["body_angles"].astype(np.float32),
-                          "stamina": trajectory["stamina"].astype(np.float32)}
+                arrays = state_arrays(states, len(seats), actions) if unit["log_path"] else {}
                 logs.append(TrialLog(record=record, invalid_actions=[0] * len(seats), events=events,
-                                     state_digest=digest.hexdigest(), arrays=arrays if unit["log_path"] else {},
-                                     late=late))
+                                     state_digest=state_digest(states), arrays=arrays, late=late))
     return logs, left
 
 

@@ -3,13 +3,16 @@
 A match log file is a compressed ``.npz`` holding one or more trials of one line-up. Its
 ``header`` entry is UTF-8 JSON::
 
-    {"format": "touchline-matchlog", "schema_version": 1, "writer": {"touchline": ..., "rerun_sdk": ...},
+    {"format": "touchline-matchlog", "schema_version": 2, "writer": {"touchline": ..., "rerun_sdk": ...},
      "hfo": {HFOConfig fields}, "server": {ServerParams fields},
      "seats": [{"team", "unum", "goalie", "policy"}, ...],
      "trials": [{"trial", "seed", "outcome", "cycles", "scorer", "last_touch", "invalid_actions": [per seat],
-                 "events": [[cycle, text], ...], "state_digest": sha256 hex}, ...]}
+                 "events": [[cycle, text], ...], "state_digest": sha256 hex,
+                 "frame_offset": first row in the frame arrays, "action_offset": first row in actions}, ...]}
 
-and, per trial ``k``, arrays named ``t{k}.<name>``:
+and five arrays holding every trial of the file one after the other (trial ``k`` owns
+``cycles + 1`` frame rows from its ``frame_offset`` and ``cycles`` action rows from its
+``action_offset``; five arrays a file, not five a trial, keep writing cheap):
 
 - ``actions``  (cycles, seats, 3) float64: the sanitized command each seat executed each cycle;
 - ``ball``     (cycles + 1, 4) float32: ball x, y, vx, vy after each cycle (row 0: the placement);
@@ -17,9 +20,12 @@ and, per trial ``k``, arrays named ``t{k}.<name>``:
 - ``body``     (cycles + 1, seats) float32: body angles in degrees;
 - ``stamina``  (cycles + 1, seats) float32.
 
+Schema version 1 (still read) kept the same arrays per trial, named ``t{k}.<name>``.
+
 Re-simulation needs only the header and ``actions``: ``HFOGame.reset(seed)`` and
 ``step_commands(actions[t])`` reproduce the trial, and ``state_digest`` (a SHA-256 over the float64
-state after every cycle) proves it bit for bit. The float32 arrays are for re-rendering.
+state after every cycle, taken once at the trial's end over the rows kept in a preallocated array)
+proves it bit for bit. The float32 arrays are for re-rendering.
 Schema changes bump ``SCHEMA_VERSION``; readers refuse versions they do not know.
 """
 
@@ -43,7 +49,9 @@ from sim.params import ConfigError, ServerParams
 from sim.policy import Policy
 
 FORMAT = "touchline-matchlog"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+READABLE_VERSIONS = (1, 2)
+ARRAYS = ("actions", "ball", "players", "body", "stamina")
 
 
 def _package_version(name: str) -> str | None:
@@ -66,41 +74,63 @@ class TrialLog:
 
 
 class _Recorder:
-    """Collects the state after every cycle with as few allocations as possible."""
+    """Keeps the float64 state after every cycle in one preallocated array (a row a cycle, no
+    allocation on the hot path) and digests the rows once, when the trial ends: the same bytes in
+    the same order as a per-cycle digest, at a fraction of the cost."""
 
     def __init__(self, game: HFOGame, keep_arrays: bool):
         self.keep = keep_arrays
-        self.digest = hashlib.sha256()
-        self.states: list[np.ndarray] = []
-        self.actions: list[np.ndarray] = []
+        world = game.world
+        self.seats = len(world.body_angle)
+        width = world.position.size + world.velocity.size + 2 * self.seats
+        # a trial ends by frames_per_trial at the latest; the arrays grow if a config allows more
+        rows = max(game.config.frames_per_trial, game.config.untouched_time, 1) + 2
+        self.states = np.empty((rows, width))
+        self.commands = np.empty((rows, self.seats, 3))
+        self.rows = 0
         self.add(game, None)
 
+    def _grow(self) -> None:
+        self.states = np.concatenate((self.states, np.empty_like(self.states)))
+        self.commands = np.concatenate((self.commands, np.empty_like(self.commands)))
+
     def add(self, game: HFOGame, commands: np.ndarray | None) -> None:
+        if self.rows == len(self.states):
+            self._grow()
         world = game.world
         # one float64 row per cycle: positions, velocities, body angles, stamina
-        state = np.concatenate((world.position.ravel(), world.velocity.ravel(), world.body_angle, world.stamina))
-        self.digest.update(state.tobytes())
-        if self.keep:
-            self.states.append(state)
-            if commands is not None:
-                self.actions.append(commands)
+        np.concatenate((world.position.ravel(), world.velocity.ravel(), world.body_angle, world.stamina),
+                       out=self.states[self.rows])
+        if commands is not None:
+            self.commands[self.rows - 1] = commands
+        self.rows += 1
 
-    def arrays(self, seats: int) -> dict[str, np.ndarray]:
+    def digest(self) -> str:
+        return hashlib.sha256(self.states[:self.rows]).hexdigest()
+
+    def arrays(self) -> dict[str, np.ndarray]:
         if not self.keep:
             return {}
-        states = np.stack(self.states)
-        bodies = seats + 1
-        position = states[:, : 2 * bodies].reshape(-1, bodies, 2)
-        velocity = states[:, 2 * bodies: 4 * bodies].reshape(-1, bodies, 2)
-        body = states[:, 4 * bodies: 4 * bodies + seats]
-        stamina = states[:, 4 * bodies + seats:]
-        return {
-            "actions": np.stack(self.actions) if self.actions else np.zeros((0, seats, 3)),
-            "ball": np.concatenate((position[:, 0], velocity[:, 0]), axis=1).astype(np.float32),
-            "players": np.concatenate((position[:, 1:], velocity[:, 1:]), axis=2).astype(np.float32),
-            "body": body.astype(np.float32),
-            "stamina": stamina.astype(np.float32),
-        }
+        return state_arrays(self.states[:self.rows], self.seats, self.commands[:self.rows - 1].copy())
+
+
+def state_arrays(states: np.ndarray, seats: int, actions: np.ndarray) -> dict[str, np.ndarray]:
+    """A trial's match-log arrays from its float64 state rows (the digested layout) and actions."""
+    bodies = seats + 1
+    position = states[:, : 2 * bodies].reshape(-1, bodies, 2)
+    velocity = states[:, 2 * bodies: 4 * bodies].reshape(-1, bodies, 2)
+    return {
+        "actions": actions,
+        "ball": np.concatenate((position[:, 0], velocity[:, 0]), axis=1).astype(np.float32),
+        "players": np.concatenate((position[:, 1:], velocity[:, 1:]), axis=2).astype(np.float32),
+        "body": states[:, 4 * bodies: 4 * bodies + seats].astype(np.float32),
+        "stamina": states[:, 4 * bodies + seats:].astype(np.float32),
+    }
+
+
+def state_digest(states: np.ndarray) -> str:
+    """The SHA-256 of float64 state rows, as ``state_digest`` in the header."""
+    return hashlib.sha256(np.ascontiguousarray(states, dtype=np.float64)).hexdigest()
 
 
 def play_trials(
@@ -110,13 +140,15 @@ def play_trials(
     *,
     params: ServerParams | None = None,
     keep_arrays: bool = True,
+    record: bool = True,
 ) -> list[TrialLog]:
     """Play the given trial indices of ``config`` as ``sim.hfo.run_trials(first_trial=k, trials=1)``
     does (same seeds, same policy resets), keeping what a match log needs.
 
     Each trial gets a fresh ``HFOGame`` (under a millisecond): a reused pymunk space carries contact
     state from one trial into the next, which would make a trial depend on the batch it ran in and
-    break bit-identical re-simulation from its seed alone."""
+    break bit-identical re-simulation from its seed alone. ``record=False`` keeps nothing (no
+    digest, no arrays): the same trials with logging off, for measuring what logging costs."""
     from sim.hfo import trial_seed
 
     if len(policies) != config.num_players:
@@ -129,9 +161,8 @@ def play_trials(
         observations = game.reset(seed)
         for index, (policy, spec) in enumerate(zip(policies, game.specs, strict=True)):
             policy.reset(spec, seed=seed + index)
-        recorder = _Recorder(game, keep_arrays)
+        recorder = _Recorder(game, keep_arrays) if record else None
         events: list[tuple[int, str]] = []
-        commands = np.empty((seats, 3))
         status = Outcome.IN_GAME
         while status == Outcome.IN_GAME:
             commands = np.empty((seats, 3))
@@ -143,12 +174,13 @@ def play_trials(
                 commands[index] = clean
             result = game.step_commands(commands)
             observations, status = result.observations, result.status
-            recorder.add(game, commands)
+            if recorder is not None:
+                recorder.add(game, commands)
             for text in result.events:
                 events.append((game.cycle, text))
         logs.append(TrialLog(record=game.record(trial, seed), invalid_actions=list(game.invalid_actions),
-                             events=events, state_digest=recorder.digest.hexdigest(),
-                             arrays=recorder.arrays(seats)))
+                             events=events, state_digest=recorder.digest() if recorder else "",
+                             arrays=recorder.arrays() if recorder else {}))
     return logs
 
 
@@ -162,7 +194,7 @@ def resimulate(config: HFOConfig, params: ServerParams, seed: int, actions: np.n
             break
         game.step_commands(np.asarray(commands, dtype=np.float64))
         recorder.add(game, None)
-    return game.record(-1, seed), recorder.digest.hexdigest()
+    return game.record(-1, seed), recorder.digest()
 
 
 # -- files ------------------------------------------------------------------------------------------
@@ -179,14 +211,20 @@ def write(path: str | Path, config: HFOConfig, params: ServerParams, seat_polici
         "hfo": dataclasses.asdict(config), "server": dataclasses.asdict(params), "seats": seats,
         "trials": [], **(extra or {}),
     }
-    arrays: dict[str, np.ndarray] = {}
+    pieces: dict[str, list[np.ndarray]] = {name: [] for name in ARRAYS}
+    frames = steps = 0
     for log in logs:
         entry = log.record.summary()
         entry.update(invalid_actions=log.invalid_actions, events=[list(e) for e in log.events],
                      state_digest=log.state_digest)
+        if log.arrays:
+            entry.update(frame_offset=frames, action_offset=steps)
+            frames += len(log.arrays["ball"])
+            steps += len(log.arrays["actions"])
+            for name in ARRAYS:
+                pieces[name].append(log.arrays[name])
         header["trials"].append(entry)
-        for name, array in log.arrays.items():
-            arrays[f"t{log.record.trial}.{name}"] = array
+    arrays = {name: np.concatenate(parts) for name, parts in pieces.items() if parts}
     buffer = io.BytesIO()
     np.savez_compressed(buffer, header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8), **arrays)
     temporary = path.with_name(path.name + f".tmp{os.getpid()}")
@@ -227,10 +265,11 @@ class MatchLog:
         if self.header.get("format") != FORMAT:
             raise ConfigError(f"{self.path}: not a Touchline match log (format {self.header.get('format')!r})")
         version = self.header.get("schema_version")
-        if version != SCHEMA_VERSION:
+        if version not in READABLE_VERSIONS:
             raise ConfigError(f"{self.path}: match log schema version {version}; this Touchline reads "
-                              f"version {SCHEMA_VERSION}")
+                              f"versions {', '.join(map(str, READABLE_VERSIONS))}")
         self._info = {entry["trial"]: entry for entry in self.header["trials"]}
+        self._arrays: dict[str, np.ndarray] = {}  # an npz entry is decompressed on every access: once here
 
     @property
     def trials(self) -> list[int]:
@@ -239,9 +278,20 @@ class MatchLog:
     def trial(self, number: int) -> StoredTrial:
         if number not in self._info:
             raise ConfigError(f"{self.path}: no trial {number} (it holds {', '.join(map(str, self._info))})")
-        prefix = f"t{number}."
-        arrays = {name[len(prefix):]: self._npz[name] for name in self._npz.files if name.startswith(prefix)}
-        return StoredTrial(self.header, self._info[number], arrays)
+        info = self._info[number]
+        if self.header["schema_version"] == 1:
+            prefix = f"t{number}."
+            arrays = {name[len(prefix):]: self._npz[name] for name in self._npz.files if name.startswith(prefix)}
+            return StoredTrial(self.header, info, arrays)
+        arrays = {}
+        if "frame_offset" in info:
+            for name in ARRAYS:
+                if name not in self._arrays:
+                    self._arrays[name] = self._npz[name]
+                first, count = (info["action_offset"], info["cycles"]) if name == "actions" else \
+                    (info["frame_offset"], info["cycles"] + 1)
+                arrays[name] = self._arrays[name][first:first + count]
+        return StoredTrial(self.header, info, arrays)
 
     def close(self) -> None:
         self._npz.close()
@@ -253,4 +303,5 @@ class MatchLog:
         self.close()
 
 
-__all__ = ["FORMAT", "SCHEMA_VERSION", "MatchLog", "StoredTrial", "TrialLog", "play_trials", "resimulate", "write"]
+__all__ = ["ARRAYS", "FORMAT", "READABLE_VERSIONS", "SCHEMA_VERSION", "MatchLog", "StoredTrial", "TrialLog",
+           "play_trials", "resimulate", "state_arrays", "state_digest", "write"]

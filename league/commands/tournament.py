@@ -1,16 +1,27 @@
-"""``touchline tournament FILE [--resume]``: run an HFO tournament into its results store."""
+"""``touchline tournament FILE [--resume]``: run an HFO tournament into its results store.
+
+``touchline tournament --default`` runs configs/tournaments/default.toml (the README's main
+command): it trains the learned agents on first use, finishes whatever a previous run left
+(a completed run plays nothing), writes the report and says where the report and replays are.
+"""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from pathlib import Path
 
 from league import tournament as tournament_file
 from league.runner import run_tournament
 
+DEFAULT_FILE = Path(__file__).resolve().parents[2] / "configs" / "tournaments" / "default.toml"
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", help="the tournament TOML file (see docs/LEAGUE.md)")
+    parser.add_argument("file", nargs="?", help="the tournament TOML file (see docs/LEAGUE.md)")
+    parser.add_argument("--default", action="store_true",
+                        help=f"run the default tournament ({os.path.relpath(DEFAULT_FILE)}), resuming a stored run")
     parser.add_argument("--resume", action="store_true", help="finish a run that was interrupted (same file)")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (overrides [execution])")
     parser.add_argument("--backend", choices=("process", "ray"), default=None, help="overrides [execution] backend")
@@ -19,15 +30,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    tournament = tournament_file.load(args.file)
-    summary = run_tournament(tournament, resume=args.resume, progress=not args.no_progress,
+    if args.default == bool(args.file):
+        print("touchline tournament: give a tournament FILE or --default (not both)", file=sys.stderr)
+        return 2
+    path = DEFAULT_FILE if args.default else args.file
+    tournament = tournament_file.load(path)
+    summary = run_tournament(tournament, resume=args.resume or args.default, progress=not args.no_progress,
                              workers=args.workers, backend=args.backend)
     print(f"{tournament.name}: {summary.played} trials played in {summary.seconds:.1f} s, {summary.total} stored "
           f"in {summary.store}", file=sys.stderr)
     for name in summary.failed_pairings:
         print(f"  skipped pairing: {name} (see the agent statuses in the report)", file=sys.stderr)
-    if not args.no_report:
-        from league.report import summary_text
+    if args.no_report:
+        return 0
+    from league.report import write_report
 
-        print(summary_text(summary.store, tournament.name))
+    report, text = write_report(summary.store, name=tournament.name)
+    print(text)
+    shown = os.path.relpath(path)
+    print(f"\nreport: {report}")
+    if tournament.match_logs:
+        print(f"replays: match logs in {tournament.log_dir}; open one with `touchline replay {shown} --pairing "
+              f"{tournament.pairings()[0].offense.name} --trial 0` (add --save FILE.rrd to write a file)")
     return 0
