@@ -91,35 +91,15 @@ def _blueprint(labels: list[str]):
     )
 
 
-def record_trial(trial: StoredTrial, path: str | Path, *, cones: bool = True, title: str | None = None) -> Path:
-    """Write one trial's recording to ``path`` (.rrd)."""
+def seat_colours(seats: list[dict]) -> np.ndarray:
+    return np.array([COLOURS["goalie" if s["goalie"] else s["team"]] for s in seats], dtype=np.uint8)
+
+
+def log_static(rec, params, labels: list[str], colours: np.ndarray, *, cones: bool = True) -> None:
+    """The pitch, the goals and every entity's style (static): what a recording logs once."""
     import rerun as rr
 
-    header, info, arrays = trial.header, trial.info, trial.arrays
-    if "players" not in arrays:
-        raise ConfigError("this match log holds outcomes only (match_logs were off): nothing to render")
-    params = trial.params
-    labels = seat_labels(header)
-    seats = len(labels)
-    players, ball, body = arrays["players"], arrays["ball"], arrays["body"]
-    stamina, actions = arrays["stamina"], arrays["actions"]
-    frames = players.shape[0]
-    cycles = np.arange(frames)
-    step = params.simulator_step_ms / 1000.0
-    times = [rr.TimeColumn("cycle", sequence=cycles), rr.TimeColumn("sim_time", duration=cycles * step)]
-    colours = np.array([COLOURS["goalie" if s["goalie"] else s["team"]] for s in header["seats"]], dtype=np.uint8)
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    recording_id = title or f"{header.get('tournament', 'match')}/{header.get('pairing', '')}/trial {info['trial']}"
-    rec = rr.RecordingStream(APPLICATION, recording_id=recording_id)
-    rec.save(path)
-    rec.send_recording_name(recording_id)
     rec.send_blueprint(_blueprint(labels))
-    rec.send_property("touchline", rr.AnyValues(schema_version=header["schema_version"], trial=info["trial"],
-                                                seed=str(info["seed"]), outcome=info["outcome"],
-                                                rerun_sdk=rerun_version(),
-                                                policies=[s["policy"] for s in header["seats"]]))
     rec.log("pitch/lines", rr.LineStrips2D(_pitch_lines(params), colors=LINE_COLOUR, radii=0.08), static=True)
     rec.log("pitch/goals", rr.LineStrips2D(_goals(params), colors=(255, 255, 255, 255), radii=0.15), static=True)
     rec.log("pitch/players", rr.Points2D.from_fields(colors=colours, labels=labels, radii=max(params.player_size, 0.5),
@@ -127,8 +107,24 @@ def record_trial(trial: StoredTrial, path: str | Path, *, cones: bool = True, ti
     rec.log("pitch/ball", rr.Points2D.from_fields(colors=BALL_COLOUR, radii=max(params.ball_size, 0.35)), static=True)
     rec.log("pitch/ball_trail", rr.LineStrips2D.from_fields(colors=(250, 250, 250, 120), radii=0.1), static=True)
     rec.log("pitch/bodies", rr.LineStrips2D.from_fields(colors=colours, radii=0.12), static=True)
+    if cones:
+        rec.log("pitch/view_cones", rr.LineStrips2D.from_fields(colors=np.concatenate(
+            [colours[:, :3], np.full((len(labels), 1), 70, np.uint8)], axis=1), radii=0.05), static=True)
+    action_names = ", ".join(f"{int(a)} {a.name}" for a in ActionType)
+    for seat, label in enumerate(labels):
+        rec.log(f"stamina/{label}", rr.SeriesLines(colors=colours[seat], names=label), static=True)
+        rec.log(f"action/{label}/type", rr.SeriesPoints(colors=colours[seat], names=f"{label} ({action_names})"),
+                static=True)
 
-    # one column per entity for the whole trial
+
+def log_frames(rec, times: list, params, labels: list[str], *, players: np.ndarray, ball: np.ndarray,
+               body: np.ndarray, stamina: np.ndarray, cones: bool = True,
+               ball_before: np.ndarray | None = None) -> None:
+    """Frames (one row per index in ``times``): players, bodies, view cones, the ball and its trail,
+    stamina. ``ball_before`` holds the ball positions preceding the first frame (for the trail)."""
+    import rerun as rr
+
+    seats, frames = len(labels), players.shape[0]
     positions = players[:, :, :2].reshape(-1, 2)
     rec.send_columns("pitch/players", indexes=times,
                      columns=rr.Points2D.columns(positions=positions).partition([seats] * frames))
@@ -139,7 +135,9 @@ def record_trial(trial: StoredTrial, path: str | Path, *, cones: bool = True, ti
     body_strips = np.stack([players[:, :, :2], tips], axis=2).reshape(-1, 2, 2)
     rec.send_columns("pitch/bodies", indexes=times,
                      columns=rr.LineStrips2D.columns(strips=list(body_strips)).partition([seats] * frames))
-    trails = [ball[max(0, k - TRAIL): k + 1, :2] for k in range(frames)]
+    history = ball[:, :2] if ball_before is None else np.concatenate((ball_before[:, :2], ball[:, :2]))
+    before = len(history) - frames
+    trails = [history[max(0, before + k - TRAIL): before + k + 1] for k in range(frames)]
     rec.send_columns("pitch/ball_trail", indexes=times, columns=rr.LineStrips2D.columns(strips=trails))
     if cones:
         half = math.radians(params.view_width / 2)
@@ -147,32 +145,82 @@ def record_trial(trial: StoredTrial, path: str | Path, *, cones: bool = True, ti
         right = np.stack([np.cos(radians + half), np.sin(radians + half)], axis=2) * CONE_LENGTH
         origin = players[:, :, :2]
         cone = np.stack([origin + left, origin, origin + right], axis=2).reshape(-1, 3, 2)
-        rec.log("pitch/view_cones", rr.LineStrips2D.from_fields(colors=np.concatenate(
-            [colours[:, :3], np.full((seats, 1), 70, np.uint8)], axis=1), radii=0.05), static=True)
         rec.send_columns("pitch/view_cones", indexes=times,
                          columns=rr.LineStrips2D.columns(strips=list(cone)).partition([seats] * frames))
-    decision_times = [rr.TimeColumn("cycle", sequence=cycles[:-1]),
-                      rr.TimeColumn("sim_time", duration=cycles[:-1] * step)]
-    action_names = ", ".join(f"{int(a)} {a.name}" for a in ActionType)
     for seat, label in enumerate(labels):
-        rec.log(f"stamina/{label}", rr.SeriesLines(colors=colours[seat], names=label), static=True)
         rec.send_columns(f"stamina/{label}", indexes=times,
                          columns=rr.Scalars.columns(scalars=stamina[:, seat].astype(np.float64)))
-        if len(actions):
-            rec.log(f"action/{label}/type", rr.SeriesPoints(colors=colours[seat], names=f"{label} ({action_names})"),
-                    static=True)
-            for k, name in enumerate(("type", "power", "direction")):
-                rec.send_columns(f"action/{label}/{name}", indexes=decision_times,
-                                 columns=rr.Scalars.columns(scalars=actions[:, seat, k].astype(np.float64)))
-    policies = ", ".join(f"{label}={seat['policy']}" for label, seat in zip(labels, header["seats"], strict=True))
+
+
+def log_actions(rec, times: list, labels: list[str], actions: np.ndarray) -> None:
+    """Chosen actions (type, power, direction) per player, one row per decision in ``times``."""
+    import rerun as rr
+
+    if not len(actions):
+        return
+    for seat, label in enumerate(labels):
+        for k, name in enumerate(("type", "power", "direction")):
+            rec.send_columns(f"action/{label}/{name}", indexes=times,
+                             columns=rr.Scalars.columns(scalars=actions[:, seat, k].astype(np.float64)))
+
+
+def log_texts(rec, times: list, texts: list[tuple[str, str]]) -> None:
+    """Referee log lines (text, level), one per index in ``times``."""
+    import rerun as rr
+
+    if texts:
+        rec.send_columns("referee", indexes=times, columns=rr.TextLog.columns(text=[t[0] for t in texts],
+                                                                              level=[t[1] for t in texts]))
+
+
+def cycle_times(cycles: np.ndarray, step: float) -> list:
+    """The ``cycle`` and ``sim_time`` time columns of these cycles."""
+    import rerun as rr
+
+    return [rr.TimeColumn("cycle", sequence=cycles), rr.TimeColumn("sim_time", duration=cycles * step)]
+
+
+def trial_texts(info: dict, policies: str) -> list[tuple[int, str, str]]:
+    """A trial's referee log: its start, its events and its outcome, as (cycle, text, level)."""
     texts = [(0, f"trial {info['trial']} (seed {info['seed']}): {policies}", "INFO")]
     texts += [(cycle, text, "INFO") for cycle, text in info["events"] if text != info["outcome"]]
     scorer = f" by {info['scorer'][0]} {info['scorer'][1]}" if info.get("scorer") else ""
     texts.append((info["cycles"], f"{info['outcome']}{scorer} after {info['cycles']} cycles", "WARN"))
-    event_cycles = np.array([t[0] for t in texts])
-    rec.send_columns("referee", indexes=[rr.TimeColumn("cycle", sequence=event_cycles),
-                                         rr.TimeColumn("sim_time", duration=event_cycles * step)],
-                     columns=rr.TextLog.columns(text=[t[1] for t in texts], level=[t[2] for t in texts]))
+    return texts
+
+
+def record_trial(trial: StoredTrial, path: str | Path, *, cones: bool = True, title: str | None = None) -> Path:
+    """Write one trial's recording to ``path`` (.rrd)."""
+    import rerun as rr
+
+    header, info, arrays = trial.header, trial.info, trial.arrays
+    if "players" not in arrays:
+        raise ConfigError("this match log holds outcomes only (match_logs were off): nothing to render")
+    params = trial.params
+    labels = seat_labels(header)
+    players, actions = arrays["players"], arrays["actions"]
+    cycles = np.arange(players.shape[0])
+    step = params.simulator_step_ms / 1000.0
+    colours = seat_colours(header["seats"])
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    recording_id = title or f"{header.get('tournament', 'match')}/{header.get('pairing', '')}/trial {info['trial']}"
+    rec = rr.RecordingStream(APPLICATION, recording_id=recording_id)
+    rec.save(path)
+    rec.send_recording_name(recording_id)
+    rec.send_property("touchline", rr.AnyValues(schema_version=header["schema_version"], trial=info["trial"],
+                                                seed=str(info["seed"]), outcome=info["outcome"],
+                                                rerun_sdk=rerun_version(),
+                                                policies=[s["policy"] for s in header["seats"]]))
+    log_static(rec, params, labels, colours, cones=cones)
+    # one column per entity for the whole trial
+    log_frames(rec, cycle_times(cycles, step), params, labels, players=players, ball=arrays["ball"],
+               body=arrays["body"], stamina=arrays["stamina"], cones=cones)
+    log_actions(rec, cycle_times(cycles[:-1], step), labels, actions)
+    policies = ", ".join(f"{label}={seat['policy']}" for label, seat in zip(labels, header["seats"], strict=True))
+    texts = trial_texts(info, policies)
+    log_texts(rec, cycle_times(np.array([t[0] for t in texts]), step), [t[1:] for t in texts])
     rec.flush()
     rec.disconnect()
     return path

@@ -145,3 +145,27 @@ def test_single_trial_reference_and_report(small_tournament, tmp_path):
     assert len(analysis["pairings"]) == 6  # 2 offense line-ups x (goalie, defender, keeper+back)
     assert sum(p["summary"]["trials"] for p in analysis["pairings"]) == 24
     assert "teacher" in text and "offense" in text
+
+
+def test_serve_live_save_streams_a_session_to_a_verified_rrd(tmp_path):
+    import socket
+
+    from rerun.chunk import RrdReader
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    config = tmp_path / "serve.toml"
+    config.write_text('[hfo]\ntrials = 2\nseed = 4\n[seats]\noffense = ["teacher"]\ndefense = ["goalie"]\n')
+    out = tmp_path / "live.rrd"
+    result = subprocess.run([*TOUCHLINE, "serve", "--config", str(config), "--listen", f"tcp/127.0.0.1:{port}",
+                             "--live-save", str(out), "--quiet"], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    verify = subprocess.run([RERUN, "rrd", "verify", str(out)], capture_output=True, text=True, timeout=60)
+    assert verify.returncode == 0, verify.stdout + verify.stderr
+    # the live recording holds the replay's entities (drawn by the same functions), on the session timeline
+    chunks = [chunk for chunk in RrdReader(out).stream() if not chunk.is_static]
+    timed = {str(chunk.entity_path) for chunk in chunks}
+    assert {"/pitch/players", "/pitch/ball", "/pitch/bodies", "/pitch/view_cones", "/pitch/ball_trail", "/referee",
+            "/stamina/O1", "/action/G1/type"} <= timed, timed
+    assert all("session_cycle" in chunk.timeline_names for chunk in chunks if str(chunk.entity_path) != "/__properties")

@@ -47,6 +47,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--results", metavar="FILE", help="append one JSON line per trial as trials end")
     parser.add_argument("--trajectories", metavar="FILE.npz", help="save every trial's trajectory at the end")
     parser.add_argument("--quiet", action="store_true", help="no per-event log lines on stderr")
+    parser.add_argument("--live", action="store_true", help="stream the session to a Rerun viewer (started "
+                        "bound to 127.0.0.1, or the one already on --live-port), drawn as replays are")
+    parser.add_argument("--live-save", metavar="PATH.rrd", help="stream the session to an .rrd file instead")
+    parser.add_argument("--live-port", type=int, default=9876, help="the live viewer's port (default 9876)")
 
 
 def load_session(path: str) -> tuple[HFOConfig, ServerParams, ServeOptions, list[str], str]:
@@ -120,13 +124,22 @@ def run(args: argparse.Namespace) -> int:
         if record.trajectory is not None:
             trajectories.update({f"trial{record.trial}/{key}": value for key, value in record.trajectory.items()})
 
+    live = None
+    if args.live or args.live_save:
+        from league.live import LiveStream, spawn_viewer
+
+        live = LiveStream(config, params, names, save=args.live_save,
+                          url=None if args.live_save else spawn_viewer(args.live_port),
+                          title=f"touchline serve {options.server}/{options.match}")
     server = MatchServer(config, seats, params=params, options=options, fallback=fallback, on_trial=on_trial,
-                         record_trajectories=bool(args.trajectories), keep_records=False)
+                         record_trajectories=bool(args.trajectories), keep_records=False, sink=live)
     try:
         server.open()
     except Exception as error:  # a taken port, a bad endpoint
         print(f"touchline serve: cannot open zenoh on {', '.join(options.listen or options.connect)}: {error}",
               file=sys.stderr)
+        if live is not None:
+            live.close()
         return 1
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda number, frame: server.stop(f"server shutdown ({signal.Signals(number).name})"))
@@ -142,6 +155,8 @@ def run(args: argparse.Namespace) -> int:
         server.close()
         if results is not None:
             results.close()
+        if live is not None:
+            live.close()
     elapsed = time.perf_counter() - started
     if args.trajectories:
         np.savez_compressed(args.trajectories, **trajectories)
@@ -152,6 +167,8 @@ def run(args: argparse.Namespace) -> int:
     errors = {f"seat {s['seat']}": s["errors"] for s in server.status()["seats"] if s["errors"]}
     if errors:
         print(f"refused messages: {json.dumps(errors)}")
+    if args.live_save:
+        print(f"live recording: {args.live_save}")
     if server.stop_reason:
         print(f"touchline serve: stopped early: {server.stop_reason}")
     return 0
