@@ -7,10 +7,15 @@ the argmax over the six raw outputs (0, 1 -> DASH, 2 -> TURN, 3 -> TACKLE, 4, 5 
 the parameters from the same vector, as the thesis's agent did (so a weak kick, target 0.2, competes
 with a dash direction: a defect kept for a faithful reproduction).
 
-``typed`` (the default): a classifier head over the six action types (cross-entropy) and a
-parameter head with ``(power/100, sin direction, cos direction)`` per type, regressed (MSE) only for
-the demonstrated type; decoding takes the most likely type and that type's parameters. The
-direction is regressed as a unit vector so that -179 and 179 degrees are neighbours.
+``typed`` (the default): a classifier over the six action types and, per type, a classifier over
+21 power classes (-100, -90, ..., 100) with a regressed offset within the class (in class units,
+[-0.5, 0.5]) and the direction regressed as ``(sin, cos)``; only the demonstrated type's parameters
+are trained (cross-entropy for the classes, MSE for the rest). Decoding takes the most likely type,
+that type's most likely power class plus its offset, and ``atan2`` of the direction pair. Why
+classes for the power: a teacher whose power jumps (the thesis's teacher kicks 20 to dribble and 100
+to shoot, switching at a distance to goal) makes a regressor average the two near the switch, and
+a half-power shot is the easiest ball for a goalie; a classifier picks one of the two. The direction
+is a unit vector so that -179 and 179 degrees are neighbours.
 """
 
 from __future__ import annotations
@@ -104,37 +109,58 @@ class ThesisEncoding(Encoding):
 
 class TypedEncoding(Encoding):
     name = "typed"
-    output_size = NUM_ACTION_TYPES * 4  #: 6 type logits, then (power, sin, cos) for each type
-    target_size = 4  #: type, power/100, sin direction, cos direction
+    #: power classes every 10 units from -100 to 100; an offset within the class refines it
+    POWER_CENTRES = np.arange(-100.0, 100.1, 10.0)
+    POWER_STEP = 10.0
+    PER_TYPE = len(POWER_CENTRES) + 3  #: power class logits, power offset, sin, cos
+    output_size = NUM_ACTION_TYPES * (1 + PER_TYPE)  #: 6 type logits, then 24 per type
+    target_size = 5  #: type, power class, power offset (in classes), sin direction, cos direction
+
+    def __init__(self, parameter_weight: float = 1.0):
+        #: weight of the regressed parameters (offset, direction) against the two classifications
+        self.parameter_weight = parameter_weight
 
     def encode(self, actions):
         actions = np.asarray(actions, dtype=np.float64)
+        power = np.clip(actions[:, 1], -100.0, 100.0)
+        power_class = np.clip(np.round((power + 100.0) / self.POWER_STEP), 0, len(self.POWER_CENTRES) - 1)
+        offset = (power - self.POWER_CENTRES[power_class.astype(int)]) / self.POWER_STEP
         radians = np.radians(actions[:, 2])
-        return np.stack([actions[:, 0], actions[:, 1] / 100.0, np.sin(radians), np.cos(radians)], axis=1).astype(
+        return np.stack([actions[:, 0], power_class, offset, np.sin(radians), np.cos(radians)], axis=1).astype(
             np.float32
         )
 
-    def loss(self, outputs, targets, mask=None):
+    def _split(self, outputs):
         logits = outputs[..., :NUM_ACTION_TYPES]
-        parameters = outputs[..., NUM_ACTION_TYPES:].unflatten(-1, (NUM_ACTION_TYPES, 3))
+        per_type = outputs[..., NUM_ACTION_TYPES:].unflatten(-1, (NUM_ACTION_TYPES, self.PER_TYPE))
+        return logits, per_type
+
+    def loss(self, outputs, targets, mask=None):
+        logits, per_type = self._split(outputs)
         kind = targets[..., 0].long()
-        classification = functional.cross_entropy(
+        classes = len(self.POWER_CENTRES)
+        type_loss = functional.cross_entropy(
             logits.reshape(-1, NUM_ACTION_TYPES), kind.reshape(-1), reduction="none"
         ).reshape(kind.shape)
-        chosen = torch.gather(parameters, -2, kind[..., None, None].expand(*kind.shape, 1, 3)).squeeze(-2)
-        regression = ((chosen - targets[..., 1:]) ** 2).mean(dim=-1)
-        return _masked_mean(classification + regression, mask)
+        # only the demonstrated type's parameters are trained
+        chosen = torch.gather(per_type, -2, kind[..., None, None].expand(*kind.shape, 1, self.PER_TYPE)).squeeze(-2)
+        power_loss = functional.cross_entropy(
+            chosen[..., :classes].reshape(-1, classes), targets[..., 1].long().reshape(-1), reduction="none"
+        ).reshape(kind.shape)
+        regression = ((chosen[..., classes:] - targets[..., 2:]) ** 2).mean(dim=-1)
+        return _masked_mean(type_loss + power_loss + self.parameter_weight * regression, mask)
 
     def decode(self, outputs):
         outputs = np.asarray(outputs, dtype=np.float64)
+        classes = len(self.POWER_CENTRES)
         kind = outputs[:, :NUM_ACTION_TYPES].argmax(axis=1)
-        parameters = outputs[:, NUM_ACTION_TYPES:].reshape(len(outputs), NUM_ACTION_TYPES, 3)
-        chosen = parameters[np.arange(len(outputs)), kind]
-        actions = np.stack(
-            [kind.astype(np.float64), 100 * chosen[:, 0], np.degrees(np.arctan2(chosen[:, 1], chosen[:, 2]))],
-            axis=1,
-        )
-        return _clip(actions)
+        per_type = outputs[:, NUM_ACTION_TYPES:].reshape(len(outputs), NUM_ACTION_TYPES, self.PER_TYPE)
+        chosen = per_type[np.arange(len(outputs)), kind]
+        power_class = chosen[:, :classes].argmax(axis=1)
+        offset = np.clip(chosen[:, classes], -0.5, 0.5)
+        power = self.POWER_CENTRES[power_class] + self.POWER_STEP * offset
+        direction = np.degrees(np.arctan2(chosen[:, classes + 1], chosen[:, classes + 2]))
+        return _clip(np.stack([kind.astype(np.float64), power, direction], axis=1))
 
 
 def _clip(actions: np.ndarray) -> np.ndarray:
@@ -146,10 +172,10 @@ def _clip(actions: np.ndarray) -> np.ndarray:
 ENCODINGS = {"thesis": ThesisEncoding, "typed": TypedEncoding}
 
 
-def make_encoding(name: str) -> Encoding:
+def make_encoding(name: str, parameter_weight: float = 1.0) -> Encoding:
     if name not in ENCODINGS:
         raise ValueError(f"unknown action encoding {name!r}; choose from {', '.join(ENCODINGS)}")
-    return ENCODINGS[name]()
+    return TypedEncoding(parameter_weight) if name == "typed" else ENCODINGS[name]()
 
 
 __all__ = ["ENCODINGS", "Encoding", "ThesisEncoding", "TypedEncoding", "make_encoding"]

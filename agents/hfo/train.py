@@ -32,6 +32,8 @@ from agents.hfo.models import make_model
 from sim.params import ConfigError, load_toml
 
 SEQUENCES = ("samples", "episodic", "segmented")
+#: config keys that may change between a run and its resumption
+RESUMABLE = ("max_epochs", "patience", "time_limit", "threads", "out", "data")
 
 
 @dataclass(frozen=True)
@@ -46,6 +48,9 @@ class TrainConfig:
     segment_length: int = 80  #: steps per segment for sequences = "segmented"
     hidden: tuple[int, ...] = (100, 50)  #: hidden widths
     learning_rate: float = 1e-3  #: Adam's step size (the thesis: 1e-4 for 1500 epochs)
+    #: halve the step size after this many epochs without a better validation loss (0: never)
+    lr_decay_patience: int = 5
+    parameter_weight: float = 1.0  #: typed encoding: weight of the regressed parameters
     batch_size: int = 64  #: rows per batch (samples) or sequences per batch (LSTM)
     max_epochs: int = 200
     patience: int = 15  #: stop after this many epochs without a better validation loss
@@ -209,7 +214,7 @@ def train(
     training state. The best weights by validation loss are kept."""
     torch.set_num_threads(max(1, cfg.threads))
     out = Path(out or cfg.out) if (out or cfg.out) else None
-    encoding = make_encoding(cfg.encoding)
+    encoding = make_encoding(cfg.encoding, cfg.parameter_weight)
     training_set, validation_set = data.split(cfg.validation_fraction, cfg.seed)
     header = {**header_for(cfg, data, encoding), **(extra_header or {})}
     torch.manual_seed(cfg.seed)
@@ -217,18 +222,30 @@ def train(
     if init_weights is not None:
         model.load_state_dict(init_weights)
     optimizer = torch.optim.Adam(model.parameters(), lr=cfg.learning_rate)
+    scheduler = (
+        torch.optim.lr_scheduler.ReduceLROnPlateau(optimizer, factor=0.5, patience=cfg.lr_decay_patience)
+        if cfg.lr_decay_patience > 0
+        else None
+    )
     history, epoch, best, best_epoch, bad_epochs = [], 0, math.inf, 0, 0
     best_weights = {k: v.clone() for k, v in model.state_dict().items()}
     spent = 0.0
     if resume and out is not None and out.is_file():
         payload = checkpoint.read(out)
-        if payload["header"].get("train") != header["train"] or payload["header"].get("data") != header["data"]:
-            raise checkpoint.CheckpointError(f"{out}: cannot resume: it was trained with another config or data set")
+        stored = payload["header"].get("train", {})
+        changed = sorted(
+            key for key in header["train"] if key not in RESUMABLE and stored.get(key) != header["train"][key]
+        )
+        if changed or payload["header"].get("data") != header["data"]:
+            what = f"config keys {', '.join(changed)} differ" if changed else "the data set differs"
+            raise checkpoint.CheckpointError(f"{out}: cannot resume: {what}")
         state = payload.get("training")
         if state is None:
             raise checkpoint.CheckpointError(f"{out}: cannot resume: it holds no training state")
         model.load_state_dict(state["current"])
         optimizer.load_state_dict(state["optimizer"])
+        if scheduler is not None and "scheduler" in state:
+            scheduler.load_state_dict(state["scheduler"])
         epoch, best, best_epoch, bad_epochs = (
             int(state["epoch"]),
             float(state["best"]),
@@ -268,6 +285,8 @@ def train(
         epoch += 1
         train_loss, validation_loss = total / max(weight, 1), v_total / max(v_weight, 1)
         history.append([epoch, train_loss, validation_loss])
+        if scheduler is not None:
+            scheduler.step(validation_loss)
         if validation_loss < best - 1e-6:
             best, best_epoch, bad_epochs = validation_loss, epoch, 0
             best_weights = {k: v.clone() for k, v in model.state_dict().items()}
@@ -282,12 +301,15 @@ def train(
                 best_weights,
                 model,
                 optimizer,
-                epoch,
-                best,
-                best_epoch,
-                bad_epochs,
-                history,
-                time.perf_counter() - started,
+                scheduler,
+                dict(
+                    epoch=epoch,
+                    best=best,
+                    best_epoch=best_epoch,
+                    bad_epochs=bad_epochs,
+                    history=history,
+                    seconds=time.perf_counter() - started,
+                ),
             )
     bar.close()
     seconds = time.perf_counter() - started
@@ -303,19 +325,22 @@ def train(
         "validation_samples": len(validation_set),
     }
     if out is not None:
-        _save(out, header, best_weights, model, optimizer, epoch, best, best_epoch, bad_epochs, history, seconds)
+        _save(
+            out,
+            header,
+            best_weights,
+            model,
+            optimizer,
+            scheduler,
+            dict(
+                epoch=epoch, best=best, best_epoch=best_epoch, bad_epochs=bad_epochs, history=history, seconds=seconds
+            ),
+        )
     return TrainResult(model, encoding, header, epoch, best_epoch, best, seconds, stopped, history)
 
 
-def _save(out, header, best_weights, model, optimizer, epoch, best, best_epoch, bad_epochs, history, seconds):
-    training = {
-        "epoch": epoch,
-        "best": best,
-        "best_epoch": best_epoch,
-        "bad_epochs": bad_epochs,
-        "history": history,
-        "seconds": seconds,
-        "current": model.state_dict(),
-        "optimizer": optimizer.state_dict(),
-    }
+def _save(out, header, best_weights, model, optimizer, scheduler, progress: dict) -> None:
+    training = {**progress, "current": model.state_dict(), "optimizer": optimizer.state_dict()}
+    if scheduler is not None:
+        training["scheduler"] = scheduler.state_dict()
     checkpoint.save(out, header, best_weights, training)
