@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 main: $(STAMP)
-	$(VENV)/bin/touchline hfo --offense teacher --defense goalie --trials 1000 --seed 1
+	$(VENV)/bin/touchline tournament --default
 
 test: $(STAMP)
 	$(VENV)/bin/python -m pytest
