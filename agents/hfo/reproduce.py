@@ -51,8 +51,10 @@ class ReproduceConfig:
     dagger_seed: int = 2000  #: HFO seed of DAgger iteration i: dagger_seed + 100 * chain + i
     eval_seed: int = 9001  #: HFO seed of the evaluation trials (none of them trained on)
     train_seed: int = 0
-    max_epochs: int = 300
-    patience: int = 20
+    max_epochs: int = 200
+    patience: int = 10  #: early stopping: epochs without a better validation loss
+    lr_decay_patience: int = 3  #: halve the step size after this many epochs without improvement
+    parameter_weight: float = 10.0  #: typed encoding: weight of the regressed parameters
     time_limit: float = 300.0  #: seconds per model
     thesis_encoding: bool = True  #: also train two models with the thesis's 6-output layout
 
@@ -65,6 +67,8 @@ def method_configs(rc: ReproduceConfig) -> dict[str, TrainConfig]:
         "time_limit": rc.time_limit,
         "seed": rc.train_seed,
         "learning_rate": 1e-3,
+        "lr_decay_patience": rc.lr_decay_patience,
+        "parameter_weight": rc.parameter_weight,
     }
     configs = {
         "mlp": TrainConfig(name="mlp", model="mlp", sequences="samples", shuffle=False, batch_size=64, **common),
@@ -351,9 +355,11 @@ def report(results: dict, rc: ReproduceConfig) -> str:
         f"teacher, seed {rc.demo_seed}, recorded in {results['record_seconds']:.1f} s. Validation: 10% of the "
         "trials held out; early stopping on the validation loss.",
         f"- Networks as in the thesis (MLP 100-50-out ReLU; stacked LSTM 100-50-out), Adam lr 1e-3 (the thesis: "
-        f"1e-4), at most {rc.max_epochs} epochs with patience {rc.patience} instead of 1500 fixed epochs, a "
+        f"1e-4) halved after {rc.lr_decay_patience} epochs without a better validation loss, at most {rc.max_epochs} "
+        f"epochs with early stopping after {rc.patience} instead of 1500 fixed epochs, a "
         f"{rc.time_limit:.0f} s limit per model; torch on one CPU thread ({results['machine']}). Action encoding: "
-        'a type classifier with a parameter regressor (docs/AGENTS.md) unless marked "thesis outputs" (the '
+        "a type classifier with power classes and regressed offsets and directions, parameter weight "
+        f'{rc.parameter_weight:g} (docs/AGENTS.md), unless marked "thesis outputs" (the '
         "thesis's 6-output regression with its argmax decoding).",
         "- LSTM episodic: whole trials, padding masked, loss on every step; LSTM segmented: all trials "
         "concatenated and re-cut into 80-step segments. At play time the LSTM carries its hidden state "
