@@ -276,7 +276,7 @@ def from_mapping(data: dict, base: Path, source: Path | None = None) -> Tourname
     store = head.get("store", f"{name}.sqlite")
     if not isinstance(store, str) or not store:
         _fail(f"{label} [tournament] store", "must be a path")
-    store_path = Path(store) if Path(store).is_absolute() else base / store
+    store_path = Path(os.path.normpath(Path(store) if Path(store).is_absolute() else base / store))
 
     hfo_table = dict(data.get("hfo", {}))
     for key in ("trials", "seed"):

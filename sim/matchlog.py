@@ -1,6 +1,6 @@
 """Match logs: every trial kept as the source of truth for replays, in a versioned format of ours.
 
-A match log file is a compressed ``.npz`` holding one or more trials of one line-up. Its
+A match log file is a compressed ``.npz`` (deflate level 1) holding one or more trials of one line-up. Its
 ``header`` entry is UTF-8 JSON::
 
     {"format": "touchline-matchlog", "schema_version": 2, "writer": {"touchline": ..., "rerun_sdk": ...},
@@ -33,9 +33,9 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import io
 import json
 import os
+import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from importlib import metadata
@@ -51,6 +51,7 @@ from sim.policy import Policy
 FORMAT = "touchline-matchlog"
 SCHEMA_VERSION = 2
 READABLE_VERSIONS = (1, 2)
+COMPRESS_LEVEL = 1  #: zlib level of match-log files
 ARRAYS = ("actions", "ball", "players", "body", "stamina")
 
 
@@ -76,33 +77,38 @@ class TrialLog:
 class _Recorder:
     """Keeps the float64 state after every cycle in one preallocated array (a row a cycle, no
     allocation on the hot path) and digests the rows once, when the trial ends: the same bytes in
-    the same order as a per-cycle digest, at a fraction of the cost."""
+    the same order as a per-cycle digest, at a fraction of the cost. One recorder serves all the
+    trials of a game (``start`` begins the next one); commands are written straight into their row
+    (``next_commands``)."""
 
     def __init__(self, game: HFOGame, keep_arrays: bool):
         self.keep = keep_arrays
         world = game.world
         self.seats = len(world.body_angle)
-        width = world.position.size + world.velocity.size + 2 * self.seats
+        # views of the world's state arrays (updated in place every cycle, never replaced)
+        self.parts = (world.position.reshape(-1), world.velocity.reshape(-1), world.body_angle, world.stamina)
+        width = sum(part.size for part in self.parts)
         # a trial ends by frames_per_trial at the latest; the arrays grow if a config allows more
         rows = max(game.config.frames_per_trial, game.config.untouched_time, 1) + 2
         self.states = np.empty((rows, width))
         self.commands = np.empty((rows, self.seats, 3))
         self.rows = 0
-        self.add(game, None)
 
-    def _grow(self) -> None:
-        self.states = np.concatenate((self.states, np.empty_like(self.states)))
-        self.commands = np.concatenate((self.commands, np.empty_like(self.commands)))
+    def start(self) -> None:
+        """Begin a trial: the first row is the placement."""
+        self.rows = 0
+        self.add()
 
-    def add(self, game: HFOGame, commands: np.ndarray | None) -> None:
+    def next_commands(self) -> np.ndarray:
+        """The row the coming cycle's commands are written to (then ``add``)."""
         if self.rows == len(self.states):
-            self._grow()
-        world = game.world
+            self.states = np.concatenate((self.states, np.empty_like(self.states)))
+            self.commands = np.concatenate((self.commands, np.empty_like(self.commands)))
+        return self.commands[self.rows - 1]
+
+    def add(self) -> None:
         # one float64 row per cycle: positions, velocities, body angles, stamina
-        np.concatenate((world.position.ravel(), world.velocity.ravel(), world.body_angle, world.stamina),
-                       out=self.states[self.rows])
-        if commands is not None:
-            self.commands[self.rows - 1] = commands
+        np.concatenate(self.parts, out=self.states[self.rows])
         self.rows += 1
 
     def digest(self) -> str:
@@ -145,27 +151,30 @@ def play_trials(
     """Play the given trial indices of ``config`` as ``sim.hfo.run_trials(first_trial=k, trials=1)``
     does (same seeds, same policy resets), keeping what a match log needs.
 
-    Each trial gets a fresh ``HFOGame`` (under a millisecond): a reused pymunk space carries contact
-    state from one trial into the next, which would make a trial depend on the batch it ran in and
-    break bit-identical re-simulation from its seed alone. ``record=False`` keeps nothing (no
+    One ``HFOGame`` serves all the trials: its reset places every trial in a fresh pymunk space
+    (``World.set_state``), so no contact state or spatial-index order survives from one trial into
+    the next; a trial depends on its seed alone, not on the batch it ran in (the re-simulation
+    test, which replays every trial on a new game, checks it bit for bit). ``record=False`` keeps nothing (no
     digest, no arrays): the same trials with logging off, for measuring what logging costs."""
     from sim.hfo import trial_seed
 
     if len(policies) != config.num_players:
         raise ValueError(f"{config.offense}v{config.defense} needs {config.num_players} policies, got {len(policies)}")
     seats = config.num_players
+    game = HFOGame(config, params)
+    recorder = _Recorder(game, keep_arrays) if record else None
     logs = []
     for trial in trials:
         seed = trial_seed(config.seed, trial)
-        game = HFOGame(config, params)
         observations = game.reset(seed)
         for index, (policy, spec) in enumerate(zip(policies, game.specs, strict=True)):
             policy.reset(spec, seed=seed + index)
-        recorder = _Recorder(game, keep_arrays) if record else None
+        if recorder is not None:
+            recorder.start()
         events: list[tuple[int, str]] = []
         status = Outcome.IN_GAME
         while status == Outcome.IN_GAME:
-            commands = np.empty((seats, 3))
+            commands = np.empty((seats, 3)) if recorder is None else recorder.next_commands()
             for index, (policy, observation) in enumerate(zip(policies, observations, strict=True)):
                 clean, reason = sanitize(_safe_act(policy, observation))
                 game.last_invalid[index] = reason
@@ -175,7 +184,7 @@ def play_trials(
             result = game.step_commands(commands)
             observations, status = result.observations, result.status
             if recorder is not None:
-                recorder.add(game, commands)
+                recorder.add()
             for text in result.events:
                 events.append((game.cycle, text))
         logs.append(TrialLog(record=game.record(trial, seed), invalid_actions=list(game.invalid_actions),
@@ -189,11 +198,13 @@ def resimulate(config: HFOConfig, params: ServerParams, seed: int, actions: np.n
     game = HFOGame(config, params)
     game.reset(seed)
     recorder = _Recorder(game, keep_arrays=False)
+    recorder.start()
     for commands in actions:
         if game.status != Outcome.IN_GAME:
             break
         game.step_commands(np.asarray(commands, dtype=np.float64))
-        recorder.add(game, None)
+        recorder.next_commands()  # grows the rows when needed
+        recorder.add()
     return game.record(-1, seed), recorder.digest()
 
 
@@ -225,10 +236,14 @@ def write(path: str | Path, config: HFOConfig, params: ServerParams, seat_polici
                 pieces[name].append(log.arrays[name])
         header["trials"].append(entry)
     arrays = {name: np.concatenate(parts) for name, parts in pieces.items() if parts}
-    buffer = io.BytesIO()
-    np.savez_compressed(buffer, header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8), **arrays)
+    arrays["header"] = np.frombuffer(json.dumps(header).encode(), dtype=np.uint8)
     temporary = path.with_name(path.name + f".tmp{os.getpid()}")
-    temporary.write_bytes(buffer.getvalue())
+    # an .npz as numpy writes it, deflated at level 1: a third of numpy's default level's time for
+    # files a few percent larger (float trajectories compress little past that)
+    with zipfile.ZipFile(temporary, "w", zipfile.ZIP_DEFLATED, compresslevel=COMPRESS_LEVEL) as archive:
+        for name, array in arrays.items():
+            with archive.open(f"{name}.npy", "w", force_zip64=True) as member:
+                np.lib.format.write_array(member, np.asanyarray(array), allow_pickle=False)
     os.replace(temporary, path)
     return path
 

@@ -212,16 +212,11 @@ def test_remote_participant_in_another_process_and_one_that_never_joins(tmp_path
     with sqlite3.connect(store) as db:
         rows = db.execute("SELECT participant, status, trial FROM agent_statuses").fetchall()
     assert ("ghost", "TIMEOUT", None) in rows
-    # a cycle the agent missed (NOOP played) is recorded as TIMEOUT for that trial; every other trial
-    # of the same policy over the network is exactly the trial it plays in-process
-    late = {trial for participant, status, trial in rows if participant == "visitor"}
-    assert {(p, s) for p, s, _ in rows} <= {("ghost", "TIMEOUT"), ("visitor", "TIMEOUT")}
-    assert len(late) <= 2
-    local = expected("teacher", 5)
-    assert stored(store, "teacher") == local
-    remote = stored(store, "visitor")
-    assert len(remote) == 5
-    assert [r for k, r in enumerate(remote) if k not in late] == [r for k, r in enumerate(local) if k not in late]
+    # the seat counts as connected only once the agent's liveliness token appears (after its
+    # subscribers), so no first observation is lost: every trial over the network is exactly the
+    # trial the same policy plays in-process, and no cycle was missed
+    assert rows == [("ghost", "TIMEOUT", None)]
+    assert stored(store, "visitor") == stored(store, "teacher") == expected("teacher", 5)
 
 
 @pytest.mark.parametrize("body, message", [
