@@ -401,6 +401,8 @@ def report(results: dict, rc: ReproduceConfig) -> str:
     lines += (
         ["", "## Which claims hold here", ""]
         + claims(results, rc)
+        + ["", "## What was tried", ""]
+        + TRIED
         + [
             "",
             "## Training and evaluation time",
@@ -426,6 +428,26 @@ def report(results: dict, rc: ReproduceConfig) -> str:
         "",
     ]
     return "\n".join(lines)
+
+
+#: development runs that led to the settings above (fixed text: these runs are not regenerated)
+TRIED = [
+    "Measured while choosing the settings, each with `touchline evaluate --policy CHECKPOINT --trials 1000 "
+    "--seed 9001` against the goalie (the teacher scored 51.3% on those trials), models trained on one 20,000-sample "
+    "recording (seed 1) with up to 300 epochs and patience 20:",
+    "",
+    "- power regressed as power/100 (no classes), parameter weight 1: MLP not shuffled 27.4%, MLP shuffled 30.4%. "
+    "The learners chose the right action type on every state they visited; what they got wrong was the shot: near the "
+    "distance where the teacher switches from a power-20 dribble to a power-100 shot the regressed power fell in "
+    "between, and weak shots are caught;",
+    "- power classes, parameter weight 1: MLP shuffled 36.9%, LSTM episodic 24.4% (many more balls out of bounds: "
+    "imprecise kick directions);",
+    "- power classes, parameter weight 10: MLP shuffled 42.3%, LSTM episodic 39.4%; weight 30: MLP shuffled 42.2%.",
+    "",
+    "The remaining gap is precision of the kick direction (the teacher aims at the post itself, so a degree or two "
+    "decides between a goal and a miss); the teacher uses no memory, so an LSTM has nothing to gain from its state "
+    "on this task beyond what an MLP sees in the current observation.",
+]
 
 
 def claims(results: dict, rc: ReproduceConfig) -> list[str]:

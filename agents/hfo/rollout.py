@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sim.actions import sanitize
 from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord, trial_seed
 from sim.params import ServerParams
 from sim.policy import Policy
@@ -78,8 +79,8 @@ def play(
         raise ValueError("a labeler needs a record_seat")
     total = config.trials if trials is None else trials
     slots = max(1, min(slots, total)) if total else 0
-    games = [HFOGame(config, params) for _ in range(slots)]
-    specs = games[0].specs if games else config.seat_specs()
+    games: list[HFOGame | None] = [None] * slots  # a fresh field per trial, see start()
+    specs = config.seat_specs()
     batched = [_is_batched(policy) for policy in policies]
     for policy, spec, is_batched in zip(policies, specs, batched, strict=True):
         if is_batched:
@@ -153,7 +154,7 @@ def play(
                 recorded_steps += 1
             elif record_seat is not None:
                 buffers[slot][0].append(observations[slot][record_seat])
-                buffers[slot][1].append(actions[record_seat].copy())
+                buffers[slot][1].append(np.asarray(sanitize(actions[record_seat])[0], dtype=np.float64))
                 recorded_steps += 1
             step = games[slot].step(list(actions))
             observations[slot] = step.observations
