@@ -113,3 +113,17 @@ def test_resume_continues_where_training_stopped(tmp_path):
     straight = train(cfg.replace(max_epochs=5), data, out=tmp_path / "s.pt", progress=False)
     assert [row[0] for row in resumed.history] == [1, 2, 3, 4, 5]
     assert resumed.history[-1][1] == pytest.approx(straight.history[-1][1], rel=1e-5)
+
+
+def test_bad_training_configs_name_the_problem(tmp_path):
+    from agents.hfo.train import load_config
+    from sim.params import ConfigError
+
+    with pytest.raises(ConfigError, match="unknown keys modle"):
+        TrainConfig.from_mapping({"modle": "lstm"})
+    with pytest.raises(ConfigError, match="a mlp trains on samples sequences, got 'episodic'"):
+        TrainConfig(sequences="episodic")
+    path = tmp_path / "t.toml"
+    path.write_text('[train]\nmodel = "lstm"\nsequences = "segmented"\n[traning]\nx = 1\n')
+    with pytest.raises(ConfigError, match="unknown tables traning"):
+        load_config(path)
