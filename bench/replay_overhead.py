@@ -51,7 +51,9 @@ def main() -> None:
     print(f"{args.trials} trials x {args.repeats} repetitions, median CPU s of this process (min-max):")
     for name, values in times.items():
         print(f"  {name:10s} {medians[name]:.3f} ({min(values):.3f}-{max(values):.3f})")
-    print(f"logging overhead, logged vs unlogged: median {100 * statistics.median(ratios):+.1f}% "
+    best = min(times["logged"]) / min(times["unlogged"]) - 1
+    print(f"logging overhead, logged vs unlogged: median {100 * statistics.median(ratios):+.1f}%, best of each "
+          f"{100 * best:+.1f}% "
           f"(per repetition: {', '.join(f'{100 * r:+.1f}%' for r in ratios)}); "
           f"logged vs run_trials: {100 * (medians['logged'] / medians['run_trials'] - 1):+.1f}%; "
           f"match log {(folder / 'bench.npz').stat().st_size / 1024:.0f} KiB")

@@ -1,6 +1,7 @@
 """Match logs: every trial kept as the source of truth for replays, in a versioned format of ours.
 
-A match log file is a compressed ``.npz`` (deflate level 1) holding one or more trials of one line-up. Its
+A match log file is an ``.npz`` (stored; deflated at level 1 with ``write(compress=True)``)
+holding one or more trials of one line-up. Its
 ``header`` entry is UTF-8 JSON::
 
     {"format": "touchline-matchlog", "schema_version": 2, "writer": {"touchline": ..., "rerun_sdk": ...},
@@ -51,7 +52,7 @@ from sim.policy import Policy
 FORMAT = "touchline-matchlog"
 SCHEMA_VERSION = 2
 READABLE_VERSIONS = (1, 2)
-COMPRESS_LEVEL = 1  #: zlib level of match-log files
+COMPRESS_LEVEL = 1  #: zlib level of match-log files written with compress=True
 ARRAYS = ("actions", "ball", "players", "body", "stamina")
 
 
@@ -78,8 +79,8 @@ class _Recorder:
     """Keeps the float64 state after every cycle in one preallocated array (a row a cycle, no
     allocation on the hot path) and digests the rows once, when the trial ends: the same bytes in
     the same order as a per-cycle digest, at a fraction of the cost. One recorder serves all the
-    trials of a game (``start`` begins the next one); commands are written straight into their row
-    (``next_commands``)."""
+    trials of a game (``start`` begins the next one); ``play_trials`` writes commands straight into
+    their row."""
 
     def __init__(self, game: HFOGame, keep_arrays: bool):
         self.keep = keep_arrays
@@ -99,14 +100,14 @@ class _Recorder:
         self.rows = 0
         self.add()
 
-    def next_commands(self) -> np.ndarray:
-        """The row the coming cycle's commands are written to (then ``add``)."""
-        if self.rows == len(self.states):
-            self.states = np.concatenate((self.states, np.empty_like(self.states)))
-            self.commands = np.concatenate((self.commands, np.empty_like(self.commands)))
-        return self.commands[self.rows - 1]
+    def grow(self) -> None:
+        self.states = np.concatenate((self.states, np.empty_like(self.states)))
+        self.commands = np.concatenate((self.commands, np.empty_like(self.commands)))
 
     def add(self) -> None:
+        """Append the state now (``play_trials`` inlines this: row ``c`` after cycle ``c``)."""
+        if self.rows == len(self.states):
+            self.grow()
         # one float64 row per cycle: positions, velocities, body angles, stamina
         np.concatenate(self.parts, out=self.states[self.rows])
         self.rows += 1
@@ -174,7 +175,13 @@ def play_trials(
         events: list[tuple[int, str]] = []
         status = Outcome.IN_GAME
         while status == Outcome.IN_GAME:
-            commands = np.empty((seats, 3)) if recorder is None else recorder.next_commands()
+            # the hot path: the row after cycle c is states[c]; its commands go to commands[c - 1]
+            if recorder is None:
+                commands = np.empty((seats, 3))
+            else:
+                if game.cycle + 1 == len(recorder.states):
+                    recorder.grow()
+                commands = recorder.commands[game.cycle]
             for index, (policy, observation) in enumerate(zip(policies, observations, strict=True)):
                 clean, reason = sanitize(_safe_act(policy, observation))
                 game.last_invalid[index] = reason
@@ -184,9 +191,11 @@ def play_trials(
             result = game.step_commands(commands)
             observations, status = result.observations, result.status
             if recorder is not None:
-                recorder.add()
+                np.concatenate(recorder.parts, out=recorder.states[game.cycle])
             for text in result.events:
                 events.append((game.cycle, text))
+        if recorder is not None:
+            recorder.rows = game.cycle + 1
         logs.append(TrialLog(record=game.record(trial, seed), invalid_actions=list(game.invalid_actions),
                              events=events, state_digest=recorder.digest() if recorder else "",
                              arrays=recorder.arrays() if recorder else {}))
@@ -203,15 +212,17 @@ def resimulate(config: HFOConfig, params: ServerParams, seed: int, actions: np.n
         if game.status != Outcome.IN_GAME:
             break
         game.step_commands(np.asarray(commands, dtype=np.float64))
-        recorder.next_commands()  # grows the rows when needed
         recorder.add()
     return game.record(-1, seed), recorder.digest()
 
 
 # -- files ------------------------------------------------------------------------------------------
 def write(path: str | Path, config: HFOConfig, params: ServerParams, seat_policies: Sequence[str],
-          logs: Sequence[TrialLog], extra: dict | None = None) -> Path:
-    """Write trials to a match log file atomically (a temporary file, then a rename)."""
+          logs: Sequence[TrialLog], extra: dict | None = None, *, compress: bool = False) -> Path:
+    """Write trials to a match log file atomically (a temporary file, then a rename). Tournaments
+    write uncompressed (a trial's worker pays for every byte it deflates: level 1 costs about 4% of
+    the trials' time, storing under 1%, for files about 1.6 times larger); ``compress=True``
+    deflates at level 1."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     seats = [{"team": spec.team, "unum": spec.unum, "goalie": spec.goalie, "policy": name}
@@ -238,9 +249,10 @@ def write(path: str | Path, config: HFOConfig, params: ServerParams, seat_polici
     arrays = {name: np.concatenate(parts) for name, parts in pieces.items() if parts}
     arrays["header"] = np.frombuffer(json.dumps(header).encode(), dtype=np.uint8)
     temporary = path.with_name(path.name + f".tmp{os.getpid()}")
-    # an .npz as numpy writes it, deflated at level 1: a third of numpy's default level's time for
+    # an .npz as numpy writes it; deflate level 1 takes a third of numpy's default level's time for
     # files a few percent larger (float trajectories compress little past that)
-    with zipfile.ZipFile(temporary, "w", zipfile.ZIP_DEFLATED, compresslevel=COMPRESS_LEVEL) as archive:
+    method = zipfile.ZIP_DEFLATED if compress else zipfile.ZIP_STORED
+    with zipfile.ZipFile(temporary, "w", method, compresslevel=COMPRESS_LEVEL if compress else None) as archive:
         for name, array in arrays.items():
             with archive.open(f"{name}.npy", "w", force_zip64=True) as member:
                 np.lib.format.write_array(member, np.asanyarray(array), allow_pickle=False)
