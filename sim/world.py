@@ -26,9 +26,10 @@ from sim.params import ServerParams
 BALL_COLLISION, PLAYER_COLLISION, POST_COLLISION = 1, 2, 3
 
 
+@njit(cache=True)
 def normalize_angle(degrees: float) -> float:
-    """Map an angle to (-180, 180]."""
-    degrees = math.fmod(degrees, 360.0)
+    """Map an angle to (-180, 180] (compiled: the actuators call it too)."""
+    degrees = np.fmod(degrees, 360.0)
     if degrees > 180.0:
         degrees -= 360.0
     elif degrees <= -180.0:
@@ -36,23 +37,21 @@ def normalize_angle(degrees: float) -> float:
     return degrees
 
 
-def dash_direction_rate(direction: float, params: ServerParams) -> float:
+@njit(cache=True)
+def dash_direction_rate(direction: float, side_dash_rate: float, back_dash_rate: float) -> float:
     """rcssserver's dash efficiency by direction: 1 straight ahead, side_dash_rate at +-90 degrees,
     back_dash_rate straight behind, linear in between."""
     magnitude = abs(direction)
     if magnitude > 90.0:
-        return params.back_dash_rate - (params.back_dash_rate - params.side_dash_rate) * (
-            1.0 - (magnitude - 90.0) / 90.0
-        )
-    return params.side_dash_rate + (1.0 - params.side_dash_rate) * (1.0 - magnitude / 90.0)
+        return back_dash_rate - (back_dash_rate - side_dash_rate) * (1.0 - (magnitude - 90.0) / 90.0)
+    return side_dash_rate + (1.0 - side_dash_rate) * (1.0 - magnitude / 90.0)
 
 
-def kick_effective_rate(dir_diff: float, gap: float, params: ServerParams) -> float:
-    """Fraction of ``power * kick_power_rate`` that reaches the ball (rcssserver's kick equation):
-    ``dir_diff`` is the angle between body and ball, ``gap`` the distance between the surfaces."""
-    return params.kick_power_rate * (
-        1.0 - 0.25 * abs(dir_diff) / 180.0 - 0.25 * gap / params.kickable_margin
-    )
+@njit(cache=True)
+def kick_effective_rate(dir_diff: float, gap: float, kick_power_rate: float, kickable_margin: float) -> float:
+    """Fraction of ``power`` that reaches the ball (rcssserver's kick equation): ``dir_diff`` is the
+    angle between body and ball, ``gap`` the distance between the surfaces."""
+    return kick_power_rate * (1.0 - 0.25 * abs(dir_diff) / 180.0 - 0.25 * gap / kickable_margin)
 
 
 class World:
@@ -284,16 +283,6 @@ def _substeps(position, velocity, posts, max_distance, post_distance):
 
 
 @njit(cache=True)
-def _wrap(degrees):
-    degrees = np.fmod(degrees, 360.0)
-    if degrees > 180.0:
-        degrees -= 360.0
-    elif degrees <= -180.0:
-        degrees += 360.0
-    return degrees
-
-
-@njit(cache=True)
 def _actuate(actions, position, velocity, body_angle, stamina, effort, frozen, last_ok, goalies, caught_by,
              draws, noisy, c, kicked):
     """rcssserver's actuators for every player, then u = v + a, noise and speed caps.
@@ -320,14 +309,10 @@ def _actuate(actions, position, velocity, body_angle, stamina, effort, frozen, l
             if cost > stamina[i]:  # not enough stamina: dash with what is left
                 power = stamina[i] if power >= 0 else -stamina[i] / 2.0
                 cost = stamina[i]
-            dash_direction = _wrap(direction)
+            dash_direction = normalize_angle(direction)
             if power < 0:  # a backward dash is a forward dash the other way
-                power, dash_direction = -power, _wrap(dash_direction + 180.0)
-            magnitude_direction = abs(dash_direction)
-            if magnitude_direction > 90.0:
-                rate = c[BACK_RATE] - (c[BACK_RATE] - c[SIDE_RATE]) * (1.0 - (magnitude_direction - 90.0) / 90.0)
-            else:
-                rate = c[SIDE_RATE] + (1.0 - c[SIDE_RATE]) * (1.0 - magnitude_direction / 90.0)
+                power, dash_direction = -power, normalize_angle(dash_direction + 180.0)
+            rate = dash_direction_rate(dash_direction, c[SIDE_RATE], c[BACK_RATE])
             magnitude = min(effort[i] * power * c[DASH_RATE] * rate, c[PLAYER_ACCEL])
             heading = math.radians(body_angle[i] + dash_direction)
             velocity[i + 1, 0] += magnitude * math.cos(heading)
@@ -335,15 +320,15 @@ def _actuate(actions, position, velocity, body_angle, stamina, effort, frozen, l
         elif kind == _TURN:
             moment = min(max(direction, -c[MAX_MOMENT]), c[MAX_MOMENT])
             speed = math.sqrt(velocity[i + 1, 0] ** 2 + velocity[i + 1, 1] ** 2)
-            body_angle[i] = _wrap(body_angle[i] + moment / (1.0 + c[INERTIA] * speed))
+            body_angle[i] = normalize_angle(body_angle[i] + moment / (1.0 + c[INERTIA] * speed))
         elif kind == _KICK:
             dx, dy = ball_x - px, ball_y - py
             gap = math.sqrt(dx * dx + dy * dy) - c[PLAYER_SIZE] - c[BALL_SIZE]
             if gap <= c[KICKABLE_MARGIN] and caught_by < 0:
                 power = min(max(power, 0.0), c[MAX_POWER])
                 gap = max(gap, 0.0)
-                dir_diff = abs(_wrap(math.degrees(math.atan2(dy, dx)) - body_angle[i]))
-                magnitude = power * c[KICK_RATE] * (1.0 - 0.25 * dir_diff / 180.0 - 0.25 * gap / c[KICKABLE_MARGIN])
+                dir_diff = abs(normalize_angle(math.degrees(math.atan2(dy, dx)) - body_angle[i]))
+                magnitude = power * kick_effective_rate(dir_diff, gap, c[KICK_RATE], c[KICKABLE_MARGIN])
                 heading = math.radians(body_angle[i] + direction)
                 kx, ky = magnitude * math.cos(heading), magnitude * math.sin(heading)
                 if noisy and c[KICK_RAND] > 0:

@@ -7,7 +7,7 @@ import pytest
 
 from sim.actions import ActionType
 from sim.params import ServerParams
-from sim.world import World, dash_direction_rate, kick_effective_rate
+from sim.world import World
 
 NOOP = [ActionType.NOOP, 0, 0]
 
@@ -31,15 +31,15 @@ def test_full_power_dash_converges_to_one_metre_per_cycle():
     assert moved[-1] == pytest.approx(1.0, abs=0.01)  # steady state u = 0.4u + 0.6
 
 
-def test_side_and_back_dash_rates():
-    params = ServerParams()
-    assert dash_direction_rate(0, params) == 1.0
-    assert dash_direction_rate(90, params) == pytest.approx(params.side_dash_rate)
-    assert dash_direction_rate(180, params) == pytest.approx(params.back_dash_rate)
+@pytest.mark.parametrize("direction, rate", [(0, 1.0), (90, 0.4), (-90, 0.4), (180, 0.6), (45, 0.7), (135, 0.5)])
+def test_dash_direction_rates(direction, rate):
+    """rcssserver: 1 ahead, side_dash_rate 0.4 at 90 degrees, back_dash_rate 0.6 behind, linear between."""
     world = world_with([(-40.0, 0.0)])
-    world.step(np.array([[ActionType.DASH, 100, 90]]), None)
-    assert world.position[1, 1] == pytest.approx(100 * 0.006 * params.side_dash_rate, abs=1e-6)
-    assert world.position[1, 0] == pytest.approx(-40.0, abs=1e-6)
+    world.step(np.array([[ActionType.DASH, 100, direction]]), None)
+    moved = world.position[1] - (-40.0, 0.0)
+    assert np.hypot(*moved) == pytest.approx(100 * 0.006 * rate, abs=1e-9)
+    heading = np.radians(direction)
+    assert moved == pytest.approx(np.hypot(*moved) * np.array([np.cos(heading), np.sin(heading)]), abs=1e-9)
 
 
 def test_dash_costs_stamina_and_backward_dash_costs_double():
@@ -71,7 +71,8 @@ def test_kick_speed_matches_the_equation(gap, ball_angle):
     ball = (distance * math.cos(math.radians(ball_angle)), distance * math.sin(math.radians(ball_angle)))
     world = world_with([(0.0, 0.0)], ball=ball)
     world.step(np.array([[ActionType.KICK, 80, 0]]), None)
-    expected = min(80 * kick_effective_rate(ball_angle, gap, params), params.ball_accel_max)
+    # REFERENCE.md: power * kick_power_rate * (1 - 0.25 dir_diff / 180 - 0.25 gap / kickable_margin)
+    expected = min(80 * 0.027 * (1 - 0.25 * abs(ball_angle) / 180 - 0.25 * gap / 0.7), params.ball_accel_max)
     # speed after one cycle is the kick's speed times the ball decay
     assert math.hypot(*world.velocity[0]) == pytest.approx(expected * params.ball_decay, rel=1e-6)
     assert world.last_action_ok[0]
