@@ -46,6 +46,12 @@ def main() -> None:
         logs = matchlog.play_trials(config, make(), range(args.trials))
         matchlog.write(folder / "bench.npz", config, ServerParams(), ["teacher", "goalie"], logs)
         times["logged"].append(time.process_time() - started)
+    writes = {}
+    for compress in (False, True):
+        started = time.process_time()
+        matchlog.write(folder / f"write{compress}.npz", config, ServerParams(), ["teacher", "goalie"], logs,
+                       compress=compress)
+        writes[compress] = (time.process_time() - started, (folder / f"write{compress}.npz").stat().st_size)
     ratios = [logged / unlogged - 1 for logged, unlogged in zip(times["logged"], times["unlogged"], strict=True)]
     medians = {name: statistics.median(values) for name, values in times.items()}
     print(f"{args.trials} trials x {args.repeats} repetitions, median CPU s of this process (min-max):")
@@ -57,6 +63,8 @@ def main() -> None:
           f"(per repetition: {', '.join(f'{100 * r:+.1f}%' for r in ratios)}); "
           f"logged vs run_trials: {100 * (medians['logged'] / medians['run_trials'] - 1):+.1f}%; "
           f"match log {(folder / 'bench.npz').stat().st_size / 1024:.0f} KiB")
+    print(f"writing the {args.trials} trials: stored {writes[False][0]:.3f} s ({writes[False][1] / 1024:.0f} KiB), "
+          f"deflated at level 1 (compress=True) {writes[True][0]:.3f} s ({writes[True][1] / 1024:.0f} KiB)")
 
 
 if __name__ == "__main__":

@@ -72,10 +72,11 @@ def stored(store: Path, offense: str) -> list[tuple[str, int]]:
 
 def test_tournament_matches_run_trials_and_resume_is_a_no_op(tmp_path):
     path = write(tmp_path / "t.toml", BASIC.format(trials=8, workers=2, batch=3))
-    result = subprocess.run([*TOUCHLINE, "tournament", str(path), "--no-progress"], capture_output=True, text=True,
-                            timeout=120)
+    # the report at the end is tested with the replays (test_single_trial_reference_and_report)
+    result = subprocess.run([*TOUCHLINE, "tournament", str(path), "--no-progress", "--no-report"],
+                            capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
-    assert "teacher" in result.stdout and "Goal" in result.stdout
+    assert "16 trials played" in result.stderr and "16 stored" in result.stderr
     for offense in ("teacher", "random"):
         assert stored(tmp_path / "t.sqlite", offense) == expected(offense, 8)
     # a second run without --resume is refused; with --resume there is nothing left to play
