@@ -55,6 +55,7 @@ def test_round_trip_gives_identical_actions(saved, data, name):
         )
 
 
+@pytest.mark.filterwarnings("ignore:Detected pickle protocol")
 def test_pickled_objects_are_refused(tmp_path):
     path = tmp_path / "evil.pt"
     torch.save(
