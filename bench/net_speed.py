@@ -22,6 +22,7 @@ cannot beat that round rate: what it adds per cycle is the game step and the Pyt
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import socket
 import statistics
@@ -173,6 +174,8 @@ def main() -> None:
         return
     config = HFOConfig(trials=args.trials, seed=args.seed)
     run_trials(config.replace(trials=2), [teachers.make("teacher"), teachers.make("goalie")])  # compile, warm caches
+    gc.collect()
+    gc.freeze()  # as `touchline serve` and `touchline play` do; the in-process runs get it too
     net, local, bare, bare2 = [], [], [], []
     for _ in range(args.repeats):  # interleaved, so that a busy spell of the machine hits all of them
         local.append(in_process(config))

@@ -120,19 +120,12 @@ class ServeOptions:
 
 
 def zenoh_config(*, listen: Sequence[str] = (), connect: Sequence[str] = (), mode: str | None = None,
-                 file: str | None = None, lowlatency: bool = True) -> zenoh.Config:
+                 file: str | None = None) -> zenoh.Config:
     """A zenoh config that opens nothing but the given endpoints: multicast scouting off, so no UDP
     socket and nothing off the machine unless an endpoint says so. ``mode`` defaults to "peer"
     when listening and "client" otherwise. With ``file`` (a zenoh JSON5 config: TLS, user/password,
     access control; docs/DEPLOY.md) that file is the base, and only the endpoints given here and
-    the mode override it.
-
-    ``lowlatency`` (without ``file``) asks for zenoh's low-latency unicast transport, which writes a
-    message on the socket from the publishing thread instead of handing it to a transmit thread
-    (bench/net_speed.py: the bare ping-pong median drops from ~150 to ~100 us on 2 cores). It is used
-    only when both ends of a link ask for it, so peers with default settings still connect; on such a
-    link a message must fit one batch (64 KiB: zenoh does not fragment there) and QoS priorities
-    are off, neither of which this protocol needs."""
+    the mode override it."""
     if file:
         try:
             config = zenoh.Config.from_file(str(file))
@@ -147,9 +140,6 @@ def zenoh_config(*, listen: Sequence[str] = (), connect: Sequence[str] = (), mod
         config.insert_json5("listen/endpoints", json.dumps(list(listen)))
     if connect or not file:
         config.insert_json5("connect/endpoints", json.dumps(list(connect)))
-    if lowlatency and not file:
-        config.insert_json5("transport/unicast/lowlatency", "true")
-        config.insert_json5("transport/unicast/qos/enabled", "false")  # zenoh requires it off for lowlatency
     return config
 
 

@@ -47,9 +47,7 @@ class Match:
         self.player = threading.Thread(target=self.client.play, args=(self.policy,), daemon=True)
         self.player.start()
         self.goalie.wait_for("joined seat 1")
-        # the misbehaving session keeps zenoh's default transport: a low-latency link (what the
-        # server and agents ask for) does not fragment, so a message over 64 KiB never leaves its sender
-        self.session = open_session(self.endpoint, lowlatency=False)
+        self.session = open_session(self.endpoint)
         self.errors: dict[int, list[dict]] = {0: [], 1: []}
         self.entities = [self.session.declare_subscriber(KEYS.error(seat), self._collector(seat)) for seat in (0, 1)]
         self.publishers = {seat: self.session.declare_publisher(KEYS.action(seat)) for seat in (0, 1)}

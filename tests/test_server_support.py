@@ -101,8 +101,8 @@ def start_agent(endpoint: str, policy: str, team: str, *extra: str) -> Process:
     return Process(TOUCHLINE + ["play", "--policy", policy, "--team", team, "--connect", endpoint, *extra])
 
 
-def open_session(endpoint: str, *, lowlatency: bool = True) -> zenoh.Session:
-    return zenoh.open(zenoh_config(connect=[endpoint], lowlatency=lowlatency))
+def open_session(endpoint: str) -> zenoh.Session:
+    return zenoh.open(zenoh_config(connect=[endpoint]))
 
 
 def query_json(session: zenoh.Session, key: str, payload: str | bytes | None = None, timeout: float = 10.0):

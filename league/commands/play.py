@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import signal
 import sys
@@ -57,6 +58,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"touchline play: {'rejoined' if token else 'joined'} seat {seat.index}: {seat.team} {seat.unum}"
               f"{' (goalie)' if seat.goalie else ''}, {seat.spec.observation_size} {seat.spec.features}-level "
               "features", flush=True)
+        # the modules and the policy live as long as the process: frozen out of the collector, a full
+        # collection no longer walks them in the middle of a cycle (tens of ms while the server waits)
+        gc.collect()
+        gc.freeze()
         results = client.play(policy)
         counts: dict[str, int] = {}
         for result in results:

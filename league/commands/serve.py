@@ -14,6 +14,7 @@ See examples/serve_1v1.toml and docs/PROTOCOL.md.
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import logging
 import signal
@@ -148,6 +149,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"touchline serve: listening on {where}; keys {server.keys.base}/...", flush=True)
     print(f"touchline serve: ready: HFO {config.offense}v{config.defense}, {config.trials} trials, seed {config.seed}, "
           f"{options.mode} mode; remote seats: {', '.join(remote) or 'none'}", flush=True)
+    # what exists now (modules, the game) lives as long as the process: frozen out of the collector, a
+    # full collection no longer walks ~10^5 objects in the middle of a cycle (tens of ms, every agent waits)
+    gc.collect()
+    gc.freeze()
     started = time.perf_counter()
     try:
         server.run()
