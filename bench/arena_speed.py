@@ -13,21 +13,32 @@ import numpy as np
 
 from sim.arenas.grid import GridWorld
 from sim.arenas.tasks import TASKS, RoomArena
+from teachers.navigation import RoomTeacher
 
 
 def firstperson_rate(task: str, frames: int, seed: int = 0) -> float:
-    """Frames per second for one task under a fixed random action sequence (resets included)."""
+    """Frames per second of step plus render (resets included) for one task.
+
+    The oracle teacher chooses the actions, so that rounds last as long as real ones (a random
+    policy leaves the line within a few frames and would time mostly resets); its decisions are
+    not timed.
+    """
     arena = RoomArena(task)
+    teacher = RoomTeacher(arena)
     rng = np.random.default_rng(seed)
-    actions = rng.choice(3, size=frames, p=[0.6, 0.2, 0.2])
-    arena.reset(np.random.default_rng(seed))
-    start = time.perf_counter()
-    for action in actions:
+    arena.reset(rng)
+    arena.observation()
+    timed = 0.0
+    for _ in range(frames):
+        action = teacher.act(None)
+        start = time.perf_counter()
         if arena.done:
             arena.reset(rng)
-        arena.step(action)
+        else:
+            arena.step(action)
         arena.observation()
-    return frames / (time.perf_counter() - start)
+        timed += time.perf_counter() - start
+    return frames / timed
 
 
 def grid_rate(steps: int, size: int = 30, seed: int = 0) -> float:

@@ -65,6 +65,10 @@ class Config:
     grid_periods: tuple[int, ...] = field(default=(10000, 2500, 500, 100), metadata={"help": "fixed target periods"})
     shaping_trajectories: int = field(default=5, metadata={"help": "teacher trajectories for the potential"})
     shaping_updates: int = field(default=300, metadata={"help": "regression updates of the potential network"})
+    from_results: str = field(
+        default="",
+        metadata={"help": "rewrite the page and plots from a results.json of an earlier run, running nothing"},
+    )
 
 
 def parse_args() -> Config:
@@ -352,6 +356,12 @@ def write_page(path: Path, cfg: Config, imit: dict, active: dict, dqn: dict, gri
     L.append("")
     outcomes = "; ".join(f"{TASK_TITLES[t]}: {imit[t]['agent']['outcomes']}" for t in ROOM_TASKS)
     L.append(f"Outcomes of the CNN's rounds: {outcomes}.\n")
+    final_losses = ", ".join(f"{TASK_TITLES[t]} {imit[t]['losses'][-1]:.2f}" for t in ROOM_TASKS)
+    L.append(
+        f"Training cross-entropy after the last epoch: {final_losses} (ln 3 = 1.10 is chance): the networks are "
+        "far from fitting the teacher's actions at this budget; whether the thesis's 20,000 frames and more epochs "
+        "close the gap is not tested here.\n"
+    )
 
     L.append("## Active imitation on follow the line\n")
     L.append(f"![active]({rel.name}/active.png)\n")
@@ -466,13 +476,33 @@ def claims(cfg: Config, imit: dict, active: dict, dqn: dict, grids: dict) -> lis
     )
     out.append(
         "\nThe grid runs are about 1/1000 of the thesis's training, so the curves show the start of learning only; "
-        "fixed periods of 10000 and 2500 steps are as long as or longer than our runs, so they never (or once) copy."
+        "a fixed period at least as long as a run never copies the network within it, so one run stands for all "
+        "such periods."
     )
     return out
 
 
+def rewrite(cfg: Config) -> None:
+    """Page and plots from the results.json of an earlier run (with that run's configuration)."""
+    raw = json.loads(Path(cfg.from_results).read_text())
+    stored = {k: tuple(v) if isinstance(v, list) else v for k, v in raw["config"].items()}
+    stored.update(out=cfg.out, from_results=cfg.from_results)
+    run_cfg = Config(**{k: v for k, v in stored.items() if k in {f.name for f in dataclasses.fields(Config)}})
+    clock = Clock()
+    clock.sections, clock.cpu = raw["seconds"], raw["cpu_seconds"]
+    grids = {int(k): v for k, v in raw["grids"].items()}
+    out = Path(cfg.out)
+    (out.parent / "navigation").mkdir(parents=True, exist_ok=True)
+    plots(out.parent / "navigation", raw["imitation"], raw["active"], raw["room_dqn"], grids, run_cfg)
+    write_page(out, run_cfg, raw["imitation"], raw["active"], raw["room_dqn"], grids, clock)
+    print(f"rewrote {out} from {cfg.from_results}")
+
+
 def main(cfg: Config) -> None:
     torch.set_num_threads(1)
+    if cfg.from_results:
+        rewrite(cfg)
+        return
     out = Path(cfg.out)
     out_dir = out.parent / "navigation"
     out_dir.mkdir(parents=True, exist_ok=True)

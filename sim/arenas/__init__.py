@@ -3,16 +3,12 @@
 Importing this package registers the Gymnasium ids below; ``gymnasium.make("sim.arenas:touchline/
 Grid-v0")`` imports it on demand.
 
-=========================  ========================================================
-id                         arena
-=========================  ========================================================
-``touchline/Grid-v0``      N x N grid, ``size`` keyword (default 5)
-``touchline/Grid5-v0``     5 x 5 grid (also ``Grid15-v0``, ``Grid30-v0``)
-``touchline/RoomFlag-v0``  reach the flag, 500 frames
-``touchline/RoomLine-v0``  follow the line, 5000 frames; leaving it fails
-``touchline/RoomObject-v0`` reach the trophy, not the decoy, 500 frames
-``touchline/RoomDisks-v0`` eat disks for 500 frames
-=========================  ========================================================
+- ``touchline/Grid-v0``: N x N grid, ``size`` keyword (default 5); ``Grid5-v0``, ``Grid15-v0``,
+  ``Grid30-v0`` fix the size
+- ``touchline/RoomFlag-v0``: reach the flag, 500 frames
+- ``touchline/RoomLine-v0``: follow the line, 5000 frames; leaving it fails
+- ``touchline/RoomObject-v0``: reach the trophy, not the decoy, 500 frames
+- ``touchline/RoomDisks-v0``: eat disks for 500 frames
 """
 
 from __future__ import annotations

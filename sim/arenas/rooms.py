@@ -171,7 +171,7 @@ def point_polyline_distance(points: np.ndarray, point) -> float:
     a = points[:-1]
     segments = points[1:] - a
     rel = np.asarray(point, dtype=np.float64) - a
-    s = np.clip((rel * segments).sum(axis=1) / (segments * segments).sum(axis=1), 0.0, 1.0)
+    s = np.minimum(np.maximum((rel * segments).sum(axis=1) / (segments * segments).sum(axis=1), 0.0), 1.0)
     gap = rel - s[:, None] * segments
     return float(np.sqrt((gap * gap).sum(axis=1).min()))
 
@@ -239,6 +239,7 @@ class RayCaster:
         floor_offsets = np.arange(self.floor_first_row, h) + 0.5 - self.horizon
         self.floor_depths = (camera.eye_height * self.focal_y / floor_offsets)[:, None]
         self.floor_light = (1.0 / (1.0 + camera.attenuation * self.floor_depths)).astype(np.float32)
+        self.floor_texel_depths = (self.floor_depths * FLOOR_TEXELS_PER_METRE).astype(np.float32)
         ceiling_offsets = self.horizon - (np.arange(self.floor_first_row) + 0.5)
         ceiling_height = camera.wall_height - camera.eye_height
         ceiling_depths = ceiling_height * self.focal_y / ceiling_offsets
@@ -283,13 +284,16 @@ class RayCaster:
         row0 = max(first, min(cam.height, int(lowest_wall - 0.5)))
         if row0 < cam.height:
             k = row0 - first
-            depths = self.floor_depths[k:]
-            fx = (px - room.origin[0] + depths * dx[None, :]) * FLOOR_TEXELS_PER_METRE
-            fy = (py - room.origin[1] + depths * dy[None, :]) * FLOOR_TEXELS_PER_METRE
-            rows_max, columns_max = room.floor_shape
-            ix = np.clip(fx.astype(np.int32), 0, columns_max - 1)
-            iy = np.clip(fy.astype(np.int32), 0, rows_max - 1)
-            frame[row0:] = room.floor[iy, ix] * self.floor_light[k:]
+            depths = self.floor_texel_depths[k:]
+            ox = np.float32((px - room.origin[0]) * FLOOR_TEXELS_PER_METRE)
+            oy = np.float32((py - room.origin[1]) * FLOOR_TEXELS_PER_METRE)
+            ix = (depths * dx.astype(np.float32)[None, :] + ox).astype(np.int32)
+            iy = (depths * dy.astype(np.float32)[None, :] + oy).astype(np.int32)
+            iy *= room.floor_shape[1]
+            iy += ix
+            # Every visible floor pixel lies inside the room, hence inside the texture; pixels that
+            # land outside it are hidden by walls, so clipping the flat index is enough.
+            np.multiply(room.floor.take(iy, mode="clip"), self.floor_light[k:], out=frame[row0:])
         # -- compose walls over the background
         wall = (self.rows >= top[None, :]) & (self.rows < bottom[None, :])
         np.copyto(frame, np.broadcast_to(wall_level[None, :], frame.shape), where=wall)
@@ -326,8 +330,8 @@ class RayCaster:
                 continue
             bitmap = sprite.bitmap
             bh, bw = bitmap.shape
-            u = ((np.arange(cc0, cc1) + 0.5 - (centre - half)) / (2 * half) * bw).astype(np.int64).clip(0, bw - 1)
-            v = ((np.arange(rr0, rr1) + 0.5 - top) / (bottom - top) * bh).astype(np.int64).clip(0, bh - 1)
+            u = np.minimum(((np.arange(cc0, cc1) + 0.5 - (centre - half)) * (bw / (2 * half))).astype(np.int64), bw - 1)
+            v = np.minimum(((np.arange(rr0, rr1) + 0.5 - top) * (bh / (bottom - top))).astype(np.int64), bh - 1)
             patch = bitmap[v[:, None], u[None, :]]
             mask = ~np.isnan(patch) & (depth[cc0:cc1] > z)[None, :]
             region = frame[rr0:rr1, cc0:cc1]
