@@ -49,8 +49,9 @@ def main() -> None:
     writes = {}
     for compress in (False, True):
         started = time.process_time()
-        matchlog.write(folder / f"write{compress}.npz", config, ServerParams(), ["teacher", "goalie"], logs,
-                       compress=compress)
+        matchlog.write(
+            folder / f"write{compress}.npz", config, ServerParams(), ["teacher", "goalie"], logs, compress=compress
+        )
         writes[compress] = (time.process_time() - started, (folder / f"write{compress}.npz").stat().st_size)
     ratios = [logged / unlogged - 1 for logged, unlogged in zip(times["logged"], times["unlogged"], strict=True)]
     medians = {name: statistics.median(values) for name, values in times.items()}
@@ -58,13 +59,17 @@ def main() -> None:
     for name, values in times.items():
         print(f"  {name:10s} {medians[name]:.3f} ({min(values):.3f}-{max(values):.3f})")
     best = min(times["logged"]) / min(times["unlogged"]) - 1
-    print(f"logging overhead, logged vs unlogged: median {100 * statistics.median(ratios):+.1f}%, best of each "
-          f"{100 * best:+.1f}% "
-          f"(per repetition: {', '.join(f'{100 * r:+.1f}%' for r in ratios)}); "
-          f"logged vs run_trials: {100 * (medians['logged'] / medians['run_trials'] - 1):+.1f}%; "
-          f"match log {(folder / 'bench.npz').stat().st_size / 1024:.0f} KiB")
-    print(f"writing the {args.trials} trials: stored {writes[False][0]:.3f} s ({writes[False][1] / 1024:.0f} KiB), "
-          f"deflated at level 1 (compress=True) {writes[True][0]:.3f} s ({writes[True][1] / 1024:.0f} KiB)")
+    print(
+        f"logging overhead, logged vs unlogged: median {100 * statistics.median(ratios):+.1f}%, best of each "
+        f"{100 * best:+.1f}% "
+        f"(per repetition: {', '.join(f'{100 * r:+.1f}%' for r in ratios)}); "
+        f"logged vs run_trials: {100 * (medians['logged'] / medians['run_trials'] - 1):+.1f}%; "
+        f"match log {(folder / 'bench.npz').stat().st_size / 1024:.0f} KiB"
+    )
+    print(
+        f"writing the {args.trials} trials: stored {writes[False][0]:.3f} s ({writes[False][1] / 1024:.0f} KiB), "
+        f"deflated at level 1 (compress=True) {writes[True][0]:.3f} s ({writes[True][1] / 1024:.0f} KiB)"
+    )
 
 
 if __name__ == "__main__":

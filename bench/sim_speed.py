@@ -12,7 +12,6 @@ import time
 import numpy as np
 
 import teachers
-from sim.actions import NOOP
 from sim.hfo import HFOConfig, HFOGame, Outcome, trial_seed
 from sim.params import ServerParams
 from sim.world import World
@@ -22,8 +21,11 @@ def hfo_rate(offense: int, defense: int, cycles: int) -> float:
     """Full loop: observations for every player, hand-coded policies' actions, referee."""
     config = HFOConfig(offense=offense, defense=defense)
     game = HFOGame(config)
-    policies = [teachers.make("teacher") for _ in range(offense)] + [teachers.make("goalie")] + [
-        teachers.make("defender") for _ in range(defense - 1)]
+    policies = (
+        [teachers.make("teacher") for _ in range(offense)]
+        + [teachers.make("goalie")]
+        + [teachers.make("defender") for _ in range(defense - 1)]
+    )
     done, trial = 0, 0
     started = time.perf_counter()
     while done < cycles:
