@@ -92,8 +92,6 @@ class Client:
         self.errors: deque[dict] = deque(maxlen=100)  #: the latest error replies from the server
         self.error_counts: Counter = Counter()
         self._inbox: queue.SimpleQueue = queue.SimpleQueue()
-        self._handler: Callable[[bytes], None] | None = None
-        self._handler_lock = threading.Lock()
         self._server_up = threading.Event()
         self._server_gone = False
         self._entities: list = []
@@ -123,19 +121,7 @@ class Client:
             self._server_up.set()
         elif self.seat is not None:
             self._server_gone = True
-            self._deliver(b'{"type":"end","reason":"server down"}')
-
-    def _on_observation(self, sample: zenoh.Sample) -> None:
-        self._deliver(sample.payload.to_bytes())
-
-    def _deliver(self, raw: bytes) -> None:
-        # while ``play`` runs in sync mode, the policy acts right here on zenoh's thread: handing the
-        # message to the main thread costs a thread switch per cycle, the largest cost on a small machine
-        with self._handler_lock:  # callbacks of the two subscribers (obs, server alive) never overlap
-            if self._handler is None:
-                self._inbox.put(raw)
-            else:
-                self._handler(raw)
+            self._inbox.put(b'{"type":"end","reason":"server down"}')
 
     def join(self) -> Seat:
         """Join (or, with a token, rejoin) a seat; waits up to ``wait_s`` for the server to come up."""
@@ -169,7 +155,7 @@ class Client:
         self._publisher = session.declare_publisher(keys["action"], express=True)
         self._entities += [
             self._publisher,
-            session.declare_subscriber(keys["observation"], self._on_observation),
+            session.declare_subscriber(keys["observation"], lambda sample: self._inbox.put(sample.payload.to_bytes())),
             session.declare_subscriber(keys["error"], self._on_error),
         ]
         self._token = session.liveliness().declare_token(reply["liveliness"])
@@ -206,10 +192,6 @@ class Client:
             raw = self._inbox.get(timeout=timeout)
         except queue.Empty:
             return Message("end", reason="timeout")
-        return self._decode(raw)
-
-    @staticmethod
-    def _decode(raw: bytes) -> Message:
         data = json.loads(raw)
         if data.get("type") == "end":
             return Message("end", reason=data.get("reason", ""))
@@ -226,83 +208,17 @@ class Client:
         if reason is None or "clipped" in reason:
             raw = tuple(action) if not isinstance(action, (int, np.integer)) else (action,)
             values = [int(clean.type)] + [float(v) for v in raw[1:3]]
-            values += [0.0] * (3 - len(values))
             if not all(math.isfinite(v) for v in values):
                 values = [int(NOOP.type), 0.0, 0.0]
         else:
             values = [int(NOOP.type), 0.0, 0.0]
-        # formatted by hand (the per-cycle path): repr of a finite float is a JSON number
-        self._publisher.put(f'{{"trial":{int(trial)},"cycle":{int(cycle)},"token":"{self.seat.token}",'
-                            f'"action":[{values[0]},{values[1]!r},{values[2]!r}]}}')
+        self._publisher.put(json.dumps({"trial": trial, "cycle": cycle, "token": self.seat.token, "action": values}))
 
     def play(self, policy: Policy, *, trials: int | None = None, timeout: float | None = None) -> list[dict]:
         """Play with ``policy`` until the match ends (or ``trials`` trials ended here). Returns one
-        ``{"trial", "status", "cycles"}`` per trial that ended while connected. ``timeout``: leave
-        (reason "timeout") when no message came for that many seconds."""
+        ``{"trial", "status", "cycles"}`` per trial that ended while connected."""
         if self.seat is None:
             self.join()
-        if self.seat.reply.get("mode") == "realtime":
-            return self._play_from_inbox(policy, trials, timeout)
-        return self._play_in_callback(policy, trials, timeout)
-
-    def _act(self, policy: Policy, message: Message) -> None:
-        try:
-            action = policy.act(message.observation)
-        except Exception as error:  # a broken policy plays NOOP, as a local seat would
-            action = ("policy error", str(error))
-        self.send(message.trial, message.cycle, action)
-
-    def _play_in_callback(self, policy: Policy, trials: int | None, timeout: float | None) -> list[dict]:
-        """Sync mode: the server sends the next observation only after this seat acted (or its
-        deadline passed), so there is no backlog to skip and the policy acts on zenoh's thread."""
-        results: list[dict] = []
-        done = threading.Event()
-        state = {"trial": None, "error": None, "received": 0}
-
-        def handle(raw: bytes) -> None:
-            if done.is_set():
-                return
-            try:
-                message = self._decode(raw)
-                state["received"] += 1
-                if message.kind == "end":
-                    self.end_reason = message.reason
-                    done.set()
-                    return
-                if message.trial != state["trial"]:
-                    state["trial"] = message.trial
-                    policy.reset(self.seat.spec, seed=message.seed)
-                if message.status != "IN_GAME":
-                    results.append({"trial": message.trial, "status": message.status, "cycles": message.cycle})
-                    if trials is not None and len(results) >= trials:
-                        done.set()
-                    return
-                self._act(policy, message)
-            except BaseException as error:  # handed to the main thread, which raises it
-                state["error"] = error
-                done.set()
-
-        # messages that came before play() (between join and now) are played first, in order
-        with self._handler_lock:
-            while not self._inbox.empty():
-                handle(self._inbox.get_nowait())
-            self._handler = handle
-        try:
-            seen = -1
-            while not done.wait(timeout if timeout is not None else 1.0):
-                if timeout is not None and state["received"] == seen:
-                    self.end_reason = "timeout"
-                    break
-                seen = state["received"]
-        finally:
-            with self._handler_lock:
-                self._handler = None
-        if state["error"] is not None:
-            raise state["error"]
-        return results
-
-    def _play_from_inbox(self, policy: Policy, trials: int | None, timeout: float | None) -> list[dict]:
-        """Realtime mode: cycles run on the clock, so a slow policy acts on the newest observation only."""
         results: list[dict] = []
         current = None
         while trials is None or len(results) < trials:
@@ -318,7 +234,11 @@ class Client:
                 continue
             if not self._inbox.empty():
                 continue  # we fell behind: act on the newest observation only
-            self._act(policy, message)
+            try:
+                action = policy.act(message.observation)
+            except Exception as error:  # a broken policy plays NOOP, as a local seat would
+                action = ("policy error", str(error))
+            self.send(message.trial, message.cycle, action)
         return results
 
 

@@ -50,6 +50,11 @@ def run(args: argparse.Namespace) -> int:
                     zenoh_config_file=args.zenoh_config,
                     on_waiting=lambda what: print(f"touchline play: waiting for the server ({what})", flush=True))
     signal.signal(signal.SIGTERM, _interrupt)  # leave cleanly: close the session, drop the token
+    # the modules and the policy live as long as the process: frozen out of the collector, a full
+    # collection no longer walks them in the middle of a cycle (tens of ms while the server waits).
+    # Before the join: the collection itself must not delay the first cycle either.
+    gc.collect()
+    gc.freeze()
     try:
         seat = client.join()
         if token_path is not None:
@@ -58,10 +63,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"touchline play: {'rejoined' if token else 'joined'} seat {seat.index}: {seat.team} {seat.unum}"
               f"{' (goalie)' if seat.goalie else ''}, {seat.spec.observation_size} {seat.spec.features}-level "
               "features", flush=True)
-        # the modules and the policy live as long as the process: frozen out of the collector, a full
-        # collection no longer walks them in the middle of a cycle (tens of ms while the server waits)
-        gc.collect()
-        gc.freeze()
         results = client.play(policy)
         counts: dict[str, int] = {}
         for result in results:

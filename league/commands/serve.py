@@ -134,6 +134,11 @@ def run(args: argparse.Namespace) -> int:
                           title=f"touchline serve {options.server}/{options.match}")
     server = MatchServer(config, seats, params=params, options=options, fallback=fallback, on_trial=on_trial,
                          record_trajectories=bool(args.trajectories), keep_records=False, sink=live)
+    # what exists now (modules, the game) lives as long as the process: frozen out of the collector, a
+    # full collection no longer walks ~10^5 objects in the middle of a cycle (tens of ms, every agent
+    # waits). Before opening: no agent can be waiting for the collection itself.
+    gc.collect()
+    gc.freeze()
     try:
         server.open()
     except Exception as error:  # a taken port, a bad endpoint
@@ -149,10 +154,6 @@ def run(args: argparse.Namespace) -> int:
     print(f"touchline serve: listening on {where}; keys {server.keys.base}/...", flush=True)
     print(f"touchline serve: ready: HFO {config.offense}v{config.defense}, {config.trials} trials, seed {config.seed}, "
           f"{options.mode} mode; remote seats: {', '.join(remote) or 'none'}", flush=True)
-    # what exists now (modules, the game) lives as long as the process: frozen out of the collector, a
-    # full collection no longer walks ~10^5 objects in the middle of a cycle (tens of ms, every agent waits)
-    gc.collect()
-    gc.freeze()
     started = time.perf_counter()
     try:
         server.run()
