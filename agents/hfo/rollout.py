@@ -5,9 +5,9 @@ side by side. A policy that decides in batches (``batched = True``, the learned 
 once per cycle with ``act_batch`` over every slot (a slot whose trial ended gets the next trial, with
 its ``starts`` flag set); any other policy is copied per slot and called with ``act`` as
 ``sim.hfo.run_trials`` does. Trial ``i`` uses ``trial_seed(config.seed, i)`` and the seats are reset
-with ``seed + seat``; every trial is played on a fresh field, so a trial's record depends only on the
-config, its index and the policies (the same as ``run_trials(config, ..., trials=1, first_trial=i)``)
-whatever the slot count.
+with ``seed + seat``, so a trial's record depends only on the config, its index and the policies (the
+same as ``run_trials``'s, and as ``run_trials(config, ..., trials=1, first_trial=i)``) whatever the
+slot count; tests/test_agents_evaluate.py checks it.
 
 Recording (demonstrations, DAgger): ``record_seat`` stores that seat's observations and actions per
 trial. With a ``labeler`` (a teacher) the stored action is the labeler's on every state, and the
@@ -79,7 +79,7 @@ def play(
         raise ValueError("a labeler needs a record_seat")
     total = config.trials if trials is None else trials
     slots = max(1, min(slots, total)) if total else 0
-    games: list[HFOGame | None] = [None] * slots  # a fresh field per trial, see start()
+    games = [HFOGame(config, params) for _ in range(slots)]
     specs = config.seat_specs()
     batched = [_is_batched(policy) for policy in policies]
     for policy, spec, is_batched in zip(policies, specs, batched, strict=True):
@@ -109,9 +109,6 @@ def play(
         trial, seed = next_trial, trial_seed(config.seed, next_trial)
         next_trial += 1
         current[slot], seeds[slot] = trial, seed
-        # A fresh field per trial: a reused HFOGame carries state across reset() (pymunk's contact
-        # cache), so a trial's outcome would depend on the trials before it in the same slot.
-        games[slot] = HFOGame(config, params)
         observations[slot] = games[slot].reset(seed)
         for index, spec in enumerate(specs):
             if local[slot][index] is not None:
