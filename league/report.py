@@ -10,7 +10,7 @@ from collections import Counter, defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 
-from league.stats import bootstrap_ratings, pairwise_comparisons, wilson_interval
+from league.stats import bootstrap_ratings, pairwise_comparisons, summarize_counts
 from league.store import Store
 from sim.hfo import OUTCOMES
 from sim.params import ConfigError
@@ -59,14 +59,7 @@ def load_results(target: str | Path, name: str | None = None) -> Results:
 
 # -- summaries -------------------------------------------------------------------------------------
 def counts_summary(outcomes: list[str], cycles: list[int]) -> dict:
-    counts, total = Counter(outcomes), len(outcomes)
-    summary = {"trials": total, "mean_cycles": sum(cycles) / total if total else 0.0, "outcomes": {}}
-    for outcome in OUTCOMES:
-        count = counts.get(outcome.name, 0)
-        low, high = wilson_interval(count, total)
-        summary["outcomes"][outcome.name] = {"count": count, "rate": count / total if total else 0.0,
-                                             "ci95": [low, high]}
-    return summary
+    return summarize_counts(Counter(outcomes), sum(cycles))
 
 
 def analyse(results: Results, *, bootstrap_samples: int = 200) -> dict:

@@ -2,38 +2,17 @@
 
 from __future__ import annotations
 
-import math
-from collections import Counter
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from scipy.optimize import minimize
-from scipy.stats import binomtest, false_discovery_control, norm
+from scipy.stats import false_discovery_control
 
-from sim.hfo import OUTCOMES, TrialRecord
+from sim.hfo import OUTCOMES
+from sim.stats import outcome_summary, summarize_counts, two_proportion_test, wilson_interval
 
-
-def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tuple[float, float]:
-    """The Wilson score interval of a proportion (scipy's implementation)."""
-    if trials == 0:
-        return 0.0, 1.0
-    interval = binomtest(successes, trials).proportion_ci(confidence_level=confidence, method="wilson")
-    return float(interval.low), float(interval.high)
-
-
-def outcome_summary(records: Iterable[TrialRecord]) -> dict:
-    """Counts, rates with 95% Wilson intervals and mean cycles of a set of trials."""
-    records = list(records)
-    counts = Counter(record.outcome.name for record in records)
-    total = len(records)
-    summary = {"trials": total, "mean_cycles": (sum(r.cycles for r in records) / total) if total else 0.0,
-               "outcomes": {}}
-    for outcome in OUTCOMES:
-        count = counts.get(outcome.name, 0)
-        low, high = wilson_interval(count, total)
-        summary["outcomes"][outcome.name] = {"count": count, "rate": count / total if total else 0.0,
-                                             "ci95": [low, high]}
-    return summary
+__all__ = ["adjust_pvalues", "bootstrap_ratings", "bradley_terry", "format_table", "outcome_summary",
+           "pairwise_comparisons", "summarize_counts", "two_proportion_test", "wilson_interval"]
 
 
 def format_table(rows: list[tuple[str, dict]]) -> str:
@@ -52,19 +31,6 @@ def format_table(rows: list[tuple[str, dict]]) -> str:
 
 
 # -- comparisons ----------------------------------------------------------------------------------
-def two_proportion_test(successes_a: int, trials_a: int, successes_b: int, trials_b: int) -> tuple[float, float]:
-    """The pooled two-proportion z-test (two-sided): returns (z, p-value). Equivalent to a chi-square
-    test of the 2x2 table without continuity correction."""
-    if min(trials_a, trials_b) == 0:
-        return 0.0, 1.0
-    pooled = (successes_a + successes_b) / (trials_a + trials_b)
-    spread = math.sqrt(pooled * (1 - pooled) * (1 / trials_a + 1 / trials_b))
-    if spread == 0.0:
-        return 0.0, 1.0
-    z = (successes_a / trials_a - successes_b / trials_b) / spread
-    return z, float(2 * norm.sf(abs(z)))
-
-
 def adjust_pvalues(pvalues: Sequence[float], method: str = "holm") -> list[float]:
     """p-values corrected for multiple comparisons: ``holm`` (Holm-Bonferroni, controls the
     family-wise error rate) or ``bh`` (Benjamini-Hochberg false discovery rate, scipy's)."""

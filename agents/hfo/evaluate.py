@@ -8,46 +8,20 @@ Tests between two policies: a chi-square test of independence on the 2 x 4 table
 
 from __future__ import annotations
 
-import math
 import time
-from collections import Counter
 from collections.abc import Callable, Sequence
 
 import numpy as np
 import torch
-from scipy.stats import binomtest, chi2_contingency, norm
+from scipy.stats import chi2_contingency
 
 from agents.hfo.rollout import play
 from sim.hfo import OUTCOMES, HFOConfig, TrialRecord
 from sim.policy import Policy
+from sim.stats import outcome_summary, two_proportion_test
 
-
-def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tuple[float, float]:
-    if trials == 0:
-        return 0.0, 1.0
-    interval = binomtest(successes, trials).proportion_ci(confidence_level=confidence, method="wilson")
-    return float(interval.low), float(interval.high)
-
-
-def summarize(records: Sequence[TrialRecord]) -> dict:
-    """Counts, rates, 95% Wilson intervals and mean cycles (the shape of
-    ``league.stats.outcome_summary``)."""
-    counts = Counter(record.outcome.name for record in records)
-    total = len(records)
-    summary = {
-        "trials": total,
-        "mean_cycles": (sum(r.cycles for r in records) / total) if total else 0.0,
-        "outcomes": {},
-    }
-    for outcome in OUTCOMES:
-        count = counts.get(outcome.name, 0)
-        low, high = wilson_interval(count, total)
-        summary["outcomes"][outcome.name] = {
-            "count": count,
-            "rate": count / total if total else 0.0,
-            "ci95": [low, high],
-        }
-    return summary
+#: the league's summary shape; one implementation for every layer
+summarize = outcome_summary
 
 
 def evaluate(
@@ -70,18 +44,6 @@ def evaluate(
     summary["seed"] = config.seed
     summary["records"] = result.records
     return summary
-
-
-def two_proportion_test(successes_a: int, trials_a: int, successes_b: int, trials_b: int) -> tuple[float, float]:
-    """Two-sided z-test of equal proportions with a pooled variance: ``(z, p)``."""
-    if trials_a == 0 or trials_b == 0:
-        return 0.0, 1.0
-    pooled = (successes_a + successes_b) / (trials_a + trials_b)
-    spread = math.sqrt(pooled * (1 - pooled) * (1 / trials_a + 1 / trials_b))
-    if spread == 0:
-        return 0.0, 1.0
-    z = (successes_a / trials_a - successes_b / trials_b) / spread
-    return float(z), float(2 * norm.sf(abs(z)))
 
 
 def outcome_test(summary_a: dict, summary_b: dict) -> tuple[float, float]:
