@@ -9,7 +9,19 @@
 
 ``play`` calls ``policy.reset(spec, seed)`` at the start of every trial with the seed the server
 sends (the one an in-process ``run_trials`` would use), then ``policy.act(observation)`` once a
-cycle, until the server ends the match. ``HFOEnvironment`` is a facade with HFO's Python API
+cycle, until the server ends the match.
+
+The same client plays an arena seat (a server started with an ``[arena]`` table): observations are
+uint8 frames (``seat.layout["shape"]``), ``policy.reset(None, seed)`` starts each round and
+``policy.act(frame)`` returns an int. A policy that reads the arena's state rather than its frames
+(the navigation teachers) plays on an ``ArenaMirror``, a local copy of the served arena that the
+client steps with its own actions::
+
+    with Client(connect=["tcp/127.0.0.1:7450"]) as client:
+        seat = client.join()
+        mirror = ArenaMirror(seat.arena)
+        rounds = client.play(arena_teacher("grid-teacher", mirror.env), mirror=mirror)
+ ``HFOEnvironment`` is a facade with HFO's Python API
 (``connectToServer``, ``getState``, ``act``, ``step``) for porting HFO agents.
 
 A client holds a liveliness token while it is joined; if it dies the server plays its seat with
@@ -35,7 +47,8 @@ import zenoh
 from sim.actions import FROM_HFO_ACTION_IDS, NOOP, Action, sanitize
 from sim.hfo import Outcome
 from sim.policy import Policy, SeatSpec
-from sim.server import DEFAULT_ENDPOINT, PROTOCOL_VERSION, Keys, zenoh_config
+from sim.server import DEFAULT_ENDPOINT, PROTOCOL_VERSION, Keys, make_arena_env, zenoh_config
+from teachers.navigation import GridTeacher, RoomTeacher
 
 #: HFO's status for a server that went away (HFO's other statuses equal ``sim.hfo.Outcome``).
 SERVER_DOWN = 5
@@ -56,8 +69,11 @@ class Seat:
     unum: int
     goalie: bool
     token: str
-    spec: SeatSpec
+    spec: SeatSpec | None  #: None for an arena seat
     reply: dict
+    kind: str = "hfo"  #: "hfo" or "arena"
+    layout: dict | None = None  #: the join reply's observation layout
+    arena: dict | None = None  #: arena seats: the served arena (task id, env kwargs, rounds, seed)
 
 
 @dataclass
@@ -71,6 +87,8 @@ class Message:
     seed: int = 0
     observation: np.ndarray | None = None
     reason: str = ""
+    reward: float = 0.0  #: arenas: the reward of the step that led to this frame
+    result: dict | None = None  #: arenas, a round's last message: its outcome, steps, return, score
 
 
 class Client:
@@ -121,7 +139,7 @@ class Client:
             self._server_up.set()
         elif self.seat is not None:
             self._server_gone = True
-            self._inbox.put(b'{"type":"end","reason":"server down"}')
+            self._inbox.put((b'{"type":"end","reason":"server down"}', None))
 
     def join(self) -> Seat:
         """Join (or, with a token, rejoin) a seat; waits up to ``wait_s`` for the server to come up."""
@@ -144,18 +162,24 @@ class Client:
             if reply is None and time.monotonic() > deadline:
                 raise JoinError(f"the server {self.keys.base} did not answer the join")
         observation = reply["observation"]
-        spec = SeatSpec(team=reply["team"], unum=reply["unum"], goalie=reply["goalie"],
-                        teammates=observation["teammates"], opponents=observation["opponents"],
-                        features=observation["features"], observation_size=observation["size"])
-        self.seat = Seat(reply["seat"], reply["team"], reply["side"], reply["unum"], reply["goalie"], reply["token"],
-                         spec, reply)
+        kind = reply.get("kind", "hfo")
+        if kind == "arena":
+            spec = None
+            self._frame_shape = tuple(observation["shape"])
+        else:
+            spec = SeatSpec(team=reply["team"], unum=reply["unum"], goalie=reply["goalie"],
+                            teammates=observation["teammates"], opponents=observation["opponents"],
+                            features=observation["features"], observation_size=observation["size"])
+        self.seat = Seat(reply["seat"], reply["team"], reply.get("side", ""), reply["unum"], reply["goalie"],
+                         reply["token"], spec, reply, kind, observation, reply.get("arena"))
         self.request["token"] = reply["token"]
         keys = reply["keys"]
         session = self.session
         self._publisher = session.declare_publisher(keys["action"], express=True)
         self._entities += [
             self._publisher,
-            session.declare_subscriber(keys["observation"], lambda sample: self._inbox.put(sample.payload.to_bytes())),
+            session.declare_subscriber(keys["observation"],
+                                       lambda sample: self._inbox.put((sample.payload.to_bytes(), sample.attachment))),
             session.declare_subscriber(keys["error"], self._on_error),
         ]
         self._token = session.liveliness().declare_token(reply["liveliness"])
@@ -189,9 +213,14 @@ class Client:
     def receive(self, timeout: float | None = None) -> Message:
         """The next message for this seat; ``end`` with reason "timeout" if none came in time."""
         try:
-            raw = self._inbox.get(timeout=timeout)
+            raw, attachment = self._inbox.get(timeout=timeout)
         except queue.Empty:
             return Message("end", reason="timeout")
+        if attachment is not None:  # an arena frame: the payload is its bytes, the JSON header rides beside it
+            data = json.loads(attachment.to_bytes())
+            frame = np.frombuffer(raw, dtype=np.uint8).reshape(self._frame_shape)
+            return Message("obs", data["trial"], data["cycle"], data["status"], data["seed"], frame,
+                           reward=data.get("reward", 0.0), result=data.get("result"))
         data = json.loads(raw)
         if data.get("type") == "end":
             return Message("end", reason=data.get("reason", ""))
@@ -203,7 +232,12 @@ class Client:
 
     def send(self, trial: int, cycle: int, action) -> None:
         """Send one body command for (trial, cycle). Numbers go as given (the server clips, as it
-        does for local policies); something that is not an action at all goes as NOOP."""
+        does for local policies); something that is not an action at all goes as NOOP. In an arena
+        an action is an int, sent as given: the server answers anything else with an error reply."""
+        if self.seat.kind == "arena":
+            self._publisher.put(json.dumps({"trial": trial, "cycle": cycle, "token": self.seat.token,
+                                            "action": _arena_value(action)}))
+            return
         clean, reason = sanitize(action)
         if reason is None or "clipped" in reason:
             raw = tuple(action) if not isinstance(action, (int, np.integer)) else (action,)
@@ -214,9 +248,11 @@ class Client:
             values = [int(NOOP.type), 0.0, 0.0]
         self._publisher.put(json.dumps({"trial": trial, "cycle": cycle, "token": self.seat.token, "action": values}))
 
-    def play(self, policy: Policy, *, trials: int | None = None, timeout: float | None = None) -> list[dict]:
+    def play(self, policy: Policy, *, trials: int | None = None, timeout: float | None = None,
+             mirror: ArenaMirror | None = None) -> list[dict]:
         """Play with ``policy`` until the match ends (or ``trials`` trials ended here). Returns one
-        ``{"trial", "status", "cycles"}`` per trial that ended while connected."""
+        ``{"trial", "status", "cycles"}`` per trial that ended while connected (arenas add
+        ``result``). With ``mirror`` (arena seats), the mirror follows the served arena."""
         if self.seat is None:
             self.join()
         results: list[dict] = []
@@ -228,9 +264,16 @@ class Client:
                 break
             if message.trial != current:
                 current = message.trial
+                if mirror is not None:
+                    mirror.reset(message.seed)
                 policy.reset(self.seat.spec, seed=message.seed)
+            if mirror is not None:
+                mirror.follow(message)
             if message.status != "IN_GAME":
-                results.append({"trial": message.trial, "status": message.status, "cycles": message.cycle})
+                result = {"trial": message.trial, "status": message.status, "cycles": message.cycle}
+                if message.result is not None:
+                    result["result"] = message.result
+                results.append(result)
                 continue
             if not self._inbox.empty():
                 continue  # we fell behind: act on the newest observation only
@@ -238,8 +281,72 @@ class Client:
                 action = policy.act(message.observation)
             except Exception as error:  # a broken policy plays NOOP, as a local seat would
                 action = ("policy error", str(error))
+            if mirror is not None:
+                mirror.played(message.cycle, action)
             self.send(message.trial, message.cycle, action)
         return results
+
+
+def _arena_value(action):
+    """An arena action as JSON carries it: integers (numpy's included) as ints, anything else as sent."""
+    if isinstance(action, (bool, np.bool_)):
+        return bool(action)
+    if isinstance(action, (int, np.integer)):
+        return int(action)
+    if isinstance(action, np.ndarray) and action.size == 1:
+        return _arena_value(action.reshape(()).item())
+    if isinstance(action, (float, np.floating, str)):
+        return float(action) if not isinstance(action, str) else action
+    return repr(action)  # not an action at all: the server's error reply names it
+
+
+class MirrorDiverged(RuntimeError):
+    """A frame from the server differs from the mirror's: the two arenas are not the same."""
+
+
+class ArenaMirror:
+    """The served arena, copied on the agent's side for policies that read its state (the navigation
+    teachers, which play MASH's oracle and never look at pixels). It is reset with each round's
+    seed and stepped with the actions this agent played, by cycle number, so it stays the server's
+    arena; every frame that arrives is checked against the mirror's own (``MirrorDiverged``)."""
+
+    def __init__(self, arena: dict):
+        self.env = make_arena_env(arena["task"], arena.get("kwargs"))
+        self.cycle = 0
+        self.actions: dict[int, int] = {}
+        self.frame: np.ndarray | None = None
+
+    def reset(self, seed: int) -> None:
+        self.frame, _ = self.env.reset(seed=seed)
+        self.cycle, self.actions = 0, {}
+
+    def follow(self, message: Message) -> None:
+        """Catch up with the server's cycle ``message.cycle`` and check its frame."""
+        while self.cycle < message.cycle:
+            self.frame = self.env.step(self.actions.pop(self.cycle))[0]
+            self.cycle += 1
+        if not np.array_equal(self.frame, message.observation):
+            raise MirrorDiverged(f"trial {message.trial} cycle {message.cycle}: the server's frame is not the "
+                                 "mirror's (another arena version, or an action the server did not play)")
+
+    def played(self, cycle: int, action) -> None:
+        self.actions[cycle] = action
+
+
+#: policies that read an arena's state, built on the arena (its engine or env): ``touchline play
+#: --policy grid-teacher`` builds one on an ``ArenaMirror``, ``touchline serve`` on its own arena
+ARENA_TEACHERS: dict[str, Callable[[object], Policy]] = {
+    "grid-teacher": GridTeacher,
+    "room-teacher": RoomTeacher,
+    "room-teacher-memoryless": lambda arena: RoomTeacher(arena, memoryless=True),
+}
+
+
+def arena_teacher(name: str, arena) -> Policy:
+    """The arena teacher ``name`` (``ARENA_TEACHERS``) built on ``arena``; ``ValueError`` if unknown."""
+    if name not in ARENA_TEACHERS:
+        raise ValueError(f"unknown arena teacher {name!r}; known: {', '.join(ARENA_TEACHERS)}")
+    return ARENA_TEACHERS[name](arena)
 
 
 class HFOEnvironment:
@@ -333,4 +440,5 @@ class HFOEnvironment:
 IN_GAME, GOAL, CAPTURED_BY_DEFENSE, OUT_OF_BOUNDS, OUT_OF_TIME = (int(o) for o in Outcome)
 DASH, TURN, TACKLE, KICK, CATCH, HFO_NOOP = 0, 1, 2, 3, 12, 13
 
-__all__ = ["Client", "HFOEnvironment", "JoinError", "Message", "SERVER_DOWN", "Seat"]
+__all__ = ["ARENA_TEACHERS", "ArenaMirror", "Client", "HFOEnvironment", "JoinError", "Message", "MirrorDiverged",
+           "SERVER_DOWN", "Seat", "arena_teacher"]

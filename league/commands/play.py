@@ -1,4 +1,6 @@
-"""``touchline play``: connect a policy to a running server as a network agent."""
+"""``touchline play``: connect a policy to a running server as a network agent (an HFO seat or an
+arena seat; the arena teachers ``grid-teacher``, ``room-teacher`` and ``room-teacher-memoryless``
+play on an ``agents.client.ArenaMirror`` of the served arena)."""
 
 from __future__ import annotations
 
@@ -10,12 +12,13 @@ import sys
 from pathlib import Path
 
 import teachers
-from agents.client import Client, JoinError
+from agents.client import ARENA_TEACHERS, ArenaMirror, Client, JoinError, MirrorDiverged, arena_teacher
 from sim.server import DEFAULT_ENDPOINT
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--policy", required=True, help="built-in name (teacher, goalie, ...) or module:Class")
+    parser.add_argument("--policy", required=True, help="built-in name (teacher, goalie, ...; arenas: "
+                        f"{', '.join(ARENA_TEACHERS)}) or module:Class")
     parser.add_argument("--connect", action="append", metavar="ENDPOINT",
                         help=f"the server's (or a router's) zenoh endpoint (default {DEFAULT_ENDPOINT})")
     parser.add_argument("--team", choices=("offense", "defense", "base_left", "base_right"),
@@ -38,7 +41,7 @@ def _interrupt(signum, frame):
 
 def run(args: argparse.Namespace) -> int:
     try:
-        policy = teachers.make(args.policy)
+        policy = None if args.policy in ARENA_TEACHERS else teachers.make(args.policy)
     except ValueError as error:
         print(f"touchline play: {error}", file=sys.stderr)
         return 2
@@ -60,17 +63,35 @@ def run(args: argparse.Namespace) -> int:
         if token_path is not None:
             token_path.write_text(seat.token)
             os.chmod(token_path, 0o600)
-        print(f"touchline play: {'rejoined' if token else 'joined'} seat {seat.index}: {seat.team} {seat.unum}"
-              f"{' (goalie)' if seat.goalie else ''}, {seat.spec.observation_size} {seat.spec.features}-level "
-              "features", flush=True)
-        results = client.play(policy)
+        mirror = None
+        if seat.kind == "arena":
+            layout = "x".join(str(n) for n in seat.layout["shape"])
+            print(f"touchline play: {'rejoined' if token else 'joined'} seat {seat.index}: arena "
+                  f"{seat.arena['task']} {seat.arena['kwargs'] or ''}, {layout} uint8 frames", flush=True)
+            if policy is None:
+                mirror = ArenaMirror(seat.arena)
+                policy = arena_teacher(args.policy, mirror.env)
+        else:
+            if policy is None:
+                print(f"touchline play: {args.policy} plays arena seats; this server plays HFO", file=sys.stderr)
+                return 2
+            print(f"touchline play: {'rejoined' if token else 'joined'} seat {seat.index}: {seat.team} {seat.unum}"
+                  f"{' (goalie)' if seat.goalie else ''}, {seat.spec.observation_size} {seat.spec.features}-level "
+                  "features", flush=True)
+        results = client.play(policy, mirror=mirror)
         counts: dict[str, int] = {}
         for result in results:
             counts[result["status"]] = counts.get(result["status"], 0) + 1
         late = client.error_counts.get("late", 0)
         print(f"touchline play: {getattr(client, 'end_reason', 'ended')}; {len(results)} trials here: "
               f"{', '.join(f'{k} {v}' for k, v in sorted(counts.items())) or 'none'}; late actions: {late}", flush=True)
+        if seat.kind == "arena":
+            steps = [result["result"]["steps"] for result in results if "result" in result]
+            print(f"touchline play: steps per round: {' '.join(map(str, steps))}", flush=True)
         return 0
+    except MirrorDiverged as error:
+        print(f"touchline play: {error}", file=sys.stderr)
+        return 1
     except JoinError as error:
         print(f"touchline play: {error}", file=sys.stderr)
         return 1

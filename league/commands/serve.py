@@ -1,4 +1,4 @@
-"""``touchline serve``: run an HFO session whose remote seats are played by network agents.
+"""``touchline serve``: run an HFO or arena session whose remote seats are played by network agents.
 
 The config file has ``[hfo]`` (HFO's options), ``[server]`` (physics), ``[serve]`` (names, mode,
 deadlines, endpoints: ``sim.server.ServeOptions``) and ``[seats]``::
@@ -8,12 +8,21 @@ deadlines, endpoints: ``sim.server.ServeOptions``) and ``[seats]``::
     defense = ["goalie"]          # the first defender is the goalie
     fallback = "noop"             # who plays a remote seat whose agent is gone: "noop" or a policy
 
-See examples/serve_1v1.toml and docs/PROTOCOL.md.
+An arena session has ``[arena]`` (``sim.server.ArenaConfig``: task, size, start, target,
+step_limit, rounds, seed) instead of ``[hfo]`` and ``[server]``, and one seat::
+
+    [seats]
+    arena = "remote"              # "remote", an arena teacher (grid-teacher, room-teacher,
+                                  # room-teacher-memoryless) or module:Class
+    fallback = "noop"             # "noop": a departed agent's round waits for it; or a policy
+
+See examples/serve_1v1.toml, examples/serve_grid.toml and docs/PROTOCOL.md.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import gc
 import json
 import logging
@@ -25,14 +34,17 @@ from collections import Counter
 import numpy as np
 
 import teachers
+from agents.client import ARENA_TEACHERS, arena_teacher
 from league.stats import format_table, wilson_interval
 from sim.hfo import OUTCOMES, HFOConfig, TrialRecord
 from sim.params import ConfigError, ServerParams, load_toml
-from sim.server import MatchServer, ServeOptions
+from sim.server import ArenaConfig, ArenaRecord, ArenaSession, MatchServer, ServeOptions
+from sim.server.arena_session import FAILURE, SUCCESS, TIMEOUT
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", required=True, help="TOML file with [hfo], [server], [serve] and [seats]")
+    parser.add_argument("--config", required=True, help="TOML file with [hfo] (or [arena]), [server], [serve] and "
+                        "[seats]")
     parser.add_argument("--listen", action="append", metavar="ENDPOINT",
                         help="zenoh endpoint to listen on (repeatable; default tcp/127.0.0.1:7450, loopback only)")
     parser.add_argument("--connect", action="append", metavar="ENDPOINT",
@@ -43,8 +55,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--match", help="match name in the keys (default from [serve], else 'match')")
     parser.add_argument("--mode", choices=("sync", "realtime"), help="override [serve] mode")
     parser.add_argument("--deadline-ms", type=float, help="sync mode: longest wait for an action")
-    parser.add_argument("--trials", type=int, help="override [hfo] trials")
-    parser.add_argument("--seed", type=int, help="override [hfo] seed")
+    parser.add_argument("--trials", type=int, help="override [hfo] trials (or [arena] rounds)")
+    parser.add_argument("--seed", type=int, help="override [hfo] seed (or [arena] seed)")
     parser.add_argument("--results", metavar="FILE", help="append one JSON line per trial as trials end")
     parser.add_argument("--trajectories", metavar="FILE.npz", help="save every trial's trajectory at the end")
     parser.add_argument("--quiet", action="store_true", help="no per-event log lines on stderr")
@@ -82,6 +94,30 @@ def load_session(path: str) -> tuple[HFOConfig, ServerParams, ServeOptions, list
     return config, params, options, names["offense"] + names["defense"], fallback
 
 
+def load_arena_session(path: str) -> tuple[ArenaConfig, ServeOptions, str, str]:
+    """Read an arena serve config: (arena config, serve options, the seat's name, fallback)."""
+    data = load_toml(path)
+    extra = sorted(set(data) & {"hfo", "server"})
+    if extra:
+        raise ConfigError(f"an arena session takes no [{'] or ['.join(extra)}] table")
+    seats = data.get("seats", {})
+    if not isinstance(seats, dict):
+        raise ConfigError("[seats] must be a table")
+    unknown = sorted(set(seats) - {"arena", "fallback"})
+    if unknown:
+        raise ConfigError(f"[seats] unknown option(s) for an arena session: {', '.join(unknown)} (it has one "
+                          "seat: arena = \"remote\" or a policy)")
+    names = [seats.get("arena", "remote"), seats.get("fallback", "noop")]
+    if not all(isinstance(name, str) for name in names):
+        raise ConfigError(f"[seats] arena and fallback must be names (\"remote\", \"noop\" or a policy), got {names}")
+    config = ArenaConfig.from_mapping(data.get("arena", {}))
+    return config, ServeOptions.from_mapping(data.get("serve", {})), names[0], names[1]
+
+
+def _arena_policy(name: str, session: ArenaSession):
+    return arena_teacher(name, session.env) if name in ARENA_TEACHERS else teachers.make(name)
+
+
 def _summary(counts: Counter, cycles: int) -> dict:
     total = sum(counts.values())
     outcomes = {}
@@ -92,15 +128,104 @@ def _summary(counts: Counter, cycles: int) -> dict:
     return {"trials": total, "mean_cycles": cycles / total if total else 0.0, "outcomes": outcomes}
 
 
-def run(args: argparse.Namespace) -> int:
-    config, params, options, names, fallback_name = load_session(args.config)
-    config = config.replace(**{k: v for k, v in (("trials", args.trials), ("seed", args.seed)) if v is not None})
+def _options(args: argparse.Namespace, options: ServeOptions) -> ServeOptions:
     options = options.replace(server=args.server, match=args.match, mode=args.mode, deadline_ms=args.deadline_ms,
                               listen=tuple(args.listen) if args.listen else None,
                               connect=tuple(args.connect) if args.connect else None,
                               zenoh_config=args.zenoh_config)
     if args.connect and not args.listen:
         options = options.replace(listen=())  # a client of a router listens nowhere itself
+    return options
+
+
+def _open(server: MatchServer, options: ServeOptions) -> bool:
+    try:
+        server.open()
+    except Exception as error:  # a taken port, a bad endpoint
+        print(f"touchline serve: cannot open zenoh on {', '.join(options.listen or options.connect)}: {error}",
+              file=sys.stderr)
+        return False
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda number, frame: server.stop(f"server shutdown ({signal.Signals(number).name})"))
+    where = ", ".join(options.listen) if options.listen else "nowhere (connected to " + ", ".join(options.connect) + ")"
+    print(f"touchline serve: listening on {where}; keys {server.keys.base}/...", flush=True)
+    return True
+
+
+def _report_errors(server: MatchServer) -> None:
+    errors = {f"seat {s['seat']}": s["errors"] for s in server.status()["seats"] if s["errors"]}
+    if errors:
+        print(f"refused messages: {json.dumps(errors)}")
+    if server.stop_reason:
+        print(f"touchline serve: stopped early: {server.stop_reason}")
+
+
+def run_arena(args: argparse.Namespace) -> int:
+    """An arena session: one seat, rounds of a navigation task (``[arena]``)."""
+    config, options, name, fallback_name = load_arena_session(args.config)
+    config = dataclasses.replace(config, **{k: v for k, v in (("rounds", args.trials), ("seed", args.seed))
+                                            if v is not None})
+    options = _options(args, options)
+    if args.trajectories or args.live or args.live_save:
+        print("touchline serve: --trajectories and --live are for HFO sessions", file=sys.stderr)
+        return 2
+    session = ArenaSession(config)
+    try:
+        seats = [None if name == "remote" else _arena_policy(name, session)]
+        fallback = {0: _arena_policy(fallback_name, session)} if name == "remote" and fallback_name != "noop" else {}
+    except ValueError as error:
+        print(f"touchline serve: {error}", file=sys.stderr)
+        return 2
+    if not args.quiet:
+        logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s", stream=sys.stderr)
+    counts: Counter = Counter()
+    totals = {"steps": 0, "score": 0}
+    results = open(args.results, "a", encoding="utf-8") if args.results else None
+
+    def on_trial(record: ArenaRecord) -> None:
+        counts[record.outcome] += 1
+        totals["steps"] += record.steps
+        totals["score"] += record.score or 0
+        if results is not None:
+            results.write(json.dumps(record.summary()) + "\n")
+            results.flush()
+
+    server = MatchServer(session, seats, options=options, fallback=fallback, on_trial=on_trial, keep_records=False)
+    gc.collect()
+    gc.freeze()
+    if not _open(server, options):
+        return 1
+    layout = "x".join(str(n) for n in session.shape)
+    print(f"touchline serve: ready: arena {config.task} {config.env_kwargs() or ''}, {config.rounds} rounds, seed "
+          f"{config.seed}, {options.mode} mode, {layout} uint8 frames; remote seats: "
+          f"{'arena 1' if name == 'remote' else 'none'}", flush=True)
+    started = time.perf_counter()
+    try:
+        server.run()
+    finally:
+        server.close()
+        if results is not None:
+            results.close()
+    elapsed = time.perf_counter() - started
+    played = server.trials_played
+    print(f"arena {config.task}, {played} rounds, seed {config.seed} ({elapsed:.1f} s, "
+          f"{totals['steps'] / max(elapsed, 1e-9):.0f} steps/s), {name}")
+    for outcome in (SUCCESS, FAILURE, TIMEOUT):
+        low, high = wilson_interval(counts[outcome], played)
+        print(f"  {outcome:<8} {counts[outcome]:>5}  {100 * counts[outcome] / max(played, 1):6.2f}% "
+              f"[{100 * low:5.1f}, {100 * high:5.1f}]")
+    print(f"  mean steps {totals['steps'] / max(played, 1):.1f}"
+          + (f", mean score {totals['score'] / max(played, 1):.2f}" if config.task.endswith("Disks-v0") else ""))
+    _report_errors(server)
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    if "arena" in load_toml(args.config):
+        return run_arena(args)
+    config, params, options, names, fallback_name = load_session(args.config)
+    config = config.replace(**{k: v for k, v in (("trials", args.trials), ("seed", args.seed)) if v is not None})
+    options = _options(args, options)
     try:
         seats = [None if name == "remote" else teachers.make(name) for name in names]
         fallback = {i: teachers.make(fallback_name) for i, name in enumerate(names)
@@ -139,19 +264,11 @@ def run(args: argparse.Namespace) -> int:
     # waits). Before opening: no agent can be waiting for the collection itself.
     gc.collect()
     gc.freeze()
-    try:
-        server.open()
-    except Exception as error:  # a taken port, a bad endpoint
-        print(f"touchline serve: cannot open zenoh on {', '.join(options.listen or options.connect)}: {error}",
-              file=sys.stderr)
+    if not _open(server, options):
         if live is not None:
             live.close()
         return 1
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda number, frame: server.stop(f"server shutdown ({signal.Signals(number).name})"))
     remote = [f"{s.team} {s.unum}{' (goalie)' if s.goalie else ''}" for s in server.remote_seats]
-    where = ", ".join(options.listen) if options.listen else "nowhere (connected to " + ", ".join(options.connect) + ")"
-    print(f"touchline serve: listening on {where}; keys {server.keys.base}/...", flush=True)
     print(f"touchline serve: ready: HFO {config.offense}v{config.defense}, {config.trials} trials, seed {config.seed}, "
           f"{options.mode} mode; remote seats: {', '.join(remote) or 'none'}", flush=True)
     started = time.perf_counter()
@@ -170,11 +287,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"HFO {config.offense}v{config.defense}, {server.trials_played} trials, seed {config.seed} "
           f"({elapsed:.1f} s, {totals['cycles'] / max(elapsed, 1e-9):.0f} cycles/s)")
     print(format_table([(label, _summary(counts, totals["cycles"]))]))
-    errors = {f"seat {s['seat']}": s["errors"] for s in server.status()["seats"] if s["errors"]}
-    if errors:
-        print(f"refused messages: {json.dumps(errors)}")
     if args.live_save:
         print(f"live recording: {args.live_save}")
-    if server.stop_reason:
-        print(f"touchline serve: stopped early: {server.stop_reason}")
+    _report_errors(server)
     return 0

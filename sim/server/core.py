@@ -1,50 +1,14 @@
-"""The match server: HFO trials whose seats are local policies or network agents over Eclipse Zenoh.
-
-A ``MatchServer`` steps an ``HFOGame`` exactly as ``sim.hfo.run_trials`` does (trial ``i`` seeded
-``trial_seed(config.seed, i)``, every policy reset with ``seed = trial_seed + seat_index``), so a
-session whose remote agents run the same policies gives the same outcomes and trajectories as an
-in-process run. The wire protocol (keys, JSON messages, the join handshake, errors, deadlines) is
-documented in docs/PROTOCOL.md; this docstring documents the Python API.
-
-Python API (for the league and for tests)::
-
-    from sim.hfo import HFOConfig
-    from sim.server import MatchServer, ServeOptions
-    import teachers
-
-    config = HFOConfig(offense=1, defense=1, trials=20, seed=7)
-    seats = [None, teachers.make("goalie")]       # None: a remote seat, a policy: a local seat
-    options = ServeOptions(server="lab", match="m1", listen=("tcp/127.0.0.1:7450",))
-    with MatchServer(config, seats, options=options, record_trajectories=True,
-                     sink=lambda cycle: None, on_trial=print) as server:
-        server.wait_for_seats(timeout=60)        # optional: run() waits for them too
-        records = server.run()                   # list[TrialRecord], as run_trials returns
-
-- ``seats``: one entry per player, offense first then defense (the first defender is the goalie);
-  ``None`` marks a remote seat, anything with ``act``/``reset`` is a local policy called in-process.
-- ``fallback``: ``{seat_index: policy}`` for remote seats whose agent is gone (default: NOOP).
-- ``sink(cycle_record)``: called after every cycle with a dict ``{"trial", "cycle", "status",
-  "events", "actions" (n, 3) array, "late" (seat indices), "ball", "ball_velocity", "players",
-  "player_velocities", "body_angles", "stamina"}`` (arrays are copies: keep them); the live Rerun
-  streamer plugs in here. The same record goes to the monitor key when someone subscribes to it.
-- ``on_trial(record)`` and ``on_event(event_dict)``: called as trials end and agents come and go.
-- ``run(trials=None)`` plays ``config.trials`` (or ``trials``) trials from ``first_trial`` and
-  returns their records (``keep_records=False`` keeps none: for endless sessions). ``stop(reason)``
-  may be called from any thread or a signal handler: the current trial is abandoned, agents are told.
-- ``status()`` returns seats, connection state, per-seat error counts and the current cycle.
-
-Threads: zenoh delivers actions on its own threads; they are validated there (bad input is answered
-on the seat's error key and never reaches the game) and the main thread is woken once a cycle when
-every connected remote seat has acted. Nothing is queried per cycle; publishers are declared once.
+"""The match server's machinery, shared by every kind of session: zenoh keys, the join handshake,
+liveliness, deadlines, input checking and error replies, the cycle loop. What a session plays (HFO
+trials, arena rounds) sits behind ``Session`` (sim/server/hfo_session.py, sim/server/arena_session.py).
+The Python API is documented in ``sim.server``; the wire protocol in docs/PROTOCOL.md.
 """
 
 from __future__ import annotations
 
-import base64
 import hmac
 import json
 import logging
-import math
 import secrets
 import threading
 import time
@@ -55,8 +19,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import zenoh
 
-from sim.actions import NOOP, Action, ActionType, sanitize
-from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord, _safe_act, _Trajectory, trial_seed
+from sim.hfo import HFOConfig
 from sim.params import ConfigError, ServerParams, _from_mapping
 from sim.policy import Policy
 
@@ -64,9 +27,8 @@ PROTOCOL_VERSION = 1
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7450"
 KEY_ROOT = "touchline"
 MODES = ("sync", "realtime")
-OBSERVATION_ENCODINGS = ("json", "f64-base64")
 JOIN_GRACE_S = 10.0  #: a joined agent whose liveliness token has not appeared by then loses the seat
-ACTION_NAMES = {kind.name: int(kind) for kind in ActionType}
+PLAYING = "IN_GAME"  #: the status of every cycle but a trial's (or round's) last, in every kind of session
 ACTION_FIELDS = {"trial", "cycle", "token", "action"}
 
 log = logging.getLogger("touchline.server")
@@ -206,32 +168,73 @@ def _integer(message: dict, name: str) -> int:
     return value
 
 
-def parse_action(value) -> list:
-    """The ``action`` field: ``[type, power, direction]`` (power and direction optional), type an
-    integer 0..5 or its name. Returns ``[type, power, direction]`` with the numbers as sent."""
-    if isinstance(value, (int, str)) and not isinstance(value, bool):
-        value = [value]
-    if not isinstance(value, list) or not 1 <= len(value) <= 3:
-        raise BadMessage("wrong_type", f"'action' must be a list [type, power, direction], got {value!r:.60}")
-    kind = value[0]
-    if isinstance(kind, str):
-        if kind.upper() not in ACTION_NAMES:
-            raise BadMessage("unknown_action", f"unknown action type {kind!r:.40}; known: {', '.join(ACTION_NAMES)}")
-        kind = ACTION_NAMES[kind.upper()]
-    elif isinstance(kind, bool) or not isinstance(kind, int):
-        raise BadMessage("wrong_type", f"action type must be an integer 0..5 or a name, got {kind!r:.40}")
-    elif not 0 <= kind < len(ACTION_NAMES):
-        raise BadMessage("unknown_action", f"unknown action type {kind} (0..5: {' '.join(ACTION_NAMES)})")
-    numbers = [0.0, 0.0]
-    for position, name in ((1, "power"), (2, "direction")):
-        if len(value) > position:
-            number = value[position]
-            if isinstance(number, bool) or not isinstance(number, (int, float)):
-                raise BadMessage("wrong_type", f"{name} must be a number, got {number!r:.40}")
-            if not math.isfinite(number):
-                raise BadMessage("not_finite", f"{name} must be finite, got {number}")
-            numbers[position - 1] = float(number)
-    return [kind, numbers[0], numbers[1]]
+# -- what a server serves ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SeatInfo:
+    """Who a seat plays, as the join reply and the status say it."""
+
+    team: str
+    unum: int
+    goalie: bool = False
+
+
+class Session:
+    """The game behind a ``MatchServer``: everything the server does not share between HFO trials
+    and arena rounds. The server owns seats, tokens, liveliness, deadlines and error replies; a
+    session owns the game, how an observation goes on the wire, what an action is and what a trial
+    (round) leaves behind. Subclasses: ``HFOSession``, ``ArenaSession``."""
+
+    kind = "session"  #: "hfo" or "arena": the join reply's ``kind``
+    seats: Sequence[SeatInfo] = ()
+    teams: tuple[str, ...] = ()  #: what a join request may name as its team
+    trials = 0  #: trials (rounds) ``run()`` plays by default
+    #: what a seat without an action plays; ``None``: the cycle is not played but sent again
+    idle_action: object = None
+    idle_name = "nothing"  #: ``idle_action`` in error replies and events
+
+    def encoding(self, requested) -> tuple[str, bool]:
+        """The observation encoding granted for a join request's ``observation_encoding`` (raise
+        ``BadMessage`` to refuse it), and whether the seat's observations are binary."""
+        raise NotImplementedError
+
+    def join_fields(self, index: int) -> dict:
+        """The session's part of the join reply for seat ``index``: at least ``observation`` (the
+        layout) and ``actions``."""
+        raise NotImplementedError
+
+    def begin(self, trial: int) -> tuple[int, list]:
+        """Start trial ``trial``: its seed and every seat's first observation."""
+        raise NotImplementedError
+
+    def reset_policy(self, policy: Policy, index: int, seed: int) -> None:
+        """Reset a local (or fallback) policy of seat ``index`` for the trial seeded ``seed``."""
+        raise NotImplementedError
+
+    def act(self, policy: Policy, observation) -> object:
+        """A local policy's action, as ``step`` takes it."""
+        raise NotImplementedError
+
+    def parse_action(self, value) -> object:
+        """A network action message's ``action`` field, as ``step`` takes it; ``BadMessage`` if invalid."""
+        raise NotImplementedError
+
+    def step(self, actions: list) -> tuple[list, str, object]:
+        """Play one cycle: the observations after it, the status (``PLAYING`` or the outcome's name)
+        and the cycle's events (for the sink and the monitor)."""
+        raise NotImplementedError
+
+    def publish(self, seat: _Seat, head: str, seed: int, observation) -> None:
+        """Put one observation message on ``seat.publisher_obs``. ``head`` is the message's start,
+        ``{"type":"obs","trial":T,"cycle":C,"status":"S","seed":`` (the seed is the session's to add)."""
+        raise NotImplementedError
+
+    def record(self, trial: int, seed: int):
+        """What the trial that just ended leaves: an object with ``summary() -> dict``."""
+        raise NotImplementedError
+
+    def cycle_record(self, trial: int, cycle: int, status: str, events, actions: list, late: list[int]) -> dict:
+        """The sink's and the monitor's record of the cycle just played (arrays as numpy arrays)."""
+        raise NotImplementedError
 
 
 # -- seats ------------------------------------------------------------------------------------------
@@ -256,7 +259,7 @@ class _Seat:
     flood_reported: bool = False
     publisher_obs: object = None
     publisher_error: object = None
-    binary: bool = False  #: observations as base64 float64 ("f64-base64") instead of JSON numbers
+    binary: bool = False  #: the session sends this seat's observations in its binary encoding
 
     @property
     def remote(self) -> bool:
@@ -264,18 +267,18 @@ class _Seat:
 
 
 class MatchServer:
-    """An HFO session served over zenoh; see the module docstring for the API."""
+    """A session served over zenoh (HFO trials or arena rounds); see ``sim.server`` for the API."""
 
     def __init__(
         self,
-        config: HFOConfig,
+        config: HFOConfig | Session,
         seats: Sequence[Policy | None],
         *,
         params: ServerParams | None = None,
         options: ServeOptions | None = None,
         fallback: dict[int, Policy] | None = None,
         sink: Callable[[dict], None] | None = None,
-        on_trial: Callable[[TrialRecord], None] | None = None,
+        on_trial: Callable[[object], None] | None = None,
         on_event: Callable[[dict], None] | None = None,
         record_trajectories: bool = False,
         timing: bool = False,
@@ -283,16 +286,27 @@ class MatchServer:
         first_trial: int = 0,
         session: zenoh.Session | None = None,
     ):
-        if len(seats) != config.num_players:
-            raise ConfigError(f"{config.offense}v{config.defense} needs {config.num_players} seats, got {len(seats)}")
-        self.config = config
+        if isinstance(config, HFOConfig):
+            from sim.server.hfo_session import HFOSession
+
+            if len(seats) != config.num_players:
+                raise ConfigError(f"{config.offense}v{config.defense} needs {config.num_players} seats, "
+                                  f"got {len(seats)}")
+            session_ = HFOSession(config, params, record_trajectories=record_trajectories)
+            self.config = config
+        else:
+            session_ = config
+            self.config = getattr(session_, "config", None)
+            if len(seats) != len(session_.seats):
+                raise ConfigError(f"this {session_.kind} session has {len(session_.seats)} seat(s), got {len(seats)}")
+        self.session = session_
+        self.game = getattr(session_, "game", None)  #: the HFOGame of an HFO session
         self.options = options or ServeOptions()
-        self.game = HFOGame(config, params)
         self.keys = Keys(self.options.server, self.options.match)
         self.sink, self.on_trial, self.on_event = sink, on_trial, on_event
         self.record_trajectories, self.keep_records, self.first_trial = record_trajectories, keep_records, first_trial
-        self.seats = [_Seat(i, spec.team, spec.unum, spec.goalie, policy)
-                      for i, (spec, policy) in enumerate(zip(self.game.specs, seats, strict=True))]
+        self.seats = [_Seat(i, info.team, info.unum, info.goalie, policy)
+                      for i, (info, policy) in enumerate(zip(session_.seats, seats, strict=True))]
         for index, policy in (fallback or {}).items():
             self.seats[index].fallback = policy
         self.remote_seats = [seat for seat in self.seats if seat.remote]
@@ -304,7 +318,7 @@ class MatchServer:
         self._stop_reason: str | None = None
         self._open_cycle: tuple[int, int] | None = None  # (trial, cycle) whose actions are accepted
         self._last_cycle: tuple[int, int] = (-1, -1)
-        self._actions: list = [None] * config.num_players
+        self._actions: list = [None] * len(self.seats)
         self._awaited: set[int] = set()  # connected remote seats that have not acted this cycle
         self._watchers = False  # somebody subscribes to the monitor key
         self._declared: list = []
@@ -408,12 +422,11 @@ class MatchServer:
                              f"for {version!r}")
         team, role, unum, token = (request.get(k) for k in ("team", "role", "unum", "token"))
         name = str(request.get("name", ""))[:64]
-        encoding = request.get("observation_encoding", "json")
-        if encoding not in OBSERVATION_ENCODINGS:
-            raise BadMessage("wrong_schema", f"observation_encoding must be one of {OBSERVATION_ENCODINGS}, "
-                             f"got {encoding!r:.40}")
-        if team not in (None, "offense", "defense"):
-            raise BadMessage("wrong_schema", f"team must be 'offense' or 'defense', got {team!r:.40}")
+        session = self.session
+        encoding, binary = session.encoding(request.get("observation_encoding"))
+        if team not in (None, *session.teams):
+            raise BadMessage("wrong_schema", f"team must be {' or '.join(map(repr, session.teams))} in this "
+                             f"{session.kind} session, got {team!r:.40}")
         if role not in (None, "player", "goalie", "any"):
             raise BadMessage("wrong_schema", f"role must be 'player', 'goalie' or 'any', got {role!r:.40}")
         if unum is not None and (isinstance(unum, bool) or not isinstance(unum, int)):
@@ -445,22 +458,19 @@ class MatchServer:
             seat.presence = secrets.token_hex(8)
             seat.taken, seat.rejoin, seat.joined_at = True, rejoin, time.monotonic()
             seat.name = name or seat.name
-            seat.binary = encoding == "f64-base64"
-        spec = self.game.specs[seat.index]
+            seat.binary = binary
         keys = self.keys
         return {
-            "protocol": PROTOCOL_VERSION, "seat": seat.index, "team": seat.team,
+            "protocol": PROTOCOL_VERSION, "kind": session.kind, "seat": seat.index, "team": seat.team,
             "side": "left" if seat.team == "offense" else "right", "unum": seat.unum, "goalie": seat.goalie,
             "token": seat.token, "rejoined": rejoin,
             "liveliness": keys.agent_alive(seat.index, seat.presence),
             "keys": {"observation": keys.observation(seat.index), "action": keys.action(seat.index),
                      "error": keys.error(seat.index), "events": keys.events, "monitor": keys.monitor,
                      "server_alive": keys.server_alive},
-            "observation": {"features": spec.features, "size": spec.observation_size,
-                            "teammates": spec.teammates, "opponents": spec.opponents},
-            "actions": ACTION_NAMES,
+            **session.join_fields(seat.index),
             "mode": self.options.mode, "deadline_ms": self.options.deadline_ms, "cycle_ms": self.options.cycle_ms,
-            "trials": self.config.trials, "max_message_bytes": self.options.max_message_bytes,
+            "trials": session.trials, "max_message_bytes": self.options.max_message_bytes,
             "trial": self.trial, "cycle": self.cycle, "observation_encoding": encoding,
         }
 
@@ -492,7 +502,7 @@ class MatchServer:
                 self._awaited.discard(seat.index)
                 if not self._awaited:
                     self._acted.set()
-        fallback = "fallback policy" if seat.fallback is not None else "NOOP"
+        fallback = "fallback policy" if seat.fallback is not None else self.session.idle_name
         self._emit({"event": "left", "seat": seat.index, "team": seat.team, "unum": seat.unum,
                     "trial": self.trial, "cycle": self.cycle, "plays": fallback})
         self._seats_changed.set()
@@ -577,7 +587,7 @@ class MatchServer:
             raise BadMessage("wrong_schema", "an action message has exactly the fields action, cycle, token, "
                              f"trial; missing: {sorted(missing) or 'none'}, unknown: {sorted(unknown) or 'none'}")
         when = (_integer(message, "trial"), _integer(message, "cycle"))
-        action = Action(*parse_action(message["action"]))  # an Action takes sanitize's fast path
+        action = self.session.parse_action(message["action"])
         with self._lock:
             current = self._open_cycle
             if current is None or when != current:
@@ -613,12 +623,12 @@ class MatchServer:
                                              "cycle": cycle, "count": seat.errors.get(code, 0)}))
 
     # -- the match loop --------------------------------------------------------------------------
-    def run(self, trials: int | None = None, *, end_match: bool = True) -> list[TrialRecord]:
+    def run(self, trials: int | None = None, *, end_match: bool = True) -> list:
         """Wait for the remote seats, play the trials, tell the agents the match is over (unless
         ``end_match=False``: more ``run`` calls follow, e.g. with another ``first_trial``)."""
         if self._session is None:
             self.open()
-        count = self.config.trials if trials is None else trials
+        count = self.session.trials if trials is None else trials
         records = []
         reason = "match over"
         finished = False
@@ -659,48 +669,40 @@ class MatchServer:
             self._seats_changed.clear()
             self._seats_changed.wait(max(0.0, min(0.1, end - time.monotonic())))
 
-    def _play_trial(self, trial: int) -> TrialRecord | None:
-        game, seats = self.game, self.seats
-        seed = trial_seed(self.config.seed, trial)
+    def _play_trial(self, trial: int):
+        session, seats = self.session, self.seats
         self.trial, self.cycle = trial, 0
-        observations = game.reset(seed)
-        for seat, spec in zip(seats, game.specs, strict=True):
+        seed, observations = session.begin(trial)
+        for seat in seats:
             for policy in (seat.policy, seat.fallback):
                 if policy is not None:
-                    policy.reset(spec, seed=seed + seat.index)
-        trajectory = _Trajectory(game) if self.record_trajectories else None
-        watch = self.sink is not None or self._watchers
-        status = Outcome.IN_GAME
+                    session.reset_policy(policy, seat.index, seed)
+        status = PLAYING
         cycle = 0
         while True:
             self._publish_observations(trial, cycle, status, seed, observations)
-            if status != Outcome.IN_GAME:
+            if status != PLAYING:
                 break
             actions, late = self._collect(observations)
             if self._stop_reason is not None:
                 return None
+            if actions is None:
+                continue  # a seat without an action in a session that has no idle action: the cycle again
             if self.timing is None:
-                result = game.step(actions)
+                observations, status, events = session.step(actions)
             else:
                 stepped = time.perf_counter()
-                result = game.step(actions)
+                observations, status, events = session.step(actions)
                 self.timing["step"] += time.perf_counter() - stepped
                 self.timing["cycles"] += 1
-            observations, status = result.observations, result.status
             cycle += 1
             self.cycle = cycle
-            if trajectory is not None:
-                trajectory.add(game, actions)
-            watch = self.sink is not None or self._watchers
-            if watch:
-                self._cycle_record(trial, cycle, status, result.events, actions, late)
-        record = game.record(trial, seed)
-        if trajectory is not None:
-            record.trajectory = trajectory.arrays()
-        return record
+            if self.sink is not None or self._watchers:
+                self._cycle_record(trial, cycle, status, events, actions, late)
+        return session.record(trial, seed)
 
-    def _publish_observations(self, trial: int, cycle: int, status: Outcome, seed: int, observations) -> None:
-        playing = status == Outcome.IN_GAME
+    def _publish_observations(self, trial: int, cycle: int, status: str, seed: int, observations) -> None:
+        playing = status == PLAYING
         with self._lock:
             self._actions = [None] * len(self.seats)
             self._open_cycle = (trial, cycle) if playing else None
@@ -710,28 +712,27 @@ class MatchServer:
             for seat in self.remote_seats:
                 seat.messages_this_cycle = 0
                 seat.flood_reported = False
-        # formatted by hand: this is the per-cycle hot path (one json.dumps of the vector)
-        head = f'{{"type":"obs","trial":{trial},"cycle":{cycle},"status":"{status.name}","seed":'
+        # formatted by hand: this is the per-cycle hot path
+        head = f'{{"type":"obs","trial":{trial},"cycle":{cycle},"status":"{status}","seed":'
+        publish = self.session.publish
         self._published_at = time.perf_counter()
         for seat in self.remote_seats:
             if seat.connected:
-                vector = observations[seat.index]
-                if seat.binary:  # ~1 us instead of ~60 us for json.dumps of 68 floats
-                    text = base64.b64encode(vector.astype("<f8", copy=False).tobytes()).decode("ascii")
-                    seat.publisher_obs.put(f'{head}{seed + seat.index},"obs_f64":"{text}"}}')
-                else:
-                    seat.publisher_obs.put(f'{head}{seed + seat.index},"obs":{json.dumps(vector.tolist())}}}')
+                publish(seat, head, seed, observations[seat.index])
 
-    def _collect(self, observations) -> tuple[list, list[int]]:
+    def _collect(self, observations) -> tuple[list | None, list[int]]:
         """This cycle's actions: local policies in-process while remote agents think, then the
-        remote seats' actions, waiting until all arrived or the deadline (sync) / the tick (realtime)."""
-        options = self.options
+        remote seats' actions, waiting until all arrived or the deadline (sync) / the tick (realtime).
+        ``None`` instead of the actions when a seat has none and the session has no idle action."""
+        options, session = self.options, self.session
+        idle = session.idle_action
         started = time.monotonic()
         actions: list = [None] * len(self.seats)
         for seat in self.seats:
             if not seat.remote:
-                actions[seat.index] = _safe_act(seat.policy, observations[seat.index])
+                actions[seat.index] = session.act(seat.policy, observations[seat.index])
         if self.remote_seats:
+            self._seats_changed.clear()
             if options.mode == "realtime":
                 end = started + options.cycle_ms / 1000
                 while self._stop_reason is None and (left := end - time.monotonic()) > 0:
@@ -745,29 +746,35 @@ class MatchServer:
             received = self._actions
             self._open_cycle = None
         late = []
+        missing = False
         for seat in self.remote_seats:
             action = received[seat.index]
             if action is None:
                 if not seat.connected:
                     policy = seat.fallback
-                    action = NOOP if policy is None else _safe_act(policy, observations[seat.index])
+                    action = idle if policy is None else session.act(policy, observations[seat.index])
+                    missing = missing or action is None
                 else:
-                    action = NOOP
+                    action = idle
                     late.append(seat.index)
                     seat.late += 1
                     self._count(seat, "late")
+                    played = f"{session.idle_name} was played" if idle is not None else \
+                        "the cycle was not played and its observation is sent again"
                     self._send_error(seat, "late", f"no action for trial {self.trial} cycle {self.cycle} within "
-                                     f"{self._window_ms():g} ms: NOOP was played")
+                                     f"{self._window_ms():g} ms: {played}")
             actions[seat.index] = action
+        if idle is None and (late or missing):
+            if missing:  # nobody to play the seat: wait for its agent to come back, not in a busy loop
+                self._seats_changed.wait(self._window_ms() / 1000)
+            return None, late
         return actions, late
 
     def _window_ms(self) -> float:
         return self.options.cycle_ms if self.options.mode == "realtime" else self.options.deadline_ms
 
     def _cycle_record(self, trial, cycle, status, events, actions, late) -> None:
-        record = {"trial": trial, "cycle": cycle, "status": status.name, "events": events, "late": late,
-                  "actions": np.array([sanitize(a)[0] for a in actions], dtype=np.float64),
-                  **self.game.snapshot()}
+        record = self.session.cycle_record(trial, cycle, status, events, actions, late)
         if self.sink is not None:
             self.sink(record)
         if self._watchers:
@@ -775,11 +782,11 @@ class MatchServer:
                                           for key, value in record.items()}))
 
 
-def serve(config: HFOConfig, seats: Sequence[Policy | None], **kwargs) -> list[TrialRecord]:
-    """Open a server, play ``config.trials`` trials, close it; keyword arguments go to ``MatchServer``."""
+def serve(config: HFOConfig | Session, seats: Sequence[Policy | None], **kwargs) -> list:
+    """Open a server, play the session's trials (rounds), close it; keyword arguments go to ``MatchServer``."""
     with MatchServer(config, seats, **kwargs) as server:
         return server.run()
 
 
-__all__ = ["DEFAULT_ENDPOINT", "PROTOCOL_VERSION", "BadMessage", "Keys", "MatchServer", "ServeOptions",
-           "decode_json", "parse_action", "serve", "zenoh_config"]
+__all__ = ["DEFAULT_ENDPOINT", "PLAYING", "PROTOCOL_VERSION", "BadMessage", "Keys", "MatchServer", "SeatInfo",
+           "ServeOptions", "Session", "decode_json", "serve", "zenoh_config"]
