@@ -46,5 +46,6 @@ class Policy:
     def act_batch(self, observations: np.ndarray, starts: np.ndarray) -> np.ndarray:
         """Actions for many independent trials at once: ``observations`` is (n, size), ``starts``
         marks the trials whose first cycle this is. Returns an (n, 3) array of
-        ``(type, power, direction)``. The default suits stateless policies only."""
+        ``(type, power, direction)`` for HFO seats (an (n,) array of ints for arena policies).
+        The default loops over ``act`` and so suits stateless policies only."""
         return np.array([self.act(observation) for observation in observations], dtype=np.float64)
