@@ -6,27 +6,14 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from tqdm import tqdm
 
-import teachers
 from agents.hfo.evaluate import compare, evaluate, format_comparisons
-from agents.hfo.policy import load_policy
+from league.policies import resolve_policy
 from league.stats import format_table
 from sim.hfo import HFOConfig
 from sim.params import ConfigError
-from sim.policy import Policy
-
-
-def resolve_policy(name: str) -> Policy:
-    """A checkpoint path (an existing file or ``*.pt``) or a built-in/``module:Class`` policy name."""
-    if name.endswith(".pt") or Path(name).is_file():
-        return load_policy(name)
-    try:
-        return teachers.make(name)
-    except ValueError as error:
-        raise ConfigError(f"{error} (or give a checkpoint file)") from error
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -11,14 +11,15 @@ import signal
 import sys
 from pathlib import Path
 
-import teachers
 from agents.client import ARENA_TEACHERS, ArenaMirror, Client, JoinError, MirrorDiverged, arena_teacher
+from league.policies import resolve_policy
+from sim.params import ConfigError
 from sim.server import DEFAULT_ENDPOINT
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", required=True, help="built-in name (teacher, goalie, ...; arenas: "
-                        f"{', '.join(ARENA_TEACHERS)}) or module:Class")
+                        f"{', '.join(ARENA_TEACHERS)}), module:Class, or a checkpoint file (.pt)")
     parser.add_argument("--connect", action="append", metavar="ENDPOINT",
                         help=f"the server's (or a router's) zenoh endpoint (default {DEFAULT_ENDPOINT})")
     parser.add_argument("--team", choices=("offense", "defense", "base_left", "base_right"),
@@ -41,8 +42,8 @@ def _interrupt(signum, frame):
 
 def run(args: argparse.Namespace) -> int:
     try:
-        policy = None if args.policy in ARENA_TEACHERS else teachers.make(args.policy)
-    except ValueError as error:
+        policy = None if args.policy in ARENA_TEACHERS else resolve_policy(args.policy)
+    except (ConfigError, ValueError) as error:
         print(f"touchline play: {error}", file=sys.stderr)
         return 2
     token_path = Path(args.token_file) if args.token_file else None

@@ -33,10 +33,10 @@ from collections import Counter
 
 import numpy as np
 
-import teachers
 from agents.client import ARENA_TEACHERS, arena_teacher
-from league.stats import format_table, wilson_interval
-from sim.hfo import OUTCOMES, HFOConfig, TrialRecord
+from league.policies import resolve_policy
+from league.stats import format_table, summarize_counts, wilson_interval
+from sim.hfo import HFOConfig, TrialRecord
 from sim.params import ConfigError, ServerParams, load_toml
 from sim.server import ArenaConfig, ArenaRecord, ArenaSession, MatchServer, ServeOptions
 from sim.server.arena_session import FAILURE, SUCCESS, TIMEOUT
@@ -115,17 +115,7 @@ def load_arena_session(path: str) -> tuple[ArenaConfig, ServeOptions, str, str]:
 
 
 def _arena_policy(name: str, session: ArenaSession):
-    return arena_teacher(name, session.env) if name in ARENA_TEACHERS else teachers.make(name)
-
-
-def _summary(counts: Counter, cycles: int) -> dict:
-    total = sum(counts.values())
-    outcomes = {}
-    for outcome in OUTCOMES:
-        low, high = wilson_interval(counts[outcome.name], total)
-        outcomes[outcome.name] = {"count": counts[outcome.name], "rate": counts[outcome.name] / total if total else 0.0,
-                                  "ci95": [low, high]}
-    return {"trials": total, "mean_cycles": cycles / total if total else 0.0, "outcomes": outcomes}
+    return arena_teacher(name, session.env) if name in ARENA_TEACHERS else resolve_policy(name)
 
 
 def _options(args: argparse.Namespace, options: ServeOptions) -> ServeOptions:
@@ -227,8 +217,8 @@ def run(args: argparse.Namespace) -> int:
     config = config.replace(**{k: v for k, v in (("trials", args.trials), ("seed", args.seed)) if v is not None})
     options = _options(args, options)
     try:
-        seats = [None if name == "remote" else teachers.make(name) for name in names]
-        fallback = {i: teachers.make(fallback_name) for i, name in enumerate(names)
+        seats = [None if name == "remote" else resolve_policy(name) for name in names]
+        fallback = {i: resolve_policy(fallback_name) for i, name in enumerate(names)
                     if name == "remote" and fallback_name != "noop"}
     except ValueError as error:
         print(f"touchline serve: {error}", file=sys.stderr)
@@ -286,7 +276,7 @@ def run(args: argparse.Namespace) -> int:
     label = "+".join(names)
     print(f"HFO {config.offense}v{config.defense}, {server.trials_played} trials, seed {config.seed} "
           f"({elapsed:.1f} s, {totals['cycles'] / max(elapsed, 1e-9):.0f} cycles/s)")
-    print(format_table([(label, _summary(counts, totals["cycles"]))]))
+    print(format_table([(label, summarize_counts(counts, totals["cycles"]))]))
     if args.live_save:
         print(f"live recording: {args.live_save}")
     _report_errors(server)
