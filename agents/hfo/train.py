@@ -258,7 +258,9 @@ def train(
     validation_batches = Batches(cfg, validation_set, encoding, validation=True)
     started = time.perf_counter() - spent
     stopped = "max_epochs"
-    bar = tqdm(total=cfg.max_epochs, initial=epoch, desc=cfg.name, unit="epoch", disable=not progress, leave=False)
+    # disable=None: no bar when stderr is not a terminal (logs, CI), where every refresh would be a line
+    bar = tqdm(total=cfg.max_epochs, initial=epoch, desc=cfg.name, unit="epoch", disable=not progress or None,
+               leave=False)
     while epoch < cfg.max_epochs:
         if bad_epochs >= cfg.patience:
             stopped = "early_stopping"
