@@ -168,6 +168,7 @@ class HFOGame:
         self.defense_holding = 0
         self.invalid_actions = [0] * config.num_players
         self.last_invalid: list[str | None] = [None] * config.num_players
+        self.last_commands = np.zeros((config.num_players, 3))  #: what each seat executed last cycle
 
     # -- trial placement --------------------------------------------------------------------------
     def reset(self, seed: int) -> list[np.ndarray]:
@@ -232,6 +233,7 @@ class HFOGame:
 
     def step_commands(self, commands: np.ndarray) -> StepResult:
         """``step`` for an already sanitized (n, 3) command array."""
+        self.last_commands = commands
         world = self.world
         previous_ball = world.position[0].copy()
         world.step(commands, None if self.config.deterministic else self.rng)
@@ -346,12 +348,13 @@ def run_trials(
     return records
 
 
-def _safe_act(policy: Policy, observation: np.ndarray) -> Action:
-    """A policy that raises plays a NOOP this cycle (counted by the caller as an invalid action)."""
+def _safe_act(policy: Policy, observation: np.ndarray) -> Action | Exception:
+    """A policy that raises hands its exception on: ``sanitize`` turns it into a NOOP with the reason,
+    counted as an invalid action, and the trial goes on."""
     try:
         return policy.act(observation)
     except Exception as error:  # a broken policy must not stop the match
-        return ("policy error", str(error))  # type: ignore[return-value]
+        return error
 
 
 class _Trajectory:
@@ -361,7 +364,7 @@ class _Trajectory:
 
     def add(self, game: HFOGame, actions) -> None:
         self.frames.append(game.snapshot())
-        self.actions.append(np.array([sanitize(a)[0] for a in actions], dtype=np.float64))
+        self.actions.append(game.last_commands.copy())
 
     def arrays(self) -> dict:
         keys = self.frames[0].keys()

@@ -136,7 +136,11 @@ def test_a_policy_that_raises_plays_noop():
             raise RuntimeError("boom")
 
     records = run_trials(HFOConfig(trials=2), [Broken(), teachers.make("goalie")])
-    assert all(r.invalid_actions > 0 for r in records)
+    assert all(r.invalid_actions == r.cycles for r in records)
+    game = HFOGame(HFOConfig())
+    game.reset(0)
+    game.step([RuntimeError("boom"), NOOP])
+    assert game.last_invalid[0] == "the policy raised RuntimeError: boom"
 
 
 @pytest.mark.parametrize("change", [{"offense": 0}, {"defense": 12}, {"ball_x_min": 0.5, "ball_x_max": 0.1},
