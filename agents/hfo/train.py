@@ -261,6 +261,13 @@ def train(
     # disable=None: no bar when stderr is not a terminal (logs, CI), where every refresh would be a line
     bar = tqdm(total=cfg.max_epochs, initial=epoch, desc=cfg.name, unit="epoch", disable=not progress or None,
                leave=False)
+    def save(seconds: float) -> None:
+        """The checkpoint as training stands now (read at call time: after every epoch, at the end)."""
+        if out is not None:
+            progress = dict(epoch=epoch, best=best, best_epoch=best_epoch, bad_epochs=bad_epochs, history=history,
+                            seconds=seconds)
+            _save(out, header, best_weights, model, optimizer, scheduler, progress)
+
     while epoch < cfg.max_epochs:
         if bad_epochs >= cfg.patience:
             stopped = "early_stopping"
@@ -296,23 +303,7 @@ def train(
             bad_epochs += 1
         bar.update(1)
         bar.set_postfix(train=f"{train_loss:.4f}", val=f"{validation_loss:.4f}", best=best_epoch)
-        if out is not None:
-            _save(
-                out,
-                header,
-                best_weights,
-                model,
-                optimizer,
-                scheduler,
-                dict(
-                    epoch=epoch,
-                    best=best,
-                    best_epoch=best_epoch,
-                    bad_epochs=bad_epochs,
-                    history=history,
-                    seconds=time.perf_counter() - started,
-                ),
-            )
+        save(time.perf_counter() - started)
     bar.close()
     seconds = time.perf_counter() - started
     model.load_state_dict(best_weights)
@@ -326,18 +317,7 @@ def train(
         "train_samples": len(training_set),
         "validation_samples": len(validation_set),
     }
-    if out is not None:
-        _save(
-            out,
-            header,
-            best_weights,
-            model,
-            optimizer,
-            scheduler,
-            dict(
-                epoch=epoch, best=best, best_epoch=best_epoch, bad_epochs=bad_epochs, history=history, seconds=seconds
-            ),
-        )
+    save(seconds)
     return TrainResult(model, encoding, header, epoch, best_epoch, best, seconds, stopped, history)
 
 
