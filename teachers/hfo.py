@@ -243,6 +243,8 @@ class Defender(Policy):
     and the goal."""
 
     name = "defender"
+    #: ball speed per unit of kick power when trapping (kick_power_rate, less a typical position loss)
+    trap_rate = 0.027 * 0.8
 
     def act(self, observation):
         view = View(observation, self.spec)
@@ -250,8 +252,14 @@ class Defender(Policy):
             return Turn(60.0)
         me, ball = view.position, view.ball
         if view.kickable:
-            # clear the ball away from the goal
-            return Kick(100.0, view.direction_to(np.array([GOAL_X, float(np.sign(me[1]) or 1.0) * 30.0])))
+            # HFO counts a defender's possession of two cycles as a capture: trap the ball (a kick
+            # against its velocity) instead of clearing it out of the half
+            velocity = view.ball_velocity
+            speed = _length(velocity)
+            if speed < 0.05:
+                return Turn(0.0)
+            against = normalize_angle(math.degrees(math.atan2(-velocity[1], -velocity[0])) - view.body)
+            return Kick(min(100.0, speed / self.trap_rate), against)
         mates = view.players("teammates")
         my_gap = _length(ball - me)
         nearest = all(_length(ball - m) > my_gap for m in mates)

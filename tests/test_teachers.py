@@ -75,3 +75,25 @@ def test_teachers_decide_from_the_observation_alone():
     observation[0:2] = 1
     observation[50] = -1  # no ball known: it looks around instead of guessing
     assert policy.act(observation).type == ActionType.TURN
+
+
+def test_a_defender_on_the_ball_traps_it_for_the_capture():
+    """HFO captures after two cycles of defense possession: a defender that cleared the ball instead
+    would turn its tackles into OUT_OF_BOUNDS."""
+    from sim.hfo import HFOGame
+    from tests.conftest import place
+
+    game = HFOGame(HFOConfig(offense=1, defense=2, deterministic=True))
+    game.reset(0)
+    place(game, ball=(40.0, 10.0), players=[(20.0, -20.0), (52.5, 0.0), (40.8, 10.0)],
+          angles=[0.0, 180.0, 180.0], ball_velocity=(0.8, 0.3))
+    policies = [teachers.make("teacher"), teachers.make("goalie"), teachers.make("defender")]
+    for policy, spec in zip(policies, game.specs, strict=True):
+        policy.reset(spec, seed=0)
+    observations = game.observations()
+    for _ in range(5):
+        result = game.step([p.act(o) for p, o in zip(policies, observations, strict=True)])
+        observations = result.observations
+        if result.status != Outcome.IN_GAME:
+            break
+    assert result.status == Outcome.CAPTURED_BY_DEFENSE
