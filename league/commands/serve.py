@@ -150,6 +150,31 @@ def _report_errors(server: MatchServer) -> None:
         print(f"touchline serve: stopped early: {server.stop_reason}")
 
 
+def _serve(server: MatchServer, options, closers: list, ready: str) -> float | None:
+    """Open the server, say it is ready, run every trial, close it and ``closers`` (None entries are
+    skipped). Returns the seconds it ran, or None when it could not open."""
+    # what exists now (modules, the game) lives as long as the process: frozen out of the collector, a
+    # full collection no longer walks ~10^5 objects in the middle of a cycle (tens of ms, every agent
+    # waits). Before opening: no agent can be waiting for the collection itself.
+    gc.collect()
+    gc.freeze()
+    if not _open(server, options):
+        for closer in closers:
+            if closer is not None:
+                closer.close()
+        return None
+    print(f"touchline serve: ready: {ready}", flush=True)
+    started = time.perf_counter()
+    try:
+        server.run()
+    finally:
+        server.close()
+        for closer in closers:
+            if closer is not None:
+                closer.close()
+    return time.perf_counter() - started
+
+
 def run_arena(args: argparse.Namespace) -> int:
     """An arena session: one seat, rounds of a navigation task (``[arena]``)."""
     config, options, name, fallback_name = load_arena_session(args.config)
@@ -181,22 +206,13 @@ def run_arena(args: argparse.Namespace) -> int:
             results.flush()
 
     server = MatchServer(session, seats, options=options, fallback=fallback, on_trial=on_trial, keep_records=False)
-    gc.collect()
-    gc.freeze()
-    if not _open(server, options):
-        return 1
     layout = "x".join(str(n) for n in session.shape)
-    print(f"touchline serve: ready: arena {config.task} {config.env_kwargs() or ''}, {config.rounds} rounds, seed "
-          f"{config.seed}, {options.mode} mode, {layout} uint8 frames; remote seats: "
-          f"{'arena 1' if name == 'remote' else 'none'}", flush=True)
-    started = time.perf_counter()
-    try:
-        server.run()
-    finally:
-        server.close()
-        if results is not None:
-            results.close()
-    elapsed = time.perf_counter() - started
+    elapsed = _serve(server, options, [results],
+                     f"arena {config.task} {config.env_kwargs() or ''}, {config.rounds} rounds, seed {config.seed}, "
+                     f"{options.mode} mode, {layout} uint8 frames; remote seats: "
+                     f"{'arena 1' if name == 'remote' else 'none'}")
+    if elapsed is None:
+        return 1
     played = server.trials_played
     print(f"arena {config.task}, {played} rounds, seed {config.seed} ({elapsed:.1f} s, "
           f"{totals['steps'] / max(elapsed, 1e-9):.0f} steps/s), {name}")
@@ -249,28 +265,12 @@ def run(args: argparse.Namespace) -> int:
                           title=f"touchline serve {options.server}/{options.match}")
     server = MatchServer(config, seats, params=params, options=options, fallback=fallback, on_trial=on_trial,
                          record_trajectories=bool(args.trajectories), keep_records=False, sink=live)
-    # what exists now (modules, the game) lives as long as the process: frozen out of the collector, a
-    # full collection no longer walks ~10^5 objects in the middle of a cycle (tens of ms, every agent
-    # waits). Before opening: no agent can be waiting for the collection itself.
-    gc.collect()
-    gc.freeze()
-    if not _open(server, options):
-        if live is not None:
-            live.close()
-        return 1
     remote = [f"{s.team} {s.unum}{' (goalie)' if s.goalie else ''}" for s in server.remote_seats]
-    print(f"touchline serve: ready: HFO {config.offense}v{config.defense}, {config.trials} trials, seed {config.seed}, "
-          f"{options.mode} mode; remote seats: {', '.join(remote) or 'none'}", flush=True)
-    started = time.perf_counter()
-    try:
-        server.run()
-    finally:
-        server.close()
-        if results is not None:
-            results.close()
-        if live is not None:
-            live.close()
-    elapsed = time.perf_counter() - started
+    elapsed = _serve(server, options, [results, live],
+                     f"HFO {config.offense}v{config.defense}, {config.trials} trials, seed {config.seed}, "
+                     f"{options.mode} mode; remote seats: {', '.join(remote) or 'none'}")
+    if elapsed is None:
+        return 1
     if args.trajectories:
         np.savez_compressed(args.trajectories, **trajectories)
     label = "+".join(names)
