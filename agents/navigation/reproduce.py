@@ -399,6 +399,13 @@ def write_page(path: Path, cfg: Config, imit: dict, active: dict, dqn: dict, gri
     path.write_text("\n".join(L) + "\n")
 
 
+def _claim(text: str, rows: list[tuple[int, float, float]], a_label: str, b_label: str) -> str:
+    """One claim line: it holds when the first score beats the second on every grid size."""
+    holds = all(a > b for _, a, b in rows)
+    cases = "; ".join(f"{size}x{size}: {a_label} {a} vs {b_label} {b}" for size, a, b in rows)
+    return f"- *{text}*: {'holds' if holds else 'does not hold'} ({cases})."
+
+
 def claims(cfg: Config, imit: dict, active: dict, dqn: dict, grids: dict) -> list[str]:
     out = []
     order = sorted(("flag", "object", "line"), key=lambda t: -imit[t]["agent"]["success"])
@@ -442,30 +449,10 @@ def claims(cfg: Config, imit: dict, active: dict, dqn: dict, grids: dict) -> lis
         if s["plain, epsilon 1.0"] is not None:
             shaping_wins.append((size, s["shaped, epsilon 1.0"]["scores"][-1], s["plain, epsilon 1.0"]["scores"][-1]))
         shaping_low_eps.append((size, s["shaped, epsilon 0.4"]["scores"][-1], s["plain, epsilon 0.4"]["scores"][-1]))
-    holds = all(a > f for _, a, f in adaptive_wins)
-    out.append(
-        "- *The adaptive target update beats every fixed period*: "
-        + ("holds" if holds else "does not hold")
-        + " ("
-        + "; ".join(f"{s}x{s}: adaptive {a} vs best fixed {f}" for s, a, f in adaptive_wins)
-        + ")."
-    )
-    holds = all(a > b for _, a, b in shaping_wins)
-    out.append(
-        "- *Shaping from demonstrations learns faster*: "
-        + ("holds" if holds else "does not hold")
-        + " ("
-        + "; ".join(f"{s}x{s}: shaped {a} vs plain {b}" for s, a, b in shaping_wins)
-        + ")."
-    )
-    holds = all(a > b for _, a, b in shaping_low_eps)
-    out.append(
-        "- *Shaping helps most with little exploration (initial epsilon 0.4)*: "
-        + ("holds" if holds else "does not hold")
-        + " ("
-        + "; ".join(f"{s}x{s}: shaped {a} vs plain {b}" for s, a, b in shaping_low_eps)
-        + ")."
-    )
+    out.append(_claim("The adaptive target update beats every fixed period", adaptive_wins, "adaptive", "best fixed"))
+    out.append(_claim("Shaping from demonstrations learns faster", shaping_wins, "shaped", "plain"))
+    out.append(_claim("Shaping helps most with little exploration (initial epsilon 0.4)", shaping_low_eps, "shaped",
+                      "plain"))
     big = max(grids)
     learned_big = max(r["scores"][-1] for r in grids[big]["runs"].values())
     small = min(grids)
