@@ -26,6 +26,7 @@ from numba import njit
 
 from sim import features as F
 from sim.params import ServerParams
+from sim.world import normalize_angle
 
 _LANDMARKS = np.array([(x, y) for _, x, y in F.LANDMARKS], dtype=np.float64)
 _NEVER = np.iinfo(np.int64).max // 2  # memory age of an object never seen
@@ -250,11 +251,6 @@ def _largest_gap(low: float, high: float, blocked: list[tuple[float, float]]) ->
 
 
 @njit(cache=True)
-def _wrap(degrees):
-    return (degrees + 180.0) % 360.0 - 180.0
-
-
-@njit(cache=True)
 def _look(position, velocity, body_angle, memory_position, memory_velocity, memory_body, memory_age, visible,
           scalars, fullstate):
     n = body_angle.shape[0]
@@ -275,7 +271,7 @@ def _look(position, velocity, body_angle, memory_position, memory_velocity, memo
                 continue
             dx, dy = position[j, 0] - ox, position[j, 1] - oy
             distance = math.sqrt(dx * dx + dy * dy)
-            relative = _wrap(math.degrees(math.atan2(dy, dx)) - body_angle[i])
+            relative = normalize_angle(math.degrees(math.atan2(dy, dx)) - body_angle[i])
             seen = distance <= visible_distance or abs(relative) <= half_view
             visible[i, j] = seen
             if seen:
