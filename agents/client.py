@@ -94,14 +94,32 @@ class Message:
 class Client:
     """One network agent: join a seat, then receive observations and send actions."""
 
-    def __init__(self, connect: Sequence[str] = (DEFAULT_ENDPOINT,), *, server: str = "touchline",
-                 match: str = "match", team: str | None = None, role: str | None = None, unum: int | None = None,
-                 token: str | None = None, name: str = "agent", wait_s: float = 60.0,
-                 on_waiting: Callable[[str], None] | None = None, observation_encoding: str = "f64-base64",
-                 zenoh_config_file: str | None = None):
+    def __init__(
+        self,
+        connect: Sequence[str] = (DEFAULT_ENDPOINT,),
+        *,
+        server: str = "touchline",
+        match: str = "match",
+        team: str | None = None,
+        role: str | None = None,
+        unum: int | None = None,
+        token: str | None = None,
+        name: str = "agent",
+        wait_s: float = 60.0,
+        on_waiting: Callable[[str], None] | None = None,
+        observation_encoding: str = "f64-base64",
+        zenoh_config_file: str | None = None,
+    ):
         self.connect, self.keys = tuple(connect), Keys(server, match)
-        self.request = {"protocol": PROTOCOL_VERSION, "team": team, "role": role, "unum": unum, "token": token,
-                        "name": name, "observation_encoding": observation_encoding}
+        self.request = {
+            "protocol": PROTOCOL_VERSION,
+            "team": team,
+            "role": role,
+            "unum": unum,
+            "token": token,
+            "name": name,
+            "observation_encoding": observation_encoding,
+        }
         self.wait_s = wait_s
         self.zenoh_config_file = zenoh_config_file  #: a zenoh JSON5 config (TLS, user/password): docs/DEPLOY.md
         self.on_waiting = on_waiting  #: called once if the server is not up yet, with what is awaited
@@ -146,8 +164,11 @@ class Client:
         deadline = time.monotonic() + self.wait_s
         if self.session is None:
             self._open(deadline)
-            self._entities.append(self.session.liveliness().declare_subscriber(
-                self.keys.server_alive, self._on_server_alive, history=True))
+            self._entities.append(
+                self.session.liveliness().declare_subscriber(
+                    self.keys.server_alive, self._on_server_alive, history=True
+                )
+            )
         if not self._server_up.wait(max(0.0, deadline - time.monotonic())):
             raise JoinError(f"no Touchline server {self.keys.base} within {self.wait_s:g} s")
         reply = None
@@ -167,19 +188,37 @@ class Client:
             spec = None
             self._frame_shape = tuple(observation["shape"])
         else:
-            spec = SeatSpec(team=reply["team"], unum=reply["unum"], goalie=reply["goalie"],
-                            teammates=observation["teammates"], opponents=observation["opponents"],
-                            features=observation["features"], observation_size=observation["size"])
-        self.seat = Seat(reply["seat"], reply["team"], reply.get("side", ""), reply["unum"], reply["goalie"],
-                         reply["token"], spec, reply, kind, observation, reply.get("arena"))
+            spec = SeatSpec(
+                team=reply["team"],
+                unum=reply["unum"],
+                goalie=reply["goalie"],
+                teammates=observation["teammates"],
+                opponents=observation["opponents"],
+                features=observation["features"],
+                observation_size=observation["size"],
+            )
+        self.seat = Seat(
+            reply["seat"],
+            reply["team"],
+            reply.get("side", ""),
+            reply["unum"],
+            reply["goalie"],
+            reply["token"],
+            spec,
+            reply,
+            kind,
+            observation,
+            reply.get("arena"),
+        )
         self.request["token"] = reply["token"]
         keys = reply["keys"]
         session = self.session
         self._publisher = session.declare_publisher(keys["action"], express=True)
         self._entities += [
             self._publisher,
-            session.declare_subscriber(keys["observation"],
-                                       lambda sample: self._inbox.put((sample.payload.to_bytes(), sample.attachment))),
+            session.declare_subscriber(
+                keys["observation"], lambda sample: self._inbox.put((sample.payload.to_bytes(), sample.attachment))
+            ),
             session.declare_subscriber(keys["error"], self._on_error),
         ]
         self._token = session.liveliness().declare_token(reply["liveliness"])
@@ -219,8 +258,16 @@ class Client:
         if attachment is not None:  # an arena frame: the payload is its bytes, the JSON header rides beside it
             data = json.loads(attachment.to_bytes())
             frame = np.frombuffer(raw, dtype=np.uint8).reshape(self._frame_shape)
-            return Message("obs", data["trial"], data["cycle"], data["status"], data["seed"], frame,
-                           reward=data.get("reward", 0.0), result=data.get("result"))
+            return Message(
+                "obs",
+                data["trial"],
+                data["cycle"],
+                data["status"],
+                data["seed"],
+                frame,
+                reward=data.get("reward", 0.0),
+                result=data.get("result"),
+            )
         data = json.loads(raw)
         if data.get("type") == "end":
             return Message("end", reason=data.get("reason", ""))
@@ -235,8 +282,9 @@ class Client:
         does for local policies); something that is not an action at all goes as NOOP. In an arena
         an action is an int, sent as given: the server answers anything else with an error reply."""
         if self.seat.kind == "arena":
-            self._publisher.put(json.dumps({"trial": trial, "cycle": cycle, "token": self.seat.token,
-                                            "action": _arena_value(action)}))
+            self._publisher.put(
+                json.dumps({"trial": trial, "cycle": cycle, "token": self.seat.token, "action": _arena_value(action)})
+            )
             return
         clean, reason = sanitize(action)
         if reason is None or "clipped" in reason:
@@ -248,8 +296,14 @@ class Client:
             values = [int(NOOP.type), 0.0, 0.0]
         self._publisher.put(json.dumps({"trial": trial, "cycle": cycle, "token": self.seat.token, "action": values}))
 
-    def play(self, policy: Policy, *, trials: int | None = None, timeout: float | None = None,
-             mirror: ArenaMirror | None = None) -> list[dict]:
+    def play(
+        self,
+        policy: Policy,
+        *,
+        trials: int | None = None,
+        timeout: float | None = None,
+        mirror: ArenaMirror | None = None,
+    ) -> list[dict]:
         """Play with ``policy`` until the match ends (or ``trials`` trials ended here). Returns one
         ``{"trial", "status", "cycles"}`` per trial that ended while connected (arenas add
         ``result``). With ``mirror`` (arena seats), the mirror follows the served arena."""
@@ -326,8 +380,10 @@ class ArenaMirror:
             self.frame = self.env.step(self.actions.pop(self.cycle))[0]
             self.cycle += 1
         if not np.array_equal(self.frame, message.observation):
-            raise MirrorDiverged(f"trial {message.trial} cycle {message.cycle}: the server's frame is not the "
-                                 "mirror's (another arena version, or an action the server did not play)")
+            raise MirrorDiverged(
+                f"trial {message.trial} cycle {message.cycle}: the server's frame is not the "
+                "mirror's (another arena version, or an action the server did not play)"
+            )
 
     def played(self, cycle: int, action) -> None:
         self.actions[cycle] = action
@@ -364,19 +420,36 @@ class HFOEnvironment:
     ``step`` returns HFO's statuses: IN_GAME 0, GOAL 1, CAPTURED_BY_DEFENSE 2, OUT_OF_BOUNDS 3,
     OUT_OF_TIME 4, SERVER_DOWN 5."""
 
-    def __init__(self, connect: Sequence[str] = (DEFAULT_ENDPOINT,), *, server: str = "touchline",
-                 match: str = "match", wait_s: float = 60.0):
+    def __init__(
+        self,
+        connect: Sequence[str] = (DEFAULT_ENDPOINT,),
+        *,
+        server: str = "touchline",
+        match: str = "match",
+        wait_s: float = 60.0,
+    ):
         self._options = {"connect": connect, "server": server, "match": match, "wait_s": wait_s}
         self.client: Client | None = None
         self._message: Message | None = None
         self._action: Action = NOOP
         self._between_trials = True
 
-    def connectToServer(self, team_name: str = "base_left", play_goalie: bool = False,  # noqa: N802 - HFO's name
-                        unum: int | None = None, token: str | None = None) -> None:
+    def connectToServer(
+        self,
+        team_name: str = "base_left",
+        play_goalie: bool = False,  # noqa: N802 - HFO's name
+        unum: int | None = None,
+        token: str | None = None,
+    ) -> None:
         team = {"base_left": "offense", "base_right": "defense"}.get(team_name, team_name)
-        self.client = Client(**self._options, team=team, role="goalie" if play_goalie else None, unum=unum,
-                             token=token, name="hfo-facade")
+        self.client = Client(
+            **self._options,
+            team=team,
+            role="goalie" if play_goalie else None,
+            unum=unum,
+            token=token,
+            name="hfo-facade",
+        )
         self.client.join()
 
     def _next(self) -> None:
@@ -440,5 +513,15 @@ class HFOEnvironment:
 IN_GAME, GOAL, CAPTURED_BY_DEFENSE, OUT_OF_BOUNDS, OUT_OF_TIME = (int(o) for o in Outcome)
 DASH, TURN, TACKLE, KICK, CATCH, HFO_NOOP = 0, 1, 2, 3, 12, 13
 
-__all__ = ["ARENA_TEACHERS", "ArenaMirror", "Client", "HFOEnvironment", "JoinError", "Message", "MirrorDiverged",
-           "SERVER_DOWN", "Seat", "arena_teacher"]
+__all__ = [
+    "ARENA_TEACHERS",
+    "ArenaMirror",
+    "Client",
+    "HFOEnvironment",
+    "JoinError",
+    "Message",
+    "MirrorDiverged",
+    "SERVER_DOWN",
+    "Seat",
+    "arena_teacher",
+]

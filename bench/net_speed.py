@@ -60,9 +60,25 @@ def networked(config: HFOConfig) -> dict:
     agents = []
     with MatchServer(config, [None, None], options=options, timing=True) as server:
         for policy, team in (("teacher", "offense"), ("goalie", "defense")):
-            agents.append(subprocess.Popen(
-                [sys.executable, "-m", "league.cli", "play", "--policy", policy, "--team", team, "--connect", endpoint],
-                cwd=ROOT, stdout=subprocess.DEVNULL, env=dict(os.environ, PYTHONUNBUFFERED="1")))
+            agents.append(
+                subprocess.Popen(
+                    [
+                        sys.executable,
+                        "-m",
+                        "league.cli",
+                        "play",
+                        "--policy",
+                        policy,
+                        "--team",
+                        team,
+                        "--connect",
+                        endpoint,
+                    ],
+                    cwd=ROOT,
+                    stdout=subprocess.DEVNULL,
+                    env=dict(os.environ, PYTHONUNBUFFERED="1"),
+                )
+            )
         try:
             if not server.wait_for_seats(timeout=60):
                 raise RuntimeError("the agents did not join")
@@ -76,9 +92,14 @@ def networked(config: HFOConfig) -> dict:
     timing = server.timing
     rtt = np.array(timing["action_rtt"]) * 1e6
     overhead = (elapsed - timing["wait"] - timing["step"]) / max(1, timing["cycles"])
-    return {"rate": cycles / elapsed, "cycles": cycles, "rtt_p50": float(np.percentile(rtt, 50)),
-            "rtt_p99": float(np.percentile(rtt, 99)), "overhead_us": overhead * 1e6,
-            "step_us": timing["step"] / max(1, timing["cycles"]) * 1e6}
+    return {
+        "rate": cycles / elapsed,
+        "cycles": cycles,
+        "rtt_p50": float(np.percentile(rtt, 50)),
+        "rtt_p99": float(np.percentile(rtt, 99)),
+        "overhead_us": overhead * 1e6,
+        "step_us": timing["step"] / max(1, timing["cycles"]) * 1e6,
+    }
 
 
 # -- the bare transport -----------------------------------------------------------------------------
@@ -112,11 +133,14 @@ def pingpong(peers: int, rounds: int) -> dict:
     with zenoh.open(zenoh_config(listen=[endpoint])) as session:
         ready = threading.Semaphore(0)
         alive = session.liveliness().declare_subscriber(
-            "bench/alive/*", lambda sample: ready.release() if sample.kind == zenoh.SampleKind.PUT else None,
-            history=True)
-        publishers = [session.declare_publisher(f"bench/ping/{i}", express=True,
-                                                congestion_control=zenoh.CongestionControl.BLOCK)
-                      for i in range(peers)]
+            "bench/alive/*",
+            lambda sample: ready.release() if sample.kind == zenoh.SampleKind.PUT else None,
+            history=True,
+        )
+        publishers = [
+            session.declare_publisher(f"bench/ping/{i}", express=True, congestion_control=zenoh.CongestionControl.BLOCK)
+            for i in range(peers)
+        ]
         lock, answered = threading.Lock(), threading.Event()
         awaited = [0]
 
@@ -127,8 +151,9 @@ def pingpong(peers: int, rounds: int) -> dict:
                     answered.set()
 
         subscribers = [session.declare_subscriber(f"bench/pong/{i}", on_pong) for i in range(peers)]
-        processes = [subprocess.Popen([sys.executable, __file__, "--pong", endpoint, str(i)], cwd=ROOT)
-                     for i in range(peers)]
+        processes = [
+            subprocess.Popen([sys.executable, __file__, "--pong", endpoint, str(i)], cwd=ROOT) for i in range(peers)
+        ]
         try:
             for _ in range(peers):
                 if not ready.acquire(timeout=60):
@@ -157,8 +182,11 @@ def pingpong(peers: int, rounds: int) -> dict:
         for entity in subscribers + publishers + [alive]:
             entity.undeclare()
     rtts = rtts[warm:] * 1e6
-    return {"rate": (rounds - warm) / elapsed, "p50": float(np.percentile(rtts, 50)),
-            "p99": float(np.percentile(rtts, 99))}
+    return {
+        "rate": (rounds - warm) / elapsed,
+        "p50": float(np.percentile(rtts, 50)),
+        "p99": float(np.percentile(rtts, 99)),
+    }
 
 
 def main() -> None:
@@ -185,8 +213,10 @@ def main() -> None:
         bare2.append(pingpong(2, args.rounds))
     median = statistics.median
     net_rate, local_rate = median(n["rate"] for n in net), median(rate for rate, _ in local)
-    print(f"# HFO 1v1 teacher v goalie, {args.trials} trials ({local[0][1]} cycles), seed {args.seed}, "
-          f"{args.repeats} repeats, {os.cpu_count()} CPUs")
+    print(
+        f"# HFO 1v1 teacher v goalie, {args.trials} trials ({local[0][1]} cycles), seed {args.seed}, "
+        f"{args.repeats} repeats, {os.cpu_count()} CPUs"
+    )
     print(f"net_1v1_cycles_per_s {net_rate:.0f}")
     print(f"inprocess_1v1_cycles_per_s {local_rate:.0f}")
     print(f"net_to_inprocess_ratio {net_rate / local_rate:.2f}")
@@ -199,10 +229,14 @@ def main() -> None:
     print(f"zenoh_pingpong_2peers_rtt_p50_us {median(b['p50'] for b in bare2):.0f}")
     print(f"zenoh_pingpong_2peers_rounds_per_s {median(b['rate'] for b in bare2):.0f}")
     print(f"net_to_pingpong_2peers_ratio {net_rate / median(b['rate'] for b in bare2):.2f}")
-    print("# per repeat net/inprocess cycles/s: " + ", ".join(
-        f"{n['rate']:.0f}/{rate:.0f}" for n, (rate, _) in zip(net, local, strict=True)))
-    print("# per repeat ping-pong rounds/s, 1 peer/2 peers: " + ", ".join(
-        f"{b['rate']:.0f}/{b2['rate']:.0f}" for b, b2 in zip(bare, bare2, strict=True)))
+    print(
+        "# per repeat net/inprocess cycles/s: "
+        + ", ".join(f"{n['rate']:.0f}/{rate:.0f}" for n, (rate, _) in zip(net, local, strict=True))
+    )
+    print(
+        "# per repeat ping-pong rounds/s, 1 peer/2 peers: "
+        + ", ".join(f"{b['rate']:.0f}/{b2['rate']:.0f}" for b, b2 in zip(bare, bare2, strict=True))
+    )
     print(f"# load average during the run: {os.getloadavg()[0]:.1f} (other work on the machine skews all figures)")
 
 

@@ -70,16 +70,20 @@ def main():
                 reply = json.loads(answer.ok.payload.to_string())
         if reply is None:
             sys.exit("the server did not answer the join")
-        print(f"joined seat {reply['seat']} ({reply['team']} {reply['unum']}), "
-              f"{reply['observation']['size']} features", flush=True)
+        print(
+            f"joined seat {reply['seat']} ({reply['team']} {reply['unum']}), {reply['observation']['size']} features",
+            flush=True,
+        )
         # 3. presence, then the per-cycle exchange
         token = session.liveliness().declare_token(reply["liveliness"])
         inbox = queue.SimpleQueue()
         errors = []
-        observations = session.declare_subscriber(reply["keys"]["observation"],
-                                                  lambda sample: inbox.put(sample.payload.to_string()))
-        error_replies = session.declare_subscriber(reply["keys"]["error"],
-                                                   lambda sample: errors.append(sample.payload.to_string()))
+        observations = session.declare_subscriber(
+            reply["keys"]["observation"], lambda sample: inbox.put(sample.payload.to_string())
+        )
+        error_replies = session.declare_subscriber(
+            reply["keys"]["error"], lambda sample: errors.append(sample.payload.to_string())
+        )
         actions = session.declare_publisher(reply["keys"]["action"], express=True)
         played = 0
         while args.trials == 0 or played < args.trials:
@@ -91,8 +95,16 @@ def main():
                 played += 1
                 print(f"trial {message['trial']}: {message['status']} after {message['cycle']} cycles", flush=True)
                 continue
-            actions.put(json.dumps({"trial": message["trial"], "cycle": message["cycle"], "token": reply["token"],
-                                    "action": decide(message["obs"])}))
+            actions.put(
+                json.dumps(
+                    {
+                        "trial": message["trial"],
+                        "cycle": message["cycle"],
+                        "token": reply["token"],
+                        "action": decide(message["obs"]),
+                    }
+                )
+            )
         print(f"errors: {len(errors)}", *errors[:3], flush=True)
         for entity in (actions, error_replies, observations, token, alive):
             entity.undeclare()

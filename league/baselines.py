@@ -26,8 +26,9 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for name in OFFENSE:
         started = time.perf_counter()
-        records = run_trials(HFOConfig(trials=args.trials, seed=args.seed),
-                             [teachers.make(name), teachers.make("goalie")])
+        records = run_trials(
+            HFOConfig(trials=args.trials, seed=args.seed), [teachers.make(name), teachers.make("goalie")]
+        )
         seconds = time.perf_counter() - started
         rows.append((name, outcome_summary(records), seconds))
         print(f"{name}: done in {seconds:.1f} s")
@@ -52,7 +53,8 @@ def main(argv: list[str] | None = None) -> int:
     lines += [
         "",
         "For comparison, the thesis's teacher against HFO's agent2d goalie (its Table 8.1): "
-        + ", ".join(f"{k} {v}%" for k, v in THESIS_TEACHER.items()) + ".",
+        + ", ".join(f"{k} {v}%" for k, v in THESIS_TEACHER.items())
+        + ".",
         "",
         "- `teacher`: the thesis's hand-coded teacher (shoot at the top post from within ~21.5 m, dribble "
         "otherwise, dash to the ball; never turns).",

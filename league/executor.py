@@ -70,8 +70,7 @@ def _policies(unit: dict) -> list:
 def run_unit(unit: dict) -> dict:
     """Play one unit's trials; never raises (failures come back as ``failure``)."""
     started = time.perf_counter()
-    result = {"pairing_id": unit["pairing_id"], "trials": unit["trials"], "rows": [], "statuses": [],
-              "failure": None}
+    result = {"pairing_id": unit["pairing_id"], "trials": unit["trials"], "rows": [], "statuses": [], "failure": None}
     try:
         config = HFOConfig(**unit["hfo"])
         params = ServerParams(**unit["server"])
@@ -81,17 +80,29 @@ def run_unit(unit: dict) -> dict:
             logs, left = play_remote_trials(config, params, unit)
             for event in left:
                 seat = event.get("seat")
-                result["statuses"].append({"participant": unit["seats"][seat]["name"] if seat is not None else "?",
-                                           "seat": seat, "trial": event.get("trial"), "status": "ERROR",
-                                           "detail": f"left the match at cycle {event.get('cycle')}; "
-                                                     f"{event.get('plays')} played for it"})
+                result["statuses"].append(
+                    {
+                        "participant": unit["seats"][seat]["name"] if seat is not None else "?",
+                        "seat": seat,
+                        "trial": event.get("trial"),
+                        "status": "ERROR",
+                        "detail": f"left the match at cycle {event.get('cycle')}; {event.get('plays')} played for it",
+                    }
+                )
         else:
-            logs = matchlog.play_trials(config, _policies(unit), unit["trials"], params=params,
-                                        keep_arrays=unit["log_path"] is not None)
+            logs = matchlog.play_trials(
+                config, _policies(unit), unit["trials"], params=params, keep_arrays=unit["log_path"] is not None
+            )
         reference = None
         if unit["log_path"] is not None:
-            matchlog.write(unit["log_path"], config, params, [seat["name"] for seat in unit["seats"]], logs,
-                           extra={"tournament": unit["tournament"], "pairing": unit["pairing"]})
+            matchlog.write(
+                unit["log_path"],
+                config,
+                params,
+                [seat["name"] for seat in unit["seats"]],
+                logs,
+                extra={"tournament": unit["tournament"], "pairing": unit["pairing"]},
+            )
             reference = unit["log_ref"]
         for log in logs:
             row = log.record.summary()
@@ -99,19 +110,34 @@ def run_unit(unit: dict) -> dict:
             result["rows"].append(row)
             for seat, count in enumerate(log.invalid_actions):
                 if count:
-                    result["statuses"].append({"participant": unit["seats"][seat]["name"], "seat": seat,
-                                               "trial": log.record.trial, "status": "INVALID",
-                                               "detail": f"{count} unreadable or failing action(s)"})
+                    result["statuses"].append(
+                        {
+                            "participant": unit["seats"][seat]["name"],
+                            "seat": seat,
+                            "trial": log.record.trial,
+                            "status": "INVALID",
+                            "detail": f"{count} unreadable or failing action(s)",
+                        }
+                    )
             for seat, count in enumerate(log.late):
                 if count:
-                    result["statuses"].append({"participant": unit["seats"][seat]["name"], "seat": seat,
-                                               "trial": log.record.trial, "status": "TIMEOUT",
-                                               "detail": f"{count} cycle(s) past the deadline (NOOP played)"})
+                    result["statuses"].append(
+                        {
+                            "participant": unit["seats"][seat]["name"],
+                            "seat": seat,
+                            "trial": log.record.trial,
+                            "status": "TIMEOUT",
+                            "detail": f"{count} cycle(s) past the deadline (NOOP played)",
+                        }
+                    )
     except AgentFailure as failure:
         result["failure"] = {"participant": failure.participant, "status": failure.status, "detail": failure.detail}
     except Exception as error:  # a bug in a worker must not stop the tournament either
-        result["failure"] = {"participant": None, "status": "ERROR",
-                             "detail": f"{type(error).__name__}: {error}\n{traceback.format_exc(limit=5)}"}
+        result["failure"] = {
+            "participant": None,
+            "status": "ERROR",
+            "detail": f"{type(error).__name__}: {error}\n{traceback.format_exc(limit=5)}",
+        }
     result["seconds"] = time.perf_counter() - started
     return result
 
@@ -150,8 +176,12 @@ class ProcessExecutor:
         if not units:
             return
         context = multiprocessing.get_context("spawn")
-        pool = ProcessPoolExecutor(max_workers=min(self.workers, len(units)), mp_context=context,
-                                   initializer=_watch_parent, initargs=(os.getpid(),))
+        pool = ProcessPoolExecutor(
+            max_workers=min(self.workers, len(units)),
+            mp_context=context,
+            initializer=_watch_parent,
+            initargs=(os.getpid(),),
+        )
         try:
             pending = {pool.submit(run_unit, unit) for unit in units}
             while pending:

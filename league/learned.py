@@ -42,16 +42,18 @@ class LearnedSettings:
 
 def check_name(name: str) -> None:
     if name not in AGENTS:
-        raise ConfigError(f"unknown learned agent {name!r} (known: {', '.join(AGENTS)}); a file of your own is "
-                          "checkpoint = PATH")
+        raise ConfigError(
+            f"unknown learned agent {name!r} (known: {', '.join(AGENTS)}); a file of your own is checkpoint = PATH"
+        )
 
 
 def _quiet(message: str) -> None:
     pass
 
 
-def resolve(names: Iterable[str], settings: LearnedSettings | None = None, *,
-            log: Callable[[str], None] = print) -> dict[str, Path]:
+def resolve(
+    names: Iterable[str], settings: LearnedSettings | None = None, *, log: Callable[[str], None] = print
+) -> dict[str, Path]:
     """Checkpoint paths of the named learned agents, training and caching them on first use."""
     names = list(dict.fromkeys(names))
     for name in names:

@@ -34,23 +34,38 @@ VIEWER_PORT = 9876  #: the Rerun viewer's default gRPC port
 def spawn_viewer(port: int = VIEWER_PORT) -> str:
     """Start a Rerun viewer bound to 127.0.0.1 (detached: it outlives the server) and return the
     URL to stream to. A viewer already on ``port`` is used as it is (the new one exits)."""
-    subprocess.Popen([replay.rerun_executable(), "--bind", "127.0.0.1", "--port", str(port)], start_new_session=True,
-                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.Popen(
+        [replay.rerun_executable(), "--bind", "127.0.0.1", "--port", str(port)],
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     return f"rerun+http://127.0.0.1:{port}/proxy"
 
 
 class LiveStream:
     """Streams cycle records to a Rerun recording (``save`` path or viewer ``url``)."""
 
-    def __init__(self, config: HFOConfig, params: ServerParams, policies: list[str], *, save: str | Path | None = None,
-                 url: str | None = None, cones: bool = True, interval: float = 0.25,
-                 title: str = "touchline serve"):
+    def __init__(
+        self,
+        config: HFOConfig,
+        params: ServerParams,
+        policies: list[str],
+        *,
+        save: str | Path | None = None,
+        url: str | None = None,
+        cones: bool = True,
+        interval: float = 0.25,
+        title: str = "touchline serve",
+    ):
         import rerun as rr
 
         self.params, self.cones, self.interval = params, cones, interval
         self.flushed = time.monotonic()
-        seats = [{"team": spec.team, "unum": spec.unum, "goalie": spec.goalie, "policy": name}
-                 for spec, name in zip(config.seat_specs(), policies, strict=True)]
+        seats = [
+            {"team": spec.team, "unum": spec.unum, "goalie": spec.goalie, "policy": name}
+            for spec, name in zip(config.seat_specs(), policies, strict=True)
+        ]
         self.labels = seat_labels({"seats": seats})
         self.step = params.simulator_step_ms / 1000.0
         self.rec = rr.RecordingStream(replay.APPLICATION, recording_id=title)
@@ -60,9 +75,16 @@ class LiveStream:
         else:
             self.rec.connect_grpc(url or spawn_viewer())
         self.rec.send_recording_name(title)
-        self.rec.send_property("touchline", rr.AnyValues(live=True, rerun_sdk=replay.rerun_version(),
-                                                         seed=str(config.seed), policies=policies,
-                                                         hfo=f"{config.offense}v{config.defense}"))
+        self.rec.send_property(
+            "touchline",
+            rr.AnyValues(
+                live=True,
+                rerun_sdk=replay.rerun_version(),
+                seed=str(config.seed),
+                policies=policies,
+                hfo=f"{config.offense}v{config.defense}",
+            ),
+        )
         log_static(self.rec, params, self.labels, seat_colours(seats), cones=cones)
         self.policies = ", ".join(f"{label}={name}" for label, name in zip(self.labels, policies, strict=True))
         self.session_cycle = 0
@@ -74,23 +96,34 @@ class LiveStream:
     def _times(self, session: np.ndarray, trials: np.ndarray, cycles: np.ndarray) -> list:
         import rerun as rr
 
-        return [rr.TimeColumn("session_cycle", sequence=session), rr.TimeColumn("trial", sequence=trials),
-                *cycle_times(cycles, self.step)]
+        return [
+            rr.TimeColumn("session_cycle", sequence=session),
+            rr.TimeColumn("trial", sequence=trials),
+            *cycle_times(cycles, self.step),
+        ]
 
     def __call__(self, record: dict) -> None:
         if record["trial"] != self.trial:
             self.flush()
             self.trial, self.ball_before = record["trial"], np.zeros((0, 2))
-            self.texts.append((self.session_cycle, record["trial"], 0, f"trial {record['trial']}: {self.policies}",
-                               "INFO"))
+            self.texts.append(
+                (self.session_cycle, record["trial"], 0, f"trial {record['trial']}: {self.policies}", "INFO")
+            )
         self.session_cycle += 1
         self.frames.append({**record, "session_cycle": self.session_cycle})
         for text in record["events"]:
             if text != record["status"]:
                 self.texts.append((self.session_cycle, record["trial"], record["cycle"], text, "INFO"))
         if record["status"] != "IN_GAME":
-            self.texts.append((self.session_cycle, record["trial"], record["cycle"],
-                               f"{record['status']} after {record['cycle']} cycles", "WARN"))
+            self.texts.append(
+                (
+                    self.session_cycle,
+                    record["trial"],
+                    record["cycle"],
+                    f"{record['status']} after {record['cycle']} cycles",
+                    "WARN",
+                )
+            )
         if record["status"] != "IN_GAME" or time.monotonic() - self.flushed >= self.interval:
             self.flush()
 
@@ -105,19 +138,30 @@ class LiveStream:
             ball = np.stack([np.concatenate((f["ball"], f["ball_velocity"])) for f in frames])
             players = np.stack([np.concatenate((f["players"], f["player_velocities"]), axis=1) for f in frames])
             times = self._times(session, trials, cycles)
-            log_frames(self.rec, times, self.params, self.labels, players=players, ball=ball,
-                       body=np.stack([f["body_angles"] for f in frames]),
-                       stamina=np.stack([f["stamina"] for f in frames]), cones=self.cones,
-                       ball_before=self.ball_before)
+            log_frames(
+                self.rec,
+                times,
+                self.params,
+                self.labels,
+                players=players,
+                ball=ball,
+                body=np.stack([f["body_angles"] for f in frames]),
+                stamina=np.stack([f["stamina"] for f in frames]),
+                cones=self.cones,
+                ball_before=self.ball_before,
+            )
             # the command executed in cycle c was decided at cycle c - 1, as in replays
-            log_actions(self.rec, self._times(session - 1, trials, cycles - 1), self.labels,
-                        np.stack([f["actions"] for f in frames]))
-            self.ball_before = np.concatenate((self.ball_before, ball[:, :2]))[-replay.TRAIL:]
+            log_actions(
+                self.rec,
+                self._times(session - 1, trials, cycles - 1),
+                self.labels,
+                np.stack([f["actions"] for f in frames]),
+            )
+            self.ball_before = np.concatenate((self.ball_before, ball[:, :2]))[-replay.TRAIL :]
             self.frames = []
         if self.texts:
             columns = np.array([t[:3] for t in self.texts])
-            log_texts(self.rec, self._times(columns[:, 0], columns[:, 1], columns[:, 2]),
-                      [t[3:] for t in self.texts])
+            log_texts(self.rec, self._times(columns[:, 0], columns[:, 1], columns[:, 2]), [t[3:] for t in self.texts])
             self.texts = []
 
     def close(self) -> None:

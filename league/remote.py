@@ -34,8 +34,10 @@ def _state_rows(trajectory: dict) -> np.ndarray:
     position = np.concatenate((trajectory["ball"][:, None, :], trajectory["players"]), axis=1)
     velocity = np.concatenate((trajectory["ball_velocity"][:, None, :], trajectory["player_velocities"]), axis=1)
     frames = position.shape[0]
-    return np.concatenate((position.reshape(frames, -1), velocity.reshape(frames, -1), trajectory["body_angles"],
-                           trajectory["stamina"]), axis=1)
+    return np.concatenate(
+        (position.reshape(frames, -1), velocity.reshape(frames, -1), trajectory["body_angles"], trajectory["stamina"]),
+        axis=1,
+    )
 
 
 def play_remote_trials(config: HFOConfig, params: ServerParams, unit: dict) -> tuple[list[TrialLog], list[dict]]:
@@ -50,15 +52,19 @@ def play_remote_trials(config: HFOConfig, params: ServerParams, unit: dict) -> t
     agent = seats[remote[0]]
     policies = [None if seat["kind"] == "remote" else build_policy(seat) for seat in seats]
     settings = unit.get("remote") or {}
-    options = ServeOptions(server=settings.get("server", "touchline"), match=agent["source"],
-                           listen=tuple(settings.get("listen", ("tcp/127.0.0.1:7450",))),
-                           deadline_ms=1000.0 * agent.get("action_timeout", 1.0))
+    options = ServeOptions(
+        server=settings.get("server", "touchline"),
+        match=agent["source"],
+        listen=tuple(settings.get("listen", ("tcp/127.0.0.1:7450",))),
+        deadline_ms=1000.0 * agent.get("action_timeout", 1.0),
+    )
     cycles: dict[int, list[dict]] = {}
     left: list[dict] = []
 
     def sink(record: dict) -> None:
-        cycles.setdefault(record["trial"], []).append({"events": record["events"], "late": record["late"],
-                                                       "actions": record["actions"]})
+        cycles.setdefault(record["trial"], []).append(
+            {"events": record["events"], "late": record["late"], "actions": record["actions"]}
+        )
 
     ended = []
 
@@ -69,12 +75,16 @@ def play_remote_trials(config: HFOConfig, params: ServerParams, unit: dict) -> t
             left.append(event)
 
     logs: list[TrialLog] = []
-    with MatchServer(config, policies, params=params, options=options, sink=sink, on_event=on_event,
-                     record_trajectories=True) as server:
+    with MatchServer(
+        config, policies, params=params, options=options, sink=sink, on_event=on_event, record_trajectories=True
+    ) as server:
         if not server.wait_for_seats(timeout=agent.get("join_timeout", 30.0)):
-            raise AgentFailure(agent["name"], "TIMEOUT",
-                               f"did not join match {options.match!r} on {', '.join(options.listen)} within "
-                               f"{agent.get('join_timeout', 30.0):g} s")
+            raise AgentFailure(
+                agent["name"],
+                "TIMEOUT",
+                f"did not join match {options.match!r} on {', '.join(options.listen)} within "
+                f"{agent.get('join_timeout', 30.0):g} s",
+            )
         for first, count in _runs(unit["trials"]):
             server.first_trial = first
             for record in server.run(trials=count):
@@ -88,8 +98,16 @@ def play_remote_trials(config: HFOConfig, params: ServerParams, unit: dict) -> t
                         late[index] += 1
                 events = [(k + 1, text) for k, step in enumerate(steps) for text in step["events"]]
                 arrays = state_arrays(states, len(seats), actions) if unit["log_path"] else {}
-                logs.append(TrialLog(record=record, invalid_actions=[0] * len(seats), events=events,
-                                     state_digest=state_digest(states), arrays=arrays, late=late))
+                logs.append(
+                    TrialLog(
+                        record=record,
+                        invalid_actions=[0] * len(seats),
+                        events=events,
+                        state_digest=state_digest(states),
+                        arrays=arrays,
+                        late=late,
+                    )
+                )
     return logs, left
 
 

@@ -46,30 +46,60 @@ def _pitch_lines(params) -> list[np.ndarray]:
     half_length, half_width = params.pitch_length / 2, params.pitch_width / 2
     box_length, box_half = params.penalty_area_length, params.penalty_area_width / 2
     goal_area_length, goal_area_half = 5.5, 9.16  # rcssserver's goal area, drawn only
-    strips = [np.array([[-half_length, -half_width], [half_length, -half_width], [half_length, half_width],
-                        [-half_length, half_width], [-half_length, -half_width]]),
-              np.array([[0.0, -half_width], [0.0, half_width]])]
+    strips = [
+        np.array(
+            [
+                [-half_length, -half_width],
+                [half_length, -half_width],
+                [half_length, half_width],
+                [-half_length, half_width],
+                [-half_length, -half_width],
+            ]
+        ),
+        np.array([[0.0, -half_width], [0.0, half_width]]),
+    ]
     angles = np.linspace(0, 2 * math.pi, 65)
     strips.append(np.stack([9.15 * np.cos(angles), 9.15 * np.sin(angles)], axis=1))
     for side in (-1, 1):
         x = side * half_length
-        strips.append(np.array([[x, -box_half], [x - side * box_length, -box_half], [x - side * box_length, box_half],
-                                [x, box_half]]))
-        strips.append(np.array([[x, -goal_area_half], [x - side * goal_area_length, -goal_area_half],
-                                [x - side * goal_area_length, goal_area_half], [x, goal_area_half]]))
+        strips.append(
+            np.array(
+                [[x, -box_half], [x - side * box_length, -box_half], [x - side * box_length, box_half], [x, box_half]]
+            )
+        )
+        strips.append(
+            np.array(
+                [
+                    [x, -goal_area_half],
+                    [x - side * goal_area_length, -goal_area_half],
+                    [x - side * goal_area_length, goal_area_half],
+                    [x, goal_area_half],
+                ]
+            )
+        )
     return strips
 
 
 def _goals(params) -> list[np.ndarray]:
     half_length, half_goal = params.pitch_length / 2, params.goal_width / 2
-    return [np.array([[side * half_length, -half_goal], [side * (half_length + params.goal_depth), -half_goal],
-                      [side * (half_length + params.goal_depth), half_goal], [side * half_length, half_goal]])
-            for side in (-1, 1)]
+    return [
+        np.array(
+            [
+                [side * half_length, -half_goal],
+                [side * (half_length + params.goal_depth), -half_goal],
+                [side * (half_length + params.goal_depth), half_goal],
+                [side * half_length, half_goal],
+            ]
+        )
+        for side in (-1, 1)
+    ]
 
 
 def seat_labels(header: dict) -> list[str]:
-    return [("G" if seat["goalie"] else "O" if seat["team"] == "offense" else "D") + str(seat["unum"])
-            for seat in header["seats"]]
+    return [
+        ("G" if seat["goalie"] else "O" if seat["team"] == "offense" else "D") + str(seat["unum"])
+        for seat in header["seats"]
+    ]
 
 
 def _blueprint(labels: list[str]):
@@ -77,8 +107,11 @@ def _blueprint(labels: list[str]):
 
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial2DView(origin="pitch", name="Pitch",
-                              visual_bounds=rrb.VisualBounds2D(x_range=[-3.0, 56.0], y_range=[-36.0, 36.0])),
+            rrb.Spatial2DView(
+                origin="pitch",
+                name="Pitch",
+                visual_bounds=rrb.VisualBounds2D(x_range=[-3.0, 56.0], y_range=[-36.0, 36.0]),
+            ),
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="stamina", name="Stamina"),
                 rrb.TimeSeriesView(origin="action", name="Chosen action", contents=["action/*/type"]),
@@ -102,42 +135,67 @@ def log_static(rec, params, labels: list[str], colours: np.ndarray, *, cones: bo
     rec.send_blueprint(_blueprint(labels))
     rec.log("pitch/lines", rr.LineStrips2D(_pitch_lines(params), colors=LINE_COLOUR, radii=0.08), static=True)
     rec.log("pitch/goals", rr.LineStrips2D(_goals(params), colors=(255, 255, 255, 255), radii=0.15), static=True)
-    rec.log("pitch/players", rr.Points2D.from_fields(colors=colours, labels=labels, radii=max(params.player_size, 0.5),
-                                                     show_labels=True), static=True)
+    rec.log(
+        "pitch/players",
+        rr.Points2D.from_fields(colors=colours, labels=labels, radii=max(params.player_size, 0.5), show_labels=True),
+        static=True,
+    )
     rec.log("pitch/ball", rr.Points2D.from_fields(colors=BALL_COLOUR, radii=max(params.ball_size, 0.35)), static=True)
     rec.log("pitch/ball_trail", rr.LineStrips2D.from_fields(colors=(250, 250, 250, 120), radii=0.1), static=True)
     rec.log("pitch/bodies", rr.LineStrips2D.from_fields(colors=colours, radii=0.12), static=True)
     if cones:
-        rec.log("pitch/view_cones", rr.LineStrips2D.from_fields(colors=np.concatenate(
-            [colours[:, :3], np.full((len(labels), 1), 70, np.uint8)], axis=1), radii=0.05), static=True)
+        rec.log(
+            "pitch/view_cones",
+            rr.LineStrips2D.from_fields(
+                colors=np.concatenate([colours[:, :3], np.full((len(labels), 1), 70, np.uint8)], axis=1), radii=0.05
+            ),
+            static=True,
+        )
     action_names = ", ".join(f"{int(a)} {a.name}" for a in ActionType)
     for seat, label in enumerate(labels):
         rec.log(f"stamina/{label}", rr.SeriesLines(colors=colours[seat], names=label), static=True)
-        rec.log(f"action/{label}/type", rr.SeriesPoints(colors=colours[seat], names=f"{label} ({action_names})"),
-                static=True)
+        rec.log(
+            f"action/{label}/type",
+            rr.SeriesPoints(colors=colours[seat], names=f"{label} ({action_names})"),
+            static=True,
+        )
 
 
-def log_frames(rec, times: list, params, labels: list[str], *, players: np.ndarray, ball: np.ndarray,
-               body: np.ndarray, stamina: np.ndarray, cones: bool = True,
-               ball_before: np.ndarray | None = None) -> None:
+def log_frames(
+    rec,
+    times: list,
+    params,
+    labels: list[str],
+    *,
+    players: np.ndarray,
+    ball: np.ndarray,
+    body: np.ndarray,
+    stamina: np.ndarray,
+    cones: bool = True,
+    ball_before: np.ndarray | None = None,
+) -> None:
     """Frames (one row per index in ``times``): players, bodies, view cones, the ball and its trail,
     stamina. ``ball_before`` holds the ball positions preceding the first frame (for the trail)."""
     import rerun as rr
 
     seats, frames = len(labels), players.shape[0]
     positions = players[:, :, :2].reshape(-1, 2)
-    rec.send_columns("pitch/players", indexes=times,
-                     columns=rr.Points2D.columns(positions=positions).partition([seats] * frames))
+    rec.send_columns(
+        "pitch/players", indexes=times, columns=rr.Points2D.columns(positions=positions).partition([seats] * frames)
+    )
     rec.send_columns("pitch/ball", indexes=times, columns=rr.Points2D.columns(positions=ball[:, :2]))
     radians = np.radians(body.astype(np.float64))
     heading = np.stack([np.cos(radians), np.sin(radians)], axis=2)
     tips = players[:, :, :2] + BODY_LINE * heading
     body_strips = np.stack([players[:, :, :2], tips], axis=2).reshape(-1, 2, 2)
-    rec.send_columns("pitch/bodies", indexes=times,
-                     columns=rr.LineStrips2D.columns(strips=list(body_strips)).partition([seats] * frames))
+    rec.send_columns(
+        "pitch/bodies",
+        indexes=times,
+        columns=rr.LineStrips2D.columns(strips=list(body_strips)).partition([seats] * frames),
+    )
     history = ball[:, :2] if ball_before is None else np.concatenate((ball_before[:, :2], ball[:, :2]))
     before = len(history) - frames
-    trails = [history[max(0, before + k - TRAIL): before + k + 1] for k in range(frames)]
+    trails = [history[max(0, before + k - TRAIL) : before + k + 1] for k in range(frames)]
     rec.send_columns("pitch/ball_trail", indexes=times, columns=rr.LineStrips2D.columns(strips=trails))
     if cones:
         half = math.radians(params.view_width / 2)
@@ -145,11 +203,15 @@ def log_frames(rec, times: list, params, labels: list[str], *, players: np.ndarr
         right = np.stack([np.cos(radians + half), np.sin(radians + half)], axis=2) * CONE_LENGTH
         origin = players[:, :, :2]
         cone = np.stack([origin + left, origin, origin + right], axis=2).reshape(-1, 3, 2)
-        rec.send_columns("pitch/view_cones", indexes=times,
-                         columns=rr.LineStrips2D.columns(strips=list(cone)).partition([seats] * frames))
+        rec.send_columns(
+            "pitch/view_cones",
+            indexes=times,
+            columns=rr.LineStrips2D.columns(strips=list(cone)).partition([seats] * frames),
+        )
     for seat, label in enumerate(labels):
-        rec.send_columns(f"stamina/{label}", indexes=times,
-                         columns=rr.Scalars.columns(scalars=stamina[:, seat].astype(np.float64)))
+        rec.send_columns(
+            f"stamina/{label}", indexes=times, columns=rr.Scalars.columns(scalars=stamina[:, seat].astype(np.float64))
+        )
 
 
 def log_actions(rec, times: list, labels: list[str], actions: np.ndarray) -> None:
@@ -160,8 +222,11 @@ def log_actions(rec, times: list, labels: list[str], actions: np.ndarray) -> Non
         return
     for seat, label in enumerate(labels):
         for k, name in enumerate(("type", "power", "direction")):
-            rec.send_columns(f"action/{label}/{name}", indexes=times,
-                             columns=rr.Scalars.columns(scalars=actions[:, seat, k].astype(np.float64)))
+            rec.send_columns(
+                f"action/{label}/{name}",
+                indexes=times,
+                columns=rr.Scalars.columns(scalars=actions[:, seat, k].astype(np.float64)),
+            )
 
 
 def log_texts(rec, times: list, texts: list[tuple[str, str]]) -> None:
@@ -169,8 +234,11 @@ def log_texts(rec, times: list, texts: list[tuple[str, str]]) -> None:
     import rerun as rr
 
     if texts:
-        rec.send_columns("referee", indexes=times, columns=rr.TextLog.columns(text=[t[0] for t in texts],
-                                                                              level=[t[1] for t in texts]))
+        rec.send_columns(
+            "referee",
+            indexes=times,
+            columns=rr.TextLog.columns(text=[t[0] for t in texts], level=[t[1] for t in texts]),
+        )
 
 
 def cycle_times(cycles: np.ndarray, step: float) -> list:
@@ -209,14 +277,30 @@ def record_trial(trial: StoredTrial, path: str | Path, *, cones: bool = True, ti
     rec = rr.RecordingStream(APPLICATION, recording_id=recording_id)
     rec.save(path)
     rec.send_recording_name(recording_id)
-    rec.send_property("touchline", rr.AnyValues(schema_version=header["schema_version"], trial=info["trial"],
-                                                seed=str(info["seed"]), outcome=info["outcome"],
-                                                rerun_sdk=rerun_version(),
-                                                policies=[s["policy"] for s in header["seats"]]))
+    rec.send_property(
+        "touchline",
+        rr.AnyValues(
+            schema_version=header["schema_version"],
+            trial=info["trial"],
+            seed=str(info["seed"]),
+            outcome=info["outcome"],
+            rerun_sdk=rerun_version(),
+            policies=[s["policy"] for s in header["seats"]],
+        ),
+    )
     log_static(rec, params, labels, colours, cones=cones)
     # one column per entity for the whole trial
-    log_frames(rec, cycle_times(cycles, step), params, labels, players=players, ball=arrays["ball"],
-               body=arrays["body"], stamina=arrays["stamina"], cones=cones)
+    log_frames(
+        rec,
+        cycle_times(cycles, step),
+        params,
+        labels,
+        players=players,
+        ball=arrays["ball"],
+        body=arrays["body"],
+        stamina=arrays["stamina"],
+        cones=cones,
+    )
     log_actions(rec, cycle_times(cycles[:-1], step), labels, actions)
     policies = ", ".join(f"{label}={seat['policy']}" for label, seat in zip(labels, header["seats"], strict=True))
     texts = trial_texts(info, policies)
@@ -235,23 +319,30 @@ def open_reference(reference: str, base: Path) -> tuple[MatchLog, int]:
     return log, int(trial) if trial else log.trials[0]
 
 
-def select_trials(target: str, *, pairing: str | None = None, trial: int | None = None,
-                  limit: int | None = 5) -> list[tuple[str, StoredTrial, dict | None]]:
+def select_trials(
+    target: str, *, pairing: str | None = None, trial: int | None = None, limit: int | None = 5
+) -> list[tuple[str, StoredTrial, dict | None]]:
     """The trials a replay reference names: a match log (``file.npz`` or ``file.npz#K``), or a
     tournament file / results store narrowed by ``pairing`` (offense line-up name, ``"O v D"`` or
     the pairing id) and ``trial``. Returns (title, stored trial, stored row or None)."""
     file_part = target.partition("#")[0]
     if file_part.endswith(".npz"):
         log = MatchLog(file_part)
-        numbers = [int(target.partition("#")[2])] if "#" in target else (
-            [trial] if trial is not None else log.trials[:limit] if limit else log.trials)
+        numbers = (
+            [int(target.partition("#")[2])]
+            if "#" in target
+            else ([trial] if trial is not None else log.trials[:limit] if limit else log.trials)
+        )
         return [(f"{Path(file_part).stem} trial {k}", log.trial(k), None) for k in numbers]
     from league.report import load_results
 
     results = load_results(target)
     pairings = {p["id"]: p for p in results.pairings}
-    chosen = [p for p in results.pairings if pairing is None or pairing in
-              (p["offense"], f"{p['offense']} v {p['defense']}", str(p["id"]))]
+    chosen = [
+        p
+        for p in results.pairings
+        if pairing is None or pairing in (p["offense"], f"{p['offense']} v {p['defense']}", str(p["id"]))
+    ]
     if not chosen:
         names = "; ".join(f"{p['id']}: {p['offense']} v {p['defense']}" for p in results.pairings)
         raise ConfigError(f"no pairing {pairing!r} in {results.store} (pairings: {names})")
@@ -281,8 +372,10 @@ def check(stored: StoredTrial, row: dict | None = None) -> list[str]:
     record, digest = resimulate(stored.config, stored.params, stored.info["seed"], stored.arrays["actions"])
     problems = []
     if record.outcome.name != stored.info["outcome"] or record.cycles != stored.info["cycles"]:
-        problems.append(f"outcome {record.outcome.name} after {record.cycles} cycles, stored "
-                        f"{stored.info['outcome']} after {stored.info['cycles']}")
+        problems.append(
+            f"outcome {record.outcome.name} after {record.cycles} cycles, stored "
+            f"{stored.info['outcome']} after {stored.info['cycles']}"
+        )
     if digest != stored.info["state_digest"]:
         problems.append("state digest differs")
     if row is not None and (row["outcome"], row["cycles"]) != (stored.info["outcome"], stored.info["cycles"]):

@@ -52,9 +52,14 @@ def load_results(target: str | Path, name: str | None = None) -> Results:
         if row is None:
             raise ConfigError(f"{path}: no tournament {name!r} in this store" if name else f"{path}: no tournament yet")
         tid = row["id"]
-        return Results(store=path, tournament=dict(row), participants=[dict(r) for r in store.participants(tid)],
-                       pairings=[dict(r) for r in store.pairings(tid)], trials=[dict(r) for r in store.trials(tid)],
-                       statuses=[dict(r) for r in store.statuses(tid)])
+        return Results(
+            store=path,
+            tournament=dict(row),
+            participants=[dict(r) for r in store.participants(tid)],
+            pairings=[dict(r) for r in store.pairings(tid)],
+            trials=[dict(r) for r in store.trials(tid)],
+            statuses=[dict(r) for r in store.statuses(tid)],
+        )
 
 
 # -- summaries -------------------------------------------------------------------------------------
@@ -73,22 +78,37 @@ def analyse(results: Results, *, bootstrap_samples: int = 200) -> dict:
     for pairing in results.pairings:
         rows = by_pairing.get(pairing["id"], [])
         summary = counts_summary([r["outcome"] for r in rows], [r["cycles"] for r in rows])
-        pairings.append({"offense": pairing["offense"], "defense": pairing["defense"], "status": pairing["status"],
-                         "detail": pairing["detail"], "summary": summary})
+        pairings.append(
+            {
+                "offense": pairing["offense"],
+                "defense": pairing["defense"],
+                "status": pairing["status"],
+                "detail": pairing["detail"],
+                "summary": summary,
+            }
+        )
         offense[pairing["offense"]].extend(rows)
         goals = summary["outcomes"]["GOAL"]["count"]
         if rows:
             crosstable[pairing["offense"]][pairing["defense"]] = summary["outcomes"]["GOAL"]
             games.append((pairing["offense"], f"{pairing['defense']} (defense)", goals, len(rows)))
-    per_offense = {name: counts_summary([r["outcome"] for r in rows], [r["cycles"] for r in rows])
-                   for name, rows in offense.items()}
-    comparisons = pairwise_comparisons({name: (s["outcomes"]["GOAL"]["count"], s["trials"])
-                                        for name, s in per_offense.items() if s["trials"]})
+    per_offense = {
+        name: counts_summary([r["outcome"] for r in rows], [r["cycles"] for r in rows])
+        for name, rows in offense.items()
+    }
+    comparisons = pairwise_comparisons(
+        {name: (s["outcomes"]["GOAL"]["count"], s["trials"]) for name, s in per_offense.items() if s["trials"]}
+    )
     ratings = bootstrap_ratings(games, samples=bootstrap_samples) if games else {}
     statuses = Counter((s["participant"], s["status"]) for s in results.statuses)
-    return {"pairings": pairings, "offense": per_offense, "crosstable": crosstable, "comparisons": comparisons,
-            "ratings": ratings, "statuses": [{"participant": p, "status": s, "count": c}
-                                             for (p, s), c in sorted(statuses.items())]}
+    return {
+        "pairings": pairings,
+        "offense": per_offense,
+        "crosstable": crosstable,
+        "comparisons": comparisons,
+        "ratings": ratings,
+        "statuses": [{"participant": p, "status": s, "count": c} for (p, s), c in sorted(statuses.items())],
+    }
 
 
 def _cell(entry: dict) -> str:
@@ -104,22 +124,44 @@ def _table(header: list[str], rows: list[list[str]]) -> list[str]:
 
 def terminal_text(results: Results, analysis: dict) -> str:
     t = results.tournament
-    lines = [f"Tournament {t['name']}: {len(results.trials)} trials stored, {t['trials']} per pairing, seed {t['seed']}"
-             f" ({results.store})", ""]
+    lines = [
+        f"Tournament {t['name']}: {len(results.trials)} trials stored, {t['trials']} per pairing, seed {t['seed']}"
+        f" ({results.store})",
+        "",
+    ]
     header = ["offense", "defense", "trials", *(LABELS[o.name] for o in OUTCOMES), "cycles", "status"]
-    rows = [[p["offense"], p["defense"], str(p["summary"]["trials"]),
-             *(_cell(p["summary"]["outcomes"][o.name]) for o in OUTCOMES), f"{p['summary']['mean_cycles']:.1f}",
-             p["status"]] for p in analysis["pairings"]]
+    rows = [
+        [
+            p["offense"],
+            p["defense"],
+            str(p["summary"]["trials"]),
+            *(_cell(p["summary"]["outcomes"][o.name]) for o in OUTCOMES),
+            f"{p['summary']['mean_cycles']:.1f}",
+            p["status"],
+        ]
+        for p in analysis["pairings"]
+    ]
     lines += _table(header, rows)
     if analysis["ratings"]:
         lines += ["", "Ratings (Bradley-Terry, goals; Elo scale, 95% bootstrap interval)"]
         ranked = sorted(analysis["ratings"].items(), key=lambda kv: -kv[1]["rating"])
-        lines += _table(["line-up", "rating", "95% interval"],
-                        [[name, f"{ELO_PER_LOGIT * r['rating']:7.0f}",
-                          f"[{ELO_PER_LOGIT * r['low']:.0f}, {ELO_PER_LOGIT * r['high']:.0f}]"] for name, r in ranked])
+        lines += _table(
+            ["line-up", "rating", "95% interval"],
+            [
+                [
+                    name,
+                    f"{ELO_PER_LOGIT * r['rating']:7.0f}",
+                    f"[{ELO_PER_LOGIT * r['low']:.0f}, {ELO_PER_LOGIT * r['high']:.0f}]",
+                ]
+                for name, r in ranked
+            ],
+        )
     if analysis["statuses"]:
-        lines += ["", "Agent statuses: " + ", ".join(f"{s['participant']} {s['status']} x{s['count']}"
-                                                     for s in analysis["statuses"])]
+        lines += [
+            "",
+            "Agent statuses: "
+            + ", ".join(f"{s['participant']} {s['status']} x{s['count']}" for s in analysis["statuses"]),
+        ]
     return "\n".join(lines)
 
 
@@ -145,8 +187,14 @@ def _plots(analysis: dict, folder: Path) -> dict[str, str]:
             entries = [analysis["offense"][n]["outcomes"][outcome.name] for n in names]
             rates = np.array([100 * e["rate"] for e in entries])
             errors = np.array([[100 * (e["rate"] - e["ci95"][0]), 100 * (e["ci95"][1] - e["rate"])] for e in entries]).T
-            ax.bar(np.arange(len(names)) + (k - 1.5) * width, rates, width, yerr=errors, capsize=3,
-                   label=LABELS[outcome.name])
+            ax.bar(
+                np.arange(len(names)) + (k - 1.5) * width,
+                rates,
+                width,
+                yerr=errors,
+                capsize=3,
+                label=LABELS[outcome.name],
+            )
         ax.set_xticks(np.arange(len(names)), names, rotation=20, ha="right")
         ax.set_ylabel("trials (%)")
         ax.set_ylim(0, 118)
@@ -185,8 +233,14 @@ def _plots(analysis: dict, folder: Path) -> dict[str, str]:
         for i in range(len(rows)):
             for j in range(len(columns)):
                 if not np.isnan(grid[i, j]):
-                    ax.text(j, i, f"{grid[i, j]:.1f}%", ha="center", va="center",
-                            color="white" if grid[i, j] < 60 else "black")
+                    ax.text(
+                        j,
+                        i,
+                        f"{grid[i, j]:.1f}%",
+                        ha="center",
+                        va="center",
+                        color="white" if grid[i, j] < 60 else "black",
+                    )
         ax.set_xticks(np.arange(len(columns)), columns)
         ax.set_yticks(np.arange(len(rows)), rows)
         ax.set_xlabel("defense")
@@ -209,60 +263,122 @@ def markdown(results: Results, analysis: dict, images: dict[str, str]) -> str:
     t = results.tournament
     spec = json.loads(t["spec"])
     hfo = spec["hfo"]
-    lines = [f"# Tournament {t['name']}", "",
-             f"HFO {hfo['offense']}v{hfo['defense']}, {t['trials']} trials per pairing, seed {t['seed']}, "
-             f"{len(results.trials)} trials stored in `{results.store}`. Every trial of every pairing uses the same "
-             "trial seeds, so line-ups face identical placements.", "", "## Participants", ""]
-    lines += _markdown_table(["name", "kind", "source", "roles", "checkpoint SHA-256"],
-                             [[p["name"], p["kind"], f"`{p['source']}`", ", ".join(json.loads(p["roles"])),
-                               (p["checkpoint_hash"] or "")[:16]] for p in results.participants])
+    lines = [
+        f"# Tournament {t['name']}",
+        "",
+        f"HFO {hfo['offense']}v{hfo['defense']}, {t['trials']} trials per pairing, seed {t['seed']}, "
+        f"{len(results.trials)} trials stored in `{results.store}`. Every trial of every pairing uses the same "
+        "trial seeds, so line-ups face identical placements.",
+        "",
+        "## Participants",
+        "",
+    ]
+    lines += _markdown_table(
+        ["name", "kind", "source", "roles", "checkpoint SHA-256"],
+        [
+            [
+                p["name"],
+                p["kind"],
+                f"`{p['source']}`",
+                ", ".join(json.loads(p["roles"])),
+                (p["checkpoint_hash"] or "")[:16],
+            ]
+            for p in results.participants
+        ],
+    )
     lines += ["", "## Outcomes per pairing (95% Wilson intervals)", ""]
-    lines += _markdown_table(["offense", "defense", "trials", *(LABELS[o.name] for o in OUTCOMES), "mean cycles",
-                              "status"],
-                             [[p["offense"], p["defense"], str(p["summary"]["trials"]),
-                               *(_cell(p["summary"]["outcomes"][o.name]) for o in OUTCOMES),
-                               f"{p['summary']['mean_cycles']:.1f}", p["status"]] for p in analysis["pairings"]])
+    lines += _markdown_table(
+        ["offense", "defense", "trials", *(LABELS[o.name] for o in OUTCOMES), "mean cycles", "status"],
+        [
+            [
+                p["offense"],
+                p["defense"],
+                str(p["summary"]["trials"]),
+                *(_cell(p["summary"]["outcomes"][o.name]) for o in OUTCOMES),
+                f"{p['summary']['mean_cycles']:.1f}",
+                p["status"],
+            ]
+            for p in analysis["pairings"]
+        ],
+    )
     if "outcomes" in images:
         lines += ["", f"![outcomes per offense line-up]({images['outcomes']})"]
     if analysis["crosstable"]:
         lines += ["", "## Crosstable: goal rate, offense x defense", ""]
         columns = list(dict.fromkeys(d for row in analysis["crosstable"].values() for d in row))
-        lines += _markdown_table(["offense \\ defense", *columns],
-                                 [[o, *(_cell(row[d]) if d in row else "" for d in columns)]
-                                  for o, row in analysis["crosstable"].items()])
+        lines += _markdown_table(
+            ["offense \\ defense", *columns],
+            [[o, *(_cell(row[d]) if d in row else "" for d in columns)] for o, row in analysis["crosstable"].items()],
+        )
         if "crosstable" in images:
             lines += ["", f"![crosstable]({images['crosstable']})"]
     if analysis["comparisons"]:
-        lines += ["", "## Pairwise comparisons of goal rates", "",
-                  "Two-sided pooled two-proportion z-tests over all of each offense line-up's trials; p-values "
-                  "adjusted with Holm-Bonferroni over all pairs.", ""]
-        lines += _markdown_table(["a", "b", "goal rate a", "goal rate b", "z", "p", "p (Holm)", "at 5%"],
-                                 [[c["a"], c["b"], f"{100 * c['rate_a']:.1f}%", f"{100 * c['rate_b']:.1f}%",
-                                   f"{c['z']:.2f}", f"{c['p']:.3g}", f"{c['p_adjusted']:.3g}",
-                                   "different" if c["p_adjusted"] < 0.05 else "not shown different"]
-                                  for c in analysis["comparisons"]])
+        lines += [
+            "",
+            "## Pairwise comparisons of goal rates",
+            "",
+            "Two-sided pooled two-proportion z-tests over all of each offense line-up's trials; p-values "
+            "adjusted with Holm-Bonferroni over all pairs.",
+            "",
+        ]
+        lines += _markdown_table(
+            ["a", "b", "goal rate a", "goal rate b", "z", "p", "p (Holm)", "at 5%"],
+            [
+                [
+                    c["a"],
+                    c["b"],
+                    f"{100 * c['rate_a']:.1f}%",
+                    f"{100 * c['rate_b']:.1f}%",
+                    f"{c['z']:.2f}",
+                    f"{c['p']:.3g}",
+                    f"{c['p_adjusted']:.3g}",
+                    "different" if c["p_adjusted"] < 0.05 else "not shown different",
+                ]
+                for c in analysis["comparisons"]
+            ],
+        )
     if analysis["ratings"]:
-        lines += ["", "## Ratings", "",
-                  "Bradley-Terry strengths fitted to goals (an offense line-up wins a trial by scoring), on the Elo "
-                  "scale, with 95% percentile bootstrap intervals (each pairing's trials resampled).", ""]
+        lines += [
+            "",
+            "## Ratings",
+            "",
+            "Bradley-Terry strengths fitted to goals (an offense line-up wins a trial by scoring), on the Elo "
+            "scale, with 95% percentile bootstrap intervals (each pairing's trials resampled).",
+            "",
+        ]
         ranked = sorted(analysis["ratings"].items(), key=lambda kv: -kv[1]["rating"])
-        lines += _markdown_table(["line-up", "rating", "95% interval"],
-                                 [[n, f"{ELO_PER_LOGIT * r['rating']:.0f}",
-                                   f"[{ELO_PER_LOGIT * r['low']:.0f}, {ELO_PER_LOGIT * r['high']:.0f}]"]
-                                  for n, r in ranked])
+        lines += _markdown_table(
+            ["line-up", "rating", "95% interval"],
+            [
+                [
+                    n,
+                    f"{ELO_PER_LOGIT * r['rating']:.0f}",
+                    f"[{ELO_PER_LOGIT * r['low']:.0f}, {ELO_PER_LOGIT * r['high']:.0f}]",
+                ]
+                for n, r in ranked
+            ],
+        )
         if "ratings" in images:
             lines += ["", f"![ratings]({images['ratings']})"]
     lines += ["", "## Agent statuses", ""]
     if analysis["statuses"]:
-        lines += _markdown_table(["participant", "status", "count"],
-                                 [[s["participant"], s["status"], str(s["count"])] for s in analysis["statuses"]])
+        lines += _markdown_table(
+            ["participant", "status", "count"],
+            [[s["participant"], s["status"], str(s["count"])] for s in analysis["statuses"]],
+        )
         failed = [p for p in analysis["pairings"] if p["status"] not in ("DONE", "PENDING")]
         for p in failed:
             lines.append(f"\n- {p['offense']} v {p['defense']}: {p['status']}: {p['detail'] or ''}".rstrip())
     else:
         lines.append("No TIMEOUT, ERROR or INVALID statuses were recorded.")
-    lines += ["", "## Replays", "", "Every trial's match log is referenced from the store; open one with "
-              f"`touchline replay {results.store} --pairing OFFENSE --trial K`.", ""]
+    lines += [
+        "",
+        "## Replays",
+        "",
+        "Every trial's match log is referenced from the store; open one with "
+        f"`touchline replay {results.store} --pairing OFFENSE --trial K`.",
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -294,14 +410,25 @@ def _html(markdown_text: str) -> str:
             body.append(f"<p>{html.escape(line)}</p>")
     if in_table:
         body.append("</table>")
-    style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}"
-             "td,th{border:1px solid #ccc;padding:3px 8px;font-size:90%}img{max-width:100%}")
-    return f"<!doctype html><html><head><meta charset='utf-8'><style>{style}</style></head><body>" + \
-        "\n".join(body) + "</body></html>\n"
+    style = (
+        "body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}"
+        "td,th{border:1px solid #ccc;padding:3px 8px;font-size:90%}img{max-width:100%}"
+    )
+    return (
+        f"<!doctype html><html><head><meta charset='utf-8'><style>{style}</style></head><body>"
+        + "\n".join(body)
+        + "</body></html>\n"
+    )
 
 
-def write_report(target: str | Path, out: str | Path | None = None, *, html_page: bool = False,
-                 name: str | None = None, bootstrap_samples: int = 200) -> tuple[Path, str]:
+def write_report(
+    target: str | Path,
+    out: str | Path | None = None,
+    *,
+    html_page: bool = False,
+    name: str | None = None,
+    bootstrap_samples: int = 200,
+) -> tuple[Path, str]:
     """Write report.md (and report.html), outcomes.png, ratings.png and crosstable.png; returns the
     markdown path and the terminal text."""
     results = load_results(target, name)

@@ -36,8 +36,9 @@ class RunSummary:
     failed_pairings: list[str]
 
 
-def _units(tournament: Tournament, store: Store, tournament_id: int, log_dir: str,
-           learned: dict[str, Path]) -> tuple[list[dict], int]:
+def _units(
+    tournament: Tournament, store: Store, tournament_id: int, log_dir: str, learned: dict[str, Path]
+) -> tuple[list[dict], int]:
     participants = {p.name: dataclasses.asdict(p) for p in tournament.participants}
     for participant in participants.values():
         if participant["kind"] == "learned":  # workers load the file resolved here, they never train
@@ -56,11 +57,19 @@ def _units(tournament: Tournament, store: Store, tournament_id: int, log_dir: st
         # a remote agent is one process: its pairing runs as one unit, not as parallel batches
         size = len(missing) if remote else tournament.execution.batch
         for start in range(0, len(missing), max(size, 1)):
-            chunk = missing[start:start + size]
-            unit = {"tournament": tournament.name, "pairing_id": row["id"],
-                    "pairing": f"{row['offense']} v {row['defense']}", "trials": chunk, "hfo": hfo,
-                    "server": server, "seats": seats, "log_path": None, "log_ref": None,
-                    "remote": tournament.remote}
+            chunk = missing[start : start + size]
+            unit = {
+                "tournament": tournament.name,
+                "pairing_id": row["id"],
+                "pairing": f"{row['offense']} v {row['defense']}",
+                "trials": chunk,
+                "hfo": hfo,
+                "server": server,
+                "seats": seats,
+                "log_path": None,
+                "log_ref": None,
+                "remote": tournament.remote,
+            }
             if tournament.match_logs:
                 relative = f"{log_dir}/p{row['id']:04d}/{chunk[0]:06d}-{chunk[-1]:06d}.npz"
                 unit["log_path"] = str(store.path.parent / relative)
@@ -69,20 +78,30 @@ def _units(tournament: Tournament, store: Store, tournament_id: int, log_dir: st
     return units, done_total
 
 
-def run_tournament(tournament: Tournament, *, resume: bool = False, progress: bool = True,
-                   workers: int | None = None, backend: str | None = None) -> RunSummary:
+def run_tournament(
+    tournament: Tournament,
+    *,
+    resume: bool = False,
+    progress: bool = True,
+    workers: int | None = None,
+    backend: str | None = None,
+) -> RunSummary:
     """Run (or, with ``resume``, finish) a tournament into its store."""
     started = time.perf_counter()
     store = Store(tournament.store, create=True)
     try:
         existing = store.tournament(tournament.name)
         if existing is not None and not resume:
-            raise ConfigError(f"{tournament.store} already holds tournament {tournament.name!r}: pass --resume to "
-                              "finish it, or remove the store to start again")
+            raise ConfigError(
+                f"{tournament.store} already holds tournament {tournament.name!r}: pass --resume to "
+                "finish it, or remove the store to start again"
+            )
         if existing is not None and existing["spec_hash"] != tournament.fingerprint_hash():
-            raise ConfigError(f"{tournament.source or tournament.name}: the tournament changed since its run began "
-                              f"(participants, HFO settings, seed or trials differ from {tournament.store}); "
-                              "resume needs the same file")
+            raise ConfigError(
+                f"{tournament.source or tournament.name}: the tournament changed since its run began "
+                f"(participants, HFO settings, seed or trials differ from {tournament.store}); "
+                "resume needs the same file"
+            )
         log_dir = os.path.relpath(tournament.log_dir, tournament.store.parent)
         learned = _learned_checkpoints(tournament, progress)
         hashes = {p.name: file_hash(p.source) for p in tournament.participants if p.kind == "checkpoint"}
@@ -99,11 +118,20 @@ def run_tournament(tournament: Tournament, *, resume: bool = False, progress: bo
         counts = Counter(row["outcome"] for row in store.trials(tournament_id))
         failed: dict[int, str] = {}
         played = 0
-        executor = make_executor(backend or tournament.execution.backend,
-                                 tournament.execution.workers if workers is None else workers,
-                                 tournament.execution.ray_address)
-        with tqdm(total=total, initial=done_before, unit="trial", disable=not progress or None, file=sys.stderr,
-                  desc=tournament.name, smoothing=0.1) as bar:
+        executor = make_executor(
+            backend or tournament.execution.backend,
+            tournament.execution.workers if workers is None else workers,
+            tournament.execution.ray_address,
+        )
+        with tqdm(
+            total=total,
+            initial=done_before,
+            unit="trial",
+            disable=not progress or None,
+            file=sys.stderr,
+            desc=tournament.name,
+            smoothing=0.1,
+        ) as bar:
             bar.set_postfix_str(_counts_text(counts))
             for result in executor.run(units):
                 pairing_id = result["pairing_id"]
@@ -117,13 +145,21 @@ def run_tournament(tournament: Tournament, *, resume: bool = False, progress: bo
                         store.add_status(pairing_id, participant, failure["status"], failure["detail"])
                         store.set_pairing_status(pairing_id, failure["status"], f"{participant}: {failure['detail']}")
                         failed[pairing_id] = failure["status"]
-                        bar.write(f"{pairing_names[pairing_id]}: {participant} {failure['status']}: "
-                                  f"{failure['detail'].splitlines()[0]} (pairing skipped)")
+                        bar.write(
+                            f"{pairing_names[pairing_id]}: {participant} {failure['status']}: "
+                            f"{failure['detail'].splitlines()[0]} (pairing skipped)"
+                        )
                     else:
                         added = store.add_trials(pairing_id, result["rows"])
                         for status in result["statuses"]:
-                            store.add_status(pairing_id, status["participant"], status["status"], status["detail"],
-                                             seat=status["seat"], trial=status["trial"])
+                            store.add_status(
+                                pairing_id,
+                                status["participant"],
+                                status["status"],
+                                status["detail"],
+                                seat=status["seat"],
+                                trial=status["trial"],
+                            )
                         if remaining[pairing_id] == 0:
                             store.set_pairing_status(pairing_id, "DONE")
                         played += added
@@ -139,9 +175,14 @@ def run_tournament(tournament: Tournament, *, resume: bool = False, progress: bo
         stored = len(store.trials(tournament_id))
     finally:
         store.close()
-    return RunSummary(tournament_id=tournament_id, store=tournament.store, played=played, total=stored,
-                      seconds=time.perf_counter() - started,
-                      failed_pairings=[pairing_names[p] for p in failed])
+    return RunSummary(
+        tournament_id=tournament_id,
+        store=tournament.store,
+        played=played,
+        total=stored,
+        seconds=time.perf_counter() - started,
+        failed_pairings=[pairing_names[p] for p in failed],
+    )
 
 
 def _learned_checkpoints(tournament: Tournament, progress: bool) -> dict[str, Path]:
@@ -154,8 +195,10 @@ def _learned_checkpoints(tournament: Tournament, progress: bool) -> dict[str, Pa
     started = time.perf_counter()
     log = (lambda message: print(message, file=sys.stderr)) if progress else (lambda message: None)
     paths = resolve(names, tournament.learned_settings(), log=log)
-    log(f"learned agents ready in {time.perf_counter() - started:.1f} s: "
-        + ", ".join(f"{name}={path}" for name, path in paths.items()))
+    log(
+        f"learned agents ready in {time.perf_counter() - started:.1f} s: "
+        + ", ".join(f"{name}={path}" for name, path in paths.items())
+    )
     return paths
 
 
@@ -164,8 +207,10 @@ def _check_same_agents(tournament: Tournament, store: Store, tournament_id: int,
     stored = {row["name"]: row["checkpoint_hash"] for row in store.participants(tournament_id)}
     changed = sorted(name for name, digest in hashes.items() if stored.get(name) not in (None, digest))
     if changed:
-        raise ConfigError(f"{tournament.store}: the checkpoint of {', '.join(changed)} changed since the run began "
-                          "(retrained or replaced); resume needs the same agents, or remove the store to start again")
+        raise ConfigError(
+            f"{tournament.store}: the checkpoint of {', '.join(changed)} changed since the run began "
+            "(retrained or replaced); resume needs the same agents, or remove the store to start again"
+        )
 
 
 def _counts_text(counts: Counter) -> str:

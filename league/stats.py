@@ -11,8 +11,17 @@ from scipy.stats import false_discovery_control
 from sim.hfo import OUTCOMES
 from sim.stats import outcome_summary, summarize_counts, two_proportion_test, wilson_interval
 
-__all__ = ["adjust_pvalues", "bootstrap_ratings", "bradley_terry", "format_table", "outcome_summary",
-           "pairwise_comparisons", "summarize_counts", "two_proportion_test", "wilson_interval"]
+__all__ = [
+    "adjust_pvalues",
+    "bootstrap_ratings",
+    "bradley_terry",
+    "format_table",
+    "outcome_summary",
+    "pairwise_comparisons",
+    "summarize_counts",
+    "two_proportion_test",
+    "wilson_interval",
+]
 
 
 def format_table(rows: list[tuple[str, dict]]) -> str:
@@ -25,8 +34,11 @@ def format_table(rows: list[tuple[str, dict]]) -> str:
             entry = summary["outcomes"][outcome.name]
             low, high = entry["ci95"]
             cells.append(f"{100 * entry['rate']:6.2f}% [{100 * low:5.1f}, {100 * high:5.1f}]   ")
-        lines.append(f"{name:<22} {summary['trials']:>6}  " + "  ".join(f"{c:<26}" for c in cells)
-                     + f"  {summary['mean_cycles']:8.1f}")
+        lines.append(
+            f"{name:<22} {summary['trials']:>6}  "
+            + "  ".join(f"{c:<26}" for c in cells)
+            + f"  {summary['mean_cycles']:8.1f}"
+        )
     return "\n".join(lines)
 
 
@@ -54,11 +66,12 @@ def pairwise_comparisons(goals: dict[str, tuple[int, int]], method: str = "holm"
     names = list(goals)
     rows = []
     for i, a in enumerate(names):
-        for b in names[i + 1:]:
+        for b in names[i + 1 :]:
             (ga, na), (gb, nb) = goals[a], goals[b]
             z, p = two_proportion_test(ga, na, gb, nb)
-            rows.append({"a": a, "b": b, "rate_a": ga / na if na else 0.0, "rate_b": gb / nb if nb else 0.0,
-                         "z": z, "p": p})
+            rows.append(
+                {"a": a, "b": b, "rate_a": ga / na if na else 0.0, "rate_b": gb / nb if nb else 0.0, "z": z, "p": p}
+            )
     for row, adjusted in zip(rows, adjust_pvalues([r["p"] for r in rows], method), strict=True):
         row["p_adjusted"] = adjusted
     return rows
@@ -91,8 +104,9 @@ def bradley_terry(games: Sequence[tuple[str, str, int, int]], prior: float = 0.0
     return {name: float(result.x[index[name]]) for name in names}
 
 
-def bootstrap_ratings(games: Sequence[tuple[str, str, int, int]], *, samples: int = 200, seed: int = 0,
-                      confidence: float = 0.95) -> dict[str, dict]:
+def bootstrap_ratings(
+    games: Sequence[tuple[str, str, int, int]], *, samples: int = 200, seed: int = 0, confidence: float = 0.95
+) -> dict[str, dict]:
     """Bradley-Terry ratings with percentile bootstrap intervals: each sample redraws every
     pairing's trials with replacement (a binomial draw of its goals) and refits."""
     estimate = bradley_terry(games)
@@ -103,5 +117,11 @@ def bootstrap_ratings(games: Sequence[tuple[str, str, int, int]], *, samples: in
         for name, value in bradley_terry(resampled).items():
             draws[name].append(value)
     tail = (1 - confidence) / 2
-    return {name: {"rating": estimate[name], "low": float(np.quantile(draws[name], tail)),
-                   "high": float(np.quantile(draws[name], 1 - tail))} for name in estimate}
+    return {
+        name: {
+            "rating": estimate[name],
+            "low": float(np.quantile(draws[name], tail)),
+            "high": float(np.quantile(draws[name], 1 - tail)),
+        }
+        for name in estimate
+    }

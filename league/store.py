@@ -112,8 +112,10 @@ class Store:
         except sqlite3.DatabaseError as error:
             raise ConfigError(f"{self.path}: not a Touchline results store ({error})") from error
         if row is None or int(row[0]) != SCHEMA_VERSION:
-            raise ConfigError(f"{self.path}: results schema version {row[0] if row else None}; this Touchline "
-                              f"reads version {SCHEMA_VERSION}")
+            raise ConfigError(
+                f"{self.path}: results schema version {row[0] if row else None}; this Touchline "
+                f"reads version {SCHEMA_VERSION}"
+            )
         self.db.row_factory = sqlite3.Row
 
     def close(self) -> None:
@@ -140,21 +142,36 @@ class Store:
             cursor = self.db.execute(
                 "INSERT INTO tournaments (name, spec, spec_hash, seed, trials, source, log_dir, started_at) "
                 "VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-                (tournament.name, json.dumps(tournament.fingerprint(), sort_keys=True), tournament.fingerprint_hash(),
-                 tournament.seed, tournament.trials, str(tournament.source) if tournament.source else None,
-                 log_dir, time.time()))
+                (
+                    tournament.name,
+                    json.dumps(tournament.fingerprint(), sort_keys=True),
+                    tournament.fingerprint_hash(),
+                    tournament.seed,
+                    tournament.trials,
+                    str(tournament.source) if tournament.source else None,
+                    log_dir,
+                    time.time(),
+                ),
+            )
             tournament_id = cursor.lastrowid
             for p in tournament.participants:
                 self.db.execute(
                     "INSERT INTO participants (tournament_id, name, kind, source, checkpoint_hash, roles) "
                     "VALUES (?, ?, ?, ?, ?, ?)",
-                    (tournament_id, p.name, p.kind, p.source, participant_hashes.get(p.name), json.dumps(p.roles)))
+                    (tournament_id, p.name, p.kind, p.source, participant_hashes.get(p.name), json.dumps(p.roles)),
+                )
             for pairing in tournament.pairings():
                 self.db.execute(
                     "INSERT INTO pairings (tournament_id, offense, defense, offense_members, defense_members) "
                     "VALUES (?, ?, ?, ?, ?)",
-                    (tournament_id, pairing.offense.name, pairing.defense.name,
-                     json.dumps(pairing.offense.members), json.dumps(pairing.defense.members)))
+                    (
+                        tournament_id,
+                        pairing.offense.name,
+                        pairing.defense.name,
+                        json.dumps(pairing.offense.members),
+                        json.dumps(pairing.defense.members),
+                    ),
+                )
         return tournament_id
 
     def finish_tournament(self, tournament_id: int) -> None:
@@ -162,12 +179,14 @@ class Store:
             self.db.execute("UPDATE tournaments SET finished_at = ? WHERE id = ?", (time.time(), tournament_id))
 
     def participants(self, tournament_id: int) -> list[sqlite3.Row]:
-        return self.db.execute("SELECT * FROM participants WHERE tournament_id = ? ORDER BY id",
-                               (tournament_id,)).fetchall()
+        return self.db.execute(
+            "SELECT * FROM participants WHERE tournament_id = ? ORDER BY id", (tournament_id,)
+        ).fetchall()
 
     def pairings(self, tournament_id: int) -> list[sqlite3.Row]:
-        return self.db.execute("SELECT * FROM pairings WHERE tournament_id = ? ORDER BY id",
-                               (tournament_id,)).fetchall()
+        return self.db.execute(
+            "SELECT * FROM pairings WHERE tournament_id = ? ORDER BY id", (tournament_id,)
+        ).fetchall()
 
     def done_trials(self, pairing_id: int) -> set[int]:
         return {row[0] for row in self.db.execute("SELECT trial FROM trials WHERE pairing_id = ?", (pairing_id,))}
@@ -175,12 +194,16 @@ class Store:
     def trials(self, tournament_id: int) -> list[sqlite3.Row]:
         return self.db.execute(
             "SELECT t.*, p.offense, p.defense FROM trials t JOIN pairings p ON p.id = t.pairing_id "
-            "WHERE p.tournament_id = ? ORDER BY t.pairing_id, t.trial", (tournament_id,)).fetchall()
+            "WHERE p.tournament_id = ? ORDER BY t.pairing_id, t.trial",
+            (tournament_id,),
+        ).fetchall()
 
     def statuses(self, tournament_id: int) -> list[sqlite3.Row]:
         return self.db.execute(
             "SELECT s.*, p.offense, p.defense FROM agent_statuses s JOIN pairings p ON p.id = s.pairing_id "
-            "WHERE p.tournament_id = ? ORDER BY s.id", (tournament_id,)).fetchall()
+            "WHERE p.tournament_id = ? ORDER BY s.id",
+            (tournament_id,),
+        ).fetchall()
 
     # -- writes (call inside a transaction) ---------------------------------------------------------
     def add_trials(self, pairing_id: int, rows: list[dict]) -> int:
@@ -194,18 +217,40 @@ class Store:
                 "last_touch_team, last_touch_unum, invalid_actions, match_log) "
                 "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) "
                 "ON CONFLICT (pairing_id, trial) DO NOTHING",
-                (pairing_id, row["trial"], row["seed"], row["outcome"], row["cycles"], scorer[0], scorer[1],
-                 touch[0], touch[1], row.get("invalid_actions", 0), row.get("match_log")))
+                (
+                    pairing_id,
+                    row["trial"],
+                    row["seed"],
+                    row["outcome"],
+                    row["cycles"],
+                    scorer[0],
+                    scorer[1],
+                    touch[0],
+                    touch[1],
+                    row.get("invalid_actions", 0),
+                    row.get("match_log"),
+                ),
+            )
             added += cursor.rowcount
         return added
 
-    def add_status(self, pairing_id: int, participant: str, status: str, detail: str, *,
-                   seat: int | None = None, trial: int | None = None) -> None:
+    def add_status(
+        self,
+        pairing_id: int,
+        participant: str,
+        status: str,
+        detail: str,
+        *,
+        seat: int | None = None,
+        trial: int | None = None,
+    ) -> None:
         if status not in STATUSES:
             raise ValueError(f"status must be one of {STATUSES}, got {status!r}")
-        self.db.execute("INSERT INTO agent_statuses (pairing_id, participant, seat, trial, status, detail, "
-                        "recorded_at) VALUES (?, ?, ?, ?, ?, ?, ?)",
-                        (pairing_id, participant, seat, trial, status, detail, time.time()))
+        self.db.execute(
+            "INSERT INTO agent_statuses (pairing_id, participant, seat, trial, status, detail, "
+            "recorded_at) VALUES (?, ?, ?, ?, ?, ?, ?)",
+            (pairing_id, participant, seat, trial, status, detail, time.time()),
+        )
 
     def set_pairing_status(self, pairing_id: int, status: str, detail: str | None = None) -> None:
         self.db.execute("UPDATE pairings SET status = ?, detail = ? WHERE id = ?", (status, detail, pairing_id))

@@ -152,13 +152,20 @@ class Tournament:
         """Everything that decides which trials are played and how: resuming requires it unchanged.
         Execution settings are left out, so a run may resume with more workers or another backend."""
         return {
-            "name": self.name, "seed": self.seed, "trials": self.trials, "hfo": dataclasses.asdict(self.hfo),
-            "server": dataclasses.asdict(self.server), "match_logs": self.match_logs,
+            "name": self.name,
+            "seed": self.seed,
+            "trials": self.trials,
+            "hfo": dataclasses.asdict(self.hfo),
+            "server": dataclasses.asdict(self.server),
+            "match_logs": self.match_logs,
             "participants": [dataclasses.asdict(p) for p in self.participants],
             "lineups": [dataclasses.asdict(lineup) for lineup in self.lineups],
             # what the learned agents learn from decides how they play; where they are cached does not
-            **({"learned": {k: v for k, v in dataclasses.asdict(self.learned_settings()).items() if k != "cache"}}
-               if any(p.kind == "learned" for p in self.participants) else {}),
+            **(
+                {"learned": {k: v for k, v in dataclasses.asdict(self.learned_settings()).items() if k != "cache"}}
+                if any(p.kind == "learned" for p in self.participants)
+                else {}
+            ),
         }
 
     def learned_settings(self):
@@ -210,8 +217,11 @@ def _participant(where: str, table: dict, base: Path) -> Participant:
         _fail(where, f"the name {name!r} is reserved or ambiguous")
     sources = [key for key in ("policy", "checkpoint", "learned", "remote") if key in table]
     if len(sources) != 1:
-        _fail(where, "needs exactly one of policy = NAME, checkpoint = PATH, learned = NAME, remote = true"
-              + (f" (got {', '.join(sources)})" if sources else ""))
+        _fail(
+            where,
+            "needs exactly one of policy = NAME, checkpoint = PATH, learned = NAME, remote = true"
+            + (f" (got {', '.join(sources)})" if sources else ""),
+        )
     kind = sources[0]
     value = table[kind]
     if kind == "remote":
@@ -303,8 +313,9 @@ def from_mapping(data: dict, base: Path, source: Path | None = None) -> Tourname
     if isinstance(remote["listen"], str):
         remote["listen"] = [remote["listen"]]
     if not isinstance(remote["server"], str) or not all(isinstance(e, str) and "/" in e for e in remote["listen"]):
-        _fail(f"{label} [remote]", "server must be a name and listen a list of zenoh endpoints like "
-              "'tcp/127.0.0.1:7450'")
+        _fail(
+            f"{label} [remote]", "server must be a name and listen a list of zenoh endpoints like 'tcp/127.0.0.1:7450'"
+        )
 
     learned_table = data.get("learned", {})
     _check_keys(f"{label} [learned]", learned_table, _LEARNED_KEYS)
@@ -328,8 +339,9 @@ def from_mapping(data: dict, base: Path, source: Path | None = None) -> Tourname
         _fail(label, f"participant name(s) used twice: {', '.join(duplicates)}")
 
     seats = {"offense": hfo.offense, "defense": hfo.defense}
-    lineups = [Lineup(p.name, role, (p.name,) * seats[role]) for p in participants for role in p.roles
-               if seats[role] > 0]
+    lineups = [
+        Lineup(p.name, role, (p.name,) * seats[role]) for p in participants for role in p.roles if seats[role] > 0
+    ]
     by_name = {p.name: p for p in participants}
     for i, table in enumerate(data.get("lineup", [])):
         where = f"{label} lineup {i + 1}"
@@ -349,10 +361,22 @@ def from_mapping(data: dict, base: Path, source: Path | None = None) -> Tourname
         lineups.append(Lineup(lineup_name, side, tuple(members)))
     for side in ROLES:
         if seats[side] and not any(lu.side == side for lu in lineups):
-            _fail(label, f"{hfo.offense}v{hfo.defense} needs at least one {side} participant (roles = [\"{side}\"])")
-    return Tournament(name=name, seed=seed, trials=trials, hfo=hfo, server=server,
-                      participants=tuple(participants), lineups=tuple(lineups), execution=execution,
-                      store=store_path, match_logs=match_logs, remote=remote, source=source, learned=learned)
+            _fail(label, f'{hfo.offense}v{hfo.defense} needs at least one {side} participant (roles = ["{side}"])')
+    return Tournament(
+        name=name,
+        seed=seed,
+        trials=trials,
+        hfo=hfo,
+        server=server,
+        participants=tuple(participants),
+        lineups=tuple(lineups),
+        execution=execution,
+        store=store_path,
+        match_logs=match_logs,
+        remote=remote,
+        source=source,
+        learned=learned,
+    )
 
 
 def load(path: str | os.PathLike) -> Tournament:

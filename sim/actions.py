@@ -98,8 +98,12 @@ def sanitize(action) -> tuple[Action, str | None]:
     """
     if type(action) is Action:  # the common case, checked without conversions
         kind, power, direction = action
-        if (type(kind) is ActionType or type(kind) is int) and 0 <= kind < NUM_ACTION_TYPES \
-                and -100.0 <= power <= 100.0 and -180.0 <= direction <= 180.0:  # False for NaN
+        if (
+            (type(kind) is ActionType or type(kind) is int)
+            and 0 <= kind < NUM_ACTION_TYPES
+            and -100.0 <= power <= 100.0
+            and -180.0 <= direction <= 180.0
+        ):  # False for NaN
             return action, None
     if isinstance(action, Exception):  # what a policy raised instead of answering
         return NOOP, f"the policy raised {type(action).__name__}: {action}"

@@ -93,19 +93,43 @@ class LowLevelLayout:
     def names(self) -> list[str]:
         """One descriptive name per index, for docs and debugging."""
         names = [
-            "self position valid", "self velocity valid", "self velocity angle sin (relative)",
-            "self velocity angle cos (relative)", "self speed", "self body angle sin (global)",
-            "self body angle cos (global)", "stamina", "frozen", "colliding with ball",
-            "colliding with player", "colliding with post", "ball kickable",
+            "self position valid",
+            "self velocity valid",
+            "self velocity angle sin (relative)",
+            "self velocity angle cos (relative)",
+            "self speed",
+            "self body angle sin (global)",
+            "self body angle cos (global)",
+            "stamina",
+            "frozen",
+            "colliding with ball",
+            "colliding with player",
+            "colliding with post",
+            "ball kickable",
         ]
         for landmark, _, _ in LANDMARKS:
             names += [f"{landmark} angle sin", f"{landmark} angle cos", f"{landmark} proximity"]
         names += ["left edge proximity", "right edge proximity", "top edge proximity", "bottom edge proximity"]
-        names += ["ball position valid", "ball angle sin", "ball angle cos", "ball proximity",
-                  "ball velocity valid", "ball speed", "ball velocity angle sin (global)",
-                  "ball velocity angle cos (global)"]
-        player_fields = ["angle sin", "angle cos", "proximity", "body angle sin", "body angle cos", "speed",
-                         "velocity angle sin", "velocity angle cos"]
+        names += [
+            "ball position valid",
+            "ball angle sin",
+            "ball angle cos",
+            "ball proximity",
+            "ball velocity valid",
+            "ball speed",
+            "ball velocity angle sin (global)",
+            "ball velocity angle cos (global)",
+        ]
+        player_fields = [
+            "angle sin",
+            "angle cos",
+            "proximity",
+            "body angle sin",
+            "body angle cos",
+            "speed",
+            "velocity angle sin",
+            "velocity angle cos",
+        ]
         for group, count in (("teammate", self.teammates), ("opponent", self.opponents)):
             for k in range(count):
                 names += [f"{group} {k + 1} {field}" for field in player_fields]

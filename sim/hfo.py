@@ -99,9 +99,17 @@ class HFOConfig:
             unum = index + 1 if team == "offense" else index - self.offense + 1
             mates = (self.offense if team == "offense" else self.defense) - 1
             others = self.defense if team == "offense" else self.offense
-            specs.append(SeatSpec(team=team, unum=unum, goalie=team == "defense" and unum == 1,
-                                  teammates=mates, opponents=others, features=self.features,
-                                  observation_size=self.observation_size(team)))
+            specs.append(
+                SeatSpec(
+                    team=team,
+                    unum=unum,
+                    goalie=team == "defense" and unum == 1,
+                    teammates=mates,
+                    opponents=others,
+                    features=self.features,
+                    observation_size=self.observation_size(team),
+                )
+            )
         return specs
 
     def replace(self, **changes) -> HFOConfig:
@@ -133,9 +141,15 @@ class TrialRecord:
     trajectory: dict | None = field(default=None, repr=False)
 
     def summary(self) -> dict:
-        return {"trial": self.trial, "seed": self.seed, "outcome": self.outcome.name, "cycles": self.cycles,
-                "last_touch": list(self.last_touch) if self.last_touch else None,
-                "scorer": list(self.scorer) if self.scorer else None, "invalid_actions": self.invalid_actions}
+        return {
+            "trial": self.trial,
+            "seed": self.seed,
+            "outcome": self.outcome.name,
+            "cycles": self.cycles,
+            "last_touch": list(self.last_touch) if self.last_touch else None,
+            "scorer": list(self.scorer) if self.scorer else None,
+            "invalid_actions": self.invalid_actions,
+        }
 
 
 def trial_seed(seed: int, trial: int) -> int:
@@ -177,8 +191,12 @@ class HFOGame:
         self.rng = np.random.default_rng(seed)
         rng = self.rng
         half_length, half_width = p.pitch_length / 2, p.pitch_width / 2
-        ball = np.array([rng.uniform(c.ball_x_min, c.ball_x_max) * half_length,
-                         rng.uniform(c.ball_y_min, c.ball_y_max) * half_width])
+        ball = np.array(
+            [
+                rng.uniform(c.ball_x_min, c.ball_x_max) * half_length,
+                rng.uniform(c.ball_y_min, c.ball_y_max) * half_width,
+            ]
+        )
         players = np.zeros((c.num_players, 2))
         on_ball = c.offense_on_ball if c.offense_on_ball >= 0 else int(rng.integers(1, c.offense + 1))
         for k in range(c.offense):
@@ -267,7 +285,7 @@ class HFOGame:
         elif x < 0.0 or abs(y) > p.pitch_width / 2:
             status = Outcome.OUT_OF_BOUNDS
         if status == Outcome.IN_GAME and c.defense > 0:
-            defense = kickable[c.offense:]
+            defense = kickable[c.offense :]
             goalie_has_it = bool(defense[0]) or world.caught_by == c.offense
             if defense.any():
                 self.defense_holding += 1
@@ -295,16 +313,27 @@ class HFOGame:
         scorer = None
         if self.status == Outcome.GOAL and self.last_touch is not None and self.last_touch < self.config.offense:
             scorer = self.seat_name(self.last_touch)
-        return TrialRecord(trial=trial, seed=seed, outcome=self.status, cycles=self.cycle,
-                           last_touch=self.seat_name(self.last_touch), scorer=scorer,
-                           invalid_actions=sum(self.invalid_actions))
+        return TrialRecord(
+            trial=trial,
+            seed=seed,
+            outcome=self.status,
+            cycles=self.cycle,
+            last_touch=self.seat_name(self.last_touch),
+            scorer=scorer,
+            invalid_actions=sum(self.invalid_actions),
+        )
 
     def snapshot(self) -> dict:
         """The physical state now, for trajectories and match logs."""
         world = self.world
-        return {"ball": world.position[0].copy(), "ball_velocity": world.velocity[0].copy(),
-                "players": world.position[1:].copy(), "player_velocities": world.velocity[1:].copy(),
-                "body_angles": world.body_angle.copy(), "stamina": world.stamina.copy()}
+        return {
+            "ball": world.position[0].copy(),
+            "ball_velocity": world.velocity[0].copy(),
+            "players": world.position[1:].copy(),
+            "player_velocities": world.velocity[1:].copy(),
+            "body_angles": world.body_angle.copy(),
+            "stamina": world.stamina.copy(),
+        }
 
 
 # -- the trial loop -----------------------------------------------------------------------------------
@@ -333,8 +362,9 @@ def run_trials(
         trajectory = _Trajectory(game) if record_trajectories else None
         status = Outcome.IN_GAME
         while status == Outcome.IN_GAME:
-            actions = [_safe_act(policy, observation) for policy, observation in zip(policies, observations,
-                                                                                     strict=True)]
+            actions = [
+                _safe_act(policy, observation) for policy, observation in zip(policies, observations, strict=True)
+            ]
             result = game.step(actions)
             observations, status = result.observations, result.status
             if trajectory is not None:
@@ -373,5 +403,14 @@ class _Trajectory:
         return out
 
 
-__all__ = ["HFOConfig", "HFOGame", "NOOP", "Outcome", "OUTCOMES", "StepResult", "TrialRecord", "run_trials",
-           "trial_seed"]
+__all__ = [
+    "HFOConfig",
+    "HFOGame",
+    "NOOP",
+    "Outcome",
+    "OUTCOMES",
+    "StepResult",
+    "TrialRecord",
+    "run_trials",
+    "trial_seed",
+]

@@ -39,10 +39,17 @@ from sim.policy import Policy
 class HFOSingleAgentEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
-    def __init__(self, others: Sequence[Policy], *, offense_agents: int = 1, defense_agents: int = 1,
-                 reward: str = "none", render_mode: str | None = None, **config):
-        self.parallel = HFOParallelEnv(offense_agents, defense_agents, reward=reward, render_mode=render_mode,
-                                       **config)
+    def __init__(
+        self,
+        others: Sequence[Policy],
+        *,
+        offense_agents: int = 1,
+        defense_agents: int = 1,
+        reward: str = "none",
+        render_mode: str | None = None,
+        **config,
+    ):
+        self.parallel = HFOParallelEnv(offense_agents, defense_agents, reward=reward, render_mode=render_mode, **config)
         if len(others) != len(self.parallel.possible_agents) - 1:
             raise ValueError(f"need {len(self.parallel.possible_agents) - 1} other policies, got {len(others)}")
         self.me = self.parallel.possible_agents[0]
@@ -61,13 +68,19 @@ class HFOSingleAgentEnv(gym.Env):
         return observations[self.me], infos[self.me]
 
     def step(self, action):
-        actions = {agent: policy.act(self._observations[agent].astype(np.float64))
-                   for agent, policy in self.others.items()}
+        actions = {
+            agent: policy.act(self._observations[agent].astype(np.float64)) for agent, policy in self.others.items()
+        }
         actions[self.me] = action
         observations, rewards, terminations, truncations, infos = self.parallel.step(actions)
         self._observations = observations
-        return (observations[self.me], rewards.get(self.me, 0.0), terminations[self.me], truncations[self.me],
-                infos[self.me])
+        return (
+            observations[self.me],
+            rewards.get(self.me, 0.0),
+            terminations[self.me],
+            truncations[self.me],
+            infos[self.me],
+        )
 
     def render(self):
         return self.parallel.render()

@@ -63,8 +63,16 @@ REWARDS = ("none", "goal", "shaped")
 class HFOParallelEnv(ParallelEnv):
     metadata = {"name": "hfo_v0", "render_modes": ["rgb_array"], "render_fps": 10, "is_parallelizable": True}
 
-    def __init__(self, offense_agents: int = 1, defense_agents: int = 1, *, reward: str = "none",
-                 render_mode: str | None = None, params: ServerParams | None = None, **config):
+    def __init__(
+        self,
+        offense_agents: int = 1,
+        defense_agents: int = 1,
+        *,
+        reward: str = "none",
+        render_mode: str | None = None,
+        params: ServerParams | None = None,
+        **config,
+    ):
         if reward not in REWARDS:
             raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
         if render_mode not in (None, "rgb_array"):
@@ -86,9 +94,14 @@ class HFOParallelEnv(ParallelEnv):
 
     @functools.cache  # noqa: B019
     def action_space(self, agent: str) -> spaces.Tuple:
-        return spaces.Tuple((spaces.Discrete(NUM_ACTION_TYPES),
-                             spaces.Box(np.array([-100.0, -180.0], np.float32),
-                                        np.array([100.0, 180.0], np.float32), dtype=np.float32)))
+        return spaces.Tuple(
+            (
+                spaces.Discrete(NUM_ACTION_TYPES),
+                spaces.Box(
+                    np.array([-100.0, -180.0], np.float32), np.array([100.0, 180.0], np.float32), dtype=np.float32
+                ),
+            )
+        )
 
     def reset(self, seed: int | None = None, options: dict | None = None):
         if seed is not None:
@@ -123,9 +136,10 @@ class HFOParallelEnv(ParallelEnv):
         truncated = status == Outcome.OUT_OF_TIME
         terminations = {agent: done and not truncated for agent in self.agents}
         truncations = {agent: truncated for agent in self.agents}
-        infos = {agent: {"status": status.name, "cycle": self.game.cycle,
-                         "invalid_action": self.game.last_invalid[index]}
-                 for index, agent in enumerate(self.possible_agents)}
+        infos = {
+            agent: {"status": status.name, "cycle": self.game.cycle, "invalid_action": self.game.last_invalid[index]}
+            for index, agent in enumerate(self.possible_agents)
+        }
         observations = self._wrap(result.observations)
         if done:
             self.agents = []
@@ -143,8 +157,10 @@ class HFOParallelEnv(ParallelEnv):
 
     # -- helpers ---------------------------------------------------------------------------------------
     def _wrap(self, observations):
-        return {agent: observation.astype(np.float32)
-                for agent, observation in zip(self.possible_agents, observations, strict=True)}
+        return {
+            agent: observation.astype(np.float32)
+            for agent, observation in zip(self.possible_agents, observations, strict=True)
+        }
 
     def _distances(self):
         world = self.game.world
@@ -172,8 +188,7 @@ class HFOParallelEnv(ParallelEnv):
                     values[index] += 5.0
             values[offense:] = -values[:offense].mean()
             self._shaping_state = (to_ball, to_goal)
-        return {agent: float(values[index]) for index, agent in enumerate(self.possible_agents)
-                if agent in self.agents}
+        return {agent: float(values[index]) for index, agent in enumerate(self.possible_agents) if agent in self.agents}
 
 
 def parallel_env(**kwargs) -> HFOParallelEnv:

@@ -113,25 +113,25 @@ class _Recorder:
         self.rows += 1
 
     def digest(self) -> str:
-        return hashlib.sha256(self.states[:self.rows]).hexdigest()
+        return hashlib.sha256(self.states[: self.rows]).hexdigest()
 
     def arrays(self) -> dict[str, np.ndarray]:
         if not self.keep:
             return {}
-        return state_arrays(self.states[:self.rows], self.seats, self.commands[:self.rows - 1].copy())
+        return state_arrays(self.states[: self.rows], self.seats, self.commands[: self.rows - 1].copy())
 
 
 def state_arrays(states: np.ndarray, seats: int, actions: np.ndarray) -> dict[str, np.ndarray]:
     """A trial's match-log arrays from its float64 state rows (the digested layout) and actions."""
     bodies = seats + 1
     position = states[:, : 2 * bodies].reshape(-1, bodies, 2)
-    velocity = states[:, 2 * bodies: 4 * bodies].reshape(-1, bodies, 2)
+    velocity = states[:, 2 * bodies : 4 * bodies].reshape(-1, bodies, 2)
     return {
         "actions": actions,
         "ball": np.concatenate((position[:, 0], velocity[:, 0]), axis=1).astype(np.float32),
         "players": np.concatenate((position[:, 1:], velocity[:, 1:]), axis=2).astype(np.float32),
-        "body": states[:, 4 * bodies: 4 * bodies + seats].astype(np.float32),
-        "stamina": states[:, 4 * bodies + seats:].astype(np.float32),
+        "body": states[:, 4 * bodies : 4 * bodies + seats].astype(np.float32),
+        "stamina": states[:, 4 * bodies + seats :].astype(np.float32),
     }
 
 
@@ -196,9 +196,15 @@ def play_trials(
                 events.append((game.cycle, text))
         if recorder is not None:
             recorder.rows = game.cycle + 1
-        logs.append(TrialLog(record=game.record(trial, seed), invalid_actions=list(game.invalid_actions),
-                             events=events, state_digest=recorder.digest() if recorder else "",
-                             arrays=recorder.arrays() if recorder else {}))
+        logs.append(
+            TrialLog(
+                record=game.record(trial, seed),
+                invalid_actions=list(game.invalid_actions),
+                events=events,
+                state_digest=recorder.digest() if recorder else "",
+                arrays=recorder.arrays() if recorder else {},
+            )
+        )
     return logs
 
 
@@ -217,28 +223,43 @@ def resimulate(config: HFOConfig, params: ServerParams, seed: int, actions: np.n
 
 
 # -- files ------------------------------------------------------------------------------------------
-def write(path: str | Path, config: HFOConfig, params: ServerParams, seat_policies: Sequence[str],
-          logs: Sequence[TrialLog], extra: dict | None = None, *, compress: bool = False) -> Path:
+def write(
+    path: str | Path,
+    config: HFOConfig,
+    params: ServerParams,
+    seat_policies: Sequence[str],
+    logs: Sequence[TrialLog],
+    extra: dict | None = None,
+    *,
+    compress: bool = False,
+) -> Path:
     """Write trials to a match log file atomically (a temporary file, then a rename). Tournaments
     write uncompressed (a trial's worker pays for every byte it deflates: level 1 costs about 4% of
     the trials' time, storing under 1%, for files about 1.6 times larger); ``compress=True``
     deflates at level 1."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    seats = [{"team": spec.team, "unum": spec.unum, "goalie": spec.goalie, "policy": name}
-             for spec, name in zip(config.seat_specs(), seat_policies, strict=True)]
+    seats = [
+        {"team": spec.team, "unum": spec.unum, "goalie": spec.goalie, "policy": name}
+        for spec, name in zip(config.seat_specs(), seat_policies, strict=True)
+    ]
     header = {
-        "format": FORMAT, "schema_version": SCHEMA_VERSION,
+        "format": FORMAT,
+        "schema_version": SCHEMA_VERSION,
         "writer": {"touchline": _package_version("touchline"), "rerun_sdk": _package_version("rerun-sdk")},
-        "hfo": dataclasses.asdict(config), "server": dataclasses.asdict(params), "seats": seats,
-        "trials": [], **(extra or {}),
+        "hfo": dataclasses.asdict(config),
+        "server": dataclasses.asdict(params),
+        "seats": seats,
+        "trials": [],
+        **(extra or {}),
     }
     pieces: dict[str, list[np.ndarray]] = {name: [] for name in ARRAYS}
     frames = steps = 0
     for log in logs:
         entry = log.record.summary()
-        entry.update(invalid_actions=log.invalid_actions, events=[list(e) for e in log.events],
-                     state_digest=log.state_digest)
+        entry.update(
+            invalid_actions=log.invalid_actions, events=[list(e) for e in log.events], state_digest=log.state_digest
+        )
         if log.arrays:
             entry.update(frame_offset=frames, action_offset=steps)
             frames += len(log.arrays["ball"])
@@ -293,8 +314,10 @@ class MatchLog:
             raise ConfigError(f"{self.path}: not a Touchline match log (format {self.header.get('format')!r})")
         version = self.header.get("schema_version")
         if version not in READABLE_VERSIONS:
-            raise ConfigError(f"{self.path}: match log schema version {version}; this Touchline reads "
-                              f"versions {', '.join(map(str, READABLE_VERSIONS))}")
+            raise ConfigError(
+                f"{self.path}: match log schema version {version}; this Touchline reads "
+                f"versions {', '.join(map(str, READABLE_VERSIONS))}"
+            )
         self._info = {entry["trial"]: entry for entry in self.header["trials"]}
         self._arrays: dict[str, np.ndarray] = {}  # an npz entry is decompressed on every access: once here
 
@@ -308,16 +331,19 @@ class MatchLog:
         info = self._info[number]
         if self.header["schema_version"] == 1:
             prefix = f"t{number}."
-            arrays = {name[len(prefix):]: self._npz[name] for name in self._npz.files if name.startswith(prefix)}
+            arrays = {name[len(prefix) :]: self._npz[name] for name in self._npz.files if name.startswith(prefix)}
             return StoredTrial(self.header, info, arrays)
         arrays = {}
         if "frame_offset" in info:
             for name in ARRAYS:
                 if name not in self._arrays:
                     self._arrays[name] = self._npz[name]
-                first, count = (info["action_offset"], info["cycles"]) if name == "actions" else \
-                    (info["frame_offset"], info["cycles"] + 1)
-                arrays[name] = self._arrays[name][first:first + count]
+                first, count = (
+                    (info["action_offset"], info["cycles"])
+                    if name == "actions"
+                    else (info["frame_offset"], info["cycles"] + 1)
+                )
+                arrays[name] = self._arrays[name][first : first + count]
         return StoredTrial(self.header, info, arrays)
 
     def close(self) -> None:
@@ -330,5 +356,17 @@ class MatchLog:
         self.close()
 
 
-__all__ = ["ARRAYS", "FORMAT", "READABLE_VERSIONS", "SCHEMA_VERSION", "MatchLog", "StoredTrial", "TrialLog",
-           "play_trials", "resimulate", "state_arrays", "state_digest", "write"]
+__all__ = [
+    "ARRAYS",
+    "FORMAT",
+    "READABLE_VERSIONS",
+    "SCHEMA_VERSION",
+    "MatchLog",
+    "StoredTrial",
+    "TrialLog",
+    "play_trials",
+    "resimulate",
+    "state_arrays",
+    "state_digest",
+    "write",
+]

@@ -67,24 +67,46 @@ class Perception:
         self._teams = []
         for sign, ids, others in ((1.0, offense_ids, defense_ids), (-1.0, defense_ids, offense_ids)):
             mates = np.array([[j for j in ids if j != i] for i in ids], dtype=np.int64).reshape(
-                len(ids), max(len(ids) - 1, 0))
+                len(ids), max(len(ids) - 1, 0)
+            )
             opponents = np.tile(others, (len(ids), 1)).reshape(len(ids), len(others))
             self._teams.append((sign, ids - 1, mates, opponents))
-        self._scalars = np.array([
-            params.visible_distance, params.view_width / 2, params.quantize_step, params.ball_decay,
-            params.player_decay, params.player_size, params.ball_size, params.kickable_margin,
-            params.goal_post_radius, params.stamina_max, float(params.memory_cycles),
-        ])
-        self._posts = np.array([[sx * params.pitch_length / 2, sy * params.goal_width / 2]
-                                for sx in (-1, 1) for sy in (-1, 1)])
+        self._scalars = np.array(
+            [
+                params.visible_distance,
+                params.view_width / 2,
+                params.quantize_step,
+                params.ball_decay,
+                params.player_decay,
+                params.player_size,
+                params.ball_size,
+                params.kickable_margin,
+                params.goal_post_radius,
+                params.stamina_max,
+                float(params.memory_cycles),
+            ]
+        )
+        self._posts = np.array(
+            [[sx * params.pitch_length / 2, sy * params.goal_width / 2] for sx in (-1, 1) for sy in (-1, 1)]
+        )
 
     def reset(self) -> None:
         self.memory_age[:] = _NEVER
 
     def update(self, world) -> None:
         """Look once: refresh memories of what each player sees, age the rest."""
-        _look(world.position, world.velocity, world.body_angle, self.memory_position, self.memory_velocity,
-              self.memory_body, self.memory_age, self.visible, self._scalars, self.fullstate)
+        _look(
+            world.position,
+            world.velocity,
+            world.body_angle,
+            self.memory_position,
+            self.memory_velocity,
+            self.memory_body,
+            self.memory_age,
+            self.visible,
+            self._scalars,
+            self.fullstate,
+        )
 
     def known(self, player: int, obj: int) -> bool:
         """Whether ``player`` currently has a valid memory of object ``obj`` (0 = ball)."""
@@ -107,14 +129,17 @@ class Perception:
             unit = offset / max(distance, 1e-9)
             relative_velocity = world.velocity[obj] - my_velocity
             entry = {
-                "object": "ball" if obj == 0 else (("offense", obj) if obj <= self.offense
-                                                   else ("defense", obj - self.offense)),
+                "object": "ball"
+                if obj == 0
+                else (("offense", obj) if obj <= self.offense else ("defense", obj - self.offense)),
                 "distance": float(quantize_distance(np.array(distance), self.params.quantize_step))
-                if not self.fullstate else distance,
+                if not self.fullstate
+                else distance,
                 "direction": float(np.round(direction)) if not self.fullstate else float(direction),
                 "distance_change": float(relative_velocity @ unit),
-                "direction_change": float(np.degrees((unit[0] * relative_velocity[1] - unit[1] * relative_velocity[0])
-                                                     / max(distance, 1e-9))),
+                "direction_change": float(
+                    np.degrees((unit[0] * relative_velocity[1] - unit[1] * relative_velocity[0]) / max(distance, 1e-9))
+                ),
             }
             if obj > 0:
                 relative_body = world.body_angle[obj - 1] - world.body_angle[player]
@@ -130,10 +155,27 @@ class Perception:
             if len(players) == 0:
                 continue
             block = np.empty((len(players), F.low_level_size(mates.shape[1], opponents.shape[1])))
-            _low_level(block, players, mates, opponents, sign, world.position, world.velocity,
-                       world.body_angle, world.stamina, world.frozen, world.last_action_ok,
-                       self.memory_position, self.memory_velocity, self.memory_body, self.memory_age,
-                       self.unums, _LANDMARKS, self._posts, self._scalars)
+            _low_level(
+                block,
+                players,
+                mates,
+                opponents,
+                sign,
+                world.position,
+                world.velocity,
+                world.body_angle,
+                world.stamina,
+                world.frozen,
+                world.last_action_ok,
+                self.memory_position,
+                self.memory_velocity,
+                self.memory_body,
+                self.memory_age,
+                self.unums,
+                _LANDMARKS,
+                self._posts,
+                self._scalars,
+            )
             for row, player in enumerate(players):
                 out[player] = block[row]
         return out
@@ -148,8 +190,11 @@ class Perception:
             flip = 0.0 if sign > 0 else 180.0
             for row, player in enumerate(players):
                 me = sign * world.position[player + 1]
-                values = [F.normalize(me[0], 0.0, 52.5), F.normalize(me[1], -34.0, 34.0),
-                          ((world.body_angle[player] + flip + 180.0) % 360.0 - 180.0) / 180.0]
+                values = [
+                    F.normalize(me[0], 0.0, 52.5),
+                    F.normalize(me[1], -34.0, 34.0),
+                    ((world.body_angle[player] + flip + 180.0) % 360.0 - 180.0) / 180.0,
+                ]
                 if self.memory_age[player, 0] < p.memory_cycles:
                     ball = sign * self.memory_position[player, 0]
                     values += [F.normalize(ball[0], 0.0, 52.5), F.normalize(ball[1], -34.0, 34.0)]
@@ -159,8 +204,11 @@ class Perception:
                 goal = np.array([52.5, 0.0]) - me
                 values.append(F.proximity(np.hypot(*goal)) * 1.0)
                 values.append(np.degrees(np.arctan2(goal[1], goal[0])) / 180.0)
-                known_opponents = [sign * self.memory_position[player, j] for j in opponents[row]
-                                   if self.memory_age[player, j] < p.memory_cycles]
+                known_opponents = [
+                    sign * self.memory_position[player, j]
+                    for j in opponents[row]
+                    if self.memory_age[player, j] < p.memory_cycles
+                ]
                 values.append(open_goal_angle(me, known_opponents, p) / 180.0)
                 if known_opponents:
                     values.append(F.proximity(min(np.hypot(*(o - me)) for o in known_opponents)))
@@ -175,10 +223,19 @@ class Perception:
                     goal_angle = open_goal_angle(mate, known_opponents, p) / 180.0
                     nearest = min((np.hypot(*(o - mate)) for o in known_opponents), default=None)
                     pass_angle = open_pass_angle(me, mate, known_opponents) / 180.0
-                    mate_rows.append(([goal_angle, -2.0 if nearest is None else float(F.proximity(nearest)),
-                                       pass_angle, float(F.normalize(mate[0], 0.0, 52.5)),
-                                       float(F.normalize(mate[1], -34.0, 34.0)), self.unums[j - 1] / 100.0],
-                                      np.hypot(*(mate - me))))
+                    mate_rows.append(
+                        (
+                            [
+                                goal_angle,
+                                -2.0 if nearest is None else float(F.proximity(nearest)),
+                                pass_angle,
+                                float(F.normalize(mate[0], 0.0, 52.5)),
+                                float(F.normalize(mate[1], -34.0, 34.0)),
+                                self.unums[j - 1] / 100.0,
+                            ],
+                            np.hypot(*(mate - me)),
+                        )
+                    )
                 mate_rows.sort(key=lambda item: item[1])
                 for fields, _ in mate_rows:
                     values += fields[:3]
@@ -190,9 +247,16 @@ class Perception:
                         opponent_rows.append(([-2.0, -2.0, -2.0], np.inf))
                         continue
                     other = sign * self.memory_position[player, j]
-                    opponent_rows.append(([float(F.normalize(other[0], 0.0, 52.5)),
-                                           float(F.normalize(other[1], -34.0, 34.0)),
-                                           self.unums[j - 1] / 100.0], np.hypot(*(other - me))))
+                    opponent_rows.append(
+                        (
+                            [
+                                float(F.normalize(other[0], 0.0, 52.5)),
+                                float(F.normalize(other[1], -34.0, 34.0)),
+                                self.unums[j - 1] / 100.0,
+                            ],
+                            np.hypot(*(other - me)),
+                        )
+                    )
                 opponent_rows.sort(key=lambda item: item[1])
                 for fields, _ in opponent_rows:
                     values += fields
@@ -251,8 +315,18 @@ def _largest_gap(low: float, high: float, blocked: list[tuple[float, float]]) ->
 
 
 @njit(cache=True)
-def _look(position, velocity, body_angle, memory_position, memory_velocity, memory_body, memory_age, visible,
-          scalars, fullstate):
+def _look(
+    position,
+    velocity,
+    body_angle,
+    memory_position,
+    memory_velocity,
+    memory_body,
+    memory_age,
+    visible,
+    scalars,
+    fullstate,
+):
     n = body_angle.shape[0]
     visible_distance, half_view, step = scalars[0], scalars[1], scalars[2]
     for i in range(n):
@@ -317,9 +391,27 @@ def _relative(out, index, x, y, cos_b, sin_b, max_distance):
 
 
 @njit(cache=True)
-def _low_level(block, players, mates, opponents, sign, position, velocity, body_angle, stamina, frozen,
-               last_action_ok, memory_position, memory_velocity, memory_body, memory_age, unums, landmarks,
-               posts, scalars):
+def _low_level(
+    block,
+    players,
+    mates,
+    opponents,
+    sign,
+    position,
+    velocity,
+    body_angle,
+    stamina,
+    frozen,
+    last_action_ok,
+    memory_position,
+    memory_velocity,
+    memory_body,
+    memory_age,
+    unums,
+    landmarks,
+    posts,
+    scalars,
+):
     player_size, ball_size, kickable_margin, post_radius = scalars[5], scalars[6], scalars[7], scalars[8]
     stamina_max, memory_cycles = scalars[9], scalars[10]
     max_distance = math.hypot(52.5, 68.0)
@@ -370,8 +462,15 @@ def _low_level(block, players, mates, opponents, sign, position, velocity, body_
         # the ball, from memory
         if memory_age[i, 0] < memory_cycles:
             out[50] = 1.0
-            _relative(out, 51, sign * memory_position[i, 0, 0] - px, sign * memory_position[i, 0, 1] - py,
-                      cos_b, sin_b, max_distance)
+            _relative(
+                out,
+                51,
+                sign * memory_position[i, 0, 0] - px,
+                sign * memory_position[i, 0, 1] - py,
+                cos_b,
+                sin_b,
+                max_distance,
+            )
             out[54] = 1.0
             bvx, bvy = sign * memory_velocity[i, 0, 0], sign * memory_velocity[i, 0, 1]
             ball_speed = math.sqrt(bvx * bvx + bvy * bvy)
@@ -405,8 +504,15 @@ def _low_level(block, players, mates, opponents, sign, position, velocity, body_
                 if distances[k] == np.inf:
                     out[unum_start + slot] = -1.0
                     continue
-                _relative(out, base, sign * memory_position[i, j, 0] - px, sign * memory_position[i, j, 1] - py,
-                          cos_b, sin_b, max_distance)
+                _relative(
+                    out,
+                    base,
+                    sign * memory_position[i, j, 0] - px,
+                    sign * memory_position[i, j, 1] - py,
+                    cos_b,
+                    sin_b,
+                    max_distance,
+                )
                 other_body = math.radians(memory_body[i, j] + flip)
                 out[base + 3], out[base + 4] = math.sin(other_body), math.cos(other_body)
                 ovx, ovy = sign * memory_velocity[i, j, 0], sign * memory_velocity[i, j, 1]

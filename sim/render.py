@@ -40,7 +40,7 @@ def render_pitch(world, offense: int, half: bool = True, scale: float = 8.0) -> 
     image[goal] = (200, 200, 200)
 
     def disc(x, y, radius, colour):
-        mask = (px - x) ** 2 + (py - y) ** 2 <= radius ** 2
+        mask = (px - x) ** 2 + (py - y) ** 2 <= radius**2
         image[mask] = colour
 
     for index, (x, y) in enumerate(world.position[1:]):

@@ -30,8 +30,11 @@ def summarize_counts(counts: Mapping[str, int], total_cycles: float) -> dict:
     for outcome in OUTCOMES:
         count = counts.get(outcome.name, 0)
         low, high = wilson_interval(count, total)
-        summary["outcomes"][outcome.name] = {"count": count, "rate": count / total if total else 0.0,
-                                             "ci95": [low, high]}
+        summary["outcomes"][outcome.name] = {
+            "count": count,
+            "rate": count / total if total else 0.0,
+            "ci95": [low, high],
+        }
     return summary
 
 

@@ -156,9 +156,21 @@ class World:
         else:  # the same number of draws every cycle, whatever the players do
             draws = rng.random((n + 1, 6))
         self.caught_by, kicked = _actuate(
-            np.ascontiguousarray(actions, dtype=np.float64), self.position, self.velocity, self.body_angle,
-            self.stamina, self.effort, self.frozen, self.last_action_ok, self.goalies, self.caught_by, draws,
-            rng is not None, self._scalars, self._kicked)
+            np.ascontiguousarray(actions, dtype=np.float64),
+            self.position,
+            self.velocity,
+            self.body_angle,
+            self.stamina,
+            self.effort,
+            self.frozen,
+            self.last_action_ok,
+            self.goalies,
+            self.caught_by,
+            draws,
+            rng is not None,
+            self._scalars,
+            self._kicked,
+        )
         self.kicked_by = [int(i) for i in self._kicked[:kicked]]
         if _free_flight(self.position, self.velocity, self._radii, self.posts, p.goal_post_radius):
             # nothing can touch anything this cycle: p += u exactly as pymunk would, without it
@@ -172,8 +184,7 @@ class World:
         """Move every body by its velocity inside pymunk, which resolves the contacts; substeps fine
         enough that nothing tunnels."""
         p = self.params
-        substeps = _substeps(self.position, self.velocity, self.posts, p.max_substep_distance,
-                             p.post_substep_distance)
+        substeps = _substeps(self.position, self.velocity, self.posts, p.max_substep_distance, p.post_substep_distance)
         self.substeps = substeps
         self._io[self._native_rows, :2] = self.position[self._native_order]
         self._io[self._native_rows, 2:] = self.velocity[self._native_order]
@@ -215,20 +226,89 @@ class World:
 
 # -- compiled kernels --------------------------------------------------------------------------------
 _SCALARS = (
-    "min_dash_power", "max_power", "max_moment", "dash_power_rate", "side_dash_rate", "back_dash_rate",
-    "player_accel_max", "inertia_moment", "player_size", "ball_size", "kickable_margin", "kick_power_rate",
-    "kick_rand", "ball_speed_max", "ball_decay", "tackle_dist", "tackle_back_dist", "tackle_width",
-    "tackle_exponent", "tackle_cycles", "max_tackle_power", "tackle_power_rate", "catchable_area_l",
-    "catchable_area_w", "catch_probability", "ball_accel_max", "ball_rand", "player_rand", "player_speed_max",
-    "player_decay", "stamina_max", "recover_dec_thr", "recover_dec", "recover_min", "effort_dec_thr",
-    "effort_dec", "effort_inc_thr", "effort_inc", "stamina_inc_max", "effort_min",
+    "min_dash_power",
+    "max_power",
+    "max_moment",
+    "dash_power_rate",
+    "side_dash_rate",
+    "back_dash_rate",
+    "player_accel_max",
+    "inertia_moment",
+    "player_size",
+    "ball_size",
+    "kickable_margin",
+    "kick_power_rate",
+    "kick_rand",
+    "ball_speed_max",
+    "ball_decay",
+    "tackle_dist",
+    "tackle_back_dist",
+    "tackle_width",
+    "tackle_exponent",
+    "tackle_cycles",
+    "max_tackle_power",
+    "tackle_power_rate",
+    "catchable_area_l",
+    "catchable_area_w",
+    "catch_probability",
+    "ball_accel_max",
+    "ball_rand",
+    "player_rand",
+    "player_speed_max",
+    "player_decay",
+    "stamina_max",
+    "recover_dec_thr",
+    "recover_dec",
+    "recover_min",
+    "effort_dec_thr",
+    "effort_dec",
+    "effort_inc_thr",
+    "effort_inc",
+    "stamina_inc_max",
+    "effort_min",
 )
-(MIN_DASH, MAX_POWER, MAX_MOMENT, DASH_RATE, SIDE_RATE, BACK_RATE, PLAYER_ACCEL, INERTIA, PLAYER_SIZE,
- BALL_SIZE, KICKABLE_MARGIN, KICK_RATE, KICK_RAND, BALL_SPEED_MAX, BALL_DECAY, TACKLE_DIST, TACKLE_BACK,
- TACKLE_WIDTH, TACKLE_EXPONENT, TACKLE_CYCLES, TACKLE_POWER, TACKLE_RATE, CATCH_LENGTH, CATCH_WIDTH,
- CATCH_PROBABILITY, BALL_ACCEL_MAX, BALL_RAND, PLAYER_RAND, PLAYER_SPEED_MAX, PLAYER_DECAY, STAMINA_MAX,
- RECOVER_DEC_THR, RECOVER_DEC, RECOVER_MIN, EFFORT_DEC_THR, EFFORT_DEC, EFFORT_INC_THR, EFFORT_INC,
- STAMINA_INC, EFFORT_MIN) = range(len(_SCALARS))
+(
+    MIN_DASH,
+    MAX_POWER,
+    MAX_MOMENT,
+    DASH_RATE,
+    SIDE_RATE,
+    BACK_RATE,
+    PLAYER_ACCEL,
+    INERTIA,
+    PLAYER_SIZE,
+    BALL_SIZE,
+    KICKABLE_MARGIN,
+    KICK_RATE,
+    KICK_RAND,
+    BALL_SPEED_MAX,
+    BALL_DECAY,
+    TACKLE_DIST,
+    TACKLE_BACK,
+    TACKLE_WIDTH,
+    TACKLE_EXPONENT,
+    TACKLE_CYCLES,
+    TACKLE_POWER,
+    TACKLE_RATE,
+    CATCH_LENGTH,
+    CATCH_WIDTH,
+    CATCH_PROBABILITY,
+    BALL_ACCEL_MAX,
+    BALL_RAND,
+    PLAYER_RAND,
+    PLAYER_SPEED_MAX,
+    PLAYER_DECAY,
+    STAMINA_MAX,
+    RECOVER_DEC_THR,
+    RECOVER_DEC,
+    RECOVER_MIN,
+    EFFORT_DEC_THR,
+    EFFORT_DEC,
+    EFFORT_INC_THR,
+    EFFORT_INC,
+    STAMINA_INC,
+    EFFORT_MIN,
+) = range(len(_SCALARS))
 
 _DASH, _TURN, _TACKLE, _KICK, _CATCH, _NOOP = (int(t) for t in ActionType)
 _POSITION_VELOCITY = pymunk.batch.BodyFields.POSITION | pymunk.batch.BodyFields.VELOCITY
@@ -237,8 +317,9 @@ _POSITION_VELOCITY = pymunk.batch.BodyFields.POSITION | pymunk.batch.BodyFields.
 @njit(cache=True)
 def _ball_gaps(position, out, radii):
     for i in range(out.shape[0]):
-        out[i] = math.sqrt((position[i + 1, 0] - position[0, 0]) ** 2 + (position[i + 1, 1] - position[0, 1]) ** 2) \
-            - radii
+        out[i] = (
+            math.sqrt((position[i + 1, 0] - position[0, 0]) ** 2 + (position[i + 1, 1] - position[0, 1]) ** 2) - radii
+        )
 
 
 @njit(cache=True)
@@ -283,8 +364,22 @@ def _substeps(position, velocity, posts, max_distance, post_distance):
 
 
 @njit(cache=True)
-def _actuate(actions, position, velocity, body_angle, stamina, effort, frozen, last_ok, goalies, caught_by,
-             draws, noisy, c, kicked):
+def _actuate(
+    actions,
+    position,
+    velocity,
+    body_angle,
+    stamina,
+    effort,
+    frozen,
+    last_ok,
+    goalies,
+    caught_by,
+    draws,
+    noisy,
+    c,
+    kicked,
+):
     """rcssserver's actuators for every player, then u = v + a, noise and speed caps.
     ``draws[k]`` are six uniform [0, 1) numbers for object k (ball first): kick noise, tackle, catch,
     movement noise; returns the goalie holding

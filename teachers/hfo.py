@@ -71,15 +71,16 @@ class View:
         found = []
         for k in range(count):
             base = start(k)
-            if not self.o[base:base + 3].any():
+            if not self.o[base : base + 3].any():
                 continue
             found.append(self.where(base, base + 2))
         return found
 
     def direction_to(self, point) -> float:
         """Relative direction (degrees) from the body to a team-frame point."""
-        return normalize_angle(math.degrees(math.atan2(point[1] - self.position[1], point[0] - self.position[0]))
-                               - self.body)
+        return normalize_angle(
+            math.degrees(math.atan2(point[1] - self.position[1], point[0] - self.position[0])) - self.body
+        )
 
 
 def _distance(proximity: float) -> float:
@@ -223,8 +224,9 @@ class Goalie(Policy):
             if distance > 3.0 and o[F.BALL_VELOCITY_VALID] > 0:
                 low, high = F.BALL_SPEED_RANGE
                 speed = (low + (o[F.BALL_SPEED] + 1.0) * (high - low) / 2.0) * self.lead_cycles
-                return Dash(100.0, towards(ball_x + speed * o[F.BALL_VELOCITY_COS],
-                                           ball_y + speed * o[F.BALL_VELOCITY_SIN]))
+                return Dash(
+                    100.0, towards(ball_x + speed * o[F.BALL_VELOCITY_COS], ball_y + speed * o[F.BALL_VELOCITY_SIN])
+                )
             return Dash(100.0, math.degrees(ball_relative))
         goal_x = -GOAL_X
         to_ball_x, to_ball_y = ball_x - goal_x, ball_y

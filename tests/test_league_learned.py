@@ -33,7 +33,8 @@ def tiny_checkpoint(tmp_path_factory):
 
 def test_a_trained_checkpoint_plays_its_trials_in_worker_processes(tmp_path, tiny_checkpoint):
     path = tmp_path / "t.toml"
-    path.write_text(textwrap.dedent(f"""
+    path.write_text(
+        textwrap.dedent(f"""
         [tournament]
         name = "learned"
         seed = 3
@@ -53,12 +54,15 @@ def test_a_trained_checkpoint_plays_its_trials_in_worker_processes(tmp_path, tin
         name = "goalie"
         policy = "goalie"
         roles = ["defense"]
-    """))
+    """)
+    )
     summary = run_tournament(tournament_file.load(path), progress=False)
     assert summary.total == 6 and not summary.failed_pairings
     config = HFOConfig(offense=1, defense=1, seed=3)
-    expected = [run_trials(config, [load_policy(tiny_checkpoint), teachers.make("goalie")], first_trial=k,
-                           trials=1)[0] for k in range(6)]
+    expected = [
+        run_trials(config, [load_policy(tiny_checkpoint), teachers.make("goalie")], first_trial=k, trials=1)[0]
+        for k in range(6)
+    ]
     with sqlite3.connect(tmp_path / "t.sqlite") as db:
         rows = db.execute("SELECT outcome, cycles, invalid_actions FROM trials ORDER BY trial").fetchall()
         digest = db.execute("SELECT checkpoint_hash FROM participants WHERE name = 'tiny'").fetchone()[0]

@@ -27,7 +27,11 @@ def test_unknown_names_and_broken_checkpoints_name_the_problem(tmp_path):
 def test_play_refuses_a_broken_checkpoint_before_joining(tmp_path):
     broken = tmp_path / "model.pt"
     broken.write_bytes(b"\x00" * 10)
-    result = subprocess.run([sys.executable, "-m", "league.cli", "play", "--policy", str(broken), "--team",
-                             "offense", "--wait", "1"], capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [sys.executable, "-m", "league.cli", "play", "--policy", str(broken), "--team", "offense", "--wait", "1"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 2
     assert "model.pt" in result.stderr

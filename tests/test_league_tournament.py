@@ -59,22 +59,31 @@ BASIC = """
 def expected(offense: str, trials: int, seed: int = 11) -> list[tuple[str, int]]:
     config = HFOConfig(offense=1, defense=1, trials=trials, seed=seed)
     # each trial alone, as the league plays it (a fresh game per trial)
-    records = [run_trials(config, [teachers.make(offense), teachers.make("goalie")], first_trial=k, trials=1)[0]
-               for k in range(trials)]
+    records = [
+        run_trials(config, [teachers.make(offense), teachers.make("goalie")], first_trial=k, trials=1)[0]
+        for k in range(trials)
+    ]
     return [(r.outcome.name, r.cycles) for r in records]
 
 
 def stored(store: Path, offense: str) -> list[tuple[str, int]]:
     with sqlite3.connect(store) as db:
-        return db.execute("SELECT outcome, cycles FROM trials t JOIN pairings p ON p.id = t.pairing_id "
-                          "WHERE p.offense = ? ORDER BY trial", (offense,)).fetchall()
+        return db.execute(
+            "SELECT outcome, cycles FROM trials t JOIN pairings p ON p.id = t.pairing_id "
+            "WHERE p.offense = ? ORDER BY trial",
+            (offense,),
+        ).fetchall()
 
 
 def test_tournament_matches_run_trials_and_resume_is_a_no_op(tmp_path):
     path = write(tmp_path / "t.toml", BASIC.format(trials=8, workers=2, batch=3))
     # the report at the end is tested with the replays (test_single_trial_reference_and_report)
-    result = subprocess.run([*TOUCHLINE, "tournament", str(path), "--no-progress", "--no-report"],
-                            capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [*TOUCHLINE, "tournament", str(path), "--no-progress", "--no-report"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 0, result.stderr
     assert "16 trials played" in result.stderr and "16 stored" in result.stderr
     for offense in ("teacher", "random"):
@@ -90,8 +99,11 @@ def test_sigkill_then_resume_loses_and_repeats_nothing(tmp_path):
     trials = 30
     path = write(tmp_path / "t.toml", BASIC.format(trials=trials, workers=1, batch=2))
     store = tmp_path / "t.sqlite"
-    process = subprocess.Popen([*TOUCHLINE, "tournament", str(path), "--no-progress", "--no-report"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    process = subprocess.Popen(
+        [*TOUCHLINE, "tournament", str(path), "--no-progress", "--no-report"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     # readiness signal: committed trials appear in the store
     deadline = time.monotonic() + 90
     count = 0
@@ -118,7 +130,8 @@ def test_sigkill_then_resume_loses_and_repeats_nothing(tmp_path):
 
 
 def test_failing_participants_are_recorded_and_the_tournament_goes_on(tmp_path, monkeypatch):
-    (tmp_path / "brittle.py").write_text(textwrap.dedent("""
+    (tmp_path / "brittle.py").write_text(
+        textwrap.dedent("""
         from sim.policy import Policy
 
         class Broken(Policy):
@@ -128,7 +141,8 @@ def test_failing_participants_are_recorded_and_the_tournament_goes_on(tmp_path, 
         class Flaky(Policy):
             def act(self, observation):
                 raise ValueError("bad day")
-    """))
+    """)
+    )
     monkeypatch.syspath_prepend(str(tmp_path))
     text = BASIC.format(trials=4, workers=2, batch=2) + textwrap.dedent("""
         [[participant]]
@@ -161,7 +175,9 @@ def _free_port() -> int:
 
 def test_remote_participant_in_another_process_and_one_that_never_joins(tmp_path):
     port = _free_port()
-    path = write(tmp_path / "t.toml", f"""
+    path = write(
+        tmp_path / "t.toml",
+        f"""
         [tournament]
         name = "net"
         seed = 11
@@ -197,10 +213,27 @@ def test_remote_participant_in_another_process_and_one_that_never_joins(tmp_path
         name = "goalie"
         policy = "goalie"
         roles = ["defense"]
-    """)
-    agent = subprocess.Popen([*TOUCHLINE, "play", "--policy", "teacher", "--server", "league-test", "--match",
-                              "visitor", "--connect", f"tcp/127.0.0.1:{port}", "--wait", "60"],
-                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    """,
+    )
+    agent = subprocess.Popen(
+        [
+            *TOUCHLINE,
+            "play",
+            "--policy",
+            "teacher",
+            "--server",
+            "league-test",
+            "--match",
+            "visitor",
+            "--connect",
+            f"tcp/127.0.0.1:{port}",
+            "--wait",
+            "60",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     try:
         summary = run_tournament(tournament_file.load(path), progress=False)
         output, _ = agent.communicate(timeout=30)
@@ -220,26 +253,47 @@ def test_remote_participant_in_another_process_and_one_that_never_joins(tmp_path
     assert stored(store, "visitor") == stored(store, "teacher") == expected("teacher", 5)
 
 
-@pytest.mark.parametrize("body, message", [
-    ("", "missing the [tournament] table"),
-    ('[tournament]\nname = "x"\ntrials = 0\n', "trials: must be >= 1"),
-    ('[tournament]\nname = "x"\n[[participant]]\nname = "a"\npolicy = "nonsense"\nroles = ["offense"]\n',
-     "unknown policy 'nonsense'"),
-    ('[tournament]\nname = "x"\n[[participant]]\nname = "a"\npolicy = "teacher"\nroles = ["striker"]\n',
-     "roles must be a non-empty list"),
-    ('[tournament]\nname = "x"\n[[participant]]\nname = "a"\npolicy = "teacher"\nremote = true\nroles = ["offense"]\n',
-     "exactly one of"),
-    ('[tournament]\nname = "x"\n[[participant]]\nname = "a"\ncheckpoint = "missing.pt"\nroles = ["offense"]\n',
-     "does not exist"),
-    ('[tournament]\nname = "x"\n[[participant]]\nname = "a"\npolicy = "teacher"\nroles = ["offense"]\n',
-     "needs at least one defense participant"),
-    ('[tournament]\nname = "x"\n[hfo]\noffense = 0\n[[participant]]\nname = "a"\npolicy = "teacher"\n'
-     'roles = ["offense"]\n', "offense must be 1..11"),
-    ('[tournament]\nname = "x"\ncolour = "red"\n', "unknown key(s) colour"),
-    ('[tournament]\nname = "x"\n[execution]\nbackend = "slurm"\n[[participant]]\nname = "a"\npolicy = "teacher"\n'
-     'roles = ["offense", "defense"]\n', "backend: must be one of process, ray"),
-    ('[tournament\nname = "x"\n', "not valid TOML"),
-])
+@pytest.mark.parametrize(
+    "body, message",
+    [
+        ("", "missing the [tournament] table"),
+        ('[tournament]\nname = "x"\ntrials = 0\n', "trials: must be >= 1"),
+        (
+            '[tournament]\nname = "x"\n[[participant]]\nname = "a"\npolicy = "nonsense"\nroles = ["offense"]\n',
+            "unknown policy 'nonsense'",
+        ),
+        (
+            '[tournament]\nname = "x"\n[[participant]]\nname = "a"\npolicy = "teacher"\nroles = ["striker"]\n',
+            "roles must be a non-empty list",
+        ),
+        (
+            '[tournament]\nname = "x"\n[[participant]]\nname = "a"\npolicy = "teacher"\n'
+            'remote = true\nroles = ["offense"]\n',
+            "exactly one of",
+        ),
+        (
+            '[tournament]\nname = "x"\n[[participant]]\nname = "a"\ncheckpoint = "missing.pt"\nroles = ["offense"]\n',
+            "does not exist",
+        ),
+        (
+            '[tournament]\nname = "x"\n[[participant]]\nname = "a"\npolicy = "teacher"\nroles = ["offense"]\n',
+            "needs at least one defense participant",
+        ),
+        (
+            '[tournament]\nname = "x"\n[hfo]\noffense = 0\n[[participant]]\nname = "a"\npolicy = "teacher"\n'
+            'roles = ["offense"]\n',
+            "offense must be 1..11",
+        ),
+        ('[tournament]\nname = "x"\ncolour = "red"\n', "unknown key(s) colour"),
+        (
+            '[tournament]\nname = "x"\n[execution]\nbackend = "slurm"\n'
+            '[[participant]]\nname = "a"\npolicy = "teacher"\n'
+            'roles = ["offense", "defense"]\n',
+            "backend: must be one of process, ray",
+        ),
+        ('[tournament\nname = "x"\n', "not valid TOML"),
+    ],
+)
 def test_bad_tournament_files_name_the_problem(tmp_path, body, message):
     path = tmp_path / "bad.toml"
     path.write_text(body)

@@ -36,8 +36,9 @@ class Timed(teachers.Teacher):
 
 class Match:
     def __init__(self, tmp_path):
-        config = write_config(tmp_path / "serve.toml", hfo={"trials": 100000, "seed": 1},
-                              serve={"deadline_ms": DEADLINE_MS})
+        config = write_config(
+            tmp_path / "serve.toml", hfo={"trials": 100000, "seed": 1}, serve={"deadline_ms": DEADLINE_MS}
+        )
         self.endpoint = free_endpoint()
         self.server = start_server(config, self.endpoint)
         self.goalie = start_agent(self.endpoint, "goalie", "defense")
@@ -60,7 +61,7 @@ class Match:
     def wait_for_play(self, decisions: int, since: float | None = None, timeout: float = 20.0) -> None:
         end = time.monotonic() + timeout
         start = time.monotonic() if since is None else since
-        while sum(1 for t in self.policy.times[-decisions - 5:] if t >= start) < decisions:
+        while sum(1 for t in self.policy.times[-decisions - 5 :] if t >= start) < decisions:
             assert time.monotonic() < end, "the match stopped advancing"
             time.sleep(0.01)
 
@@ -76,10 +77,10 @@ class Match:
         """The first error with ``code`` on ``seat``'s error key that came after ``mark``."""
         end = time.monotonic() + timeout
         while True:
-            found = [e for e in self.errors[seat][self.mark[seat]:] if e["error"] == code]
+            found = [e for e in self.errors[seat][self.mark[seat] :] if e["error"] == code]
             if found:
                 return found[0]
-            got = self.errors[seat][self.mark[seat]:]
+            got = self.errors[seat][self.mark[seat] :]
             assert time.monotonic() < end, f"no {code!r} error on seat {seat}; got {got}"
             time.sleep(0.005)
 

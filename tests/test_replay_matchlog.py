@@ -26,19 +26,23 @@ TOUCHLINE = [sys.executable, "-m", "league.cli"]
 def test_play_trials_equals_run_trials_and_logs_re_simulate(tmp_path):
     config = HFOConfig(offense=1, defense=1, trials=6, seed=21)
     policies = [teachers.make("offense"), teachers.make("goalie")]
-    reference = [run_trials(config, [teachers.make("offense"), teachers.make("goalie")], first_trial=k, trials=1)[0]
-                 for k in range(6)]
+    reference = [
+        run_trials(config, [teachers.make("offense"), teachers.make("goalie")], first_trial=k, trials=1)[0]
+        for k in range(6)
+    ]
     logs = matchlog.play_trials(config, policies, range(6))
-    assert [(r.outcome, r.cycles, r.scorer) for r in reference] == \
-        [(log.record.outcome, log.record.cycles, log.record.scorer) for log in logs]
+    assert [(r.outcome, r.cycles, r.scorer) for r in reference] == [
+        (log.record.outcome, log.record.cycles, log.record.scorer) for log in logs
+    ]
     path = matchlog.write(tmp_path / "log.npz", config, ServerParams(), ["offense", "goalie"], logs)
     with matchlog.MatchLog(path) as log:
         assert log.header["schema_version"] == matchlog.SCHEMA_VERSION
         assert log.header["writer"]["rerun_sdk"]
         for number in log.trials:
             stored = log.trial(number)
-            record, digest = matchlog.resimulate(stored.config, stored.params, stored.info["seed"],
-                                                 stored.arrays["actions"])
+            record, digest = matchlog.resimulate(
+                stored.config, stored.params, stored.info["seed"], stored.arrays["actions"]
+            )
             assert (record.outcome.name, record.cycles) == (stored.info["outcome"], stored.info["cycles"])
             assert digest == stored.info["state_digest"]
             assert stored.arrays["players"].shape == (stored.info["cycles"] + 1, 2, 4)
@@ -64,7 +68,8 @@ def test_unknown_schema_versions_and_junk_are_refused(tmp_path):
 def small_tournament(tmp_path_factory):
     folder = tmp_path_factory.mktemp("replay")
     path = folder / "t.toml"
-    path.write_text(textwrap.dedent("""
+    path.write_text(
+        textwrap.dedent("""
         [tournament]
         name = "replays"
         seed = 5
@@ -103,16 +108,31 @@ def small_tournament(tmp_path_factory):
         name = "keeper+back"
         side = "defense"
         members = ["goalie", "defender"]
-    """).replace("roles = []", 'roles = ["defense"]'))
+    """).replace("roles = []", 'roles = ["defense"]')
+    )
     run_tournament(tournament_file.load(path), progress=False)
     return path
 
 
 def test_replay_cli_checks_and_writes_verified_rrd(small_tournament, tmp_path):
     out = tmp_path / "rrd"
-    result = subprocess.run([*TOUCHLINE, "replay", str(small_tournament), "--pairing", "teacher v keeper+back",
-                             "--limit", "0", "--save", str(out), "--check"],
-                            capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [
+            *TOUCHLINE,
+            "replay",
+            str(small_tournament),
+            "--pairing",
+            "teacher v keeper+back",
+            "--limit",
+            "0",
+            "--save",
+            str(out),
+            "--check",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 0, result.stderr
     assert result.stdout.count("re-simulates bit for bit") == 4
     files = sorted(out.glob("*.rrd"))
@@ -121,20 +141,35 @@ def test_replay_cli_checks_and_writes_verified_rrd(small_tournament, tmp_path):
     assert verify.returncode == 0, verify.stdout + verify.stderr
     # the recording holds what the blueprint lays out
     printed = subprocess.run([RERUN, "rrd", "print", str(files[0])], capture_output=True, text=True, timeout=60)
-    for entity in ("pitch/players", "pitch/ball_trail", "pitch/view_cones", "referee", "stamina/O1",
-                   "action/G1/type"):
+    for entity in ("pitch/players", "pitch/ball_trail", "pitch/view_cones", "referee", "stamina/O1", "action/G1/type"):
         assert entity in printed.stdout
 
 
 def test_single_trial_reference_and_report(small_tournament, tmp_path):
     store = small_tournament.parent / "r.sqlite"
     target = tmp_path / "one.rrd"
-    result = subprocess.run([*TOUCHLINE, "replay", str(store), "--pairing", "offense v defender", "--trial", "2",
-                             "--save", str(target), "--no-cones"], capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [
+            *TOUCHLINE,
+            "replay",
+            str(store),
+            "--pairing",
+            "offense v defender",
+            "--trial",
+            "2",
+            "--save",
+            str(target),
+            "--no-cones",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 0, result.stderr
     assert subprocess.run([RERUN, "rrd", "verify", str(target)], capture_output=True, timeout=60).returncode == 0
-    bad = subprocess.run([*TOUCHLINE, "replay", str(store), "--pairing", "nobody-here"], capture_output=True,
-                         text=True, timeout=60)
+    bad = subprocess.run(
+        [*TOUCHLINE, "replay", str(store), "--pairing", "nobody-here"], capture_output=True, text=True, timeout=60
+    )
     assert bad.returncode == 2 and "no pairing 'nobody-here'" in bad.stderr
 
     report, text = write_report(store, tmp_path / "report", html_page=True, bootstrap_samples=20)
@@ -158,14 +193,36 @@ def test_serve_live_save_streams_a_session_to_a_verified_rrd(tmp_path):
     config = tmp_path / "serve.toml"
     config.write_text('[hfo]\ntrials = 2\nseed = 4\n[seats]\noffense = ["teacher"]\ndefense = ["goalie"]\n')
     out = tmp_path / "live.rrd"
-    result = subprocess.run([*TOUCHLINE, "serve", "--config", str(config), "--listen", f"tcp/127.0.0.1:{port}",
-                             "--live-save", str(out), "--quiet"], capture_output=True, text=True, timeout=60)
+    result = subprocess.run(
+        [
+            *TOUCHLINE,
+            "serve",
+            "--config",
+            str(config),
+            "--listen",
+            f"tcp/127.0.0.1:{port}",
+            "--live-save",
+            str(out),
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert result.returncode == 0, result.stderr
     verify = subprocess.run([RERUN, "rrd", "verify", str(out)], capture_output=True, text=True, timeout=60)
     assert verify.returncode == 0, verify.stdout + verify.stderr
     # the live recording holds the replay's entities (drawn by the same functions), on the session timeline
     chunks = [chunk for chunk in RrdReader(out).stream() if not chunk.is_static]
     timed = {str(chunk.entity_path) for chunk in chunks}
-    assert {"/pitch/players", "/pitch/ball", "/pitch/bodies", "/pitch/view_cones", "/pitch/ball_trail", "/referee",
-            "/stamina/O1", "/action/G1/type"} <= timed, timed
+    assert {
+        "/pitch/players",
+        "/pitch/ball",
+        "/pitch/bodies",
+        "/pitch/view_cones",
+        "/pitch/ball_trail",
+        "/referee",
+        "/stamina/O1",
+        "/action/G1/type",
+    } <= timed, timed
     assert all("session_cycle" in chunk.timeline_names for chunk in chunks if str(chunk.entity_path) != "/__properties")

@@ -43,8 +43,9 @@ def in_process_grid(rounds: int, seed: int, **kwargs) -> list[tuple[str, int]]:
 
 def test_a_client_process_playing_the_grid_teacher_reaches_every_target(tmp_path):
     rounds, seed = 6, 3
-    config = write_arena_config(tmp_path / "grid.toml", {"task": "Grid", "size": 5, "start": 7, "target": 19,
-                                                         "rounds": rounds, "seed": seed})
+    config = write_arena_config(
+        tmp_path / "grid.toml", {"task": "Grid", "size": 5, "start": 7, "target": 19, "rounds": rounds, "seed": seed}
+    )
     endpoint = free_endpoint()
     server = start_server(config, endpoint, "--results", str(tmp_path / "results.jsonl"))
     agent = Process(TOUCHLINE + ["play", "--policy", "grid-teacher", "--connect", endpoint])
@@ -65,8 +66,9 @@ def test_a_client_process_playing_the_grid_teacher_reaches_every_target(tmp_path
 
 def test_room_frames_over_the_network_equal_the_in_process_frames(tmp_path):
     rounds, seed, limit = 2, 5, 40
-    config = write_arena_config(tmp_path / "room.toml", {"task": "touchline/RoomFlag-v0", "step_limit": limit,
-                                                         "rounds": rounds, "seed": seed})
+    config = write_arena_config(
+        tmp_path / "room.toml", {"task": "touchline/RoomFlag-v0", "step_limit": limit, "rounds": rounds, "seed": seed}
+    )
     endpoint = free_endpoint()
     server = start_server(config, endpoint, "--results", str(tmp_path / "results.jsonl"))
     received: dict[int, list[np.ndarray]] = {}
@@ -114,8 +116,9 @@ def _wait(predicate, timeout=15.0, what="condition"):
 
 
 def test_bad_arena_actions_get_error_replies_and_the_round_goes_on(tmp_path):
-    config = write_arena_config(tmp_path / "grid.toml", {"task": "Grid", "size": 5, "rounds": 1000, "seed": 1},
-                                serve={"deadline_ms": 600})
+    config = write_arena_config(
+        tmp_path / "grid.toml", {"task": "Grid", "size": 5, "rounds": 1000, "seed": 1}, serve={"deadline_ms": 600}
+    )
     endpoint = free_endpoint()
     server = start_server(config, endpoint)
     keys = Keys("touchline", "match")
@@ -129,22 +132,33 @@ def test_bad_arena_actions_get_error_replies_and_the_round_goes_on(tmp_path):
             # readiness: the server's subscriber is known to this new session (else the first puts are lost)
             _wait(lambda: publisher.matching_status.matching, what="the server's action subscriber")
             head = f'{{"trial": 0, "cycle": 0, "token": "{seat.token}", "action": '
-            cases = [("7", "unknown_action", "out of range"), ("-1", "unknown_action", "out of range"),
-                     ("1.5", "wrong_type", "must be an integer"), ("NaN", "not_finite", "NaN"),
-                     ("1e999", "not_finite", "finite"), ('"JUMP"', "unknown_action", "JUMP"),
-                     ("true", "wrong_type", "bool"), ("[0, 50.0, 0.0]", "wrong_type", "list"),
-                     ("null", "wrong_type", "NoneType")]
+            cases = [
+                ("7", "unknown_action", "out of range"),
+                ("-1", "unknown_action", "out of range"),
+                ("1.5", "wrong_type", "must be an integer"),
+                ("NaN", "not_finite", "NaN"),
+                ("1e999", "not_finite", "finite"),
+                ('"JUMP"', "unknown_action", "JUMP"),
+                ("true", "wrong_type", "bool"),
+                ("[0, 50.0, 0.0]", "wrong_type", "list"),
+                ("null", "wrong_type", "NoneType"),
+            ]
             for text, _, _ in cases:
                 publisher.put(head + text + "}")
-            _wait(lambda: len([e for e in client.errors if e["error"] != "late"]) >= len(cases),
-                  what="an error reply per bad action")
+            _wait(
+                lambda: len([e for e in client.errors if e["error"] != "late"]) >= len(cases),
+                what="an error reply per bad action",
+            )
             replies = [e for e in client.errors if e["error"] != "late"]
             for (text, code, words), reply in zip(cases, replies, strict=True):
                 assert reply["error"] == code, (text, reply)
                 assert words in reply["detail"], (text, reply)
                 assert reply["seat"] == 0 and reply["cycle"] == 0
-            assert all("valid actions are 0..3" in r["detail"] for r in replies if r["error"] != "not_finite"
-                       or "finite" in r["detail"])
+            assert all(
+                "valid actions are 0..3" in r["detail"]
+                for r in replies
+                if r["error"] != "not_finite" or "finite" in r["detail"]
+            )
             # nobody acted: the cycle is not played; after the deadline the same frame comes again
             _wait(lambda: client.error_counts["late"] >= 1, what="the late reply")
             late = next(e for e in client.errors if e["error"] == "late")
@@ -173,8 +187,7 @@ def test_bad_arena_actions_get_error_replies_and_the_round_goes_on(tmp_path):
 def test_a_local_teacher_seat_and_a_refused_hfo_join(tmp_path):
     """An arena seat played in-process by the server's own teacher; a join that asks for an HFO team
     is refused with a reply naming the arena's team."""
-    config = write_arena_config(tmp_path / "grid.toml", {"task": "Grid15", "rounds": 3, "seed": 2},
-                                seat="grid-teacher")
+    config = write_arena_config(tmp_path / "grid.toml", {"task": "Grid15", "rounds": 3, "seed": 2}, seat="grid-teacher")
     endpoint = free_endpoint()
     server = start_server(config, endpoint, "--results", str(tmp_path / "results.jsonl"))
     try:

@@ -25,8 +25,14 @@ def test_remote_agents_reproduce_the_in_process_run(tmp_path):
     hfo = {"trials": 20, "seed": 11, "frames_per_trial": 300}
     config = write_config(tmp_path / "serve.toml", hfo=hfo, serve={"deadline_ms": 30000})
     endpoint = free_endpoint()
-    server = start_server(config, endpoint, "--results", str(tmp_path / "results.jsonl"),
-                          "--trajectories", str(tmp_path / "trajectories.npz"))
+    server = start_server(
+        config,
+        endpoint,
+        "--results",
+        str(tmp_path / "results.jsonl"),
+        "--trajectories",
+        str(tmp_path / "trajectories.npz"),
+    )
     offense = start_agent(endpoint, "teachers:Teacher", "offense")
     goalie = start_agent(endpoint, "goalie", "defense", "--role", "goalie")
     try:
@@ -35,8 +41,9 @@ def test_remote_agents_reproduce_the_in_process_run(tmp_path):
     finally:
         for process in (server, offense, goalie):
             process.kill()
-    expected = run_trials(HFOConfig(**hfo), [teachers.make("teacher"), teachers.make("goalie")],
-                          record_trajectories=True)
+    expected = run_trials(
+        HFOConfig(**hfo), [teachers.make("teacher"), teachers.make("goalie")], record_trajectories=True
+    )
     served = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
     assert served == [record.summary() for record in expected]
     assert len({record.outcome for record in expected}) > 1  # a real mix of outcomes, not 20 copies
@@ -49,15 +56,24 @@ def test_remote_agents_reproduce_the_in_process_run(tmp_path):
 
 def test_a_client_written_from_the_protocol_page_plays_a_trial(tmp_path):
     script = ROOT / "examples" / "standalone_client.py"
-    imported = {alias.name.split(".")[0] for node in ast.walk(ast.parse(script.read_text()))
-                if isinstance(node, (ast.Import, ast.ImportFrom)) for alias in node.names}
+    imported = {
+        alias.name.split(".")[0]
+        for node in ast.walk(ast.parse(script.read_text()))
+        if isinstance(node, (ast.Import, ast.ImportFrom))
+        for alias in node.names
+    }
     assert imported - set(sys.stdlib_module_names) == {"zenoh"}
     config = write_config(tmp_path / "serve.toml", defense=["goalie"], hfo={"trials": 2, "seed": 3})
     endpoint = free_endpoint()
     server = start_server(config, endpoint, "--results", str(tmp_path / "results.jsonl"))
     # run it from an empty directory so that nothing of Touchline can be imported by accident
-    client = subprocess.run([sys.executable, "-I", str(script), "--connect", endpoint, "--trials", "0"],
-                            cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    client = subprocess.run(
+        [sys.executable, "-I", str(script), "--connect", endpoint, "--trials", "0"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     try:
         assert server.finish(60) == 0, server.output
     finally:
@@ -82,8 +98,12 @@ def _wait(predicate, timeout=20.0, what="condition"):
 
 
 def test_sigkilled_client_falls_back_and_rejoins_with_its_token(tmp_path):
-    config = write_config(tmp_path / "serve.toml", defense=["goalie"],
-                          hfo={"trials": 100000, "seed": 5, "frames_per_trial": 1000}, serve={"deadline_ms": 5000})
+    config = write_config(
+        tmp_path / "serve.toml",
+        defense=["goalie"],
+        hfo={"trials": 100000, "seed": 5, "frames_per_trial": 1000},
+        serve={"deadline_ms": 5000},
+    )
     endpoint = free_endpoint()
     server = start_server(config, endpoint)
     keys = Keys("touchline", "match")
@@ -105,14 +125,16 @@ def test_sigkilled_client_falls_back_and_rejoins_with_its_token(tmp_path):
         # the match carries on without the agent: its seat plays NOOP
         seen = len(monitor)
         _wait(lambda: len(monitor) > seen + 50, what="cycles after the crash")
-        after = monitor[seen + 5:seen + 50]
+        after = monitor[seen + 5 : seen + 50]
         assert all(frame["actions"][0][0] == ActionType.NOOP for frame in after)
         rejoined = start_agent(endpoint, "teacher", "offense", "--token-file", str(token_file))
         rejoined.wait_for("rejoined seat 0")
         _wait(lambda: any(e["event"] == "rejoined" and e["seat"] == 0 for e in events), what="the rejoin event")
         seen = len(monitor)
-        _wait(lambda: any(frame["actions"][0][0] != ActionType.NOOP for frame in monitor[seen:]),
-              what="the rejoined agent's actions")
+        _wait(
+            lambda: any(frame["actions"][0][0] != ActionType.NOOP for frame in monitor[seen:]),
+            what="the rejoined agent's actions",
+        )
         status = query_json(session, keys.status)[1]
         assert status["seats"][0]["connected"] and status["trials_played"] >= 0
         server.popen.send_signal(signal.SIGTERM)

@@ -35,7 +35,7 @@ def _frames_until(frames: list, count: int, timeout: float = 10.0) -> list:
     while len(frames) < start + count:
         assert time.monotonic() < end, f"only {len(frames) - start} of {count} cycles in {timeout} s"
         time.sleep(0.02)
-    return frames[start:start + count]
+    return frames[start : start + count]
 
 
 def _assert_on_the_clock(frames: list, what: str) -> None:
@@ -52,16 +52,20 @@ def _assert_noop_and_late(frames: list, what: str) -> None:
 
 
 def test_realtime_cycles_run_on_the_clock_and_late_actions_are_noops(tmp_path):
-    config = write_config(tmp_path / "serve.toml", defense=["goalie"],
-                          hfo={"trials": 100000, "seed": 4, "frames_per_trial": 100000},
-                          serve={"mode": "realtime", "cycle_ms": CYCLE_S * 1000})
+    config = write_config(
+        tmp_path / "serve.toml",
+        defense=["goalie"],
+        hfo={"trials": 100000, "seed": 4, "frames_per_trial": 100000},
+        serve={"mode": "realtime", "cycle_ms": CYCLE_S * 1000},
+    )
     endpoint = free_endpoint()
     server = start_server(config, endpoint)
     keys = Keys("touchline", "match")
     session = open_session(endpoint)
     frames: list = []
     watcher = session.declare_subscriber(
-        keys.monitor, lambda sample: frames.append((time.monotonic(), json.loads(sample.payload.to_bytes()))))
+        keys.monitor, lambda sample: frames.append((time.monotonic(), json.loads(sample.payload.to_bytes())))
+    )
     client = Client([endpoint], team="offense", name="slow")
     player = None
     try:

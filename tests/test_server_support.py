@@ -32,8 +32,9 @@ class Process:
 
     def __init__(self, args: list[str], cwd: Path = ROOT):
         env = dict(os.environ, PYTHONUNBUFFERED="1")
-        self.popen = subprocess.Popen(args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                      env=env)
+        self.popen = subprocess.Popen(
+            args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env
+        )
         self.lines: list[str] = []
         self._new = queue.SimpleQueue()
         self._reader = threading.Thread(target=self._read, daemon=True)
@@ -79,14 +80,20 @@ class Process:
 
 def write_config(path: Path, *, offense=("remote",), defense=("remote",), fallback="noop", **sections) -> Path:
     """A serve config; ``sections`` are ``{"hfo": {...}, "serve": {...}}``."""
+
     def value(v):
         return json.dumps(v) if not isinstance(v, bool) else str(v).lower()
+
     lines = []
     for name, table in sections.items():
         lines.append(f"[{name}]")
         lines += [f"{key} = {value(v)}" for key, v in table.items()]
-    lines += ["[seats]", f"offense = {json.dumps(list(offense))}", f"defense = {json.dumps(list(defense))}",
-              f"fallback = {json.dumps(fallback)}"]
+    lines += [
+        "[seats]",
+        f"offense = {json.dumps(list(offense))}",
+        f"defense = {json.dumps(list(defense))}",
+        f"fallback = {json.dumps(fallback)}",
+    ]
     path.write_text("\n".join(lines) + "\n")
     return path
 

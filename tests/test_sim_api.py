@@ -40,8 +40,10 @@ def test_env_plays_the_same_trials_as_the_fast_loop():
             policy.reset(spec, seed=infos["offense_1"]["trial_seed"] + index)  # as run_trials does
         cycles = 0
         while env.agents:
-            actions = {agent: policy.act(observations[agent].astype(np.float64))
-                       for agent, policy in zip(env.possible_agents, policies, strict=True)}
+            actions = {
+                agent: policy.act(observations[agent].astype(np.float64))
+                for agent, policy in zip(env.possible_agents, policies, strict=True)
+            }
             observations, _, _, _, infos = env.step(actions)
             cycles += 1
         assert infos["offense_1"]["status"] == record.outcome.name

@@ -111,8 +111,13 @@ def test_mirrored_situation_gives_the_same_observation_to_either_side(fullstate)
     def observations(offense_pos, offense_angle, defense_pos, defense_angle, ball, ball_velocity):
         game = HFOGame(HFOConfig(offense=1, defense=1, deterministic=True, fullstate=fullstate))
         game.reset(0)
-        place(game, ball=ball, players=[offense_pos, defense_pos], angles=[offense_angle, defense_angle],
-              ball_velocity=ball_velocity)
+        place(
+            game,
+            ball=ball,
+            players=[offense_pos, defense_pos],
+            angles=[offense_angle, defense_angle],
+            ball_velocity=ball_velocity,
+        )
         return observe(game)
 
     a = observations((30.0, 5.0), 20.0, (45.0, -3.0), 170.0, (33.0, 2.0), (0.3, -0.2))

@@ -82,8 +82,9 @@ def test_same_seed_gives_bit_identical_trajectories_with_noise_on():
         assert a.outcome == b.outcome and a.cycles == b.cycles
         for key in a.trajectory:
             assert np.array_equal(a.trajectory[key], b.trajectory[key]), key
-    other = run_trials(config.replace(seed=12), [teachers.make("teacher"), teachers.make("goalie")],
-                       record_trajectories=True)
+    other = run_trials(
+        config.replace(seed=12), [teachers.make("teacher"), teachers.make("goalie")], record_trajectories=True
+    )
     assert not np.array_equal(first[0].trajectory["ball"][:5], other[0].trajectory["ball"][:5])
 
 
@@ -92,8 +93,11 @@ def test_a_trial_replays_alone_from_its_seed(offense, defense):
     config = HFOConfig(offense=offense, defense=defense, trials=12, seed=8)
 
     def policies():
-        return [teachers.make("offense") for _ in range(offense)] + [teachers.make("goalie")] + [
-            teachers.make("defender") for _ in range(defense - 1)]
+        return (
+            [teachers.make("offense") for _ in range(offense)]
+            + [teachers.make("goalie")]
+            + [teachers.make("defender") for _ in range(defense - 1)]
+        )
 
     whole = run_trials(config, policies(), record_trajectories=True)
     for trial in range(config.trials):
@@ -143,8 +147,10 @@ def test_a_policy_that_raises_plays_noop():
     assert game.last_invalid[0] == "the policy raised RuntimeError: boom"
 
 
-@pytest.mark.parametrize("change", [{"offense": 0}, {"defense": 12}, {"ball_x_min": 0.5, "ball_x_max": 0.1},
-                                    {"features": "pixels"}, {"trials": -1}])
+@pytest.mark.parametrize(
+    "change",
+    [{"offense": 0}, {"defense": 12}, {"ball_x_min": 0.5, "ball_x_max": 0.1}, {"features": "pixels"}, {"trials": -1}],
+)
 def test_bad_configs_are_refused_with_a_reason(change):
     with pytest.raises(ConfigError):
         HFOConfig().replace(**change)

@@ -15,8 +15,12 @@ NOOP = [ActionType.NOOP, 0, 0]
 def world_with(players, ball=(0.0, 30.0), angles=None, ball_velocity=(0.0, 0.0), params=None, goalies=None):
     params = params or ServerParams()
     world = World(params, len(players), goalies)
-    world.set_state(np.array(ball, float), np.array(ball_velocity, float), np.array(players, float),
-                    angles if angles is not None else [0.0] * len(players))
+    world.set_state(
+        np.array(ball, float),
+        np.array(ball_velocity, float),
+        np.array(players, float),
+        angles if angles is not None else [0.0] * len(players),
+    )
     return world
 
 

@@ -85,8 +85,13 @@ def test_a_defender_on_the_ball_traps_it_for_the_capture():
 
     game = HFOGame(HFOConfig(offense=1, defense=2, deterministic=True))
     game.reset(0)
-    place(game, ball=(40.0, 10.0), players=[(20.0, -20.0), (52.5, 0.0), (40.8, 10.0)],
-          angles=[0.0, 180.0, 180.0], ball_velocity=(0.8, 0.3))
+    place(
+        game,
+        ball=(40.0, 10.0),
+        players=[(20.0, -20.0), (52.5, 0.0), (40.8, 10.0)],
+        angles=[0.0, 180.0, 180.0],
+        ball_velocity=(0.8, 0.3),
+    )
     policies = [teachers.make("teacher"), teachers.make("goalie"), teachers.make("defender")]
     for policy, spec in zip(policies, game.specs, strict=True):
         policy.reset(spec, seed=0)

@@ -259,13 +259,16 @@ def train(
     started = time.perf_counter() - spent
     stopped = "max_epochs"
     # disable=None: no bar when stderr is not a terminal (logs, CI), where every refresh would be a line
-    bar = tqdm(total=cfg.max_epochs, initial=epoch, desc=cfg.name, unit="epoch", disable=not progress or None,
-               leave=False)
+    bar = tqdm(
+        total=cfg.max_epochs, initial=epoch, desc=cfg.name, unit="epoch", disable=not progress or None, leave=False
+    )
+
     def save(seconds: float) -> None:
         """The checkpoint as training stands now (read at call time: after every epoch, at the end)."""
         if out is not None:
-            progress = dict(epoch=epoch, best=best, best_epoch=best_epoch, bad_epochs=bad_epochs, history=history,
-                            seconds=seconds)
+            progress = dict(
+                epoch=epoch, best=best, best_epoch=best_epoch, bad_epochs=bad_epochs, history=history, seconds=seconds
+            )
             _save(out, header, best_weights, model, optimizer, scheduler, progress)
 
     while epoch < cfg.max_epochs:

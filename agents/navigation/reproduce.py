@@ -451,8 +451,9 @@ def claims(cfg: Config, imit: dict, active: dict, dqn: dict, grids: dict) -> lis
         shaping_low_eps.append((size, s["shaped, epsilon 0.4"]["scores"][-1], s["plain, epsilon 0.4"]["scores"][-1]))
     out.append(_claim("The adaptive target update beats every fixed period", adaptive_wins, "adaptive", "best fixed"))
     out.append(_claim("Shaping from demonstrations learns faster", shaping_wins, "shaped", "plain"))
-    out.append(_claim("Shaping helps most with little exploration (initial epsilon 0.4)", shaping_low_eps, "shaped",
-                      "plain"))
+    out.append(
+        _claim("Shaping helps most with little exploration (initial epsilon 0.4)", shaping_low_eps, "shaped", "plain")
+    )
     big = max(grids)
     learned_big = max(r["scores"][-1] for r in grids[big]["runs"].values())
     small = min(grids)

@@ -16,12 +16,23 @@ from sim.params import ServerParams
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--offense", default="teacher", help="offense policy (one per offense player, "
-                        "comma-separated, or one name for all): teacher, offense, random, module:Class")
-    parser.add_argument("--defense", default="goalie", help="defense policies; the first is the goalie "
-                        "(default: goalie; further players default to defender)")
-    parser.add_argument("--offense-players", type=int, default=None, help="offense player count (default: "
-                        "the number of --offense names)")
+    parser.add_argument(
+        "--offense",
+        default="teacher",
+        help="offense policy (one per offense player, "
+        "comma-separated, or one name for all): teacher, offense, random, module:Class",
+    )
+    parser.add_argument(
+        "--defense",
+        default="goalie",
+        help="defense policies; the first is the goalie (default: goalie; further players default to defender)",
+    )
+    parser.add_argument(
+        "--offense-players",
+        type=int,
+        default=None,
+        help="offense player count (default: the number of --offense names)",
+    )
     parser.add_argument("--defense-players", type=int, default=None, help="defense player count")
     parser.add_argument("--trials", type=int, default=1000)
     parser.add_argument("--seed", type=int, default=1)
@@ -48,10 +59,16 @@ def run(args: argparse.Namespace) -> int:
     offense_names = _names(args.offense, args.offense_players, "")
     offense_names = [name or offense_names[0] for name in offense_names]
     defense_names = _names(args.defense, args.defense_players, "defender") if args.defense else []
-    config = base.replace(offense=len(offense_names), defense=len(defense_names), trials=args.trials,
-                          seed=args.seed, frames_per_trial=args.frames_per_trial,
-                          untouched_time=args.untouched_time, fullstate=args.fullstate or base.fullstate,
-                          deterministic=args.deterministic or base.deterministic)
+    config = base.replace(
+        offense=len(offense_names),
+        defense=len(defense_names),
+        trials=args.trials,
+        seed=args.seed,
+        frames_per_trial=args.frames_per_trial,
+        untouched_time=args.untouched_time,
+        fullstate=args.fullstate or base.fullstate,
+        deterministic=args.deterministic or base.deterministic,
+    )
     try:
         policies = [teachers.make(name) for name in offense_names + defense_names]
     except ValueError as error:
@@ -63,13 +80,21 @@ def run(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - started
     summary = outcome_summary(records)
     label = f"{'+'.join(offense_names)} v {'+'.join(defense_names) or 'nobody'}"
-    summary.update({"offense": offense_names, "defense": defense_names, "seed": config.seed,
-                    "seconds": round(elapsed, 3), "cycles_per_second": round(sum(r.cycles for r in records)
-                                                                             / max(elapsed, 1e-9))})
+    summary.update(
+        {
+            "offense": offense_names,
+            "defense": defense_names,
+            "seed": config.seed,
+            "seconds": round(elapsed, 3),
+            "cycles_per_second": round(sum(r.cycles for r in records) / max(elapsed, 1e-9)),
+        }
+    )
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
-        print(f"HFO {config.offense}v{config.defense}, {config.trials} trials, seed {config.seed} "
-              f"({elapsed:.1f} s, {summary['cycles_per_second']} cycles/s)")
+        print(
+            f"HFO {config.offense}v{config.defense}, {config.trials} trials, seed {config.seed} "
+            f"({elapsed:.1f} s, {summary['cycles_per_second']} cycles/s)"
+        )
         print(format_table([(label, summary)]))
     return 0

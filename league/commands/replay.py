@@ -9,16 +9,21 @@ from pathlib import Path
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("ref", help="a tournament file or results store (narrow with --pairing/--trial), or a "
-                        "match log: LOG.npz or LOG.npz#TRIAL")
+    parser.add_argument(
+        "ref",
+        help="a tournament file or results store (narrow with --pairing/--trial), or a "
+        "match log: LOG.npz or LOG.npz#TRIAL",
+    )
     parser.add_argument("--pairing", help="offense line-up name, 'OFFENSE v DEFENSE' or the pairing id")
     parser.add_argument("--trial", type=int, help="trial number within the pairing")
     parser.add_argument("--limit", type=int, default=5, help="at most this many trials (0: all; default 5)")
-    parser.add_argument("--save", help="write .rrd instead of opening the viewer: a file for one trial, "
-                        "otherwise a folder")
+    parser.add_argument(
+        "--save", help="write .rrd instead of opening the viewer: a file for one trial, otherwise a folder"
+    )
     parser.add_argument("--no-cones", action="store_true", help="leave out the view cones")
-    parser.add_argument("--check", action="store_true", help="re-simulate each trial and compare with the log "
-                        "and the store")
+    parser.add_argument(
+        "--check", action="store_true", help="re-simulate each trial and compare with the log and the store"
+    )
 
 
 def _file_name(title: str) -> str:
@@ -39,8 +44,10 @@ def run(args: argparse.Namespace) -> int:
         paths = [record_trial(selected[0][1], args.save, cones=not args.no_cones, title=selected[0][0])]
     else:
         folder = Path(args.save) if args.save else temporary_folder()
-        paths = [record_trial(stored, folder / _file_name(title), cones=not args.no_cones, title=title)
-                 for title, stored, _ in selected]
+        paths = [
+            record_trial(stored, folder / _file_name(title), cones=not args.no_cones, title=title)
+            for title, stored, _ in selected
+        ]
     for path in paths:
         print(path, file=sys.stderr)
     if not args.save:

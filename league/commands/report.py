@@ -16,8 +16,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from league.report import write_report
 
-    path, text = write_report(args.target, args.out, html_page=args.html, name=args.name,
-                              bootstrap_samples=args.bootstrap)
+    path, text = write_report(
+        args.target, args.out, html_page=args.html, name=args.name, bootstrap_samples=args.bootstrap
+    )
     print(text)
     print(f"\nreport: {path}" + (f" and {path.with_suffix('.html')}" if args.html else ""))
     return 0

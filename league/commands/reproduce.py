@@ -19,15 +19,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         flag = "--" + field.name.replace("_", "-")
         value = getattr(defaults, field.name)
         if isinstance(value, bool):
-            parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=value,
-                                help=f"(default: {value})")
+            parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=value, help=f"(default: {value})")
         else:
             parser.add_argument(flag, type=type(value), default=value, help=f"(default: {value})")
 
 
 def run(args: argparse.Namespace) -> int:
     config = ReproduceConfig(**{field.name: getattr(args, field.name) for field in fields(ReproduceConfig)})
-    reproduce.run(config, teacher=teachers.make("teacher"), goalie=teachers.make("goalie"),
-        log=lambda text: print(text, file=sys.stderr, flush=True))
+    reproduce.run(
+        config,
+        teacher=teachers.make("teacher"),
+        goalie=teachers.make("goalie"),
+        log=lambda text: print(text, file=sys.stderr, flush=True),
+    )
     return 0
-

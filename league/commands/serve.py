@@ -43,14 +43,26 @@ from sim.server.arena_session import FAILURE, SUCCESS, TIMEOUT
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", required=True, help="TOML file with [hfo] (or [arena]), [server], [serve] and "
-                        "[seats]")
-    parser.add_argument("--listen", action="append", metavar="ENDPOINT",
-                        help="zenoh endpoint to listen on (repeatable; default tcp/127.0.0.1:7450, loopback only)")
-    parser.add_argument("--connect", action="append", metavar="ENDPOINT",
-                        help="zenoh endpoint to connect to, e.g. a router tcp/10.0.0.5:7447 (repeatable)")
-    parser.add_argument("--zenoh-config", metavar="FILE", help="zenoh JSON5 config to start from (TLS, "
-                        "user/password, access control; docs/DEPLOY.md)")
+    parser.add_argument(
+        "--config", required=True, help="TOML file with [hfo] (or [arena]), [server], [serve] and [seats]"
+    )
+    parser.add_argument(
+        "--listen",
+        action="append",
+        metavar="ENDPOINT",
+        help="zenoh endpoint to listen on (repeatable; default tcp/127.0.0.1:7450, loopback only)",
+    )
+    parser.add_argument(
+        "--connect",
+        action="append",
+        metavar="ENDPOINT",
+        help="zenoh endpoint to connect to, e.g. a router tcp/10.0.0.5:7447 (repeatable)",
+    )
+    parser.add_argument(
+        "--zenoh-config",
+        metavar="FILE",
+        help="zenoh JSON5 config to start from (TLS, user/password, access control; docs/DEPLOY.md)",
+    )
     parser.add_argument("--server", help="server name in the keys (default from [serve], else 'touchline')")
     parser.add_argument("--match", help="match name in the keys (default from [serve], else 'match')")
     parser.add_argument("--mode", choices=("sync", "realtime"), help="override [serve] mode")
@@ -60,8 +72,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--results", metavar="FILE", help="append one JSON line per trial as trials end")
     parser.add_argument("--trajectories", metavar="FILE.npz", help="save every trial's trajectory at the end")
     parser.add_argument("--quiet", action="store_true", help="no per-event log lines on stderr")
-    parser.add_argument("--live", action="store_true", help="stream the session to a Rerun viewer (started "
-                        "bound to 127.0.0.1, or the one already on --live-port), drawn as replays are")
+    parser.add_argument(
+        "--live",
+        action="store_true",
+        help="stream the session to a Rerun viewer (started "
+        "bound to 127.0.0.1, or the one already on --live-port), drawn as replays are",
+    )
     parser.add_argument("--live-save", metavar="PATH.rrd", help="stream the session to an .rrd file instead")
     parser.add_argument("--live-port", type=int, default=9876, help="the live viewer's port (default 9876)")
 
@@ -80,14 +96,14 @@ def load_session(path: str) -> tuple[HFOConfig, ServerParams, ServeOptions, list
     for team, default in (("offense", ["remote"]), ("defense", ["goalie"])):
         value = seats.get(team, default)
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-            raise ConfigError(f"[seats] {team} must be a list of names (\"remote\" or a policy), got {value!r}")
+            raise ConfigError(f'[seats] {team} must be a list of names ("remote" or a policy), got {value!r}')
         if team in hfo and hfo[team] != len(value):
             raise ConfigError(f"[hfo] {team} = {hfo[team]} but [seats] {team} names {len(value)} seats")
         hfo[team] = len(value)
         names[team] = value
     fallback = seats.get("fallback", "noop")
     if not isinstance(fallback, str):
-        raise ConfigError(f"[seats] fallback must be a policy name or \"noop\", got {fallback!r}")
+        raise ConfigError(f'[seats] fallback must be a policy name or "noop", got {fallback!r}')
     config = HFOConfig.from_mapping(hfo)
     options = ServeOptions.from_mapping(data.get("serve", {}))
     params = ServerParams.from_mapping(data.get("server", {}))
@@ -105,11 +121,13 @@ def load_arena_session(path: str) -> tuple[ArenaConfig, ServeOptions, str, str]:
         raise ConfigError("[seats] must be a table")
     unknown = sorted(set(seats) - {"arena", "fallback"})
     if unknown:
-        raise ConfigError(f"[seats] unknown option(s) for an arena session: {', '.join(unknown)} (it has one "
-                          "seat: arena = \"remote\" or a policy)")
+        raise ConfigError(
+            f"[seats] unknown option(s) for an arena session: {', '.join(unknown)} (it has one "
+            'seat: arena = "remote" or a policy)'
+        )
     names = [seats.get("arena", "remote"), seats.get("fallback", "noop")]
     if not all(isinstance(name, str) for name in names):
-        raise ConfigError(f"[seats] arena and fallback must be names (\"remote\", \"noop\" or a policy), got {names}")
+        raise ConfigError(f'[seats] arena and fallback must be names ("remote", "noop" or a policy), got {names}')
     config = ArenaConfig.from_mapping(data.get("arena", {}))
     return config, ServeOptions.from_mapping(data.get("serve", {})), names[0], names[1]
 
@@ -119,10 +137,15 @@ def _arena_policy(name: str, session: ArenaSession):
 
 
 def _options(args: argparse.Namespace, options: ServeOptions) -> ServeOptions:
-    options = options.replace(server=args.server, match=args.match, mode=args.mode, deadline_ms=args.deadline_ms,
-                              listen=tuple(args.listen) if args.listen else None,
-                              connect=tuple(args.connect) if args.connect else None,
-                              zenoh_config=args.zenoh_config)
+    options = options.replace(
+        server=args.server,
+        match=args.match,
+        mode=args.mode,
+        deadline_ms=args.deadline_ms,
+        listen=tuple(args.listen) if args.listen else None,
+        connect=tuple(args.connect) if args.connect else None,
+        zenoh_config=args.zenoh_config,
+    )
     if args.connect and not args.listen:
         options = options.replace(listen=())  # a client of a router listens nowhere itself
     return options
@@ -132,8 +155,10 @@ def _open(server: MatchServer, options: ServeOptions) -> bool:
     try:
         server.open()
     except Exception as error:  # a taken port, a bad endpoint
-        print(f"touchline serve: cannot open zenoh on {', '.join(options.listen or options.connect)}: {error}",
-              file=sys.stderr)
+        print(
+            f"touchline serve: cannot open zenoh on {', '.join(options.listen or options.connect)}: {error}",
+            file=sys.stderr,
+        )
         return False
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda number, frame: server.stop(f"server shutdown ({signal.Signals(number).name})"))
@@ -178,8 +203,9 @@ def _serve(server: MatchServer, options, closers: list, ready: str) -> float | N
 def run_arena(args: argparse.Namespace) -> int:
     """An arena session: one seat, rounds of a navigation task (``[arena]``)."""
     config, options, name, fallback_name = load_arena_session(args.config)
-    config = dataclasses.replace(config, **{k: v for k, v in (("rounds", args.trials), ("seed", args.seed))
-                                            if v is not None})
+    config = dataclasses.replace(
+        config, **{k: v for k, v in (("rounds", args.trials), ("seed", args.seed)) if v is not None}
+    )
     options = _options(args, options)
     if args.trajectories or args.live or args.live_save:
         print("touchline serve: --trajectories and --live are for HFO sessions", file=sys.stderr)
@@ -207,21 +233,31 @@ def run_arena(args: argparse.Namespace) -> int:
 
     server = MatchServer(session, seats, options=options, fallback=fallback, on_trial=on_trial, keep_records=False)
     layout = "x".join(str(n) for n in session.shape)
-    elapsed = _serve(server, options, [results],
-                     f"arena {config.task} {config.env_kwargs() or ''}, {config.rounds} rounds, seed {config.seed}, "
-                     f"{options.mode} mode, {layout} uint8 frames; remote seats: "
-                     f"{'arena 1' if name == 'remote' else 'none'}")
+    elapsed = _serve(
+        server,
+        options,
+        [results],
+        f"arena {config.task} {config.env_kwargs() or ''}, {config.rounds} rounds, seed {config.seed}, "
+        f"{options.mode} mode, {layout} uint8 frames; remote seats: "
+        f"{'arena 1' if name == 'remote' else 'none'}",
+    )
     if elapsed is None:
         return 1
     played = server.trials_played
-    print(f"arena {config.task}, {played} rounds, seed {config.seed} ({elapsed:.1f} s, "
-          f"{totals['steps'] / max(elapsed, 1e-9):.0f} steps/s), {name}")
+    print(
+        f"arena {config.task}, {played} rounds, seed {config.seed} ({elapsed:.1f} s, "
+        f"{totals['steps'] / max(elapsed, 1e-9):.0f} steps/s), {name}"
+    )
     for outcome in (SUCCESS, FAILURE, TIMEOUT):
         low, high = wilson_interval(counts[outcome], played)
-        print(f"  {outcome:<8} {counts[outcome]:>5}  {100 * counts[outcome] / max(played, 1):6.2f}% "
-              f"[{100 * low:5.1f}, {100 * high:5.1f}]")
-    print(f"  mean steps {totals['steps'] / max(played, 1):.1f}"
-          + (f", mean score {totals['score'] / max(played, 1):.2f}" if config.task.endswith("Disks-v0") else ""))
+        print(
+            f"  {outcome:<8} {counts[outcome]:>5}  {100 * counts[outcome] / max(played, 1):6.2f}% "
+            f"[{100 * low:5.1f}, {100 * high:5.1f}]"
+        )
+    print(
+        f"  mean steps {totals['steps'] / max(played, 1):.1f}"
+        + (f", mean score {totals['score'] / max(played, 1):.2f}" if config.task.endswith("Disks-v0") else "")
+    )
     _report_errors(server)
     return 0
 
@@ -234,8 +270,11 @@ def run(args: argparse.Namespace) -> int:
     options = _options(args, options)
     try:
         seats = [None if name == "remote" else resolve_policy(name) for name in names]
-        fallback = {i: resolve_policy(fallback_name) for i, name in enumerate(names)
-                    if name == "remote" and fallback_name != "noop"}
+        fallback = {
+            i: resolve_policy(fallback_name)
+            for i, name in enumerate(names)
+            if name == "remote" and fallback_name != "noop"
+        }
     except ValueError as error:
         print(f"touchline serve: {error}", file=sys.stderr)
         return 2
@@ -260,22 +299,42 @@ def run(args: argparse.Namespace) -> int:
     if args.live or args.live_save:
         from league.live import LiveStream, spawn_viewer
 
-        live = LiveStream(config, params, names, save=args.live_save,
-                          url=None if args.live_save else spawn_viewer(args.live_port),
-                          title=f"touchline serve {options.server}/{options.match}")
-    server = MatchServer(config, seats, params=params, options=options, fallback=fallback, on_trial=on_trial,
-                         record_trajectories=bool(args.trajectories), keep_records=False, sink=live)
+        live = LiveStream(
+            config,
+            params,
+            names,
+            save=args.live_save,
+            url=None if args.live_save else spawn_viewer(args.live_port),
+            title=f"touchline serve {options.server}/{options.match}",
+        )
+    server = MatchServer(
+        config,
+        seats,
+        params=params,
+        options=options,
+        fallback=fallback,
+        on_trial=on_trial,
+        record_trajectories=bool(args.trajectories),
+        keep_records=False,
+        sink=live,
+    )
     remote = [f"{s.team} {s.unum}{' (goalie)' if s.goalie else ''}" for s in server.remote_seats]
-    elapsed = _serve(server, options, [results, live],
-                     f"HFO {config.offense}v{config.defense}, {config.trials} trials, seed {config.seed}, "
-                     f"{options.mode} mode; remote seats: {', '.join(remote) or 'none'}")
+    elapsed = _serve(
+        server,
+        options,
+        [results, live],
+        f"HFO {config.offense}v{config.defense}, {config.trials} trials, seed {config.seed}, "
+        f"{options.mode} mode; remote seats: {', '.join(remote) or 'none'}",
+    )
     if elapsed is None:
         return 1
     if args.trajectories:
         np.savez_compressed(args.trajectories, **trajectories)
     label = "+".join(names)
-    print(f"HFO {config.offense}v{config.defense}, {server.trials_played} trials, seed {config.seed} "
-          f"({elapsed:.1f} s, {totals['cycles'] / max(elapsed, 1e-9):.0f} cycles/s)")
+    print(
+        f"HFO {config.offense}v{config.defense}, {server.trials_played} trials, seed {config.seed} "
+        f"({elapsed:.1f} s, {totals['cycles'] / max(elapsed, 1e-9):.0f} cycles/s)"
+    )
     print(format_table([(label, summarize_counts(counts, totals["cycles"]))]))
     if args.live_save:
         print(f"live recording: {args.live_save}")

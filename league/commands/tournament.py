@@ -20,8 +20,11 @@ DEFAULT_FILE = Path(__file__).resolve().parents[2] / "configs" / "tournaments" /
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", nargs="?", help="the tournament TOML file (see docs/LEAGUE.md)")
-    parser.add_argument("--default", action="store_true",
-                        help=f"run the default tournament ({os.path.relpath(DEFAULT_FILE)}), resuming a stored run")
+    parser.add_argument(
+        "--default",
+        action="store_true",
+        help=f"run the default tournament ({os.path.relpath(DEFAULT_FILE)}), resuming a stored run",
+    )
     parser.add_argument("--resume", action="store_true", help="finish a run that was interrupted (same file)")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (overrides [execution])")
     parser.add_argument("--backend", choices=("process", "ray"), default=None, help="overrides [execution] backend")
@@ -35,10 +38,18 @@ def run(args: argparse.Namespace) -> int:
         return 2
     path = DEFAULT_FILE if args.default else args.file
     tournament = tournament_file.load(path)
-    summary = run_tournament(tournament, resume=args.resume or args.default, progress=not args.no_progress,
-                             workers=args.workers, backend=args.backend)
-    print(f"{tournament.name}: {summary.played} trials played in {summary.seconds:.1f} s, {summary.total} stored "
-          f"in {summary.store}", file=sys.stderr)
+    summary = run_tournament(
+        tournament,
+        resume=args.resume or args.default,
+        progress=not args.no_progress,
+        workers=args.workers,
+        backend=args.backend,
+    )
+    print(
+        f"{tournament.name}: {summary.played} trials played in {summary.seconds:.1f} s, {summary.total} stored "
+        f"in {summary.store}",
+        file=sys.stderr,
+    )
     for name in summary.failed_pairings:
         print(f"  skipped pairing: {name} (see the agent statuses in the report)", file=sys.stderr)
     if args.no_report:
@@ -50,6 +61,8 @@ def run(args: argparse.Namespace) -> int:
     shown = os.path.relpath(path)
     print(f"\nreport: {report}")
     if tournament.match_logs:
-        print(f"replays: match logs in {tournament.log_dir}; open one with `touchline replay {shown} --pairing "
-              f"{tournament.pairings()[0].offense.name} --trial 0` (add --save FILE.rrd to write a file)")
+        print(
+            f"replays: match logs in {tournament.log_dir}; open one with `touchline replay {shown} --pairing "
+            f"{tournament.pairings()[0].offense.name} --trial 0` (add --save FILE.rrd to write a file)"
+        )
     return 0

@@ -71,7 +71,28 @@ from sim.server.core import (
 )
 from sim.server.hfo_session import ACTION_NAMES, OBSERVATION_ENCODINGS, HFOSession, parse_action
 
-__all__ = ["ACTION_NAMES", "DEFAULT_ENDPOINT", "JOIN_GRACE_S", "KEY_ROOT", "MODES", "OBSERVATION_ENCODINGS",
-           "PLAYING", "PROTOCOL_VERSION", "ArenaConfig", "ArenaRecord", "ArenaSession", "BadMessage", "HFOSession",
-           "Keys", "MatchServer", "SeatInfo", "ServeOptions", "Session", "decode_json", "make_arena_env",
-           "parse_action", "serve", "zenoh_config"]
+__all__ = [
+    "ACTION_NAMES",
+    "DEFAULT_ENDPOINT",
+    "JOIN_GRACE_S",
+    "KEY_ROOT",
+    "MODES",
+    "OBSERVATION_ENCODINGS",
+    "PLAYING",
+    "PROTOCOL_VERSION",
+    "ArenaConfig",
+    "ArenaRecord",
+    "ArenaSession",
+    "BadMessage",
+    "HFOSession",
+    "Keys",
+    "MatchServer",
+    "SeatInfo",
+    "ServeOptions",
+    "Session",
+    "decode_json",
+    "make_arena_env",
+    "parse_action",
+    "serve",
+    "zenoh_config",
+]

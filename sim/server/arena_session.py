@@ -30,8 +30,12 @@ from sim.server.core import BadMessage, SeatInfo, Session
 #: round statuses on the wire (``IN_GAME`` while a round runs, as in HFO sessions)
 SUCCESS, FAILURE, TIMEOUT = "SUCCESS", "FAILURE", "TIMEOUT"
 #: a room task's outcome -> the round's status
-STATUS_OF = {TaskOutcome.SUCCESS: SUCCESS, TaskOutcome.TIME: TIMEOUT, TaskOutcome.LEFT_LINE: FAILURE,
-             TaskOutcome.WRONG_OBJECT: FAILURE}
+STATUS_OF = {
+    TaskOutcome.SUCCESS: SUCCESS,
+    TaskOutcome.TIME: TIMEOUT,
+    TaskOutcome.LEFT_LINE: FAILURE,
+    TaskOutcome.WRONG_OBJECT: FAILURE,
+}
 FRAME_ENCODING = "frame-bytes"  #: the frame is the zenoh payload, the JSON header its attachment
 #: encodings a join request may name; an arena seat always gets its frames as bytes
 ACCEPTED_ENCODINGS = (None, "json", "f64-base64", FRAME_ENCODING)
@@ -106,8 +110,15 @@ class ArenaRecord:
     score: int | None = None  #: disks eaten (the disks task only)
 
     def summary(self) -> dict:
-        return {"trial": self.trial, "seed": self.seed, "outcome": self.outcome, "task_outcome": self.task_outcome,
-                "steps": self.steps, "return": self.total_reward, "score": self.score}
+        return {
+            "trial": self.trial,
+            "seed": self.seed,
+            "outcome": self.outcome,
+            "task_outcome": self.task_outcome,
+            "steps": self.steps,
+            "return": self.total_reward,
+            "score": self.score,
+        }
 
 
 class ArenaSession(Session):
@@ -143,17 +154,32 @@ class ArenaSession(Session):
     # -- the wire --------------------------------------------------------------------------------
     def encoding(self, requested) -> tuple[str, bool]:
         if requested not in ACCEPTED_ENCODINGS:
-            raise BadMessage("wrong_schema", f"observation_encoding must be one of {ACCEPTED_ENCODINGS[1:]}, got "
-                             f"{requested!r:.40} (an arena seat always gets its frames as bytes)")
+            raise BadMessage(
+                "wrong_schema",
+                f"observation_encoding must be one of {ACCEPTED_ENCODINGS[1:]}, got "
+                f"{requested!r:.40} (an arena seat always gets its frames as bytes)",
+            )
         return FRAME_ENCODING, True
 
     def join_fields(self, index: int) -> dict:
         height, width = self.shape
-        return {"observation": {"kind": "frame", "shape": [height, width], "dtype": "uint8", "order": "C",
-                                "bytes": height * width, "encoding": FRAME_ENCODING},
-                "actions": {name: value for value, name in enumerate(self.action_names)},
-                "arena": {"task": self.config.task, "kwargs": self.config.env_kwargs(), "rounds": self.config.rounds,
-                          "seed": self.config.seed}}
+        return {
+            "observation": {
+                "kind": "frame",
+                "shape": [height, width],
+                "dtype": "uint8",
+                "order": "C",
+                "bytes": height * width,
+                "encoding": FRAME_ENCODING,
+            },
+            "actions": {name: value for value, name in enumerate(self.action_names)},
+            "arena": {
+                "task": self.config.task,
+                "kwargs": self.config.env_kwargs(),
+                "rounds": self.config.rounds,
+                "seed": self.config.seed,
+            },
+        }
 
     def parse_action(self, value) -> int:
         count = len(self.action_names)
@@ -163,8 +189,9 @@ class ArenaSession(Session):
                 raise BadMessage("unknown_action", f"unknown action {value!r:.40}; {valid}")
             return self.action_names.index(value.upper())
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise BadMessage("wrong_type", f"'action' must be an integer, got {type(value).__name__} {value!r:.40}; "
-                             f"{valid}")
+            raise BadMessage(
+                "wrong_type", f"'action' must be an integer, got {type(value).__name__} {value!r:.40}; {valid}"
+            )
         if isinstance(value, float):
             if not math.isfinite(value):
                 raise BadMessage("not_finite", f"'action' must be a finite integer, got {value}; {valid}")
@@ -215,12 +242,20 @@ class ArenaSession(Session):
 
     def record(self, trial: int, seed: int) -> ArenaRecord:
         result = self._result
-        return ArenaRecord(trial, seed, result["outcome"], result["task_outcome"], result["steps"], result["return"],
-                           result["score"])
+        return ArenaRecord(
+            trial, seed, result["outcome"], result["task_outcome"], result["steps"], result["return"], result["score"]
+        )
 
     def cycle_record(self, trial, cycle, status, events, actions, late) -> dict:
-        record = {"trial": trial, "cycle": cycle, "status": status, "late": late, "actions": list(actions),
-                  "reward": self._reward, "info": {key: _plain(value) for key, value in self.info.items()}}
+        record = {
+            "trial": trial,
+            "cycle": cycle,
+            "status": status,
+            "late": late,
+            "actions": list(actions),
+            "reward": self._reward,
+            "info": {key: _plain(value) for key, value in self.info.items()},
+        }
         engine = self.engine
         if not self.grid:
             record.update(position=np.array(engine.position, dtype=np.float64), heading=float(engine.heading))
@@ -236,5 +271,13 @@ def _plain(value):
     return value
 
 
-__all__ = ["ArenaConfig", "ArenaRecord", "ArenaSession", "FAILURE", "FRAME_ENCODING", "SUCCESS", "TIMEOUT",
-           "make_arena_env"]
+__all__ = [
+    "ArenaConfig",
+    "ArenaRecord",
+    "ArenaSession",
+    "FAILURE",
+    "FRAME_ENCODING",
+    "SUCCESS",
+    "TIMEOUT",
+    "make_arena_env",
+]

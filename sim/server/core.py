@@ -81,8 +81,9 @@ class ServeOptions:
         return ServeOptions(**values)
 
 
-def zenoh_config(*, listen: Sequence[str] = (), connect: Sequence[str] = (), mode: str | None = None,
-                 file: str | None = None) -> zenoh.Config:
+def zenoh_config(
+    *, listen: Sequence[str] = (), connect: Sequence[str] = (), mode: str | None = None, file: str | None = None
+) -> zenoh.Config:
     """A zenoh config that opens nothing but the given endpoints: multicast scouting off, so no UDP
     socket and nothing off the machine unless an endpoint says so. ``mode`` defaults to "peer"
     when listening and "client" otherwise. With ``file`` (a zenoh JSON5 config: TLS, user/password,
@@ -290,8 +291,9 @@ class MatchServer:
             from sim.server.hfo_session import HFOSession
 
             if len(seats) != config.num_players:
-                raise ConfigError(f"{config.offense}v{config.defense} needs {config.num_players} seats, "
-                                  f"got {len(seats)}")
+                raise ConfigError(
+                    f"{config.offense}v{config.defense} needs {config.num_players} seats, got {len(seats)}"
+                )
             session_ = HFOSession(config, params, record_trajectories=record_trajectories)
             self.config = config
         else:
@@ -305,8 +307,10 @@ class MatchServer:
         self.keys = Keys(self.options.server, self.options.match)
         self.sink, self.on_trial, self.on_event = sink, on_trial, on_event
         self.record_trajectories, self.keep_records, self.first_trial = record_trajectories, keep_records, first_trial
-        self.seats = [_Seat(i, info.team, info.unum, info.goalie, policy)
-                      for i, (info, policy) in enumerate(zip(session_.seats, seats, strict=True))]
+        self.seats = [
+            _Seat(i, info.team, info.unum, info.goalie, policy)
+            for i, (info, policy) in enumerate(zip(session_.seats, seats, strict=True))
+        ]
         for index, policy in (fallback or {}).items():
             self.seats[index].fallback = policy
         self.remote_seats = [seat for seat in self.seats if seat.remote]
@@ -341,19 +345,26 @@ class MatchServer:
     def open(self) -> MatchServer:
         """Open the zenoh session (unless one was given) and declare every key."""
         if self._session is None:
-            self._session = zenoh.open(zenoh_config(listen=self.options.listen, connect=self.options.connect,
-                                                    file=self.options.zenoh_config or None))
+            self._session = zenoh.open(
+                zenoh_config(
+                    listen=self.options.listen, connect=self.options.connect, file=self.options.zenoh_config or None
+                )
+            )
         session, keys = self._session, self.keys
         express = {"express": True, "congestion_control": zenoh.CongestionControl.BLOCK}
         for seat in self.remote_seats:
             seat.publisher_obs = session.declare_publisher(keys.observation(seat.index), **express)
             seat.publisher_error = session.declare_publisher(keys.error(seat.index), express=True)
-            self._declared += [seat.publisher_obs, seat.publisher_error,
-                               session.declare_subscriber(keys.action(seat.index), self._action_callback(seat))]
+            self._declared += [
+                seat.publisher_obs,
+                seat.publisher_error,
+                session.declare_subscriber(keys.action(seat.index), self._action_callback(seat)),
+            ]
         self._events = session.declare_publisher(keys.events)
         self._monitor = session.declare_publisher(keys.monitor, express=True)
         self._declared += [
-            self._events, self._monitor,
+            self._events,
+            self._monitor,
             self._monitor.declare_matching_listener(self._on_matching),
             session.declare_queryable(keys.join, self._on_join),
             session.declare_queryable(keys.status, self._on_status),
@@ -418,23 +429,33 @@ class MatchServer:
             raise BadMessage("wrong_schema", "a join request is a JSON object")
         version = request.get("protocol")
         if version != PROTOCOL_VERSION:
-            raise BadMessage("protocol_version", f"this server speaks protocol {PROTOCOL_VERSION}, the join asked "
-                             f"for {version!r}")
+            raise BadMessage(
+                "protocol_version", f"this server speaks protocol {PROTOCOL_VERSION}, the join asked for {version!r}"
+            )
         team, role, unum, token = (request.get(k) for k in ("team", "role", "unum", "token"))
         name = str(request.get("name", ""))[:64]
         session = self.session
         encoding, binary = session.encoding(request.get("observation_encoding"))
         if team not in (None, *session.teams):
-            raise BadMessage("wrong_schema", f"team must be {' or '.join(map(repr, session.teams))} in this "
-                             f"{session.kind} session, got {team!r:.40}")
+            raise BadMessage(
+                "wrong_schema",
+                f"team must be {' or '.join(map(repr, session.teams))} in this "
+                f"{session.kind} session, got {team!r:.40}",
+            )
         if role not in (None, "player", "goalie", "any"):
             raise BadMessage("wrong_schema", f"role must be 'player', 'goalie' or 'any', got {role!r:.40}")
         if unum is not None and (isinstance(unum, bool) or not isinstance(unum, int)):
             raise BadMessage("wrong_type", f"unum must be an integer, got {unum!r:.40}")
         with self._lock:
             if token is not None:
-                seat = next((s for s in self.remote_seats if s.token and isinstance(token, str)
-                             and hmac.compare_digest(s.token, token)), None)
+                seat = next(
+                    (
+                        s
+                        for s in self.remote_seats
+                        if s.token and isinstance(token, str) and hmac.compare_digest(s.token, token)
+                    ),
+                    None,
+                )
                 if seat is None:
                     raise BadMessage("bad_token", "no seat holds this token (tokens are valid for one server run)")
                 rejoin = True
@@ -443,13 +464,23 @@ class MatchServer:
                 for s in self.remote_seats:  # a join whose agent never showed up frees its seat again
                     if s.taken and not s.connected and not self.started and now - s.joined_at > JOIN_GRACE_S:
                         s.taken, s.token = False, ""
-                free = [s for s in self.remote_seats if not s.taken and (team is None or s.team == team)
-                        and (role in (None, "any") or s.goalie == (role == "goalie"))]
+                free = [
+                    s
+                    for s in self.remote_seats
+                    if not s.taken
+                    and (team is None or s.team == team)
+                    and (role in (None, "any") or s.goalie == (role == "goalie"))
+                ]
                 if not free:
                     wanted = " ".join(str(v) for v in (team, role) if v) or "any"
-                    raise BadMessage("no_seat", f"no free remote seat for {wanted}; remote seats: " + ", ".join(
-                        f"{s.team} {s.unum}{' (goalie)' if s.goalie else ''}{' taken' if s.taken else ''}"
-                        for s in self.remote_seats))
+                    raise BadMessage(
+                        "no_seat",
+                        f"no free remote seat for {wanted}; remote seats: "
+                        + ", ".join(
+                            f"{s.team} {s.unum}{' (goalie)' if s.goalie else ''}{' taken' if s.taken else ''}"
+                            for s in self.remote_seats
+                        ),
+                    )
                 seat = next((s for s in free if s.unum == unum), free[0])
                 seat.token = secrets.token_hex(16)
                 rejoin = False
@@ -461,17 +492,33 @@ class MatchServer:
             seat.binary = binary
         keys = self.keys
         return {
-            "protocol": PROTOCOL_VERSION, "kind": session.kind, "seat": seat.index, "team": seat.team,
-            "side": "left" if seat.team == "offense" else "right", "unum": seat.unum, "goalie": seat.goalie,
-            "token": seat.token, "rejoined": rejoin,
+            "protocol": PROTOCOL_VERSION,
+            "kind": session.kind,
+            "seat": seat.index,
+            "team": seat.team,
+            "side": "left" if seat.team == "offense" else "right",
+            "unum": seat.unum,
+            "goalie": seat.goalie,
+            "token": seat.token,
+            "rejoined": rejoin,
             "liveliness": keys.agent_alive(seat.index, seat.presence),
-            "keys": {"observation": keys.observation(seat.index), "action": keys.action(seat.index),
-                     "error": keys.error(seat.index), "events": keys.events, "monitor": keys.monitor,
-                     "server_alive": keys.server_alive},
+            "keys": {
+                "observation": keys.observation(seat.index),
+                "action": keys.action(seat.index),
+                "error": keys.error(seat.index),
+                "events": keys.events,
+                "monitor": keys.monitor,
+                "server_alive": keys.server_alive,
+            },
             **session.join_fields(seat.index),
-            "mode": self.options.mode, "deadline_ms": self.options.deadline_ms, "cycle_ms": self.options.cycle_ms,
-            "trials": session.trials, "max_message_bytes": self.options.max_message_bytes,
-            "trial": self.trial, "cycle": self.cycle, "observation_encoding": encoding,
+            "mode": self.options.mode,
+            "deadline_ms": self.options.deadline_ms,
+            "cycle_ms": self.options.cycle_ms,
+            "trials": session.trials,
+            "max_message_bytes": self.options.max_message_bytes,
+            "trial": self.trial,
+            "cycle": self.cycle,
+            "observation_encoding": encoding,
         }
 
     def _on_presence(self, sample: zenoh.Sample) -> None:
@@ -487,8 +534,15 @@ class MatchServer:
         if sample.kind == zenoh.SampleKind.PUT:
             with self._lock:
                 seat.connected = True
-            self._emit({"event": "rejoined" if seat.rejoin else "joined", "seat": seat.index, "team": seat.team,
-                        "unum": seat.unum, "name": seat.name})
+            self._emit(
+                {
+                    "event": "rejoined" if seat.rejoin else "joined",
+                    "seat": seat.index,
+                    "team": seat.team,
+                    "unum": seat.unum,
+                    "name": seat.name,
+                }
+            )
             self._seats_changed.set()
             return
         with self._lock:
@@ -503,8 +557,17 @@ class MatchServer:
                 if not self._awaited:
                     self._acted.set()
         fallback = "fallback policy" if seat.fallback is not None else self.session.idle_name
-        self._emit({"event": "left", "seat": seat.index, "team": seat.team, "unum": seat.unum,
-                    "trial": self.trial, "cycle": self.cycle, "plays": fallback})
+        self._emit(
+            {
+                "event": "left",
+                "seat": seat.index,
+                "team": seat.team,
+                "unum": seat.unum,
+                "trial": self.trial,
+                "cycle": self.cycle,
+                "plays": fallback,
+            }
+        )
         self._seats_changed.set()
 
     def _on_matching(self, status: zenoh.MatchingStatus) -> None:
@@ -514,12 +577,31 @@ class MatchServer:
         query.reply(self.keys.status, json.dumps(self.status()))
 
     def status(self) -> dict:
-        return {"protocol": PROTOCOL_VERSION, "server": self.options.server, "match": self.options.match,
-                "mode": self.options.mode, "trial": self.trial, "cycle": self.cycle, "started": self.started,
-                "trials_played": self.trials_played,
-                "seats": [{"seat": s.index, "team": s.team, "unum": s.unum, "goalie": s.goalie,
-                           "remote": s.remote, "taken": s.taken, "connected": s.connected, "name": s.name,
-                           "late": s.late, "errors": dict(s.errors)} for s in self.seats]}
+        return {
+            "protocol": PROTOCOL_VERSION,
+            "server": self.options.server,
+            "match": self.options.match,
+            "mode": self.options.mode,
+            "trial": self.trial,
+            "cycle": self.cycle,
+            "started": self.started,
+            "trials_played": self.trials_played,
+            "seats": [
+                {
+                    "seat": s.index,
+                    "team": s.team,
+                    "unum": s.unum,
+                    "goalie": s.goalie,
+                    "remote": s.remote,
+                    "taken": s.taken,
+                    "connected": s.connected,
+                    "name": s.name,
+                    "late": s.late,
+                    "errors": dict(s.errors),
+                }
+                for s in self.seats
+            ],
+        }
 
     def wait_for_seats(self, timeout: float | None = None) -> bool:
         """Block until every remote seat has an agent (True), or timeout / stop (False)."""
@@ -546,23 +628,30 @@ class MatchServer:
                     self._refuse(seat, error.code, error.detail)
             except Exception as error:  # a bug must not kill the subscriber
                 self._refuse(seat, "internal", repr(error))
+
         return on_action
 
     def _accept(self, seat: _Seat, sample: zenoh.Sample) -> None:
         # cheap checks first: a huge message or a flood costs no parsing
         size = len(sample.payload)
         if size > self.options.max_message_bytes:
-            raise BadMessage("too_large", f"action message of {size} bytes refused unread (limit "
-                             f"{self.options.max_message_bytes} bytes)")
+            raise BadMessage(
+                "too_large",
+                f"action message of {size} bytes refused unread (limit {self.options.max_message_bytes} bytes)",
+            )
         payload = sample.payload.to_bytes()
         seat.messages_this_cycle += 1
         if seat.messages_this_cycle > self.options.max_messages_per_cycle:
             self._count(seat, "flood")
             if not seat.flood_reported:
                 seat.flood_reported = True
-                self._send_error(seat, "flood", f"more than {self.options.max_messages_per_cycle} messages on "
-                                 "this seat's action key in one cycle: the rest of this cycle's are dropped unread "
-                                 "and unanswered, except those that carry the seat's token")
+                self._send_error(
+                    seat,
+                    "flood",
+                    f"more than {self.options.max_messages_per_cycle} messages on "
+                    "this seat's action key in one cycle: the rest of this cycle's are dropped unread "
+                    "and unanswered, except those that carry the seat's token",
+                )
             # the seat's own action still gets through someone else's flood (a substring test, no parsing)
             if not seat.token or seat.token.encode() not in payload:
                 return
@@ -574,18 +663,31 @@ class MatchServer:
             raise BadMessage("missing_token", "the action has no 'token': send the token the join reply gave")
         token = message["token"]
         if not isinstance(token, str) or not seat.token or not hmac.compare_digest(token, seat.token):
-            owner = next((s for s in self.remote_seats if isinstance(token, str) and s.token
-                          and hmac.compare_digest(token, s.token)), None)
+            owner = next(
+                (
+                    s
+                    for s in self.remote_seats
+                    if isinstance(token, str) and s.token and hmac.compare_digest(token, s.token)
+                ),
+                None,
+            )
             if owner is not None:
                 self._count(seat, "wrong_seat")
-                self._refuse(owner, "wrong_seat", f"seat {owner.index}'s token was sent on seat {seat.index}'s "
-                             f"action key: acting for another seat is refused")
+                self._refuse(
+                    owner,
+                    "wrong_seat",
+                    f"seat {owner.index}'s token was sent on seat {seat.index}'s "
+                    f"action key: acting for another seat is refused",
+                )
                 return
             raise BadMessage("bad_token", f"the token is not seat {seat.index}'s")
         unknown = message.keys() - ACTION_FIELDS
         if missing or unknown:
-            raise BadMessage("wrong_schema", "an action message has exactly the fields action, cycle, token, "
-                             f"trial; missing: {sorted(missing) or 'none'}, unknown: {sorted(unknown) or 'none'}")
+            raise BadMessage(
+                "wrong_schema",
+                "an action message has exactly the fields action, cycle, token, "
+                f"trial; missing: {sorted(missing) or 'none'}, unknown: {sorted(unknown) or 'none'}",
+            )
         when = (_integer(message, "trial"), _integer(message, "cycle"))
         action = self.session.parse_action(message["action"])
         with self._lock:
@@ -594,11 +696,17 @@ class MatchServer:
                 now = current or self._last_cycle
                 code = "past_cycle" if when < now else "future_cycle"
                 waiting = " (between cycles)" if current is None else ""
-                raise BadMessage(code, f"action for trial {when[0]} cycle {when[1]} refused: the server is at trial "
-                                 f"{now[0]} cycle {now[1]}{waiting}")
+                raise BadMessage(
+                    code,
+                    f"action for trial {when[0]} cycle {when[1]} refused: the server is at trial "
+                    f"{now[0]} cycle {now[1]}{waiting}",
+                )
             if self._actions[seat.index] is not None:
-                raise BadMessage("duplicate", f"seat {seat.index} already acted in cycle {when[1]}: one body "
-                                 "command per cycle, the first one counts")
+                raise BadMessage(
+                    "duplicate",
+                    f"seat {seat.index} already acted in cycle {when[1]}: one body "
+                    "command per cycle, the first one counts",
+                )
             self._actions[seat.index] = action
             if self.timing is not None:
                 self.timing["action_rtt"].append(time.perf_counter() - self._published_at)
@@ -619,8 +727,18 @@ class MatchServer:
 
     def _send_error(self, seat: _Seat, code: str, detail: str) -> None:
         trial, cycle = self._open_cycle or self._last_cycle
-        seat.publisher_error.put(json.dumps({"error": code, "detail": detail, "seat": seat.index, "trial": trial,
-                                             "cycle": cycle, "count": seat.errors.get(code, 0)}))
+        seat.publisher_error.put(
+            json.dumps(
+                {
+                    "error": code,
+                    "detail": detail,
+                    "seat": seat.index,
+                    "trial": trial,
+                    "cycle": cycle,
+                    "count": seat.errors.get(code, 0),
+                }
+            )
+        )
 
     # -- the match loop --------------------------------------------------------------------------
     def run(self, trials: int | None = None, *, end_match: bool = True) -> list:
@@ -759,10 +877,17 @@ class MatchServer:
                     late.append(seat.index)
                     seat.late += 1
                     self._count(seat, "late")
-                    played = f"{session.idle_name} was played" if idle is not None else \
-                        "the cycle was not played and its observation is sent again"
-                    self._send_error(seat, "late", f"no action for trial {self.trial} cycle {self.cycle} within "
-                                     f"{self._window_ms():g} ms: {played}")
+                    played = (
+                        f"{session.idle_name} was played"
+                        if idle is not None
+                        else "the cycle was not played and its observation is sent again"
+                    )
+                    self._send_error(
+                        seat,
+                        "late",
+                        f"no action for trial {self.trial} cycle {self.cycle} within "
+                        f"{self._window_ms():g} ms: {played}",
+                    )
             actions[seat.index] = action
         if idle is None and (late or missing):
             if missing:  # nobody to play the seat: wait for its agent to come back, not in a busy loop
@@ -778,8 +903,11 @@ class MatchServer:
         if self.sink is not None:
             self.sink(record)
         if self._watchers:
-            self._monitor.put(json.dumps({key: value.tolist() if isinstance(value, np.ndarray) else value
-                                          for key, value in record.items()}))
+            self._monitor.put(
+                json.dumps(
+                    {key: value.tolist() if isinstance(value, np.ndarray) else value for key, value in record.items()}
+                )
+            )
 
 
 def serve(config: HFOConfig | Session, seats: Sequence[Policy | None], **kwargs) -> list:
@@ -788,5 +916,17 @@ def serve(config: HFOConfig | Session, seats: Sequence[Policy | None], **kwargs)
         return server.run()
 
 
-__all__ = ["DEFAULT_ENDPOINT", "PLAYING", "PROTOCOL_VERSION", "BadMessage", "Keys", "MatchServer", "SeatInfo",
-           "ServeOptions", "Session", "decode_json", "serve", "zenoh_config"]
+__all__ = [
+    "DEFAULT_ENDPOINT",
+    "PLAYING",
+    "PROTOCOL_VERSION",
+    "BadMessage",
+    "Keys",
+    "MatchServer",
+    "SeatInfo",
+    "ServeOptions",
+    "Session",
+    "decode_json",
+    "serve",
+    "zenoh_config",
+]

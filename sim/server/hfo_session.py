@@ -67,16 +67,23 @@ class HFOSession(Session):
     def encoding(self, requested) -> tuple[str, bool]:
         encoding = "json" if requested is None else requested
         if encoding not in OBSERVATION_ENCODINGS:
-            raise BadMessage("wrong_schema", f"observation_encoding must be one of {OBSERVATION_ENCODINGS}, "
-                             f"got {encoding!r:.40}")
+            raise BadMessage(
+                "wrong_schema", f"observation_encoding must be one of {OBSERVATION_ENCODINGS}, got {encoding!r:.40}"
+            )
         return encoding, encoding == "f64-base64"
 
     def join_fields(self, index: int) -> dict:
         spec = self.game.specs[index]
-        return {"side": "left" if spec.team == "offense" else "right",
-                "observation": {"features": spec.features, "size": spec.observation_size,
-                                "teammates": spec.teammates, "opponents": spec.opponents},
-                "actions": ACTION_NAMES}
+        return {
+            "side": "left" if spec.team == "offense" else "right",
+            "observation": {
+                "features": spec.features,
+                "size": spec.observation_size,
+                "teammates": spec.teammates,
+                "opponents": spec.opponents,
+            },
+            "actions": ACTION_NAMES,
+        }
 
     def begin(self, trial: int) -> tuple[int, list]:
         seed = trial_seed(self.config.seed, trial)
@@ -113,9 +120,15 @@ class HFOSession(Session):
         return record
 
     def cycle_record(self, trial, cycle, status, events, actions, late) -> dict:
-        return {"trial": trial, "cycle": cycle, "status": status, "events": events, "late": late,
-                "actions": np.array([sanitize(a)[0] for a in actions], dtype=np.float64),
-                **self.game.snapshot()}
+        return {
+            "trial": trial,
+            "cycle": cycle,
+            "status": status,
+            "events": events,
+            "late": late,
+            "actions": np.array([sanitize(a)[0] for a in actions], dtype=np.float64),
+            **self.game.snapshot(),
+        }
 
 
 __all__ = ["ACTION_NAMES", "OBSERVATION_ENCODINGS", "HFOSession", "Outcome", "parse_action"]
