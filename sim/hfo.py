@@ -1,13 +1,13 @@
-"""Half Field Offense: trial placement, the referee and its four outcomes, and the trial loop.
+"""Half Field Offense: trial placement, the referee and its four outcomes, and ``run_trials``.
 
 An ``HFOGame`` runs one trial at a time on a ``World``: ``reset(seed)`` places the ball and the
 players as HFO's referee does, ``step(actions)`` runs one cycle and judges it. Outcomes are checked
 every cycle in HFO's order: GOAL, OUT_OF_BOUNDS, CAPTURED_BY_DEFENSE, OUT_OF_TIME. ``run_trials``
 plays exactly N trials (HFO plays N + 1) with local policies in every seat.
 
-Seeding is a contract: trial ``i`` of a run seeded ``s`` draws everything (placement and noise)
-from ``numpy.random.default_rng(SeedSequence([s, i]))``, so any trial can be replayed alone and runs
-split across processes give the same trials.
+How a trial is seeded and played (trial ``i`` from ``trial_seed(seed, i)``, seat ``k`` reset with
+that seed ``+ k``, a raising policy playing NOOP) is written once, in ``sim.trial.TrialLoop``, which
+every path uses: ``run_trials`` here, match logs, the match server, batched rollouts, the envs.
 """
 
 from __future__ import annotations
@@ -19,11 +19,13 @@ from enum import IntEnum
 
 import numpy as np
 
-from sim.actions import NOOP, Action, sanitize
+from sim.actions import NOOP, sanitize
+from sim.config import ConfigError, from_mapping, load_toml
 from sim.features import high_level_size, low_level_size
-from sim.params import ConfigError, ServerParams, _from_mapping, load_toml
+from sim.params import ServerParams
 from sim.perception import Perception
 from sim.policy import Policy, SeatSpec
+from sim.trial import Observer, Trajectory, TrialLoop, trial_seed
 from sim.world import World
 
 
@@ -118,13 +120,13 @@ class HFOConfig:
         return HFOConfig(**values)
 
     @classmethod
-    def from_mapping(cls, values: dict) -> HFOConfig:
-        return _from_mapping(cls, values, "hfo")
+    def from_mapping(cls, values: dict, where: str = "[hfo]") -> HFOConfig:
+        return from_mapping(cls, values, where)
 
     @classmethod
     def from_toml(cls, path) -> HFOConfig:
-        data = load_toml(path)
-        return cls.from_mapping(data.get("hfo", {}))
+        """The ``[hfo]`` table of a TOML file (defaults where it has none)."""
+        return cls.from_mapping(load_toml(path).get("hfo", {}), f"{path} [hfo]")
 
 
 @dataclass
@@ -150,11 +152,6 @@ class TrialRecord:
             "scorer": list(self.scorer) if self.scorer else None,
             "invalid_actions": self.invalid_actions,
         }
-
-
-def trial_seed(seed: int, trial: int) -> int:
-    """The integer seed of one trial, derived from the run's seed."""
-    return int(np.random.SeedSequence([seed, trial]).generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
 
 
 @dataclass
@@ -336,7 +333,7 @@ class HFOGame:
         }
 
 
-# -- the trial loop -----------------------------------------------------------------------------------
+# -- trials with local policies -------------------------------------------------------------------
 def run_trials(
     config: HFOConfig,
     policies: Sequence[Policy],
@@ -346,61 +343,23 @@ def run_trials(
     first_trial: int = 0,
     record_trajectories: bool = False,
     on_trial: Callable[[TrialRecord], None] | None = None,
+    observers: Sequence[Observer] = (),
 ) -> list[TrialRecord]:
     """Play trials ``first_trial .. first_trial + trials - 1`` of ``config`` with one local policy per
-    seat (offense first, then defense; the first defender is the goalie)."""
-    if len(policies) != config.num_players:
-        raise ValueError(f"{config.offense}v{config.defense} needs {config.num_players} policies, got {len(policies)}")
-    game = HFOGame(config, params)
+    seat (offense first, then defense; the first defender is the goalie), under the trial rule of
+    ``sim.trial``. ``record_trajectories`` keeps every frame in ``record.trajectory``; ``observers``
+    (``sim.trial.Observer``) see every trial too (``sim.trial.CycleRecords(league.live.LiveStream(...))``
+    draws the run live)."""
+    loop = TrialLoop(HFOGame(config, params), [*([Trajectory()] if record_trajectories else []), *observers])
+    loop.check_policies(policies)
     count = config.trials if trials is None else trials
     records = []
     for trial in range(first_trial, first_trial + count):
-        seed = trial_seed(config.seed, trial)
-        observations = game.reset(seed)
-        for index, (policy, spec) in enumerate(zip(policies, game.specs, strict=True)):
-            policy.reset(spec, seed=seed + index)
-        trajectory = _Trajectory(game) if record_trajectories else None
-        status = Outcome.IN_GAME
-        while status == Outcome.IN_GAME:
-            actions = [
-                _safe_act(policy, observation) for policy, observation in zip(policies, observations, strict=True)
-            ]
-            result = game.step(actions)
-            observations, status = result.observations, result.status
-            if trajectory is not None:
-                trajectory.add(game, actions)
-        record = game.record(trial, seed)
-        if trajectory is not None:
-            record.trajectory = trajectory.arrays()
+        record = loop.play(trial, policies)
         records.append(record)
         if on_trial is not None:
             on_trial(record)
     return records
-
-
-def _safe_act(policy: Policy, observation: np.ndarray) -> Action | Exception:
-    """A policy that raises hands its exception on: ``sanitize`` turns it into a NOOP with the reason,
-    counted as an invalid action, and the trial goes on."""
-    try:
-        return policy.act(observation)
-    except Exception as error:  # a broken policy must not stop the match
-        return error
-
-
-class _Trajectory:
-    def __init__(self, game: HFOGame):
-        self.frames = [game.snapshot()]
-        self.actions: list[np.ndarray] = []
-
-    def add(self, game: HFOGame, actions) -> None:
-        self.frames.append(game.snapshot())
-        self.actions.append(game.last_commands.copy())
-
-    def arrays(self) -> dict:
-        keys = self.frames[0].keys()
-        out = {key: np.stack([frame[key] for frame in self.frames]) for key in keys}
-        out["actions"] = np.stack(self.actions) if self.actions else np.zeros((0, 0, 3))
-        return out
 
 
 __all__ = [

@@ -22,8 +22,8 @@ from sim.arenas import ENV_IDS, envs
 from sim.arenas.grid import GridAction, checked_action
 from sim.arenas.tasks import Outcome as TaskOutcome
 from sim.arenas.tasks import RoomAction
+from sim.config import ConfigError, from_mapping
 from sim.hfo import trial_seed
-from sim.params import ConfigError, _from_mapping
 from sim.policy import Policy
 from sim.server.core import BadMessage, SeatInfo, Session
 
@@ -75,8 +75,8 @@ class ArenaConfig:
             raise ConfigError("[arena] " + "; ".join(problems))
 
     @classmethod
-    def from_mapping(cls, values: dict) -> ArenaConfig:
-        return _from_mapping(cls, values, "arena")
+    def from_mapping(cls, values: dict, where: str = "[arena]") -> ArenaConfig:
+        return from_mapping(cls, values, where)
 
     @property
     def grid(self) -> bool:

@@ -19,8 +19,9 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import zenoh
 
+from sim.config import ConfigError, from_mapping
 from sim.hfo import HFOConfig
-from sim.params import ConfigError, ServerParams, _from_mapping
+from sim.params import ServerParams
 from sim.policy import Policy
 
 PROTOCOL_VERSION = 1
@@ -72,8 +73,8 @@ class ServeOptions:
         object.__setattr__(self, "connect", tuple(self.connect))
 
     @classmethod
-    def from_mapping(cls, values: dict) -> ServeOptions:
-        return _from_mapping(cls, values, "serve")
+    def from_mapping(cls, values: dict, where: str = "[serve]") -> ServeOptions:
+        return from_mapping(cls, values, where)
 
     def replace(self, **changes) -> ServeOptions:
         values = asdict(self)
