@@ -7,19 +7,13 @@ import pytest
 import torch
 
 from agents.navigation.active import QueryLog, entropy, play_with_queries
-from agents.navigation.cnn import CNNPolicy, ThesisCNN, collect_demonstrations, downsample_frames, train_classifier
-from agents.navigation.dqn import (
-    DQNConfig,
-    DQNPolicy,
-    Learner,
-    grid_tensor,
-    grid_test,
-    room_frames,
-    train_grid,
-)
+from agents.navigation.cnn import CNNPolicy, collect_demonstrations, downsample_frames, train_classifier
+from agents.navigation.dqn import DQNConfig, DQNPolicy, Learner, grid_test, train_grid
+from agents.navigation.networks import ThesisCNN, frames_tensor, room_frames
 from agents.navigation.shaping import CellPotential, fit_potential, shaping_term, teacher_trajectories
 from sim.arenas.grid import MOVES, REWARD_OFF_GRID, REWARD_TARGET, GridWorld
 from sim.arenas.tasks import RoomAction, RoomArena
+from sim.params import ConfigError
 from sim.policy import Policy
 
 torch.set_num_threads(1)
@@ -111,7 +105,7 @@ def test_fixed_target_update_copies_on_its_period_only():
 
 def test_adaptive_target_update_copies_when_the_loss_is_small():
     learner = Learner(4, DQNConfig(target="adaptive", adaptive_threshold=0.02, gamma=0.0))
-    x = grid_tensor(np.zeros((4, 84, 84), np.uint8))
+    x = frames_tensor(np.zeros((4, 84, 84), np.uint8))
     with torch.no_grad():
         q = learner.q(x)[:, 0]
     actions = torch.zeros(4, dtype=torch.long)
@@ -119,7 +113,7 @@ def test_adaptive_target_update_copies_when_the_loss_is_small():
     assert learner.target_updates == 1
     learner.update(x, actions, q + 5.0, x, torch.ones(4))  # a large error: no copy
     assert learner.target_updates == 1
-    with pytest.raises(ValueError, match="target"):
+    with pytest.raises(ConfigError, match="target must be 'fixed' or 'adaptive'"):
         DQNConfig(target="sometimes")
 
 
@@ -127,13 +121,40 @@ def test_grid_test_stops_a_looping_greedy_policy():
     learner = Learner(4, DQNConfig())
     for p in learner.q.parameters():
         torch.nn.init.zeros_(p)
-    images = grid_tensor(np.stack([GridWorld(5).cell_image(c) for c in range(1, 26)]))
+    images = frames_tensor(np.stack([GridWorld(5).cell_image(c) for c in range(1, 26)]))
     assert grid_test(5, learner, images) is False  # all-equal Q: always UP, bumps the top wall
 
 
 def test_train_grid_runs_and_scores_each_epoch():
     result = train_grid(3, DQNConfig(steps=60, learning_starts=20, batch_size=8), epoch_steps=20)
     assert len(result["scores"]) == 3 and result["scores"] == sorted(result["scores"])
+
+
+def test_bad_dqn_settings_are_refused_naming_the_setting():
+    for bad, message in (
+        ({"steps": 0}, "steps must be an integer >= 1"),
+        ({"gamma": 1.5}, "gamma must be a number in"),
+        ({"target_period": 2.5}, "target_period must be an integer"),
+        ({"lr": -1.0}, "lr must be a number"),
+    ):
+        with pytest.raises(ConfigError, match=message):
+            DQNConfig(**bad)
+
+
+def test_train_grid_adds_the_shaping_term_of_every_transition():
+    calls = []
+
+    def shaping(cell, next_cell, terminated, gamma):
+        calls.append((cell, next_cell, bool(terminated), gamma))
+        return 0.0
+
+    cfg = DQNConfig(steps=40, learning_starts=20, batch_size=8, gamma=0.9)
+    plain = train_grid(3, cfg, epoch_steps=20)
+    shaped = train_grid(3, cfg, epoch_steps=20, shaping=shaping)
+    assert len(calls) == cfg.steps and {gamma for *_, gamma in calls} == {0.9}
+    world = GridWorld(3)
+    assert all(1 <= cell <= world.cells and 1 <= after <= world.cells for cell, after, _, _ in calls)
+    assert shaped == plain  # a zero term changes nothing
 
 
 def test_room_frames_are_84_square():

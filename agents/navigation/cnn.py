@@ -1,8 +1,6 @@
-"""The thesis's CNN for first-person frames, direct imitation of a room teacher, and evaluation.
+"""Direct imitation of a room teacher with the thesis's CNN (``networks.ThesisCNN``), and evaluation.
 
-Network: 3 convolutions 20@7x9, 50@5x5, 70@4x5, each followed by ReLU and 2x2 max-pool, a fully
-connected layer of 500 ReLU units, and a softmax over the three actions the teacher uses
-(forward, turn left, turn right). Trained with RMSprop on cross-entropy against teacher actions.
+The network is trained with RMSprop on cross-entropy against teacher actions.
 
 ``downsample`` averages 2x2 (or kxk) pixel blocks before the network; 1 keeps the 120x90 frame.
 """
@@ -17,11 +15,10 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from agents.navigation.networks import ThesisCNN, frames_tensor
 from sim.arenas.tasks import Outcome, RoomArena
 from sim.policy import Policy
 from teachers.navigation import RoomTeacher
-
-ACTIONS = 3  #: forward, turn left, turn right: RoomAction 0..2
 
 
 def downsample_frames(frames: np.ndarray, factor: int) -> np.ndarray:
@@ -32,39 +29,6 @@ def downsample_frames(frames: np.ndarray, factor: int) -> np.ndarray:
     h2, w2 = h // factor, w // factor
     blocks = frames[:, : h2 * factor, : w2 * factor].reshape(n, h2, factor, w2, factor)
     return blocks.mean(axis=(2, 4)).astype(np.uint8)
-
-
-def to_tensor(frames: np.ndarray) -> torch.Tensor:
-    """uint8 (n, h, w) -> float (n, 1, h, w) in [0, 1]."""
-    return torch.from_numpy(np.ascontiguousarray(frames)).float().div_(255.0).unsqueeze(1)
-
-
-class ThesisCNN(nn.Module):
-    def __init__(self, height: int = 90, width: int = 120, actions: int = ACTIONS) -> None:
-        super().__init__()
-        self.features = nn.Sequential(
-            nn.Conv2d(1, 20, (7, 9)),
-            nn.ReLU(),
-            nn.MaxPool2d(2),
-            nn.Conv2d(20, 50, (5, 5)),
-            nn.ReLU(),
-            nn.MaxPool2d(2),
-            nn.Conv2d(50, 70, (4, 5)),
-            nn.ReLU(),
-            nn.MaxPool2d(2),
-            nn.Flatten(),
-        )
-        with torch.no_grad():
-            flat = self.features(torch.zeros(1, 1, height, width)).shape[1]
-        self.head = nn.Sequential(nn.Linear(flat, 500), nn.ReLU(), nn.Linear(500, actions))
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        """Logits; the softmax is in the loss (and in ``probabilities``)."""
-        return self.head(self.features(x))
-
-    @torch.no_grad()
-    def probabilities(self, frames: np.ndarray) -> np.ndarray:
-        return F.softmax(self(to_tensor(frames)), dim=1).numpy()
 
 
 def collect_demonstrations(
@@ -99,7 +63,7 @@ def train_classifier(
     """RMSprop on cross-entropy; returns the mean loss of each epoch."""
     generator = torch.Generator().manual_seed(seed)
     optimizer = torch.optim.RMSprop(model.parameters(), lr=lr)
-    x_all, y_all = to_tensor(frames), torch.from_numpy(actions)
+    x_all, y_all = frames_tensor(frames), torch.from_numpy(actions)
     losses = []
     model.train()
     for _ in range(epochs):

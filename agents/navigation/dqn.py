@@ -1,33 +1,38 @@
 """Nature DQN on single 84x84 frames, with a fixed or an adaptive target-network update.
 
-Network (Mnih et al. 2015): 32@8x8 stride 4, 64@4x4 stride 2, 64@3x3 stride 1, FC 512, one output
-per action. Replay buffer, epsilon-greedy with epsilon falling linearly from ``epsilon_start`` to
-0.1, Huber loss on the one-step target, one update every ``train_every`` steps.
+Network: ``networks.NatureQNetwork``. Replay buffer, epsilon-greedy with epsilon falling linearly
+from ``epsilon_start`` to 0.1, Huber loss on the one-step target, one update every ``train_every``
+steps.
 
 Target updates: ``fixed`` copies Q into the target network every ``target_period`` environment
 steps; ``adaptive`` copies it whenever the training loss falls below ``adaptive_threshold`` (0.02
 in the thesis).
 
 Grids have only N*N distinct frames, so the replay buffer stores cell numbers and looks the frames
-up; rooms store the (resized) frames themselves.
+up; rooms store the (resized) frames themselves. Reward shaping comes in as a function of the
+transition (``train_grid(shaping=...)``, e.g. ``shaping.CellPotential.shaping``): DQN does not know
+where the extra reward comes from.
 """
 
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import torch
 import torch.nn.functional as F
-from torch import nn
 
+from agents.navigation.networks import FRAME, NatureQNetwork, frames_tensor, room_frames
 from sim.arenas.grid import GridWorld
 from sim.arenas.tasks import RoomArena
+from sim.params import ConfigError
 from sim.policy import Policy
 
-FRAME = 84
+#: the extra reward of one grid transition: ``(cell, next_cell, terminated, gamma) -> F``
+Shaping = Callable[[int, int, bool, float], float]
 
 
 @dataclass(frozen=True)
@@ -49,46 +54,20 @@ class DQNConfig:
 
     def __post_init__(self) -> None:
         if self.target not in ("fixed", "adaptive"):
-            raise ValueError(f"target must be 'fixed' or 'adaptive', got {self.target!r}")
+            raise ConfigError(f"DQNConfig: target must be 'fixed' or 'adaptive', got {self.target!r}")
+        for name in ("steps", "batch_size", "buffer_size", "train_every", "target_period", "learning_starts"):
+            value, least = getattr(self, name), 0 if name == "learning_starts" else 1
+            if isinstance(value, bool) or not isinstance(value, int) or value < least:
+                raise ConfigError(f"DQNConfig: {name} must be an integer >= {least}, got {value!r}")
+        for name in ("gamma", "epsilon_start", "epsilon_end", "epsilon_decay_fraction", "lr", "adaptive_threshold"):
+            value, high = getattr(self, name), math.inf if name in ("lr", "adaptive_threshold") else 1.0
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= high:
+                raise ConfigError(f"DQNConfig: {name} must be a number in [0, {high:g}], got {value!r}")
 
     def epsilon(self, step: int) -> float:
         decay = max(1, int(self.epsilon_decay_fraction * self.steps))
         fraction = min(1.0, step / decay)
         return self.epsilon_start + fraction * (self.epsilon_end - self.epsilon_start)
-
-
-class NatureQNetwork(nn.Module):
-    def __init__(self, actions: int) -> None:
-        super().__init__()
-        self.net = nn.Sequential(
-            nn.Conv2d(1, 32, 8, stride=4),
-            nn.ReLU(),
-            nn.Conv2d(32, 64, 4, stride=2),
-            nn.ReLU(),
-            nn.Conv2d(64, 64, 3, stride=1),
-            nn.ReLU(),
-            nn.Flatten(),
-            nn.Linear(3136, 512),
-            nn.ReLU(),
-            nn.Linear(512, actions),
-        )
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.net(x)
-
-
-def grid_tensor(frames: np.ndarray) -> torch.Tensor:
-    """uint8 (n, 84, 84) -> float (n, 1, 84, 84) in [0, 1]."""
-    return torch.from_numpy(np.ascontiguousarray(frames)).float().div_(255.0).unsqueeze(1)
-
-
-_ROWS = (np.arange(FRAME) * 90 / FRAME).astype(np.int64)
-_COLUMNS = (np.arange(FRAME) * 120 / FRAME).astype(np.int64)
-
-
-def room_frames(frames: np.ndarray) -> np.ndarray:
-    """Resize 120x90 room frames (n, 90, 120) to 84x84 by nearest neighbour."""
-    return frames[:, _ROWS[:, None], _COLUMNS[None, :]]
 
 
 class Learner:
@@ -138,16 +117,14 @@ def train_grid(
     cfg: DQNConfig,
     *,
     epoch_steps: int,
-    potential: Callable[[np.ndarray], np.ndarray] | None = None,
+    shaping: Shaping | None = None,
 ) -> dict:
     """DQN on an N x N grid. After every ``epoch_steps`` training steps one greedy test round is
     played from the start cell; the score after each epoch is the number of successful test
-    rounds so far (the thesis's measure). ``potential`` (cells -> Phi) adds reward shaping."""
-    from agents.navigation.shaping import shaping_term
-
+    rounds so far (the thesis's measure). ``shaping`` adds its term to every transition's reward."""
     rng = np.random.default_rng(cfg.seed)
     world = GridWorld(size)
-    images = grid_tensor(np.stack([world.cell_image(c) for c in range(1, world.cells + 1)]))
+    images = frames_tensor(np.stack([world.cell_image(c) for c in range(1, world.cells + 1)]))
     learner = Learner(4, cfg)
     capacity = min(cfg.buffer_size, cfg.steps)
     cells = np.zeros(capacity, np.int64)
@@ -164,8 +141,8 @@ def train_grid(
         else:
             action = int(learner.greedy(images[cell - 1 : cell])[0])
         reward, terminated, truncated = world.step(action)
-        if potential is not None:
-            reward += float(shaping_term(potential(cell), potential(world.cell), np.array(terminated), cfg.gamma))
+        if shaping is not None:
+            reward += shaping(cell, world.cell, terminated, cfg.gamma)
         i = (step - 1) % capacity
         cells[i], next_cells[i], actions[i], rewards[i], terminals[i] = cell, world.cell, action, reward, terminated
         if terminated or truncated:
@@ -226,7 +203,7 @@ def train_room(task: str, cfg: DQNConfig, *, actions: int = 3) -> Learner:
         if rng.random() < cfg.epsilon(step):
             action = int(rng.integers(actions))
         else:
-            action = int(learner.greedy(grid_tensor(frame[None]))[0])
+            action = int(learner.greedy(frames_tensor(frame[None]))[0])
         reward, terminated, truncated = arena.step(action)
         next_frame = room_frames(arena.observation()[None])[0]
         i = (step - 1) % capacity
@@ -239,10 +216,10 @@ def train_room(task: str, cfg: DQNConfig, *, actions: int = 3) -> Learner:
         if step >= cfg.learning_starts and step % cfg.train_every == 0:
             index = rng.integers(min(step, capacity), size=cfg.batch_size)
             learner.update(
-                grid_tensor(frames[index]),
+                frames_tensor(frames[index]),
                 torch.from_numpy(chosen[index]),
                 torch.from_numpy(rewards[index]),
-                grid_tensor(next_frames[index]),
+                frames_tensor(next_frames[index]),
                 torch.from_numpy(terminals[index]),
             )
         learner.step_done(step)
@@ -251,7 +228,7 @@ def train_room(task: str, cfg: DQNConfig, *, actions: int = 3) -> Learner:
 
 def room_decider(learner: Learner) -> Callable[[np.ndarray], np.ndarray]:
     """Greedy actions for a batch of 120x90 frames (for ``cnn.evaluate_rooms``)."""
-    return lambda frames: learner.greedy(grid_tensor(room_frames(frames)))
+    return lambda frames: learner.greedy(frames_tensor(room_frames(frames)))
 
 
 class DQNPolicy(Policy):
@@ -267,4 +244,4 @@ class DQNPolicy(Policy):
         if frame.shape != (FRAME, FRAME):
             frame = room_frames(frame[None])[0]
         with torch.no_grad():
-            return int(self.q(grid_tensor(frame[None])).argmax(dim=1)[0])
+            return int(self.q(frames_tensor(frame[None])).argmax(dim=1)[0])

@@ -24,7 +24,6 @@ import torch
 from agents.navigation.active import QueryLog, play_with_queries
 from agents.navigation.cnn import (
     CNNPolicy,
-    ThesisCNN,
     collect_demonstrations,
     downsample_frames,
     evaluate_rooms,
@@ -32,6 +31,7 @@ from agents.navigation.cnn import (
     train_classifier,
 )
 from agents.navigation.dqn import DQNConfig, room_decider, train_grid, train_room
+from agents.navigation.networks import ThesisCNN
 from agents.navigation.shaping import CellPotential, fit_potential, teacher_trajectories
 from sim.arenas.grid import GridWorld
 from sim.arenas.tasks import RoomArena
@@ -207,7 +207,7 @@ def grid_experiments(cfg: Config, clock: Clock) -> dict:
                 size,
                 DQNConfig(**base, target_period=shaping_period),
                 epoch_steps=cfg.grid_epoch_steps,
-                potential=potential,
+                shaping=potential.shaping,
             ),
             "plain, epsilon 0.4": train_grid(
                 size,
@@ -218,7 +218,7 @@ def grid_experiments(cfg: Config, clock: Clock) -> dict:
                 size,
                 DQNConfig(**base, target_period=shaping_period, epsilon_start=0.4),
                 epoch_steps=cfg.grid_epoch_steps,
-                potential=potential,
+                shaping=potential.shaping,
             ),
         }
         results[size] = {

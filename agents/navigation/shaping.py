@@ -18,7 +18,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from agents.navigation.dqn import NatureQNetwork, grid_tensor
+from agents.navigation.networks import NatureQNetwork, frames_tensor
 from sim.arenas.grid import GridWorld
 from teachers.navigation import GridTeacher
 
@@ -53,7 +53,7 @@ def fit_potential(frames: np.ndarray, targets: np.ndarray, *, updates: int, seed
     torch.manual_seed(seed)
     model = NatureQNetwork(targets.shape[1])
     optimizer = torch.optim.Adam(model.parameters(), lr=2.5e-4)
-    x, y = grid_tensor(frames), torch.from_numpy(targets)
+    x, y = frames_tensor(frames), torch.from_numpy(targets)
     generator = torch.Generator().manual_seed(seed)
     for _ in range(updates):
         index = torch.randint(len(y), (min(32, len(y)),), generator=generator)
@@ -71,7 +71,11 @@ class CellPotential:
     def __init__(self, model: NatureQNetwork, world: GridWorld) -> None:
         frames = np.stack([world.cell_image(c) for c in range(1, world.cells + 1)])
         with torch.no_grad():
-            self.values = model(grid_tensor(frames)).max(dim=1).values.numpy().astype(np.float64)
+            self.values = model(frames_tensor(frames)).max(dim=1).values.numpy().astype(np.float64)
 
     def __call__(self, cells: np.ndarray) -> np.ndarray:
         return self.values[np.asarray(cells) - 1]
+
+    def shaping(self, cell: int, next_cell: int, terminated: bool, gamma: float) -> float:
+        """F of one transition: what ``dqn.train_grid(shaping=potential.shaping)`` adds to its reward."""
+        return float(shaping_term(self(cell), self(next_cell), np.array(terminated), gamma))
