@@ -6,9 +6,16 @@ A ``MatchServer`` runs a ``Session``: ``HFOSession`` steps an ``HFOGame`` exactl
 with ``seed = trial_seed + seat_index``), so a session whose remote agents run the same policies
 gives the same outcomes and trajectories as an in-process run; ``ArenaSession`` plays a navigation
 env (grid or room task) with one seat, round ``i`` reset with ``seed = trial_seed(config.seed, i)``.
-Both share one join handshake, liveliness, deadline and error path (sim/server/core.py). The wire
-protocol (keys, JSON messages, frames as bytes, the join handshake, errors, deadlines) is documented
-in docs/PROTOCOL.md; this docstring documents the Python API.
+Both share one join handshake, liveliness, deadline and error path. The wire protocol (keys, JSON
+messages, frames as bytes, the join handshake, errors, deadlines) is documented in docs/PROTOCOL.md;
+this docstring documents the Python API. The modules:
+
+- ``protocol``: the protocol version, keys, message fields and limits, ``BadMessage`` and its codes;
+- ``session``: the ``Session`` interface a kind of session implements, and ``SeatInfo``;
+- ``hfo_session``, ``arena_session``: the two kinds (``HFOSession``, ``ArenaSession``);
+- ``options``: ``ServeOptions`` (the ``[serve]`` table) and ``zenoh_config``;
+- ``seats``: ``SeatTable``, the seats and who holds them (joins, tokens, liveliness);
+- ``server``: ``MatchServer``, the cycle loop, input checking and error replies.
 
 Python API (for the league and for tests)::
 
@@ -52,24 +59,21 @@ every connected remote seat has acted. Nothing is queried per cycle; publishers 
 """
 
 from sim.server.arena_session import ArenaConfig, ArenaRecord, ArenaSession, make_arena_env
-from sim.server.core import (
+from sim.server.hfo_session import ACTION_NAMES, OBSERVATION_ENCODINGS, HFOSession, parse_action
+from sim.server.options import MODES, ServeOptions, zenoh_config
+from sim.server.protocol import (
     DEFAULT_ENDPOINT,
     JOIN_GRACE_S,
     KEY_ROOT,
-    MODES,
     PLAYING,
     PROTOCOL_VERSION,
     BadMessage,
     Keys,
-    MatchServer,
-    SeatInfo,
-    ServeOptions,
-    Session,
     decode_json,
-    serve,
-    zenoh_config,
 )
-from sim.server.hfo_session import ACTION_NAMES, OBSERVATION_ENCODINGS, HFOSession, parse_action
+from sim.server.seats import SeatTable
+from sim.server.server import MatchServer, serve
+from sim.server.session import SeatInfo, Session
 
 __all__ = [
     "ACTION_NAMES",
@@ -88,6 +92,7 @@ __all__ = [
     "Keys",
     "MatchServer",
     "SeatInfo",
+    "SeatTable",
     "ServeOptions",
     "Session",
     "decode_json",

@@ -25,7 +25,8 @@ from sim.arenas.tasks import RoomAction
 from sim.config import ConfigError, from_mapping
 from sim.hfo import trial_seed
 from sim.policy import Policy
-from sim.server.core import BadMessage, SeatInfo, Session
+from sim.server.protocol import PLAYING, BadMessage
+from sim.server.session import SeatInfo, Session
 
 #: round statuses on the wire (``IN_GAME`` while a round runs, as in HFO sessions)
 SUCCESS, FAILURE, TIMEOUT = "SUCCESS", "FAILURE", "TIMEOUT"
@@ -226,7 +227,7 @@ class ArenaSession(Session):
         self.steps += 1
         self._reward = float(reward)
         self.total_reward += self._reward
-        status = "IN_GAME"
+        status = PLAYING
         if terminated or truncated:
             if self.grid:
                 status, task_outcome = (SUCCESS, TaskOutcome.SUCCESS) if terminated else (TIMEOUT, TaskOutcome.TIME)

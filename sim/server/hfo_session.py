@@ -14,7 +14,8 @@ from sim.actions import NOOP, Action, ActionType, sanitize
 from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord, _safe_act, _Trajectory, trial_seed
 from sim.params import ServerParams
 from sim.policy import Policy
-from sim.server.core import BadMessage, SeatInfo, Session
+from sim.server.protocol import BadMessage
+from sim.server.session import SeatInfo, Session
 
 OBSERVATION_ENCODINGS = ("json", "f64-base64")
 ACTION_NAMES = {kind.name: int(kind) for kind in ActionType}

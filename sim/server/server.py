@@ -1,0 +1,565 @@
+"""The match server: serves a ``Session`` (HFO trials or arena rounds) over zenoh. It declares the
+match's keys, answers joins and follows presence through its ``SeatTable``, checks every action
+message and answers bad ones on the seat's error key, and runs the cycle loop with its deadlines.
+What a session plays sits behind ``Session`` (sim/server/session.py); the wire format is in
+sim/server/protocol.py. The Python API is documented in ``sim.server``; the wire protocol in
+docs/PROTOCOL.md.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Sequence
+
+import numpy as np
+import zenoh
+
+from sim.config import ConfigError
+from sim.hfo import HFOConfig
+from sim.params import ServerParams
+from sim.policy import Policy
+from sim.server.hfo_session import HFOSession
+from sim.server.options import ServeOptions, zenoh_config
+from sim.server.protocol import (
+    ACTION_FIELDS,
+    PLAYING,
+    PROTOCOL_VERSION,
+    BadMessage,
+    Keys,
+    decode_json,
+    end_message,
+    error_reply,
+    integer_field,
+    join_error,
+    observation_head,
+)
+from sim.server.seats import Seat, SeatTable
+from sim.server.session import Session
+
+log = logging.getLogger("touchline.server")
+
+
+class MatchServer:
+    """A session served over zenoh (HFO trials or arena rounds); see ``sim.server`` for the API.
+    ``config`` is a ``Session``, or an ``HFOConfig`` for an ``HFOSession`` built with ``params`` and
+    ``record_trajectories``."""
+
+    def __init__(
+        self,
+        config: HFOConfig | Session,
+        seats: Sequence[Policy | None],
+        *,
+        params: ServerParams | None = None,
+        options: ServeOptions | None = None,
+        fallback: dict[int, Policy] | None = None,
+        sink: Callable[[dict], None] | None = None,
+        on_trial: Callable[[object], None] | None = None,
+        on_event: Callable[[dict], None] | None = None,
+        record_trajectories: bool = False,
+        timing: bool = False,
+        keep_records: bool = True,
+        first_trial: int = 0,
+        session: zenoh.Session | None = None,
+    ):
+        if isinstance(config, HFOConfig):
+            if len(seats) != config.num_players:
+                raise ConfigError(
+                    f"{config.offense}v{config.defense} needs {config.num_players} seats, got {len(seats)}"
+                )
+            config = HFOSession(config, params, record_trajectories=record_trajectories)
+        elif params is not None or record_trajectories:
+            raise ConfigError(
+                "params and record_trajectories build an HFO session from an HFOConfig: give them to the session"
+            )
+        elif len(seats) != len(config.seats):
+            raise ConfigError(f"this {config.kind} session has {len(config.seats)} seat(s), got {len(seats)}")
+        self.session = config
+        self.options = options or ServeOptions()
+        self.keys = Keys(self.options.server, self.options.match)
+        self.sink, self.on_trial, self.on_event = sink, on_trial, on_event
+        self.keep_records, self.first_trial = keep_records, first_trial
+        self._lock = threading.Lock()
+        self.seats = SeatTable(config.seats, seats, fallback, lock=self._lock)
+        self.remote_seats = self.seats.remote
+        self._session = session
+        self._own_session = session is None
+        self._acted = threading.Event()  # every connected remote seat has acted this cycle
+        self._stop_reason: str | None = None
+        self._open_cycle: tuple[int, int] | None = None  # (trial, cycle) whose actions are accepted
+        self._last_cycle: tuple[int, int] = (-1, -1)
+        self._actions: list = [None] * len(self.seats.all)
+        self._awaited: set[int] = set()  # connected remote seats that have not acted this cycle
+        self._watchers = False  # somebody subscribes to the monitor key
+        self._declared: list = []
+        self.trial = first_trial
+        self.cycle = 0
+        self.trials_played = 0
+        self.started = False
+        #: with ``timing=True``: seconds from publishing an observation to each accepted action
+        #: (bounded), and the main loop's seconds spent waiting for agents and stepping the game
+        self.timing = {"action_rtt": deque(maxlen=200_000), "wait": 0.0, "step": 0.0, "cycles": 0} if timing else None
+        self._published_at = 0.0
+
+    # -- lifecycle ------------------------------------------------------------------------------
+    def __enter__(self) -> MatchServer:
+        return self.open()
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def open(self) -> MatchServer:
+        """Open the zenoh session (unless one was given) and declare every key."""
+        if self._session is None:
+            self._session = zenoh.open(
+                zenoh_config(
+                    listen=self.options.listen, connect=self.options.connect, file=self.options.zenoh_config or None
+                )
+            )
+        session, keys = self._session, self.keys
+        express = {"express": True, "congestion_control": zenoh.CongestionControl.BLOCK}
+        for seat in self.remote_seats:
+            seat.publisher_obs = session.declare_publisher(keys.observation(seat.index), **express)
+            seat.publisher_error = session.declare_publisher(keys.error(seat.index), express=True)
+            self._declared += [
+                seat.publisher_obs,
+                seat.publisher_error,
+                session.declare_subscriber(keys.action(seat.index), self._action_callback(seat)),
+            ]
+        self._events = session.declare_publisher(keys.events)
+        self._monitor = session.declare_publisher(keys.monitor, express=True)
+        self._declared += [
+            self._events,
+            self._monitor,
+            self._monitor.declare_matching_listener(self._on_matching),
+            session.declare_queryable(keys.join, self._on_join),
+            session.declare_queryable(keys.status, self._on_status),
+            session.liveliness().declare_subscriber(f"{keys.agents_alive}/**", self._on_presence, history=True),
+        ]
+        self._alive = session.liveliness().declare_token(keys.server_alive)
+        return self
+
+    def close(self) -> None:
+        """Undeclare everything and close the session (a held Python callback otherwise hangs exit)."""
+        if self._session is None:
+            return
+        try:
+            self._alive.undeclare()
+            for entity in reversed(self._declared):
+                try:
+                    entity.undeclare()
+                except Exception:  # already gone with its publisher
+                    pass
+            self._declared = []
+        finally:
+            if self._own_session:
+                self._session.close()
+            self._session = None
+
+    def stop(self, reason: str = "stopped") -> None:
+        """Ask the session to end after the current cycle (safe from signal handlers and threads)."""
+        self._stop_reason = reason
+        self._acted.set()
+        self.seats.changed.set()
+
+    @property
+    def stop_reason(self) -> str | None:
+        """Why ``stop`` was called (None while the session runs or after it ended normally)."""
+        return self._stop_reason
+
+    @property
+    def endpoints(self) -> tuple[str, ...]:
+        return self.options.listen
+
+    # -- joining and presence --------------------------------------------------------------------
+    def _emit(self, event: dict) -> None:
+        log.info("%s", event)
+        self._events.put(json.dumps(event))
+        if self.on_event is not None:
+            self.on_event(event)
+
+    def _on_join(self, query: zenoh.Query) -> None:
+        try:
+            request = decode_json(query.payload.to_bytes() if query.payload is not None else b"{}")
+            reply = self._join(request)
+        except BadMessage as error:
+            query.reply_err(join_error(error.code, error.detail))
+            return
+        except Exception as error:  # never let a join crash the queryable
+            query.reply_err(join_error("internal", repr(error)))
+            return
+        query.reply(self.keys.join, json.dumps(reply))
+
+    def _join(self, request) -> dict:
+        session, options = self.session, self.options
+        seat, rejoin, encoding = self.seats.join(request, session, self.started)
+        return {
+            "protocol": PROTOCOL_VERSION,
+            "kind": session.kind,
+            "seat": seat.index,
+            "team": seat.team,
+            "side": "left" if seat.team == "offense" else "right",
+            "unum": seat.unum,
+            "goalie": seat.goalie,
+            "token": seat.token,
+            "rejoined": rejoin,
+            "liveliness": self.keys.agent_alive(seat.index, seat.presence),
+            "keys": self.keys.seat_keys(seat.index),
+            **session.join_fields(seat.index),
+            "mode": options.mode,
+            "deadline_ms": options.deadline_ms,
+            "cycle_ms": options.cycle_ms,
+            "trials": session.trials,
+            "max_message_bytes": options.max_message_bytes,
+            "trial": self.trial,
+            "cycle": self.cycle,
+            "observation_encoding": encoding,
+        }
+
+    def _on_presence(self, sample: zenoh.Sample) -> None:
+        seat = self.seats.presence(str(sample.key_expr), sample.kind == zenoh.SampleKind.PUT, self.started)
+        if seat is None:
+            return
+        if seat.connected:
+            event = {
+                "event": "rejoined" if seat.rejoin else "joined",
+                "seat": seat.index,
+                "team": seat.team,
+                "unum": seat.unum,
+                "name": seat.name,
+            }
+        else:
+            with self._lock:
+                self._no_longer_awaited(seat.index)
+            event = {
+                "event": "left",
+                "seat": seat.index,
+                "team": seat.team,
+                "unum": seat.unum,
+                "trial": self.trial,
+                "cycle": self.cycle,
+                "plays": "fallback policy" if seat.fallback is not None else self.session.idle_name,
+            }
+        self._emit(event)
+        self.seats.changed.set()
+
+    def _no_longer_awaited(self, index: int) -> None:
+        """Seat ``index`` acted or left: the cycle waits for it no longer (hold ``_lock``)."""
+        if index in self._awaited:
+            self._awaited.discard(index)
+            if not self._awaited:
+                self._acted.set()
+
+    def _on_matching(self, status: zenoh.MatchingStatus) -> None:
+        self._watchers = status.matching
+
+    def _on_status(self, query: zenoh.Query) -> None:
+        query.reply(self.keys.status, json.dumps(self.status()))
+
+    def status(self) -> dict:
+        return {
+            "protocol": PROTOCOL_VERSION,
+            "server": self.options.server,
+            "match": self.options.match,
+            "mode": self.options.mode,
+            "trial": self.trial,
+            "cycle": self.cycle,
+            "started": self.started,
+            "trials_played": self.trials_played,
+            "seats": self.seats.rows(),
+        }
+
+    def wait_for_seats(self, timeout: float | None = None) -> bool:
+        """Block until every remote seat has an agent (True), or timeout / stop (False)."""
+        end = None if timeout is None else time.monotonic() + timeout
+        changed = self.seats.changed
+        while self._stop_reason is None:
+            changed.clear()
+            if self.seats.all_connected():
+                return True
+            left = None if end is None else end - time.monotonic()
+            if left is not None and left <= 0:
+                return False
+            changed.wait(0.5 if left is None else min(left, 0.5))
+        return False
+
+    # -- actions from the network ----------------------------------------------------------------
+    def _action_callback(self, seat: Seat) -> Callable[[zenoh.Sample], None]:
+        def on_action(sample: zenoh.Sample) -> None:
+            try:
+                self._accept(seat, sample)
+            except BadMessage as error:
+                if seat.messages_this_cycle > self.options.max_messages_per_cycle:
+                    self._count(seat, error.code)  # flooding: counted, not answered
+                else:
+                    self._refuse(seat, error.code, error.detail)
+            except Exception as error:  # a bug must not kill the subscriber
+                self._refuse(seat, "internal", repr(error))
+
+        return on_action
+
+    def _accept(self, seat: Seat, sample: zenoh.Sample) -> None:
+        # cheap checks first: a huge message or a flood costs no parsing
+        size = len(sample.payload)
+        if size > self.options.max_message_bytes:
+            raise BadMessage(
+                "too_large",
+                f"action message of {size} bytes refused unread (limit {self.options.max_message_bytes} bytes)",
+            )
+        payload = sample.payload.to_bytes()
+        seat.messages_this_cycle += 1
+        if seat.messages_this_cycle > self.options.max_messages_per_cycle:
+            self._count(seat, "flood")
+            if not seat.flood_reported:
+                seat.flood_reported = True
+                self._send_error(
+                    seat,
+                    "flood",
+                    f"more than {self.options.max_messages_per_cycle} messages on "
+                    "this seat's action key in one cycle: the rest of this cycle's are dropped unread "
+                    "and unanswered, except those that carry the seat's token",
+                )
+            # the seat's own action still gets through someone else's flood (a substring test, no parsing)
+            if not seat.token or seat.token.encode() not in payload:
+                return
+        message = decode_json(payload)
+        if not isinstance(message, dict):
+            raise BadMessage("wrong_schema", f"an action message is a JSON object, got {type(message).__name__}")
+        missing = ACTION_FIELDS - message.keys()
+        if "token" in missing:
+            raise BadMessage("missing_token", "the action has no 'token': send the token the join reply gave")
+        token = message["token"]
+        if not seat.holds(token):
+            owner = self.seats.holder(token)
+            if owner is not None:
+                self._count(seat, "wrong_seat")
+                self._refuse(
+                    owner,
+                    "wrong_seat",
+                    f"seat {owner.index}'s token was sent on seat {seat.index}'s "
+                    f"action key: acting for another seat is refused",
+                )
+                return
+            raise BadMessage("bad_token", f"the token is not seat {seat.index}'s")
+        unknown = message.keys() - ACTION_FIELDS
+        if missing or unknown:
+            raise BadMessage(
+                "wrong_schema",
+                "an action message has exactly the fields action, cycle, token, "
+                f"trial; missing: {sorted(missing) or 'none'}, unknown: {sorted(unknown) or 'none'}",
+            )
+        when = (integer_field(message, "trial"), integer_field(message, "cycle"))
+        action = self.session.parse_action(message["action"])
+        with self._lock:
+            current = self._open_cycle
+            if current is None or when != current:
+                now = current or self._last_cycle
+                code = "past_cycle" if when < now else "future_cycle"
+                waiting = " (between cycles)" if current is None else ""
+                raise BadMessage(
+                    code,
+                    f"action for trial {when[0]} cycle {when[1]} refused: the server is at trial "
+                    f"{now[0]} cycle {now[1]}{waiting}",
+                )
+            if self._actions[seat.index] is not None:
+                raise BadMessage(
+                    "duplicate",
+                    f"seat {seat.index} already acted in cycle {when[1]}: one body "
+                    "command per cycle, the first one counts",
+                )
+            self._actions[seat.index] = action
+            if self.timing is not None:
+                self.timing["action_rtt"].append(time.perf_counter() - self._published_at)
+            self._no_longer_awaited(seat.index)
+
+    def _count(self, seat: Seat, code: str) -> int:
+        seat.errors[code] = seat.errors.get(code, 0) + 1
+        if seat.errors[code] == 1:
+            log.warning("seat %d: first %s error", seat.index, code)
+        return seat.errors[code]
+
+    def _refuse(self, seat: Seat, code: str, detail: str) -> None:
+        self._count(seat, code)
+        self._send_error(seat, code, detail)
+
+    def _send_error(self, seat: Seat, code: str, detail: str) -> None:
+        trial, cycle = self._open_cycle or self._last_cycle
+        seat.publisher_error.put(error_reply(code, detail, seat.index, trial, cycle, seat.errors.get(code, 0)))
+
+    # -- the match loop --------------------------------------------------------------------------
+    def run(self, trials: int | None = None, *, end_match: bool = True) -> list:
+        """Wait for the remote seats, play the trials, tell the agents the match is over (unless
+        ``end_match=False``: more ``run`` calls follow, e.g. with another ``first_trial``)."""
+        if self._session is None:
+            self.open()
+        count = self.session.trials if trials is None else trials
+        records = []
+        reason = "match over"
+        finished = False
+        try:
+            if self.remote_seats and not self.started:
+                self._emit({"event": "waiting", "seats": [s.index for s in self.remote_seats if not s.connected]})
+                self.wait_for_seats()
+            self.started = True
+            for trial in range(self.first_trial, self.first_trial + count):
+                if self._stop_reason is not None:
+                    break
+                record = self._play_trial(trial)
+                if record is None:
+                    break
+                self.trials_played += 1
+                if self.keep_records:
+                    records.append(record)
+                self._emit({"event": "trial_end", **record.summary()})
+                if self.on_trial is not None:
+                    self.on_trial(record)
+            finished = True
+        finally:
+            if not (finished and not end_match and self._stop_reason is None):
+                self._end_match(self._stop_reason or reason)
+        return records
+
+    def _end_match(self, reason: str) -> None:
+        """Tell every agent (on its observation key) and watcher (events key) that the match ended."""
+        end = end_message(reason, self.trials_played)
+        for seat in self.remote_seats:
+            seat.publisher_obs.put(end)
+        self._emit({"event": "match_end", "reason": reason, "trials": self.trials_played})
+        self._wait_for_agents_to_leave(1.0)
+
+    def _wait_for_agents_to_leave(self, timeout: float) -> None:
+        end = time.monotonic() + timeout
+        changed = self.seats.changed
+        while any(seat.connected for seat in self.remote_seats) and time.monotonic() < end:
+            changed.clear()
+            changed.wait(max(0.0, min(0.1, end - time.monotonic())))
+
+    def _play_trial(self, trial: int):
+        session, seats = self.session, self.seats.all
+        self.trial, self.cycle = trial, 0
+        seed, observations = session.begin(trial)
+        for seat in seats:
+            for policy in (seat.policy, seat.fallback):
+                if policy is not None:
+                    session.reset_policy(policy, seat.index, seed)
+        status = PLAYING
+        cycle = 0
+        while True:
+            self._publish_observations(trial, cycle, status, seed, observations)
+            if status != PLAYING:
+                break
+            actions, late = self._collect(observations)
+            if self._stop_reason is not None:
+                return None
+            if actions is None:
+                continue  # a seat without an action in a session that has no idle action: the cycle again
+            if self.timing is None:
+                observations, status, events = session.step(actions)
+            else:
+                stepped = time.perf_counter()
+                observations, status, events = session.step(actions)
+                self.timing["step"] += time.perf_counter() - stepped
+                self.timing["cycles"] += 1
+            cycle += 1
+            self.cycle = cycle
+            if self.sink is not None or self._watchers:
+                self._cycle_record(trial, cycle, status, events, actions, late)
+        return session.record(trial, seed)
+
+    def _publish_observations(self, trial: int, cycle: int, status: str, seed: int, observations) -> None:
+        playing = status == PLAYING
+        with self._lock:
+            self._actions = [None] * len(self.seats.all)
+            self._open_cycle = (trial, cycle) if playing else None
+            self._last_cycle = (trial, cycle)
+            self._awaited = {seat.index for seat in self.remote_seats if seat.connected} if playing else set()
+            self._acted.clear()
+            for seat in self.remote_seats:
+                seat.messages_this_cycle = 0
+                seat.flood_reported = False
+        head = observation_head(trial, cycle, status)
+        publish = self.session.publish
+        self._published_at = time.perf_counter()
+        for seat in self.remote_seats:
+            if seat.connected:
+                publish(seat, head, seed, observations[seat.index])
+
+    def _collect(self, observations) -> tuple[list | None, list[int]]:
+        """This cycle's actions: local policies in-process while remote agents think, then the
+        remote seats' actions, waiting until all arrived or the deadline (sync) / the tick (realtime).
+        ``None`` instead of the actions when a seat has none and the session has no idle action."""
+        options, session = self.options, self.session
+        idle = session.idle_action
+        started = time.monotonic()
+        actions: list = [None] * len(self.seats.all)
+        for seat in self.seats.all:
+            if not seat.remote:
+                actions[seat.index] = session.act(seat.policy, observations[seat.index])
+        if self.remote_seats:
+            self.seats.changed.clear()
+            if options.mode == "realtime":
+                end = started + options.cycle_ms / 1000
+                while self._stop_reason is None and (left := end - time.monotonic()) > 0:
+                    time.sleep(left)
+            elif self._awaited:
+                waited = time.perf_counter()
+                self._acted.wait(options.deadline_ms / 1000)
+                if self.timing is not None:
+                    self.timing["wait"] += time.perf_counter() - waited
+        with self._lock:
+            received = self._actions
+            self._open_cycle = None
+        late = []
+        missing = False
+        for seat in self.remote_seats:
+            action = received[seat.index]
+            if action is None:
+                if not seat.connected:
+                    policy = seat.fallback
+                    action = idle if policy is None else session.act(policy, observations[seat.index])
+                    missing = missing or action is None
+                else:
+                    action = idle
+                    late.append(seat.index)
+                    seat.late += 1
+                    self._count(seat, "late")
+                    played = (
+                        f"{session.idle_name} was played"
+                        if idle is not None
+                        else "the cycle was not played and its observation is sent again"
+                    )
+                    self._send_error(
+                        seat,
+                        "late",
+                        f"no action for trial {self.trial} cycle {self.cycle} within "
+                        f"{options.window_ms:g} ms: {played}",
+                    )
+            actions[seat.index] = action
+        if idle is None and (late or missing):
+            if missing:  # nobody to play the seat: wait for its agent to come back, not in a busy loop
+                self.seats.changed.wait(options.window_ms / 1000)
+            return None, late
+        return actions, late
+
+    def _cycle_record(self, trial, cycle, status, events, actions, late) -> None:
+        record = self.session.cycle_record(trial, cycle, status, events, actions, late)
+        if self.sink is not None:
+            self.sink(record)
+        if self._watchers:
+            self._monitor.put(
+                json.dumps(
+                    {key: value.tolist() if isinstance(value, np.ndarray) else value for key, value in record.items()}
+                )
+            )
+
+
+def serve(config: HFOConfig | Session, seats: Sequence[Policy | None], **kwargs) -> list:
+    """Open a server, play the session's trials (rounds), close it; keyword arguments go to ``MatchServer``."""
+    with MatchServer(config, seats, **kwargs) as server:
+        return server.run()
+
+
+__all__ = ["MatchServer", "serve"]

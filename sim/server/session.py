@@ -1,0 +1,92 @@
+"""What a match server serves: the ``Session`` interface (the game behind the server) and
+``SeatInfo`` (who a seat plays). ``HFOSession`` (sim/server/hfo_session.py) and ``ArenaSession``
+(sim/server/arena_session.py) implement it; the server (sim/server/server.py) talks to a session
+through these methods only."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+from sim.policy import Policy
+
+
+@dataclass(frozen=True)
+class SeatInfo:
+    """Who a seat plays, as the join reply and the status say it."""
+
+    team: str
+    unum: int
+    goalie: bool = False
+
+
+class SeatChannel(Protocol):
+    """What a session sees of a remote seat when it publishes the seat's observation."""
+
+    index: int  #: the seat's index
+    binary: bool  #: the seat's observations go in the session's binary encoding
+    publisher_obs: object  #: the zenoh publisher of the seat's observation key
+
+
+class Session(ABC):
+    """The game behind a ``MatchServer``: everything the server does not share between HFO trials
+    and arena rounds. The server owns seats, tokens, liveliness, deadlines and error replies; a
+    session owns the game, how an observation goes on the wire, what an action is and what a trial
+    (round) leaves behind. Subclasses: ``HFOSession``, ``ArenaSession``."""
+
+    kind = "session"  #: "hfo" or "arena": the join reply's ``kind``
+    seats: Sequence[SeatInfo] = ()
+    teams: tuple[str, ...] = ()  #: what a join request may name as its team
+    trials = 0  #: trials (rounds) ``run()`` plays by default
+    #: what a seat without an action plays; ``None``: the cycle is not played but sent again
+    idle_action: object = None
+    idle_name = "nothing"  #: ``idle_action`` in error replies and events
+
+    @abstractmethod
+    def encoding(self, requested) -> tuple[str, bool]:
+        """The observation encoding granted for a join request's ``observation_encoding`` (raise
+        ``BadMessage`` to refuse it), and whether the seat's observations are binary."""
+
+    @abstractmethod
+    def join_fields(self, index: int) -> dict:
+        """The session's part of the join reply for seat ``index``: at least ``observation`` (the
+        layout) and ``actions``."""
+
+    @abstractmethod
+    def begin(self, trial: int) -> tuple[int, list]:
+        """Start trial ``trial``: its seed and every seat's first observation."""
+
+    @abstractmethod
+    def reset_policy(self, policy: Policy, index: int, seed: int) -> None:
+        """Reset a local (or fallback) policy of seat ``index`` for the trial seeded ``seed``."""
+
+    @abstractmethod
+    def act(self, policy: Policy, observation) -> object:
+        """A local policy's action, as ``step`` takes it."""
+
+    @abstractmethod
+    def parse_action(self, value) -> object:
+        """A network action message's ``action`` field, as ``step`` takes it; ``BadMessage`` if invalid."""
+
+    @abstractmethod
+    def step(self, actions: list) -> tuple[list, str, object]:
+        """Play one cycle: the observations after it, the status (``PLAYING`` or the outcome's name)
+        and the cycle's events (for the sink and the monitor)."""
+
+    @abstractmethod
+    def publish(self, seat: SeatChannel, head: str, seed: int, observation) -> None:
+        """Put one observation message on ``seat.publisher_obs``. ``head`` is the message's start,
+        ``{"type":"obs","trial":T,"cycle":C,"status":"S","seed":`` (the seed is the session's to add)."""
+
+    @abstractmethod
+    def record(self, trial: int, seed: int):
+        """What the trial that just ended leaves: an object with ``summary() -> dict``."""
+
+    @abstractmethod
+    def cycle_record(self, trial: int, cycle: int, status: str, events, actions: list, late: list[int]) -> dict:
+        """The sink's and the monitor's record of the cycle just played (arrays as numpy arrays)."""
+
+
+__all__ = ["SeatChannel", "SeatInfo", "Session"]
