@@ -70,8 +70,10 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from sim.config import ConfigError, check_ranges, load_toml, ranged
+from sim.config import from_mapping as load_mapping
 from sim.hfo import HFOConfig
-from sim.params import ConfigError, ServerParams, load_toml
+from sim.params import ServerParams
 
 ROLES = ("offense", "defense")
 BACKENDS = ("process", "ray")
@@ -110,10 +112,19 @@ class Pairing:
 
 @dataclass(frozen=True)
 class Execution:
-    backend: str = "process"
-    workers: int = 2
-    batch: int = 50
-    ray_address: str = ""
+    """``[execution]``: how the trials run (not part of the fingerprint)."""
+
+    backend: str = "process"  #: "process" (a local pool) or "ray"
+    workers: int = ranged(2, ">= 0")  #: worker processes (0: one per CPU core)
+    batch: int = ranged(50, ">= 1")  #: trials per committed batch
+    ray_address: str = ""  #: "" starts a local Ray instance; "auto" or an address joins a cluster
+
+    def __post_init__(self):
+        problems = check_ranges(self)
+        if self.backend not in BACKENDS:
+            problems.append(f"backend: must be one of {', '.join(BACKENDS)}, got {self.backend!r}")
+        if problems:
+            raise ConfigError("; ".join(problems))
 
 
 @dataclass(frozen=True)
@@ -178,44 +189,82 @@ class Tournament:
         return hashlib.sha256(json.dumps(self.fingerprint(), sort_keys=True).encode()).hexdigest()
 
 
-# -- parsing -----------------------------------------------------------------------------------------
-_TOP = {"tournament", "hfo", "server", "execution", "remote", "participant", "lineup", "learned"}
-_LEARNED_KEYS = {"cache", "samples", "seed"}
-_REMOTE_KEYS = {"server", "listen"}
-_TOURNAMENT_KEYS = {"name", "seed", "trials", "store", "match_logs"}
-_PARTICIPANT_KEYS = {"name", "policy", "checkpoint", "learned", "remote", "roles", "join_timeout", "action_timeout"}
-_LINEUP_KEYS = {"name", "side", "members"}
+# -- parsing: the file's tables, typed (sim.config checks keys, types and ranges) ---------------------
+@dataclass(frozen=True)
+class _Head:
+    """``[tournament]``."""
+
+    name: str
+    seed: int = ranged(0, ">= 0")
+    trials: int = ranged(100, ">= 1")
+    store: str | None = None  #: default: <name>.sqlite
+    match_logs: bool = True
+
+
+@dataclass(frozen=True)
+class _Remote:
+    """``[remote]``."""
+
+    server: str = "touchline"
+    listen: tuple[str, ...] | str = ("tcp/127.0.0.1:7450",)
+
+
+@dataclass(frozen=True)
+class _Learned:
+    """``[learned]``; unset keys take ``league.learned.LearnedSettings``'s defaults."""
+
+    cache: str | None = None
+    samples: int | None = ranged(None, ">= 100")
+    seed: int | None = ranged(None, ">= 0")
+
+
+@dataclass(frozen=True)
+class _ParticipantTable:
+    """``[[participant]]``: a name, exactly one source, roles."""
+
+    name: str
+    policy: str | None = None
+    checkpoint: str | None = None
+    learned: str | None = None
+    remote: bool | str | None = None
+    roles: tuple[str, ...] | str = ()
+    join_timeout: float = ranged(30.0, "> 0")
+    action_timeout: float = ranged(1.0, "> 0")
+
+
+@dataclass(frozen=True)
+class _LineupTable:
+    """``[[lineup]]``."""
+
+    name: str
+    side: str
+    members: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class _File:
+    tournament: _Head
+    hfo: HFOConfig = field(default_factory=HFOConfig)
+    server: ServerParams = field(default_factory=ServerParams)
+    execution: Execution = field(default_factory=Execution)
+    remote: _Remote = field(default_factory=_Remote)
+    learned: _Learned = field(default_factory=_Learned)
+    participant: list[_ParticipantTable] = field(default_factory=list)
+    lineup: list[_LineupTable] = field(default_factory=list)
 
 
 def _fail(where: str, message: str):
     raise ConfigError(f"{where}: {message}")
 
 
-def _check_keys(where: str, table, allowed: set[str]) -> None:
-    if not isinstance(table, dict):
-        _fail(where, f"must be a table, got {type(table).__name__}")
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        _fail(where, f"unknown key(s) {', '.join(unknown)} (allowed: {', '.join(sorted(allowed))})")
-
-
-def _integer(where: str, value, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        _fail(where, f"must be an integer, got {value!r}")
-    if value < minimum:
-        _fail(where, f"must be >= {minimum}, got {value}")
-    return value
-
-
-def _participant(where: str, table: dict, base: Path) -> Participant:
-    _check_keys(where, table, _PARTICIPANT_KEYS)
-    name = table.get("name")
-    if not isinstance(name, str) or not name.strip():
+def _participant(where: str, table: _ParticipantTable, base: Path) -> Participant:
+    name = table.name
+    if not name.strip():
         _fail(where, "needs a name (a non-empty string)")
     where = f"{where} ({name!r})"
     if name == NOBODY or " v " in name:
         _fail(where, f"the name {name!r} is reserved or ambiguous")
-    sources = [key for key in ("policy", "checkpoint", "learned", "remote") if key in table]
+    sources = [key for key in ("policy", "checkpoint", "learned", "remote") if getattr(table, key) is not None]
     if len(sources) != 1:
         _fail(
             where,
@@ -223,7 +272,7 @@ def _participant(where: str, table: dict, base: Path) -> Participant:
             + (f" (got {', '.join(sources)})" if sources else ""),
         )
     kind = sources[0]
-    value = table[kind]
+    value = getattr(table, kind)
     if kind == "remote":
         if value is True:
             value = name
@@ -231,7 +280,7 @@ def _participant(where: str, table: dict, base: Path) -> Participant:
             _fail(where, "remote must be true or the agent's name")
         kind_name, source = "remote", value
     else:
-        if not isinstance(value, str) or not value:
+        if not value:
             _fail(where, f"{kind} must be a non-empty string")
         if kind == "policy":
             import teachers
@@ -252,87 +301,53 @@ def _participant(where: str, table: dict, base: Path) -> Participant:
             except ConfigError as error:
                 _fail(where, str(error))
             kind_name, source = "learned", value
-    roles = table.get("roles")
-    if isinstance(roles, str):
-        roles = [roles]
-    if not isinstance(roles, list) or not roles or any(role not in ROLES for role in roles):
+    roles = [table.roles] if isinstance(table.roles, str) else list(table.roles)
+    if not roles or any(role not in ROLES for role in roles):
         _fail(where, f"roles must be a non-empty list of {' / '.join(ROLES)}, got {roles!r}")
-    timeouts = {}
-    for key in ("join_timeout", "action_timeout"):
-        if key in table:
-            value = table[key]
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
-                _fail(where, f"{key} must be a positive number of seconds, got {value!r}")
-            timeouts[key] = float(value)
-    return Participant(name=name, kind=kind_name, source=source, roles=tuple(dict.fromkeys(roles)), **timeouts)
+    return Participant(
+        name=name,
+        kind=kind_name,
+        source=source,
+        roles=tuple(dict.fromkeys(roles)),
+        join_timeout=table.join_timeout,
+        action_timeout=table.action_timeout,
+    )
 
 
 def from_mapping(data: dict, base: Path, source: Path | None = None) -> Tournament:
     """Build and validate a tournament from parsed TOML; ``base`` resolves relative paths."""
     label = str(source) if source else "tournament"
-    _check_keys(label, data, _TOP)
-    head = data.get("tournament")
-    if head is None:
+    if isinstance(data, dict) and "tournament" not in data:
         _fail(label, "missing the [tournament] table (name, seed, trials)")
-    _check_keys(f"{label} [tournament]", head, _TOURNAMENT_KEYS)
-    name = head.get("name")
-    if not isinstance(name, str) or not name.strip():
+    hfo_table = data.get("hfo", {}) if isinstance(data, dict) else {}
+    for key in ("trials", "seed"):
+        if isinstance(hfo_table, dict) and key in hfo_table:
+            _fail(f"{label} [hfo]", f"{key} is set in [tournament], not [hfo]")
+    file = load_mapping(_File, data, label)
+    head = file.tournament
+    if not head.name.strip():
         _fail(f"{label} [tournament]", "needs a name (a non-empty string)")
-    seed = _integer(f"{label} [tournament] seed", head.get("seed", 0), 0)
-    trials = _integer(f"{label} [tournament] trials", head.get("trials", 100), 1)
-    match_logs = head.get("match_logs", True)
-    if not isinstance(match_logs, bool):
-        _fail(f"{label} [tournament] match_logs", f"must be true or false, got {match_logs!r}")
-    store = head.get("store", f"{name}.sqlite")
-    if not isinstance(store, str) or not store:
+    store = f"{head.name}.sqlite" if head.store is None else head.store
+    if not store:
         _fail(f"{label} [tournament] store", "must be a path")
     store_path = Path(os.path.normpath(Path(store) if Path(store).is_absolute() else base / store))
+    hfo = file.hfo.replace(trials=head.trials, seed=head.seed)
 
-    hfo_table = dict(data.get("hfo", {}))
-    for key in ("trials", "seed"):
-        if key in hfo_table:
-            _fail(f"{label} [hfo]", f"{key} is set in [tournament], not [hfo]")
-    try:
-        hfo = HFOConfig.from_mapping(hfo_table).replace(trials=trials, seed=seed)
-        server = ServerParams.from_mapping(data.get("server", {}))
-    except ConfigError as error:
-        _fail(label, str(error))
+    listen = [file.remote.listen] if isinstance(file.remote.listen, str) else list(file.remote.listen)
+    if not all("/" in endpoint for endpoint in listen):
+        _fail(f"{label} [remote]", f"listen must be a list of zenoh endpoints like 'tcp/127.0.0.1:7450', got {listen}")
+    remote = {"server": file.remote.server, "listen": listen}
 
-    execution_table = data.get("execution", {})
-    _check_keys(f"{label} [execution]", execution_table, {f.name for f in dataclasses.fields(Execution)})
-    execution = Execution(**execution_table)
-    if execution.backend not in BACKENDS:
-        _fail(f"{label} [execution] backend", f"must be one of {', '.join(BACKENDS)}, got {execution.backend!r}")
-    _integer(f"{label} [execution] workers", execution.workers, 0)
-    _integer(f"{label} [execution] batch", execution.batch, 1)
-    if not isinstance(execution.ray_address, str):
-        _fail(f"{label} [execution] ray_address", "must be a string")
-
-    remote = {"server": "touchline", "listen": ["tcp/127.0.0.1:7450"], **data.get("remote", {})}
-    _check_keys(f"{label} [remote]", remote, _REMOTE_KEYS)
-    if isinstance(remote["listen"], str):
-        remote["listen"] = [remote["listen"]]
-    if not isinstance(remote["server"], str) or not all(isinstance(e, str) and "/" in e for e in remote["listen"]):
-        _fail(
-            f"{label} [remote]", "server must be a name and listen a list of zenoh endpoints like 'tcp/127.0.0.1:7450'"
-        )
-
-    learned_table = data.get("learned", {})
-    _check_keys(f"{label} [learned]", learned_table, _LEARNED_KEYS)
-    learned = {}
-    if "cache" in learned_table:
-        cache = learned_table["cache"]
-        if not isinstance(cache, str) or not cache:
+    learned = {key: value for key, value in dataclasses.asdict(file.learned).items() if value is not None}
+    if "cache" in learned:
+        cache = learned["cache"]
+        if not cache:
             _fail(f"{label} [learned] cache", "must be a directory path")
         learned["cache"] = str(Path(cache) if Path(cache).is_absolute() else (base / cache).resolve())
-    for key in ("samples", "seed"):
-        if key in learned_table:
-            learned[key] = _integer(f"{label} [learned] {key}", learned_table[key], 100 if key == "samples" else 0)
 
-    tables = data.get("participant")
-    if not isinstance(tables, list) or not tables:
+    if not file.participant:
         _fail(label, "needs at least one [[participant]] table")
-    participants = [_participant(f"{label} participant {i + 1}", t, base) for i, t in enumerate(tables)]
+    participants = [_participant(f"{label} participant {i + 1}", t, base) for i, t in enumerate(file.participant)]
     names = [p.name for p in participants]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
@@ -342,37 +357,38 @@ def from_mapping(data: dict, base: Path, source: Path | None = None) -> Tourname
     lineups = [
         Lineup(p.name, role, (p.name,) * seats[role]) for p in participants for role in p.roles if seats[role] > 0
     ]
-    by_name = {p.name: p for p in participants}
-    for i, table in enumerate(data.get("lineup", [])):
+    for i, table in enumerate(file.lineup):
         where = f"{label} lineup {i + 1}"
-        _check_keys(where, table, _LINEUP_KEYS)
-        lineup_name, side, members = table.get("name"), table.get("side"), table.get("members")
-        if not isinstance(lineup_name, str) or not lineup_name:
+        if not table.name:
             _fail(where, "needs a name")
-        if side not in ROLES:
-            _fail(where, f"side must be one of {' / '.join(ROLES)}, got {side!r}")
-        if not isinstance(members, list) or len(members) != seats[side]:
-            _fail(where, f"members must list {seats[side]} participant(s), one per {side} seat, got {members!r}")
-        for member in members:
-            if member not in by_name:
+        if table.side not in ROLES:
+            _fail(where, f"side must be one of {' / '.join(ROLES)}, got {table.side!r}")
+        if len(table.members) != seats[table.side]:
+            _fail(
+                where,
+                f"members must list {seats[table.side]} participant(s), one per {table.side} seat, "
+                f"got {list(table.members)!r}",
+            )
+        for member in table.members:
+            if member not in names:
                 _fail(where, f"unknown participant {member!r}")
-        if any(lu.name == lineup_name and lu.side == side for lu in lineups):
-            _fail(where, f"line-up name {lineup_name!r} is already used on {side}")
-        lineups.append(Lineup(lineup_name, side, tuple(members)))
+        if any(lu.name == table.name and lu.side == table.side for lu in lineups):
+            _fail(where, f"line-up name {table.name!r} is already used on {table.side}")
+        lineups.append(Lineup(table.name, table.side, table.members))
     for side in ROLES:
         if seats[side] and not any(lu.side == side for lu in lineups):
             _fail(label, f'{hfo.offense}v{hfo.defense} needs at least one {side} participant (roles = ["{side}"])')
     return Tournament(
-        name=name,
-        seed=seed,
-        trials=trials,
+        name=head.name,
+        seed=head.seed,
+        trials=head.trials,
         hfo=hfo,
-        server=server,
+        server=file.server,
         participants=tuple(participants),
         lineups=tuple(lineups),
-        execution=execution,
+        execution=file.execution,
         store=store_path,
-        match_logs=match_logs,
+        match_logs=head.match_logs,
         remote=remote,
         source=source,
         learned=learned,

@@ -239,7 +239,7 @@ def from_mapping(cls: type[T], mapping: Mapping, where: str) -> T:
     values = {}
     for key, value in mapping.items():
         kind = hints[key]
-        nested = _nested(where, key) if _is_table(kind) else f"{where} {key}"
+        nested = {"table": _nested(where, key), "array": f"{where} [[{key}]]"}.get(_table_kind(kind), f"{where} {key}")
         try:
             converted = _convert(kind, value, nested)
         except _Mismatch as expected:
@@ -263,13 +263,14 @@ def _known(unknown: list, fields: Iterable[str]) -> str:
     return f"did you mean {', '.join(dict.fromkeys(close))}?" if close else f"{len(fields)} keys are known"
 
 
-def _is_table(kind) -> bool:
+def _table_kind(kind) -> str | None:
+    """ "table" for a nested dataclass, "array" for a list of them (TOML's [[key]]), else None."""
     origin = typing.get_origin(kind)
     if origin in (types.UnionType, typing.Union):
-        return any(_is_table(a) for a in typing.get_args(kind))
+        return next(filter(None, map(_table_kind, typing.get_args(kind))), None)
     if origin in (list, tuple):
-        return any(dataclasses.is_dataclass(a) for a in typing.get_args(kind))
-    return dataclasses.is_dataclass(kind)
+        return "array" if any(dataclasses.is_dataclass(a) for a in typing.get_args(kind)) else None
+    return "table" if dataclasses.is_dataclass(kind) else None
 
 
 def load_toml(path: str | Path, *, tables: Iterable[str] | None = None) -> dict:

@@ -119,11 +119,11 @@ def test_bad_training_configs_name_the_problem(tmp_path):
     from agents.hfo.train import load_config
     from sim.params import ConfigError
 
-    with pytest.raises(ConfigError, match="unknown keys modle"):
+    with pytest.raises(ConfigError, match=r"unknown key\(s\) modle"):
         TrainConfig.from_mapping({"modle": "lstm"})
     with pytest.raises(ConfigError, match="a mlp trains on samples sequences, got 'episodic'"):
         TrainConfig(sequences="episodic")
     path = tmp_path / "t.toml"
     path.write_text('[train]\nmodel = "lstm"\nsequences = "segmented"\n[traning]\nx = 1\n')
-    with pytest.raises(ConfigError, match="unknown tables traning"):
+    with pytest.raises(ConfigError, match=r"unknown table\(s\) traning"):
         load_config(path)

@@ -68,7 +68,7 @@ def test_values_are_converted_to_the_annotated_types():
         ({"inner": 3}, "t.toml inner: must be a table, got 3"),
         ({"inner": {"rate": 2}}, "t.toml [inner] rate: must be in [0, 1], got 2"),
         ({"inner": {"rat": 2}}, "t.toml [inner]: unknown key(s) rat (known: label, rate)"),
-        ({"items": [{}, {"label": 1}]}, "t.toml [items] 2 label: must be a string, got 1"),
+        ({"items": [{}, {"label": 1}]}, "t.toml [[items]] 2 label: must be a string, got 1"),
         ({"either": 3}, "t.toml either: must be true or false or a string, got 3"),
         ({"colour": "red", "count": 1}, "t.toml: unknown key(s) colour (known: count, either, inner, items"),
     ],
@@ -157,3 +157,83 @@ def test_server_params_refuse_physically_meaningless_values(key, value):
 )
 def test_server_params_take_legitimate_rcssserver_settings(values):
     assert ServerParams.from_mapping(values) == ServerParams(**{**ServerParams().__dict__, **values})
+
+
+# -- the commands refuse what they would otherwise ignore or override ---------------------------------
+def _run(capsys, *argv) -> str:
+    from league.cli import main
+
+    assert main(list(argv)) == 2
+    return capsys.readouterr().err
+
+
+def test_serve_refuses_a_misspelled_table(tmp_path, capsys):
+    path = tmp_path / "serve.toml"
+    path.write_text('[serv]\nmode = "sync"\n[seats]\noffense = ["remote"]\n')
+    message = _run(capsys, "serve", "--config", str(path))
+    assert f"{path}: unknown table(s) serv (known: hfo, seats, serve, server)" in message
+    path.write_text('[seats]\noffense = ["remote", 3]\n')
+    assert f"{path} [seats] offense 2: must be a string, got 3" in _run(capsys, "serve", "--config", str(path))
+    path.write_text('[arena]\ntask = "Grid"\n[server]\nball_decay = 0.5\n')
+    assert "an arena session takes no [server] table" in _run(capsys, "serve", "--config", str(path))
+
+
+def test_record_refuses_team_sizes_it_cannot_record(tmp_path, capsys):
+    path = tmp_path / "record.toml"
+    out = str(tmp_path / "demos")
+    path.write_text("[hfo]\ndefense = 2\n")
+    message = _run(capsys, "record", "--config", str(path), "--out", out, "--samples", "10")
+    assert f"{path} [hfo]: offense = 1, defense = 2: record plays --policy in the one offense seat" in message
+    path.write_text("[hfo]\ntrials = 5\n")
+    assert "record stops at --samples" in _run(capsys, "record", "--config", str(path), "--out", out)
+    path.write_text("[server]\nball_decay = 0.5\n")
+    assert "unknown table(s) server (known: hfo)" in _run(capsys, "record", "--config", str(path), "--out", out)
+
+
+def test_record_takes_the_seed_of_its_config(tmp_path):
+    from agents.hfo.data import load as load_demonstrations
+    from league.cli import main
+
+    path = tmp_path / "record.toml"
+    path.write_text('[hfo]\nseed = 5\nfeatures = "high"\n')
+    assert main(["record", "--config", str(path), "--out", str(tmp_path / "a"), "--samples", "30"]) == 0
+    assert main(["record", "--out", str(tmp_path / "b"), "--samples", "30"]) == 0
+    from_file, default = load_demonstrations(tmp_path / "a"), load_demonstrations(tmp_path / "b")
+    assert (from_file.meta["seed"], from_file.meta["features"]["set"]) == (5, "high")
+    assert (default.meta["seed"], default.meta["features"]["set"]) == (1, "low")
+
+
+@pytest.mark.parametrize(
+    "tables, message",
+    [
+        ("[dagger]\n[hfo]\ndefense = 2\n", "[hfo]: offense = 1, defense = 2: DAgger plays the learner against"),
+        ("[dagger]\niterations = 0\n", "[dagger] iterations: must be >= 1, got 0"),
+        ('[dagger]\nbeta = { schedule = "cosine" }\n', "[dagger]: unknown beta schedule 'cosine'"),
+        ('[dagger]\nteacher = "nobody"\n', "[dagger]: unknown policy 'nobody'"),
+        ("[dagger]\nwarm_start = 1\n", "[dagger] warm_start: must be true or false, got 1"),
+    ],
+)
+def test_train_checks_the_whole_file_before_training(tmp_path, capsys, tables, message):
+    path = tmp_path / "train.toml"
+    # no demonstrations exist: a file that passed its checks would fail on the data instead
+    path.write_text(f'[train]\ndata = "{tmp_path / "none"}"\nout = "{tmp_path / "m.pt"}"\n{tables}')
+    assert f"{path} {message}" in _run(capsys, "train", "--config", str(path))
+
+
+@pytest.mark.parametrize(
+    "values, message",
+    [
+        ({"hidden": [100, "x"]}, "[train] hidden 2: must be an integer, got 'x'"),
+        ({"hidden": []}, "hidden must list one or more widths >= 1, got []"),
+        ({"learning_rate": 0}, "[train] learning_rate: must be > 0, got 0"),
+        ({"validation_fraction": 1.0}, "[train] validation_fraction: must be in (0, 1), got 1.0"),
+        ({"shuffle": "yes"}, "[train] shuffle: must be true or false, got 'yes'"),
+        ({"max_epochs": 10.0}, "[train] max_epochs: must be an integer, got 10.0"),
+    ],
+)
+def test_train_config_types_and_ranges(values, message):
+    from agents.hfo.train import TrainConfig
+
+    with pytest.raises(ConfigError) as error:
+        TrainConfig.from_mapping(values)
+    assert message in str(error.value)

@@ -19,8 +19,8 @@ from agents.hfo.data import load as load_data
 from agents.hfo.policy import LearnedPolicy
 from agents.hfo.rollout import collect
 from agents.hfo.train import TrainConfig, TrainResult, train
+from sim.config import ConfigError, check_ranges, from_mapping, ranged
 from sim.hfo import HFOConfig
-from sim.params import ConfigError
 from sim.policy import Policy
 
 
@@ -97,23 +97,21 @@ def beta_schedule(values: dict | None) -> BetaSchedule:
 class DaggerConfig:
     """The ``[dagger]`` table: iterations on top of a trained model."""
 
-    iterations: int = 3
-    samples: int = 5000  #: teacher-labelled samples added per iteration
-    seed: int = 1000  #: HFO seed of iteration i's trials: seed + i (distinct from the demonstrations)
+    iterations: int = ranged(3, ">= 1")
+    samples: int = ranged(5000, ">= 1")  #: teacher-labelled samples added per iteration
+    seed: int = ranged(1000, ">= 0")  #: HFO seed of iteration i's trials: seed + i (distinct from the demonstrations)
     warm_start: bool = True  #: continue from the previous iteration's weights (else from scratch)
     beta: dict | None = None  #: the schedule table; default exponential, decay 0.5
     teacher: str = "teacher"
 
+    def __post_init__(self):
+        problems = check_ranges(self)
+        if problems:
+            raise ConfigError("; ".join(problems))
+
     @classmethod
-    def from_mapping(cls, values: dict) -> DaggerConfig:
-        known = set(cls.__dataclass_fields__)
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ConfigError(f"[dagger]: unknown keys {', '.join(unknown)} (known: {', '.join(sorted(known))})")
-        config = cls(**values)
-        if config.iterations < 1 or config.samples < 1:
-            raise ConfigError("[dagger]: iterations and samples must be >= 1")
-        return config
+    def from_mapping(cls, values: dict, where: str = "[dagger]") -> DaggerConfig:
+        return from_mapping(cls, values, where)
 
 
 @dataclass

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +29,8 @@ from agents.hfo import checkpoint
 from agents.hfo.data import Demonstrations
 from agents.hfo.encoding import make_encoding
 from agents.hfo.models import make_model
-from sim.params import ConfigError, load_toml
+from sim.config import ConfigError, check_ranges, from_mapping, load_toml, ranged
+from sim.hfo import HFOConfig
 
 SEQUENCES = ("samples", "episodic", "segmented")
 #: config keys that may change between a run and its resumption
@@ -45,25 +46,25 @@ class TrainConfig:
     encoding: str = "typed"  #: "typed" (type classifier + parameter regressor) or "thesis" (6 outputs)
     sequences: str = "samples"  #: "samples" (MLP), "episodic" or "segmented" (LSTM)
     shuffle: bool = True  #: reshuffle samples (or sequences) every epoch
-    segment_length: int = 80  #: steps per segment for sequences = "segmented"
+    segment_length: int = ranged(80, ">= 1")  #: steps per segment for sequences = "segmented"
     hidden: tuple[int, ...] = (100, 50)  #: hidden widths
-    learning_rate: float = 1e-3  #: Adam's step size (the thesis: 1e-4 for 1500 epochs)
+    learning_rate: float = ranged(1e-3, "> 0")  #: Adam's step size (the thesis: 1e-4 for 1500 epochs)
     #: halve the step size after this many epochs without a better validation loss (0: never)
-    lr_decay_patience: int = 5
-    parameter_weight: float = 1.0  #: typed encoding: weight of the regressed parameters
-    batch_size: int = 64  #: rows per batch (samples) or sequences per batch (LSTM)
-    max_epochs: int = 200
-    patience: int = 15  #: stop after this many epochs without a better validation loss
-    validation_fraction: float = 0.1  #: share of whole trials held out
-    time_limit: float = 300.0  #: seconds; training stops after the epoch that passes it
-    seed: int = 0
-    threads: int = 1  #: torch threads (1 on a shared machine)
+    lr_decay_patience: int = ranged(5, ">= 0")
+    parameter_weight: float = ranged(1.0, ">= 0")  #: typed encoding: weight of the regressed parameters
+    batch_size: int = ranged(64, ">= 1")  #: rows per batch (samples) or sequences per batch (LSTM)
+    max_epochs: int = ranged(200, ">= 1")
+    patience: int = ranged(15, ">= 1")  #: stop after this many epochs without a better validation loss
+    validation_fraction: float = ranged(0.1, "(0, 1)")  #: share of whole trials held out
+    time_limit: float = ranged(300.0, "> 0")  #: seconds; training stops after the epoch that passes it
+    seed: int = ranged(0, ">= 0")
+    threads: int = ranged(1, ">= 1")  #: torch threads (1 on a shared machine)
     data: str = ""  #: demonstrations directory
     out: str = ""  #: checkpoint file
 
     def __post_init__(self):
         object.__setattr__(self, "hidden", tuple(int(h) for h in self.hidden))
-        problems = []
+        problems = check_ranges(self)
         if self.model not in ("mlp", "lstm"):
             problems.append(f"model must be 'mlp' or 'lstm', got {self.model!r}")
         if self.sequences not in SEQUENCES:
@@ -75,10 +76,8 @@ class TrainConfig:
             )
         if self.encoding not in ("typed", "thesis"):
             problems.append(f"encoding must be 'typed' or 'thesis', got {self.encoding!r}")
-        if self.batch_size < 1 or self.max_epochs < 1 or self.segment_length < 1 or not self.hidden:
-            problems.append("batch_size, max_epochs, segment_length must be >= 1 and hidden non-empty")
-        if not 0.0 < self.validation_fraction < 1.0:
-            problems.append(f"validation_fraction must be in (0, 1), got {self.validation_fraction}")
+        if not self.hidden or min(self.hidden) < 1:
+            problems.append(f"hidden must list one or more widths >= 1, got {list(self.hidden)}")
         if problems:
             raise ConfigError("train config: " + "; ".join(problems))
 
@@ -86,24 +85,38 @@ class TrainConfig:
         return TrainConfig(**{**asdict(self), **changes})
 
     @classmethod
-    def from_mapping(cls, values: dict, where: str = "train") -> TrainConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ConfigError(f"[{where}]: unknown keys {', '.join(unknown)} (known: {', '.join(sorted(known))})")
-        return cls(**values)
+    def from_mapping(cls, values: dict, where: str = "[train]") -> TrainConfig:
+        return from_mapping(cls, values, where)
 
 
-def load_config(path) -> tuple[TrainConfig, dict]:
-    """The ``[train]`` table and the raw ``[dagger]`` table (empty if absent) of a TOML file; relative
-    ``data`` and ``out`` paths are taken relative to the current directory."""
-    document = load_toml(path)
+@dataclass(frozen=True)
+class TrainFile:
+    """A training TOML file: ``[train]``, and for DAgger ``[dagger]`` and ``[hfo]``."""
+
+    train: TrainConfig
+    #: the ``[dagger]`` table (``agents.hfo.dagger.DaggerConfig`` reads it), None without one
+    dagger: dict | None
+    #: the ``[hfo]`` table: the trials DAgger plays, always 1v1 (the seat the demonstrations record)
+    hfo: HFOConfig
+
+
+def load_config(path) -> TrainFile:
+    """Read a training file; relative ``data`` and ``out`` paths are taken relative to the current
+    directory. DAgger plays the learner in the offense seat against the goalie, as ``touchline
+    record`` records it: an ``[hfo]`` table with other team sizes is refused."""
+    document = load_toml(path, tables=("train", "dagger", "hfo"))
     if "train" not in document:
         raise ConfigError(f"{path}: no [train] table")
-    unknown = sorted(set(document) - {"train", "dagger", "hfo"})
-    if unknown:
-        raise ConfigError(f"{path}: unknown tables {', '.join(unknown)} (known: train, dagger, hfo)")
-    return TrainConfig.from_mapping(document["train"]), document.get("dagger", {})
+    hfo = HFOConfig.from_mapping(document.get("hfo", {}), f"{path} [hfo]")
+    if (hfo.offense, hfo.defense) != (1, 1):
+        raise ConfigError(
+            f"{path} [hfo]: offense = {hfo.offense}, defense = {hfo.defense}: DAgger plays the learner against "
+            "the goalie (1v1, the seat its demonstrations were recorded in); leave offense and defense out"
+        )
+    dagger = document.get("dagger")
+    if dagger is not None and not isinstance(dagger, dict):
+        raise ConfigError(f"{path} [dagger]: must be a table, got {dagger!r}")
+    return TrainFile(TrainConfig.from_mapping(document["train"], f"{path} [train]"), dagger, hfo)
 
 
 # -- batches --------------------------------------------------------------------------------------------

@@ -13,18 +13,20 @@ import time
 from tqdm import tqdm
 
 from agents.hfo.rollout import collect
-from league.commands.evaluate import resolve_policy
+from agents.policies import SPEC_HELP, resolve_policy
+from sim.config import ConfigError, load_toml
 from sim.hfo import HFOConfig
-from sim.params import ConfigError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--policy", default="teacher", help="policy name or checkpoint to record")
+    parser.add_argument("--policy", default="teacher", help=f"the policy to record: {SPEC_HELP}")
     parser.add_argument("--samples", type=int, default=20000, help="exactly this many (observation, action) rows")
-    parser.add_argument("--seed", type=int, default=1, help="HFO seed of the recorded trials")
+    parser.add_argument("--seed", type=int, help="HFO seed of the recorded trials (default: [hfo] seed, else 1)")
     parser.add_argument("--out", required=True, help="output directory (meta.json + arrays.npz)")
-    parser.add_argument("--defense", default="goalie", help="the goalie's policy (in-process)")
-    parser.add_argument("--config", help="TOML file with an [hfo] table")
+    parser.add_argument("--defense", default="goalie", help="the goalie's policy (in-process; the same specs)")
+    parser.add_argument(
+        "--config", help="TOML file with an [hfo] table (1v1: the policy against --defense; other sizes are refused)"
+    )
     parser.add_argument(
         "--connect",
         action="append",
@@ -41,14 +43,15 @@ def run(args: argparse.Namespace) -> int:
     policy = resolve_policy(args.policy)
     started = time.perf_counter()
     if args.connect:
+        if args.config:
+            raise ConfigError("--config sets the in-process trials; with --connect the server's session decides them")
         from agents.hfo.remote import record_seat
 
         data = record_seat(
             policy, args.samples, connect=args.connect, server=args.server, match=args.match, team=args.team
         )
     else:
-        base = HFOConfig.from_toml(args.config) if args.config else HFOConfig()
-        config = base.replace(offense=1, defense=1, seed=args.seed)
+        config = _hfo_config(args.config, args.seed)
         with tqdm(total=args.samples, unit="sample", file=sys.stderr) as bar:
             data = collect(
                 config,
@@ -62,3 +65,18 @@ def run(args: argparse.Namespace) -> int:
         f"({time.perf_counter() - started:.1f} s)"
     )
     return 0
+
+
+def _hfo_config(path: str | None, seed: int | None) -> HFOConfig:
+    """The recorded trials: ``[hfo]`` of ``path`` (1v1; ``--samples`` ends the recording, not trials)."""
+    table = load_toml(path, tables=("hfo",)).get("hfo", {}) if path else {}
+    where = f"{path} [hfo]"
+    config = HFOConfig.from_mapping(table, where)
+    if (config.offense, config.defense) != (1, 1):
+        raise ConfigError(
+            f"{where}: offense = {config.offense}, defense = {config.defense}: record plays --policy in the one "
+            "offense seat against --defense, the goalie (1v1); leave offense and defense out"
+        )
+    if "trials" in table:
+        raise ConfigError(f"{where}: trials: record stops at --samples; leave trials out")
+    return config.replace(seed=seed if seed is not None else table.get("seed", 1))

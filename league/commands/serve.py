@@ -30,14 +30,15 @@ import signal
 import sys
 import time
 from collections import Counter
+from dataclasses import dataclass
 
 import numpy as np
 
-from agents.client import ARENA_TEACHERS, arena_teacher
-from league.policies import resolve_policy
+from agents.policies import resolve_policy
 from league.stats import format_table, summarize_counts, wilson_interval
+from sim.config import ConfigError, check_tables, from_mapping, load_toml
 from sim.hfo import HFOConfig, TrialRecord
-from sim.params import ConfigError, ServerParams, load_toml
+from sim.params import ServerParams
 from sim.server import ArenaConfig, ArenaRecord, ArenaSession, MatchServer, ServeOptions
 from sim.server.arena_session import FAILURE, SUCCESS, TIMEOUT
 
@@ -82,32 +83,42 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--live-port", type=int, default=9876, help="the live viewer's port (default 9876)")
 
 
+@dataclass(frozen=True)
+class HFOSeats:
+    """The ``[seats]`` table of an HFO session: one name per player, "remote" or a policy."""
+
+    offense: tuple[str, ...] = ("remote",)
+    defense: tuple[str, ...] = ("goalie",)  #: the first defender is the goalie
+    fallback: str = "noop"  #: plays a remote seat whose agent is gone: "noop" or a policy
+
+
+@dataclass(frozen=True)
+class ArenaSeats:
+    """The ``[seats]`` table of an arena session: its one seat."""
+
+    arena: str = "remote"  #: "remote", an arena teacher or module:Class
+    fallback: str = "noop"  #: "noop": a departed agent's round waits for it; or a policy
+
+
+HFO_TABLES = ("hfo", "server", "serve", "seats")
+ARENA_TABLES = ("arena", "serve", "seats")
+
+
 def load_session(path: str) -> tuple[HFOConfig, ServerParams, ServeOptions, list[str], str]:
     """Read a serve config: (hfo config, physics, serve options, one seat name per player, fallback)."""
-    data = load_toml(path)
-    seats = data.get("seats", {})
-    if not isinstance(seats, dict):
-        raise ConfigError("[seats] must be a table")
-    unknown = sorted(set(seats) - {"offense", "defense", "fallback"})
-    if unknown:
-        raise ConfigError(f"[seats] unknown option(s): {', '.join(unknown)}")
-    hfo = dict(data.get("hfo", {}))
-    names = {}
-    for team, default in (("offense", ["remote"]), ("defense", ["goalie"])):
-        value = seats.get(team, default)
-        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-            raise ConfigError(f'[seats] {team} must be a list of names ("remote" or a policy), got {value!r}')
-        if team in hfo and hfo[team] != len(value):
-            raise ConfigError(f"[hfo] {team} = {hfo[team]} but [seats] {team} names {len(value)} seats")
-        hfo[team] = len(value)
-        names[team] = value
-    fallback = seats.get("fallback", "noop")
-    if not isinstance(fallback, str):
-        raise ConfigError(f'[seats] fallback must be a policy name or "noop", got {fallback!r}')
-    config = HFOConfig.from_mapping(hfo)
-    options = ServeOptions.from_mapping(data.get("serve", {}))
-    params = ServerParams.from_mapping(data.get("server", {}))
-    return config, params, options, names["offense"] + names["defense"], fallback
+    data = load_toml(path, tables=HFO_TABLES)
+    seats = from_mapping(HFOSeats, data.get("seats", {}), f"{path} [seats]")
+    hfo = data.get("hfo", {})
+    if isinstance(hfo, dict):
+        for team in ("offense", "defense"):
+            named = len(getattr(seats, team))
+            if team in hfo and hfo[team] != named:
+                raise ConfigError(f"{path} [hfo] {team} = {hfo[team]} but [seats] {team} names {named} seat(s)")
+        hfo = {**hfo, "offense": len(seats.offense), "defense": len(seats.defense)}
+    config = HFOConfig.from_mapping(hfo, f"{path} [hfo]")
+    options = ServeOptions.from_mapping(data.get("serve", {}), f"{path} [serve]")
+    params = ServerParams.from_mapping(data.get("server", {}), f"{path} [server]")
+    return config, params, options, [*seats.offense, *seats.defense], seats.fallback
 
 
 def load_arena_session(path: str) -> tuple[ArenaConfig, ServeOptions, str, str]:
@@ -115,25 +126,12 @@ def load_arena_session(path: str) -> tuple[ArenaConfig, ServeOptions, str, str]:
     data = load_toml(path)
     extra = sorted(set(data) & {"hfo", "server"})
     if extra:
-        raise ConfigError(f"an arena session takes no [{'] or ['.join(extra)}] table")
-    seats = data.get("seats", {})
-    if not isinstance(seats, dict):
-        raise ConfigError("[seats] must be a table")
-    unknown = sorted(set(seats) - {"arena", "fallback"})
-    if unknown:
-        raise ConfigError(
-            f"[seats] unknown option(s) for an arena session: {', '.join(unknown)} (it has one "
-            'seat: arena = "remote" or a policy)'
-        )
-    names = [seats.get("arena", "remote"), seats.get("fallback", "noop")]
-    if not all(isinstance(name, str) for name in names):
-        raise ConfigError(f'[seats] arena and fallback must be names ("remote", "noop" or a policy), got {names}')
-    config = ArenaConfig.from_mapping(data.get("arena", {}))
-    return config, ServeOptions.from_mapping(data.get("serve", {})), names[0], names[1]
-
-
-def _arena_policy(name: str, session: ArenaSession):
-    return arena_teacher(name, session.env) if name in ARENA_TEACHERS else resolve_policy(name)
+        raise ConfigError(f"{path}: an arena session takes no [{'] or ['.join(extra)}] table")
+    check_tables(data, ARENA_TABLES, path)
+    seats = from_mapping(ArenaSeats, data.get("seats", {}), f"{path} [seats]")
+    config = ArenaConfig.from_mapping(data.get("arena", {}), f"{path} [arena]")
+    options = ServeOptions.from_mapping(data.get("serve", {}), f"{path} [serve]")
+    return config, options, seats.arena, seats.fallback
 
 
 def _options(args: argparse.Namespace, options: ServeOptions) -> ServeOptions:
@@ -212,8 +210,12 @@ def run_arena(args: argparse.Namespace) -> int:
         return 2
     session = ArenaSession(config)
     try:
-        seats = [None if name == "remote" else _arena_policy(name, session)]
-        fallback = {0: _arena_policy(fallback_name, session)} if name == "remote" and fallback_name != "noop" else {}
+        seats = [None if name == "remote" else resolve_policy(name, arena=session.env)]
+        fallback = (
+            {0: resolve_policy(fallback_name, arena=session.env)}
+            if name == "remote" and fallback_name != "noop"
+            else {}
+        )
     except ValueError as error:
         print(f"touchline serve: {error}", file=sys.stderr)
         return 2

@@ -1,5 +1,7 @@
 """``touchline train --config FILE``: train an MLP or LSTM on demonstrations (the ``[train]``
-table, see agents.hfo.train.TrainConfig), then run DAgger if the file has a ``[dagger]`` table."""
+table, see agents.hfo.train.TrainConfig), then run DAgger if the file has a ``[dagger]`` table
+(agents.hfo.dagger.DaggerConfig; its trials are ``[hfo]``'s, 1v1). The whole file is checked
+before training starts."""
 
 from __future__ import annotations
 
@@ -10,8 +12,7 @@ import teachers
 from agents.hfo import dagger
 from agents.hfo.data import load
 from agents.hfo.train import load_config, train
-from sim.hfo import HFOConfig
-from sim.params import ConfigError
+from sim.config import ConfigError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,7 +25,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    cfg, dagger_table = load_config(args.config)
+    file = load_config(args.config)
+    options = schedule = teacher = None
+    if file.dagger is not None:
+        where = f"{args.config} [dagger]"
+        options = dagger.DaggerConfig.from_mapping(file.dagger, where)
+        try:
+            schedule = dagger.beta_schedule(options.beta)
+            teacher = teachers.make(options.teacher)
+        except ValueError as error:  # a ConfigError too
+            raise ConfigError(f"{where}: {error}") from error
+    cfg = file.train
     changes = {
         key: value for key, value in (("data", args.data), ("out", args.out), ("seed", args.seed)) if value is not None
     }
@@ -37,20 +48,18 @@ def run(args: argparse.Namespace) -> int:
         f"{cfg.name}: {result.epochs} epochs ({result.stopped}), best validation loss {result.best_validation:.5f} "
         f"at epoch {result.best_epoch}, {result.seconds:.1f} s, {len(data)} samples -> {cfg.out}"
     )
-    if dagger_table:
-        options = dagger.DaggerConfig.from_mapping(dagger_table)
-        hfo = HFOConfig.from_toml(args.config).replace(offense=1, defense=1)
+    if options is not None:
         iterations = dagger.run(
             cfg,
             result,
             data,
-            teachers.make(options.teacher),
+            teacher,
             [teachers.make("goalie")],
-            hfo,
+            file.hfo,
             iterations=options.iterations,
             samples=options.samples,
             seed=options.seed,
-            schedule=dagger.beta_schedule(options.beta),
+            schedule=schedule,
             warm_start=options.warm_start,
             out_dir=Path(cfg.out).parent,
             progress=not args.no_progress,
