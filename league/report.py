@@ -3,6 +3,7 @@ table, a markdown page (optionally HTML) and PNG plots."""
 
 from __future__ import annotations
 
+import base64
 import html
 import json
 import math
@@ -382,42 +383,36 @@ def markdown(results: Results, analysis: dict, images: dict[str, str]) -> str:
     return "\n".join(lines)
 
 
-def _html(markdown_text: str) -> str:
-    """A small, dependency-free rendering of the report's markdown subset."""
-    body, in_table = [], False
-    for line in markdown_text.splitlines():
-        if line.startswith("|"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            if all(set(c) <= {"-"} for c in cells):
-                continue
-            tag = "th" if not in_table else "td"
-            if not in_table:
-                body.append("<table>")
-                in_table = True
-            body.append("<tr>" + "".join(f"<{tag}>{html.escape(c)}</{tag}>" for c in cells) + "</tr>")
-            continue
-        if in_table:
-            body.append("</table>")
-            in_table = False
-        if line.startswith("!["):
-            alt, _, rest = line[2:].partition("](")
-            body.append(f'<p><img alt="{html.escape(alt)}" src="{html.escape(rest.rstrip(")"))}"></p>')
-        elif line.startswith("## "):
-            body.append(f"<h2>{html.escape(line[3:])}</h2>")
-        elif line.startswith("# "):
-            body.append(f"<h1>{html.escape(line[2:])}</h1>")
-        elif line.strip():
-            body.append(f"<p>{html.escape(line)}</p>")
-    if in_table:
-        body.append("</table>")
-    style = (
-        "body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}"
-        "td,th{border:1px solid #ccc;padding:3px 8px;font-size:90%}img{max-width:100%}"
-    )
+_STYLE = """
+body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em;
+       color: #222; line-height: 1.45; }
+h1 { border-bottom: 2px solid #2a6f3f; padding-bottom: .2em; }
+h2 { margin-top: 1.6em; color: #2a6f3f; }
+table { border-collapse: collapse; margin: .8em 0; font-size: 90%; }
+th, td { border: 1px solid #ccc; padding: 3px 8px; text-align: left; }
+th { background: #eef4ef; }
+tr:nth-child(even) td { background: #fafafa; }
+code { font-family: ui-monospace, monospace; background: #f2f2f2; padding: 0 .25em; border-radius: 3px; }
+img { max-width: 100%; }
+"""
+
+
+def _data_uri(path: Path) -> str:
+    return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+
+
+def _html(markdown_text: str, title: str) -> str:
+    """One self-contained page: the markdown rendered by Python-Markdown (tables, code spans), with
+    the stylesheet inline. Raw HTML in the text (a participant named ``<b>``) is shown, not run."""
+    import markdown as markdown_lib
+
+    renderer = markdown_lib.Markdown(extensions=["tables"], output_format="html")
+    renderer.preprocessors.deregister("html_block")
+    renderer.inlinePatterns.deregister("html")
+    body = renderer.convert(markdown_text)
     return (
-        f"<!doctype html><html><head><meta charset='utf-8'><style>{style}</style></head><body>"
-        + "\n".join(body)
-        + "</body></html>\n"
+        f'<!doctype html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+        f"<title>{html.escape(title)}</title>\n<style>{_STYLE}</style>\n</head>\n<body>\n{body}\n</body>\n</html>\n"
     )
 
 
@@ -429,8 +424,8 @@ def write_report(
     name: str | None = None,
     bootstrap_samples: int = 200,
 ) -> tuple[Path, str]:
-    """Write report.md (and report.html), outcomes.png, ratings.png and crosstable.png; returns the
-    markdown path and the terminal text."""
+    """Write report.md (and report.html, one file with the plots embedded), outcomes.png, ratings.png and
+    crosstable.png; returns the markdown path and the terminal text."""
     results = load_results(target, name)
     analysis = analyse(results, bootstrap_samples=bootstrap_samples)
     folder = Path(out) if out else results.store.parent / f"{results.store.stem}-report"
@@ -440,7 +435,9 @@ def write_report(
     path = folder / "report.md"
     path.write_text(text)
     if html_page:
-        (folder / "report.html").write_text(_html(text))
+        embedded = {key: _data_uri(folder / file) for key, file in images.items()}
+        page = _html(markdown(results, analysis, embedded), f"Tournament {results.name}")
+        (folder / "report.html").write_text(page)
     (folder / "analysis.json").write_text(json.dumps(analysis, indent=1))
     return path, terminal_text(results, analysis)
 

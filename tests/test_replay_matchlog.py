@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import base64
 import json
+import re
 import subprocess
 import sys
 import textwrap
@@ -175,7 +177,15 @@ def test_single_trial_reference_and_report(small_tournament, tmp_path):
     report, text = write_report(store, tmp_path / "report", html_page=True, bootstrap_samples=20)
     assert {p.name for p in report.parent.glob("*.png")} == {"outcomes.png", "ratings.png", "crosstable.png"}
     body = report.read_text()
-    assert "keeper+back" in body and "Holm" in body and (report.parent / "report.html").exists()
+    assert "keeper+back" in body and "Holm" in body
+    # the HTML page stands alone: rendered markdown (tables, code spans), the plots embedded
+    page = (report.parent / "report.html").read_text()
+    assert "`" not in page and f"<code>{store}</code>" in page
+    assert page.count("<table>") == body.count("\n|---") and "<th>offense \\ defense</th>" in page
+    embedded = re.findall(r'<img alt="([^"]+)" src="data:image/png;base64,([A-Za-z0-9+/=]+)"', page)
+    assert [alt for alt, _ in embedded] == ["outcomes per offense line-up", "crosstable", "ratings"]
+    assert base64.b64decode(embedded[0][1]) == (report.parent / "outcomes.png").read_bytes()
+    assert ".png" not in page.replace("image/png", "")
     analysis = json.loads((report.parent / "analysis.json").read_text())
     assert len(analysis["pairings"]) == 6  # 2 offense line-ups x (goalie, defender, keeper+back)
     assert sum(p["summary"]["trials"] for p in analysis["pairings"]) == 24
