@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from sim.actions import ActionType
+from sim.geometry import PITCH, Geometry
 from sim.matchlog import MatchLog, StoredTrial, resimulate
 from sim.params import ConfigError
 
@@ -43,9 +44,10 @@ def rerun_version() -> str:
 
 
 def _pitch_lines(params) -> list[np.ndarray]:
-    half_length, half_width = params.pitch_length / 2, params.pitch_width / 2
-    box_length, box_half = params.penalty_area_length, params.penalty_area_width / 2
-    goal_area_length, goal_area_half = 5.5, 9.16  # rcssserver's goal area, drawn only
+    g = Geometry.of(params)
+    half_length, half_width = g.half_length, g.half_width
+    box_length, box_half = half_length - g.penalty_box_x, g.penalty_box_half_width
+    goal_area_length, goal_area_half = g.goal_area_length, g.goal_area_half_width
     strips = [
         np.array(
             [
@@ -59,7 +61,8 @@ def _pitch_lines(params) -> list[np.ndarray]:
         np.array([[0.0, -half_width], [0.0, half_width]]),
     ]
     angles = np.linspace(0, 2 * math.pi, 65)
-    strips.append(np.stack([9.15 * np.cos(angles), 9.15 * np.sin(angles)], axis=1))
+    radius = g.centre_circle_radius
+    strips.append(np.stack([radius * np.cos(angles), radius * np.sin(angles)], axis=1))
     for side in (-1, 1):
         x = side * half_length
         strips.append(
@@ -110,7 +113,9 @@ def _blueprint(labels: list[str]):
             rrb.Spatial2DView(
                 origin="pitch",
                 name="Pitch",
-                visual_bounds=rrb.VisualBounds2D(x_range=[-3.0, 56.0], y_range=[-36.0, 36.0]),
+                visual_bounds=rrb.VisualBounds2D(
+                    x_range=[-3.0, PITCH.half_length + 3.5], y_range=[-PITCH.half_width - 2.0, PITCH.half_width + 2.0]
+                ),
             ),
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="stamina", name="Stamina"),

@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.geometry import PITCH
+
 # -- low level: fixed part (indices 0..57) --------------------------------------------------------
 SELF_POSITION_VALID = 0
 SELF_VELOCITY_VALID = 1
@@ -21,25 +23,13 @@ STAMINA = 7
 FROZEN = 8
 COLLIDING_BALL, COLLIDING_PLAYER, COLLIDING_POST = 9, 10, 11
 KICKABLE = 12
-#: landmarks as (name, x, y) in the observer's frame (attacking the goal at x = +52.5)
-LANDMARKS = (
-    ("goal centre", 52.5, 0.0),
-    ("goal post top", 52.5, -7.01),
-    ("goal post bottom", 52.5, 7.01),
-    ("penalty box centre", 36.0, 0.0),
-    ("penalty box top", 36.0, -20.16),
-    ("penalty box bottom", 36.0, 20.16),
-    ("pitch centre", 0.0, 0.0),
-    ("corner top left", 0.0, -34.0),
-    ("corner top right", 52.5, -34.0),
-    ("corner bottom right", 52.5, 34.0),
-    ("corner bottom left", 0.0, 34.0),
-)
+#: landmarks as (name, x, y) in the observer's frame (attacking the goal at x = +half_length, see
+#: sim.geometry): goal centre and posts, penalty box centre and corners, pitch centre, the half's corners
+LANDMARKS = PITCH.landmarks
 LANDMARK_START = 13  #: landmark k occupies 13 + 3k .. 13 + 3k + 2: angle sin, cos, proximity
-GOAL_CENTRE = 13
-GOAL_POST_TOP = 16
-GOAL_POST_BOTTOM = 19
-OUT_OF_BOUNDS_START = 46  #: 46..49: proximity to the left, right, top and bottom edges of the half
+GOAL_CENTRE, GOAL_POST_TOP, GOAL_POST_BOTTOM = (LANDMARK_START + 3 * k for k in range(3))
+PITCH_CENTRE = LANDMARK_START + 3 * 6
+OUT_OF_BOUNDS_START = LANDMARK_START + 3 * len(LANDMARKS)  #: 46..49: proximity to the left, right, top, bottom edges
 BALL_POSITION_VALID = 50
 BALL_ANGLE_SIN, BALL_ANGLE_COS, BALL_PROXIMITY = 51, 52, 53
 BALL_VELOCITY_VALID = 54
@@ -47,11 +37,17 @@ BALL_SPEED = 55
 BALL_VELOCITY_SIN, BALL_VELOCITY_COS = 56, 57
 FIXED_SIZE = 58
 PLAYER_FEATURES = 8  #: angle sin, cos, proximity; body sin, cos; speed; velocity angle sin, cos
+#: offsets inside one player's 8 features
+PLAYER_ANGLE_SIN, PLAYER_ANGLE_COS, PLAYER_PROXIMITY = 0, 1, 2
+PLAYER_BODY_SIN, PLAYER_BODY_COS = 3, 4
+PLAYER_SPEED = 5
+PLAYER_VELOCITY_SIN, PLAYER_VELOCITY_COS = 6, 7
 
 SELF_SPEED_RANGE = (0.0, 0.46)
 BALL_SPEED_RANGE = (0.0, 5.0)
 PLAYER_SPEED_RANGE = (0.0, 0.75)
-OUT_OF_BOUNDS_X, OUT_OF_BOUNDS_Y = 57.75, 71.4
+#: normalisers of the edge proximities: left and right (x), top and bottom (y)
+OUT_OF_BOUNDS_X, OUT_OF_BOUNDS_Y = PITCH.edge_max_x, PITCH.edge_max_y
 
 
 def low_level_size(teammates: int, opponents: int) -> int:
@@ -141,7 +137,7 @@ class LowLevelLayout:
 
 
 # -- encodings -------------------------------------------------------------------------------------
-MAX_DISTANCE = math.hypot(52.5, 68.0)  # HFO's maxR: the diagonal of half a pitch, ~85.9 m
+MAX_DISTANCE = PITCH.max_distance  # HFO's maxHFODist: the diagonal of half a pitch, ~85.9 m
 
 
 def proximity(distance, max_distance: float = MAX_DISTANCE):
@@ -150,8 +146,8 @@ def proximity(distance, max_distance: float = MAX_DISTANCE):
 
 
 def distance_from_proximity(value, max_distance: float = MAX_DISTANCE):
-    """Inverse of ``proximity`` (exact below max_distance)."""
-    return (1.0 - (np.asarray(value) + 1.0) / 2.0) * max_distance
+    """Inverse of ``proximity`` (exact below max_distance); plain arithmetic, so a float gives a float."""
+    return (1.0 - (value + 1.0) / 2.0) * max_distance
 
 
 def normalize(value, low: float, high: float):
@@ -160,7 +156,8 @@ def normalize(value, low: float, high: float):
 
 
 def denormalize(value, low: float, high: float):
-    return low + (np.asarray(value) + 1.0) * (high - low) / 2.0
+    """Inverse of ``normalize`` inside [low, high]; plain arithmetic, so a float gives a float."""
+    return low + (value + 1.0) * (high - low) / 2.0
 
 
 def angle_of(sin_value: float, cos_value: float) -> float:

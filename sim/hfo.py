@@ -22,6 +22,7 @@ import numpy as np
 from sim.actions import NOOP, sanitize
 from sim.config import ConfigError, from_mapping, load_toml
 from sim.features import high_level_size, low_level_size
+from sim.geometry import PITCH
 from sim.params import ServerParams
 from sim.perception import Perception
 from sim.policy import Policy, SeatSpec
@@ -184,10 +185,10 @@ class HFOGame:
     # -- trial placement --------------------------------------------------------------------------
     def reset(self, seed: int) -> list[np.ndarray]:
         """Place a new trial from ``seed`` and return every seat's first observation."""
-        c, p = self.config, self.params
+        c, p, g = self.config, self.params, PITCH
         self.rng = np.random.default_rng(seed)
         rng = self.rng
-        half_length, half_width = p.pitch_length / 2, p.pitch_width / 2
+        half_length, half_width, y_limit = g.half_length, g.half_width, g.placement_half_width
         ball = np.array(
             [
                 rng.uniform(c.ball_x_min, c.ball_x_max) * half_length,
@@ -197,17 +198,17 @@ class HFOGame:
         players = np.zeros((c.num_players, 2))
         on_ball = c.offense_on_ball if c.offense_on_ball >= 0 else int(rng.integers(1, c.offense + 1))
         for k in range(c.offense):
-            radius, angle = 10.5 * math.sqrt(rng.uniform()), rng.uniform(-math.pi, math.pi)
+            radius, angle = g.offense_radius * math.sqrt(rng.uniform()), rng.uniform(-math.pi, math.pi)
             spot = ball + radius * np.array([math.cos(angle), math.sin(angle)])
             if k + 1 == on_ball:
                 spot = ball - np.array([p.player_size + p.ball_size + 0.2, 0.0])
-            players[k] = np.clip(spot[0], -0.1, half_length), np.clip(spot[1], -27.2, 27.2)
+            players[k] = np.clip(spot[0], g.offense_x_min, half_length), np.clip(spot[1], -y_limit, y_limit)
         for k in range(c.defense):
             index = c.offense + k
             if k == 0:
                 players[index] = (half_length, 0.0)
             else:
-                players[index] = rng.uniform(42.0, half_length), rng.uniform(-27.2, 27.2)
+                players[index] = rng.uniform(g.defense_x_min, half_length), rng.uniform(-y_limit, y_limit)
         # everybody starts facing the ball, as agent2d's players turn to it at a reset
         delta = ball - players
         angles = np.degrees(np.arctan2(delta[:, 1], delta[:, 0]))

@@ -15,6 +15,10 @@ Sensing model (rcssserver's, simplified where it makes no difference to a featur
 
 Every team sees the pitch as if it attacked the goal at x = +52.5 (the defense's coordinates are
 rotated by 180 degrees), so the same situation seen by either team gives the same vector.
+
+The compiled kernels read the layout (``sim.features``) and the pitch (``sim.geometry``) as module
+constants, which numba freezes into its cache; the cache notices changes to this file only, so after
+changing those constants delete ``sim/__pycache__/perception*.nb*``.
 """
 
 from __future__ import annotations
@@ -25,10 +29,13 @@ import numpy as np
 from numba import njit
 
 from sim import features as F
+from sim.geometry import PITCH
 from sim.params import ServerParams
 from sim.world import normalize_angle
 
 _LANDMARKS = np.array([(x, y) for _, x, y in F.LANDMARKS], dtype=np.float64)
+_HALF_LENGTH, _HALF_WIDTH = PITCH.half_length, PITCH.half_width
+_GOAL = np.array([_HALF_LENGTH, 0.0])
 _NEVER = np.iinfo(np.int64).max // 2  # memory age of an object never seen
 
 
@@ -86,9 +93,6 @@ class Perception:
                 float(params.memory_cycles),
             ]
         )
-        self._posts = np.array(
-            [[sx * params.pitch_length / 2, sy * params.goal_width / 2] for sx in (-1, 1) for sy in (-1, 1)]
-        )
 
     def reset(self) -> None:
         self.memory_age[:] = _NEVER
@@ -107,10 +111,6 @@ class Perception:
             self._scalars,
             self.fullstate,
         )
-
-    def known(self, player: int, obj: int) -> bool:
-        """Whether ``player`` currently has a valid memory of object ``obj`` (0 = ball)."""
-        return bool(self.memory_age[player, obj] < self.params.memory_cycles)
 
     def percept(self, world, player: int) -> list[dict]:
         """What ``player`` sees this cycle, as rcssserver's see message would say it: for each visible
@@ -173,7 +173,7 @@ class Perception:
                 self.memory_age,
                 self.unums,
                 _LANDMARKS,
-                self._posts,
+                world.posts,
                 self._scalars,
             )
             for row, player in enumerate(players):
@@ -191,17 +191,17 @@ class Perception:
             for row, player in enumerate(players):
                 me = sign * world.position[player + 1]
                 values = [
-                    F.normalize(me[0], 0.0, 52.5),
-                    F.normalize(me[1], -34.0, 34.0),
+                    F.normalize(me[0], 0.0, _HALF_LENGTH),
+                    F.normalize(me[1], -_HALF_WIDTH, _HALF_WIDTH),
                     ((world.body_angle[player] + flip + 180.0) % 360.0 - 180.0) / 180.0,
                 ]
                 if self.memory_age[player, 0] < p.memory_cycles:
                     ball = sign * self.memory_position[player, 0]
-                    values += [F.normalize(ball[0], 0.0, 52.5), F.normalize(ball[1], -34.0, 34.0)]
+                    values += [F.normalize(ball[0], 0.0, _HALF_LENGTH), F.normalize(ball[1], -_HALF_WIDTH, _HALF_WIDTH)]
                 else:
                     values += [-2.0, -2.0]
                 values.append(1.0 if kickable[player] else -1.0)
-                goal = np.array([52.5, 0.0]) - me
+                goal = _GOAL - me
                 values.append(F.proximity(np.hypot(*goal)) * 1.0)
                 values.append(np.degrees(np.arctan2(goal[1], goal[0])) / 180.0)
                 known_opponents = [
@@ -229,8 +229,8 @@ class Perception:
                                 goal_angle,
                                 -2.0 if nearest is None else float(F.proximity(nearest)),
                                 pass_angle,
-                                float(F.normalize(mate[0], 0.0, 52.5)),
-                                float(F.normalize(mate[1], -34.0, 34.0)),
+                                float(F.normalize(mate[0], 0.0, _HALF_LENGTH)),
+                                float(F.normalize(mate[1], -_HALF_WIDTH, _HALF_WIDTH)),
                                 self.unums[j - 1] / 100.0,
                             ],
                             np.hypot(*(mate - me)),
@@ -250,8 +250,8 @@ class Perception:
                     opponent_rows.append(
                         (
                             [
-                                float(F.normalize(other[0], 0.0, 52.5)),
-                                float(F.normalize(other[1], -34.0, 34.0)),
+                                float(F.normalize(other[0], 0.0, _HALF_LENGTH)),
+                                float(F.normalize(other[1], -_HALF_WIDTH, _HALF_WIDTH)),
                                 self.unums[j - 1] / 100.0,
                             ],
                             np.hypot(*(other - me)),
@@ -269,9 +269,9 @@ class Perception:
 def open_goal_angle(origin: np.ndarray, opponents: list[np.ndarray], params: ServerParams) -> float:
     """The widest angle (degrees) between the goal posts, seen from ``origin``, that no opponent
     blocks (each opponent shadows its body width plus a margin)."""
-    half = params.goal_width / 2
-    top = np.degrees(np.arctan2(-half - origin[1], 52.5 - origin[0]))
-    bottom = np.degrees(np.arctan2(half - origin[1], 52.5 - origin[0]))
+    half = PITCH.goal_half_width
+    top = np.degrees(np.arctan2(-half - origin[1], _HALF_LENGTH - origin[0]))
+    bottom = np.degrees(np.arctan2(half - origin[1], _HALF_LENGTH - origin[0]))
     low, high = min(top, bottom), max(top, bottom)
     blocked = []
     for other in opponents:
@@ -414,7 +414,7 @@ def _low_level(
 ):
     player_size, ball_size, kickable_margin, post_radius = scalars[5], scalars[6], scalars[7], scalars[8]
     stamina_max, memory_cycles = scalars[9], scalars[10]
-    max_distance = math.hypot(52.5, 68.0)
+    max_distance = F.MAX_DISTANCE
     flip = 0.0 if sign > 0 else 180.0
     teammates, others = mates.shape[1], opponents.shape[1]
     n = body_angle.shape[0]
@@ -428,62 +428,64 @@ def _low_level(
         vx, vy = sign * velocity[i + 1, 0], sign * velocity[i + 1, 1]
         body = math.radians(body_angle[i] + flip)
         cos_b, sin_b = math.cos(body), math.sin(body)
-        out[0], out[1] = 1.0, 1.0
+        out[F.SELF_POSITION_VALID], out[F.SELF_VELOCITY_VALID] = 1.0, 1.0
         speed = _relative(scratch, 0, vx, vy, cos_b, sin_b, max_distance)
-        out[2], out[3] = scratch[0], scratch[1]
-        out[4] = _norm(speed, 0.0, 0.46)
-        out[5], out[6] = sin_b, cos_b
-        out[7] = _norm(stamina[i], 0.0, stamina_max)
-        out[8] = 1.0 if frozen[i] > 0 else -1.0
+        out[F.SELF_VELOCITY_ANGLE_SIN], out[F.SELF_VELOCITY_ANGLE_COS] = scratch[0], scratch[1]
+        out[F.SELF_SPEED] = _norm(speed, F.SELF_SPEED_RANGE[0], F.SELF_SPEED_RANGE[1])
+        out[F.SELF_BODY_SIN], out[F.SELF_BODY_COS] = sin_b, cos_b
+        out[F.STAMINA] = _norm(stamina[i], 0.0, stamina_max)
+        out[F.FROZEN] = 1.0 if frozen[i] > 0 else -1.0
         # contacts, from the true state (a player feels what it touches)
         bx, by = position[0, 0] - position[i + 1, 0], position[0, 1] - position[i + 1, 1]
         ball_gap = math.sqrt(bx * bx + by * by) - player_size - ball_size
-        out[9] = 1.0 if ball_gap <= tolerance else -1.0
+        out[F.COLLIDING_BALL] = 1.0 if ball_gap <= tolerance else -1.0
         touching = -1.0
         for j in range(n):
             if j != i:
                 dx, dy = position[j + 1, 0] - position[i + 1, 0], position[j + 1, 1] - position[i + 1, 1]
                 if math.sqrt(dx * dx + dy * dy) <= 2 * player_size + tolerance:
                     touching = 1.0
-        out[10] = touching
+        out[F.COLLIDING_PLAYER] = touching
         touching = -1.0
         for k in range(posts.shape[0]):
             dx, dy = posts[k, 0] - position[i + 1, 0], posts[k, 1] - position[i + 1, 1]
             if math.sqrt(dx * dx + dy * dy) <= player_size + post_radius + tolerance:
                 touching = 1.0
-        out[11] = touching
-        out[12] = 1.0 if ball_gap <= kickable_margin else -1.0
+        out[F.COLLIDING_POST] = touching
+        out[F.KICKABLE] = 1.0 if ball_gap <= kickable_margin else -1.0
         for k in range(landmarks.shape[0]):
-            _relative(out, 13 + 3 * k, landmarks[k, 0] - px, landmarks[k, 1] - py, cos_b, sin_b, max_distance)
-        out[46] = _proximity(max(px, 0.0), 57.75)
-        out[47] = _proximity(max(52.5 - px, 0.0), 57.75)
-        out[48] = _proximity(max(34.0 + py, 0.0), 71.4)
-        out[49] = _proximity(max(34.0 - py, 0.0), 71.4)
+            landmark = F.LANDMARK_START + 3 * k
+            _relative(out, landmark, landmarks[k, 0] - px, landmarks[k, 1] - py, cos_b, sin_b, max_distance)
+        edges = F.OUT_OF_BOUNDS_START
+        out[edges] = _proximity(max(px, 0.0), F.OUT_OF_BOUNDS_X)
+        out[edges + 1] = _proximity(max(_HALF_LENGTH - px, 0.0), F.OUT_OF_BOUNDS_X)
+        out[edges + 2] = _proximity(max(_HALF_WIDTH + py, 0.0), F.OUT_OF_BOUNDS_Y)
+        out[edges + 3] = _proximity(max(_HALF_WIDTH - py, 0.0), F.OUT_OF_BOUNDS_Y)
         # the ball, from memory
         if memory_age[i, 0] < memory_cycles:
-            out[50] = 1.0
+            out[F.BALL_POSITION_VALID] = 1.0
             _relative(
                 out,
-                51,
+                F.BALL_ANGLE_SIN,
                 sign * memory_position[i, 0, 0] - px,
                 sign * memory_position[i, 0, 1] - py,
                 cos_b,
                 sin_b,
                 max_distance,
             )
-            out[54] = 1.0
+            out[F.BALL_VELOCITY_VALID] = 1.0
             bvx, bvy = sign * memory_velocity[i, 0, 0], sign * memory_velocity[i, 0, 1]
             ball_speed = math.sqrt(bvx * bvx + bvy * bvy)
-            out[55] = _norm(ball_speed, 0.0, 5.0)
+            out[F.BALL_SPEED] = _norm(ball_speed, F.BALL_SPEED_RANGE[0], F.BALL_SPEED_RANGE[1])
             if ball_speed > 1e-9:
-                out[56], out[57] = bvy / ball_speed, bvx / ball_speed
+                out[F.BALL_VELOCITY_SIN], out[F.BALL_VELOCITY_COS] = bvy / ball_speed, bvx / ball_speed
             else:
-                out[56], out[57] = 0.0, 1.0
+                out[F.BALL_VELOCITY_SIN], out[F.BALL_VELOCITY_COS] = 0.0, 1.0
         else:
-            out[50], out[54] = -1.0, -1.0
+            out[F.BALL_POSITION_VALID], out[F.BALL_VELOCITY_VALID] = -1.0, -1.0
         # other players, closest first; unknown ones last, as zeros with unum -1
-        start = 58
-        unum_start = 58 + 8 * (teammates + others)
+        start = F.FIXED_SIZE
+        unum_start = F.FIXED_SIZE + F.PLAYER_FEATURES * (teammates + others)
         for group_index in range(2):
             group = mates[row] if group_index == 0 else opponents[row]
             count = group.shape[0]
@@ -500,7 +502,7 @@ def _low_level(
             for slot in range(count):
                 k = order[slot]
                 j = group[k]
-                base = start + 8 * slot
+                base = start + F.PLAYER_FEATURES * slot
                 if distances[k] == np.inf:
                     out[unum_start + slot] = -1.0
                     continue
@@ -514,15 +516,17 @@ def _low_level(
                     max_distance,
                 )
                 other_body = math.radians(memory_body[i, j] + flip)
-                out[base + 3], out[base + 4] = math.sin(other_body), math.cos(other_body)
+                out[base + F.PLAYER_BODY_SIN] = math.sin(other_body)
+                out[base + F.PLAYER_BODY_COS] = math.cos(other_body)
                 ovx, ovy = sign * memory_velocity[i, j, 0], sign * memory_velocity[i, j, 1]
                 other_speed = math.sqrt(ovx * ovx + ovy * ovy)
-                out[base + 5] = _norm(other_speed, 0.0, 0.75)
+                out[base + F.PLAYER_SPEED] = _norm(other_speed, F.PLAYER_SPEED_RANGE[0], F.PLAYER_SPEED_RANGE[1])
                 if other_speed > 1e-9:
-                    out[base + 6], out[base + 7] = ovy / other_speed, ovx / other_speed
+                    out[base + F.PLAYER_VELOCITY_SIN] = ovy / other_speed
+                    out[base + F.PLAYER_VELOCITY_COS] = ovx / other_speed
                 else:
-                    out[base + 6], out[base + 7] = 0.0, 1.0
+                    out[base + F.PLAYER_VELOCITY_SIN], out[base + F.PLAYER_VELOCITY_COS] = 0.0, 1.0
                 out[unum_start + slot] = unums[j - 1] / 100.0
-            start += 8 * count
+            start += F.PLAYER_FEATURES * count
             unum_start += count
         out[block.shape[1] - 1] = 1.0 if last_action_ok[i] else -1.0

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sim.geometry import Geometry
+
 GRASS = (34, 120, 50)
 LINE = (235, 235, 235)
 OFFENSE = (220, 50, 40)
@@ -15,8 +17,11 @@ BALL = (255, 255, 255)
 def render_pitch(world, offense: int, half: bool = True, scale: float = 8.0) -> np.ndarray:
     """An (H, W, 3) uint8 image of the world: the attacked half by default (HFO's view), or the
     whole pitch. ``scale`` is pixels per metre."""
-    x_min, x_max = (-2.0, 55.5) if half else (-55.5, 55.5)
-    y_min, y_max = -36.0, 36.0
+    g = Geometry.of(world.params)
+    goal_x, touch_y, box_x, box_y = g.half_length, g.half_width, g.penalty_box_x, g.penalty_box_half_width
+    x_max = goal_x + 3.0
+    x_min = -2.0 if half else -x_max
+    y_min, y_max = -(touch_y + 2.0), touch_y + 2.0
     width, height = int((x_max - x_min) * scale), int((y_max - y_min) * scale)
     image = np.empty((height, width, 3), dtype=np.uint8)
     image[:] = GRASS
@@ -25,18 +30,19 @@ def render_pitch(world, offense: int, half: bool = True, scale: float = 8.0) -> 
     py = y_min + (ys + 0.5) / scale
     thickness = 0.6 / scale * 1.5
     lines = np.zeros((height, width), dtype=bool)
-    inside_x = (px >= -52.5) & (px <= 52.5)
-    inside_y = (py >= -34) & (py <= 34)
-    for x in (-52.5, 0.0, 52.5, 36.0, -36.0):
-        span = inside_y if abs(x) != 36.0 else (np.abs(py) <= 20.16)
-        lines |= (np.abs(px - x) < thickness) & span
-    for y in (-34.0, 34.0):
+    inside_x = (px >= -goal_x) & (px <= goal_x)
+    inside_y = (py >= -touch_y) & (py <= touch_y)
+    for x in (-goal_x, 0.0, goal_x):  # goal lines and the halfway line
+        lines |= (np.abs(px - x) < thickness) & inside_y
+    for x in (box_x, -box_x):  # the penalty boxes' front lines
+        lines |= (np.abs(px - x) < thickness) & (np.abs(py) <= box_y)
+    for y in (-touch_y, touch_y):
         lines |= (np.abs(py - y) < thickness) & inside_x
-    for y in (-20.16, 20.16):
-        lines |= (np.abs(py - y) < thickness) & (np.abs(px) >= 36.0) & inside_x
-    lines |= np.abs(np.hypot(px, py) - 9.15) < thickness
+    for y in (-box_y, box_y):
+        lines |= (np.abs(py - y) < thickness) & (np.abs(px) >= box_x) & inside_x
+    lines |= np.abs(np.hypot(px, py) - g.centre_circle_radius) < thickness
     image[lines] = LINE
-    goal = (np.abs(py) <= 7.01) & (np.abs(px) > 52.5) & (np.abs(px) < 55.0)
+    goal = (np.abs(py) <= g.goal_half_width) & (np.abs(px) > goal_x) & (np.abs(px) < goal_x + g.goal_depth)
     image[goal] = (200, 200, 200)
 
     def disc(x, y, radius, colour):

@@ -13,11 +13,11 @@ import numpy as np
 
 from sim import features as F
 from sim.actions import Catch, Dash, Kick, Turn
+from sim.geometry import PITCH
 from sim.policy import Policy, SeatSpec
 from sim.world import normalize_angle
 
-GOAL_X, POST_Y = 52.5, 7.01
-PITCH_CENTRE = F.LANDMARK_START + 3 * 6  # the "pitch centre" landmark
+GOAL_X, POST_Y = PITCH.half_length, PITCH.goal_half_width
 
 
 class View:
@@ -29,8 +29,8 @@ class View:
         self.layout = F.LowLevelLayout(spec.teammates, spec.opponents)
         self.body = math.degrees(math.atan2(o[F.SELF_BODY_SIN], o[F.SELF_BODY_COS]))
         # own position, from the direction and distance of the pitch centre
-        heading = math.radians(self.body) + math.atan2(o[PITCH_CENTRE], o[PITCH_CENTRE + 1])
-        d = _distance(o[PITCH_CENTRE + 2])
+        heading = math.radians(self.body) + math.atan2(o[F.PITCH_CENTRE], o[F.PITCH_CENTRE + 1])
+        d = F.distance_from_proximity(o[F.PITCH_CENTRE + 2])
         self.position = np.array([-d * math.cos(heading), -d * math.sin(heading)])
 
     def angle(self, index: int) -> float:
@@ -48,7 +48,7 @@ class View:
     def where(self, angle_index: int, proximity_index: int) -> np.ndarray:
         """Team-frame position of an object seen at the given angle pair and proximity."""
         heading = math.radians(self.body) + math.atan2(self.o[angle_index], self.o[angle_index + 1])
-        d = _distance(self.o[proximity_index])
+        d = F.distance_from_proximity(self.o[proximity_index])
         return self.position + (d * math.cos(heading), d * math.sin(heading))
 
     @property
@@ -60,8 +60,7 @@ class View:
         o = self.o
         if o[F.BALL_VELOCITY_VALID] <= 0:
             return np.zeros(2)
-        low, high = F.BALL_SPEED_RANGE
-        speed = low + (o[F.BALL_SPEED] + 1.0) * (high - low) / 2.0
+        speed = F.denormalize(o[F.BALL_SPEED], *F.BALL_SPEED_RANGE)
         return np.array([speed * o[F.BALL_VELOCITY_COS], speed * o[F.BALL_VELOCITY_SIN]])
 
     def players(self, group: str) -> list[np.ndarray]:
@@ -81,10 +80,6 @@ class View:
         return normalize_angle(
             math.degrees(math.atan2(point[1] - self.position[1], point[0] - self.position[0])) - self.body
         )
-
-
-def _distance(proximity: float) -> float:
-    return (1.0 - (proximity + 1.0) / 2.0) * F.MAX_DISTANCE
 
 
 def _length(vector) -> float:
@@ -208,11 +203,11 @@ class Goalie(Policy):
         if o[F.BALL_POSITION_VALID] <= 0:
             return Turn(60.0)
         body = math.atan2(o[F.SELF_BODY_SIN], o[F.SELF_BODY_COS])
-        heading = body + math.atan2(o[PITCH_CENTRE], o[PITCH_CENTRE + 1])
-        d = _distance(o[PITCH_CENTRE + 2])
+        heading = body + math.atan2(o[F.PITCH_CENTRE], o[F.PITCH_CENTRE + 1])
+        d = F.distance_from_proximity(o[F.PITCH_CENTRE + 2])
         x, y = -d * math.cos(heading), -d * math.sin(heading)
         ball_relative = math.atan2(o[F.BALL_ANGLE_SIN], o[F.BALL_ANGLE_COS])
-        distance = _distance(o[F.BALL_PROXIMITY])
+        distance = F.distance_from_proximity(o[F.BALL_PROXIMITY])
         ball_x, ball_y = x + distance * math.cos(body + ball_relative), y + distance * math.sin(body + ball_relative)
         if distance <= 1.3:
             return Catch(math.degrees(ball_relative))
@@ -222,8 +217,7 @@ class Goalie(Policy):
 
         if distance < self.intercept_distance:
             if distance > 3.0 and o[F.BALL_VELOCITY_VALID] > 0:
-                low, high = F.BALL_SPEED_RANGE
-                speed = (low + (o[F.BALL_SPEED] + 1.0) * (high - low) / 2.0) * self.lead_cycles
+                speed = F.denormalize(o[F.BALL_SPEED], *F.BALL_SPEED_RANGE) * self.lead_cycles
                 return Dash(
                     100.0, towards(ball_x + speed * o[F.BALL_VELOCITY_COS], ball_y + speed * o[F.BALL_VELOCITY_SIN])
                 )
