@@ -209,20 +209,6 @@ class World:
     def kickable(self) -> np.ndarray:
         return self.ball_gaps() <= self.params.kickable_margin
 
-    def collisions(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Per player: touching the ball, touching another player, touching a post."""
-        p, tolerance = self.params, 0.02
-        players = self.position[1:]
-        with_ball = self.ball_gaps() <= tolerance
-        delta = players[:, None, :] - players[None, :, :]
-        distance = np.hypot(delta[..., 0], delta[..., 1])
-        np.fill_diagonal(distance, np.inf)
-        with_player = (distance <= 2 * p.player_size + tolerance).any(axis=1)
-        post_delta = players[:, None, :] - self.posts[None, :, :]
-        post_distance = np.hypot(post_delta[..., 0], post_delta[..., 1])
-        with_post = (post_distance <= p.player_size + p.goal_post_radius + tolerance).any(axis=1)
-        return with_ball, with_player, with_post
-
 
 # -- compiled kernels --------------------------------------------------------------------------------
 _SCALARS = (
