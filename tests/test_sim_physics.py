@@ -75,7 +75,8 @@ def test_kick_speed_matches_the_equation(gap, ball_angle):
     ball = (distance * math.cos(math.radians(ball_angle)), distance * math.sin(math.radians(ball_angle)))
     world = world_with([(0.0, 0.0)], ball=ball)
     world.step(np.array([[ActionType.KICK, 80, 0]]), None)
-    # REFERENCE.md: power * kick_power_rate * (1 - 0.25 dir_diff / 180 - 0.25 gap / kickable_margin)
+    # rcssserver's Player::kick (docs/REFERENCES.md):
+    # power * kick_power_rate * (1 - 0.25 dir_diff / 180 - 0.25 gap / kickable_margin)
     expected = min(80 * 0.027 * (1 - 0.25 * abs(ball_angle) / 180 - 0.25 * gap / 0.7), params.ball_accel_max)
     # speed after one cycle is the kick's speed times the ball decay
     assert math.hypot(*world.velocity[0]) == pytest.approx(expected * params.ball_decay, rel=1e-6)
