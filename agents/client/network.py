@@ -1,4 +1,4 @@
-"""Connect any policy to a Touchline match server over zenoh (docs/PROTOCOL.md).
+"""The network client: one agent on one seat of a Touchline match server (docs/PROTOCOL.md).
 
     from agents.client import Client
     import teachers
@@ -9,20 +9,10 @@
 
 ``play`` calls ``policy.reset(spec, seed)`` at the start of every trial with the seed the server
 sends (the one an in-process ``run_trials`` would use), then ``policy.act(observation)`` once a
-cycle, until the server ends the match.
-
-The same client plays an arena seat (a server started with an ``[arena]`` table): observations are
-uint8 frames (``seat.layout["shape"]``), ``policy.reset(None, seed)`` starts each round and
-``policy.act(frame)`` returns an int. A policy that reads the arena's state rather than its frames
-(the navigation teachers) plays on an ``ArenaMirror``, a local copy of the served arena that the
-client steps with its own actions::
-
-    with Client(connect=["tcp/127.0.0.1:7450"]) as client:
-        seat = client.join()
-        mirror = ArenaMirror(seat.arena)
-        rounds = client.play(arena_teacher("grid-teacher", mirror.env), mirror=mirror)
- ``HFOEnvironment`` is a facade with HFO's Python API
-(``connectToServer``, ``getState``, ``act``, ``step``) for porting HFO agents.
+cycle, until the server ends the match. In an arena seat observations are uint8 frames
+(``seat.layout["shape"]``), ``policy.reset(None, seed)`` starts each round and ``policy.act(frame)``
+returns an int; ``play(..., mirror=...)`` keeps an ``ArenaMirror`` (agents/client/arena_mirror.py)
+in step with the served arena.
 
 A client holds a liveliness token while it is joined; if it dies the server plays its seat with
 no-ops (or a fallback policy) and a new client can take the seat back with ``token=`` (the token
@@ -40,19 +30,14 @@ import time
 from collections import Counter, deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 import zenoh
 
-from sim.actions import FROM_HFO_ACTION_IDS, NOOP, Action, sanitize
-from sim.hfo import Outcome
+from sim.actions import NOOP, sanitize
 from sim.policy import Policy, SeatSpec
-from sim.server import DEFAULT_ENDPOINT, PROTOCOL_VERSION, Keys, make_arena_env, zenoh_config
-from teachers.navigation import GridTeacher, RoomTeacher
-
-#: HFO's status for a server that went away (HFO's other statuses equal ``sim.hfo.Outcome``).
-SERVER_DOWN = 5
-STATUS_NAMES = {**{outcome.name: int(outcome) for outcome in Outcome}, "SERVER_DOWN": SERVER_DOWN}
+from sim.server import DEFAULT_ENDPOINT, PROTOCOL_VERSION, Keys, zenoh_config
 
 
 class JoinError(RuntimeError):
@@ -89,6 +74,16 @@ class Message:
     reason: str = ""
     reward: float = 0.0  #: arenas: the reward of the step that led to this frame
     result: dict | None = None  #: arenas, a round's last message: its outcome, steps, return, score
+
+
+class Follower(Protocol):
+    """What ``Client.play`` needs of a mirror of the served arena (``ArenaMirror``)."""
+
+    def reset(self, seed: int) -> None: ...
+
+    def follow(self, message: Message) -> None: ...
+
+    def played(self, cycle: int, action) -> None: ...
 
 
 class Client:
@@ -302,7 +297,7 @@ class Client:
         *,
         trials: int | None = None,
         timeout: float | None = None,
-        mirror: ArenaMirror | None = None,
+        mirror: Follower | None = None,
     ) -> list[dict]:
         """Play with ``policy`` until the match ends (or ``trials`` trials ended here). Returns one
         ``{"trial", "status", "cycles"}`` per trial that ended while connected (arenas add
@@ -354,174 +349,4 @@ def _arena_value(action):
     return repr(action)  # not an action at all: the server's error reply names it
 
 
-class MirrorDiverged(RuntimeError):
-    """A frame from the server differs from the mirror's: the two arenas are not the same."""
-
-
-class ArenaMirror:
-    """The served arena, copied on the agent's side for policies that read its state (the navigation
-    teachers, which play MASH's oracle and never look at pixels). It is reset with each round's
-    seed and stepped with the actions this agent played, by cycle number, so it stays the server's
-    arena; every frame that arrives is checked against the mirror's own (``MirrorDiverged``)."""
-
-    def __init__(self, arena: dict):
-        self.env = make_arena_env(arena["task"], arena.get("kwargs"))
-        self.cycle = 0
-        self.actions: dict[int, int] = {}
-        self.frame: np.ndarray | None = None
-
-    def reset(self, seed: int) -> None:
-        self.frame, _ = self.env.reset(seed=seed)
-        self.cycle, self.actions = 0, {}
-
-    def follow(self, message: Message) -> None:
-        """Catch up with the server's cycle ``message.cycle`` and check its frame."""
-        while self.cycle < message.cycle:
-            self.frame = self.env.step(self.actions.pop(self.cycle))[0]
-            self.cycle += 1
-        if not np.array_equal(self.frame, message.observation):
-            raise MirrorDiverged(
-                f"trial {message.trial} cycle {message.cycle}: the server's frame is not the "
-                "mirror's (another arena version, or an action the server did not play)"
-            )
-
-    def played(self, cycle: int, action) -> None:
-        self.actions[cycle] = action
-
-
-#: policies that read an arena's state, built on the arena (its engine or env): ``touchline play
-#: --policy grid-teacher`` builds one on an ``ArenaMirror``, ``touchline serve`` on its own arena
-ARENA_TEACHERS: dict[str, Callable[[object], Policy]] = {
-    "grid-teacher": GridTeacher,
-    "room-teacher": RoomTeacher,
-    "room-teacher-memoryless": lambda arena: RoomTeacher(arena, memoryless=True),
-}
-
-
-def arena_teacher(name: str, arena) -> Policy:
-    """The arena teacher ``name`` (``ARENA_TEACHERS``) built on ``arena``; ``ValueError`` if unknown."""
-    if name not in ARENA_TEACHERS:
-        raise ValueError(f"unknown arena teacher {name!r}; known: {', '.join(ARENA_TEACHERS)}")
-    return ARENA_TEACHERS[name](arena)
-
-
-class HFOEnvironment:
-    """HFO's Python agent API over a Touchline server, for porting HFO agents::
-
-        env = HFOEnvironment(connect=["tcp/127.0.0.1:7450"])
-        env.connectToServer(team_name="base_left")
-        for episode in range(10):
-            status = IN_GAME
-            while status == IN_GAME:
-                state = env.getState()
-                env.act(DASH, 20.0, 0.0)      # HFO's action numbers: CATCH 12, NOOP 13
-                status = env.step()
-
-    ``step`` returns HFO's statuses: IN_GAME 0, GOAL 1, CAPTURED_BY_DEFENSE 2, OUT_OF_BOUNDS 3,
-    OUT_OF_TIME 4, SERVER_DOWN 5."""
-
-    def __init__(
-        self,
-        connect: Sequence[str] = (DEFAULT_ENDPOINT,),
-        *,
-        server: str = "touchline",
-        match: str = "match",
-        wait_s: float = 60.0,
-    ):
-        self._options = {"connect": connect, "server": server, "match": match, "wait_s": wait_s}
-        self.client: Client | None = None
-        self._message: Message | None = None
-        self._action: Action = NOOP
-        self._between_trials = True
-
-    def connectToServer(
-        self,
-        team_name: str = "base_left",
-        play_goalie: bool = False,  # noqa: N802 - HFO's name
-        unum: int | None = None,
-        token: str | None = None,
-    ) -> None:
-        team = {"base_left": "offense", "base_right": "defense"}.get(team_name, team_name)
-        self.client = Client(
-            **self._options,
-            team=team,
-            role="goalie" if play_goalie else None,
-            unum=unum,
-            token=token,
-            name="hfo-facade",
-        )
-        self.client.join()
-
-    def _next(self) -> None:
-        self._message = self.client.receive()
-        self._action = NOOP
-
-    def getState(self) -> np.ndarray:  # noqa: N802
-        """The current observation (after a trial ended: the next trial's first)."""
-        if self._message is None or self._between_trials:
-            self._next()
-            self._between_trials = False
-        if self._message.kind == "end":
-            return np.zeros(self.client.seat.spec.observation_size)
-        return self._message.observation
-
-    def act(self, action_type: int, *params: float) -> None:
-        """Queue this cycle's command, with HFO's action numbers (DASH 0, TURN 1, TACKLE 2, KICK 3,
-        CATCH 12, NOOP 13) and HFO's parameters (DASH power, direction; TURN direction; ...)."""
-        kind = FROM_HFO_ACTION_IDS.get(int(action_type))
-        if kind is None:
-            self._action = NOOP
-            return
-        if kind.name in ("TURN", "TACKLE", "CATCH"):
-            self._action = Action(kind, 0.0, params[0] if params else 0.0)
-        else:
-            self._action = Action(kind, *(list(params) + [0.0, 0.0])[:2])
-
-    def step(self) -> int:
-        """Send the queued command and wait for the next cycle; returns the trial status."""
-        if self._message is None or self._between_trials:
-            self.getState()
-        if self._message.kind == "end":
-            return SERVER_DOWN
-        self.client.send(self._message.trial, self._message.cycle, self._action)
-        self._next()
-        if self._message.kind == "end":
-            return SERVER_DOWN
-        if self._message.status != "IN_GAME":
-            self._between_trials = True
-        return STATUS_NAMES[self._message.status]
-
-    def getUnum(self) -> int:  # noqa: N802
-        return self.client.seat.unum
-
-    def getNumTeammates(self) -> int:  # noqa: N802
-        return self.client.seat.spec.teammates
-
-    def getNumOpponents(self) -> int:  # noqa: N802
-        return self.client.seat.spec.opponents
-
-    @staticmethod
-    def statusToString(status: int) -> str:  # noqa: N802
-        return {value: name for name, value in STATUS_NAMES.items()}.get(status, f"unknown status {status}")
-
-    def close(self) -> None:
-        if self.client is not None:
-            self.client.close()
-
-
-#: HFO's constants, for ported agents (``from agents.client import DASH, IN_GAME, ...``)
-IN_GAME, GOAL, CAPTURED_BY_DEFENSE, OUT_OF_BOUNDS, OUT_OF_TIME = (int(o) for o in Outcome)
-DASH, TURN, TACKLE, KICK, CATCH, HFO_NOOP = 0, 1, 2, 3, 12, 13
-
-__all__ = [
-    "ARENA_TEACHERS",
-    "ArenaMirror",
-    "Client",
-    "HFOEnvironment",
-    "JoinError",
-    "Message",
-    "MirrorDiverged",
-    "SERVER_DOWN",
-    "Seat",
-    "arena_teacher",
-]
+__all__ = ["Client", "Follower", "JoinError", "Message", "Seat"]

@@ -1,0 +1,66 @@
+"""Connect any policy to a Touchline match server over zenoh (docs/PROTOCOL.md).
+
+    from agents.client import Client
+    import teachers
+
+    with Client(connect=["tcp/127.0.0.1:7450"], team="offense") as client:
+        client.join()                       # waits for the server if it is not up yet
+        trials = client.play(teachers.make("teacher"))
+
+The modules, one job each:
+
+- ``network``: ``Client`` (join a seat, receive observations, send actions, ``play`` a policy),
+  ``Seat`` (what the join granted), ``Message``, ``JoinError``;
+- ``arena_mirror``: ``ArenaMirror``, the served arena copied on the agent's side for policies that
+  read its state rather than its frames (the navigation teachers), and ``MirrorDiverged``;
+- ``hfo_facade``: ``HFOEnvironment``, HFO's Python agent API (``connectToServer``, ``getState``,
+  ``act``, ``step``) with HFO's action numbers and statuses, for porting HFO agents;
+- ``arena_teachers``: the arena teachers by name (``ARENA_TEACHERS``, ``arena_teacher``).
+
+Every public name is importable from ``agents.client``.
+"""
+
+from agents.client.arena_mirror import ArenaMirror, MirrorDiverged
+from agents.client.arena_teachers import ARENA_TEACHERS, arena_teacher
+from agents.client.hfo_facade import (
+    CAPTURED_BY_DEFENSE,
+    CATCH,
+    DASH,
+    GOAL,
+    HFO_NOOP,
+    IN_GAME,
+    KICK,
+    OUT_OF_BOUNDS,
+    OUT_OF_TIME,
+    SERVER_DOWN,
+    STATUS_NAMES,
+    TACKLE,
+    TURN,
+    HFOEnvironment,
+)
+from agents.client.network import Client, JoinError, Message, Seat
+
+__all__ = [
+    "ARENA_TEACHERS",
+    "CAPTURED_BY_DEFENSE",
+    "CATCH",
+    "DASH",
+    "GOAL",
+    "HFO_NOOP",
+    "IN_GAME",
+    "KICK",
+    "OUT_OF_BOUNDS",
+    "OUT_OF_TIME",
+    "SERVER_DOWN",
+    "STATUS_NAMES",
+    "TACKLE",
+    "TURN",
+    "ArenaMirror",
+    "Client",
+    "HFOEnvironment",
+    "JoinError",
+    "Message",
+    "MirrorDiverged",
+    "Seat",
+    "arena_teacher",
+]
