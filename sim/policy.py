@@ -2,13 +2,14 @@
 
 A policy is told at the start of every trial who it plays (``SeatSpec``), then asked for one action
 per cycle from that seat's observation. Policies that can decide for many trials at once (a torch
-network) also implement ``act_batch``; ``Policy.act_batch``'s default loops over ``act`` for stateless
-policies. ``sim`` defines the interface so the server can call local policies; ``teachers`` and
-``agents`` implement it.
+network) set ``batched = True`` and implement ``act_batch``; ``Policy.act_batch``'s default loops
+over ``act`` for stateless policies. ``sim`` defines the interface so the server can call local
+policies; ``teachers`` and ``agents`` implement it, and ``agents.policies`` builds one from a name.
 """
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,19 +30,24 @@ class SeatSpec:
     observation_size: int = 0
 
 
-class Policy:
-    """Base class: subclasses implement ``act``; ``reset`` and ``act_batch`` have defaults."""
+class Policy(ABC):
+    """Abstract base class: subclasses implement ``act``; ``reset`` and ``act_batch`` have defaults."""
 
     #: a short name used in tables and logs
     name: str = "policy"
+    #: True: the policy decides for many trials at once and rollouts call ``act_batch`` once per cycle
+    #: over all of them (one row per trial slot); False: rollouts copy it per slot and call ``act``
+    batched: bool = False
 
     def reset(self, spec: SeatSpec | None = None, seed: int | None = None) -> None:
         """Called at the start of every trial (or arena round), before the first ``act``.
         Arena policies get ``spec=None``."""
         self.spec = spec
 
+    @abstractmethod
     def act(self, observation: np.ndarray) -> Action:
-        raise NotImplementedError
+        """The action for this cycle's observation: an ``Action`` for HFO seats (or anything
+        ``sim.actions.sanitize`` reads), an int for arena seats."""
 
     def act_batch(self, observations: np.ndarray, starts: np.ndarray) -> np.ndarray:
         """Actions for many independent trials at once: ``observations`` is (n, size), ``starts``

@@ -1,9 +1,18 @@
-"""Gymnasium registration of the HFO single-agent env with built-in opponents."""
+"""The one place that registers Touchline's Gymnasium ids (``import teachers`` runs it).
+
+- ``touchline/HFO-v0``: one learning offense player (``sim.hfo_gym.HFOSingleAgentEnv``) against
+  this package's goalie and defenders (``sim`` knows no policies, so they are supplied here);
+- the navigation arenas of ``sim.arenas.ENV_IDS`` (``touchline/Grid-v0``, ``touchline/RoomFlag-v0``,
+  ...), whose envs need no policy.
+
+``gymnasium.make("teachers:touchline/Grid-v0")`` imports this package on demand.
+"""
 
 from __future__ import annotations
 
 import gymnasium as gym
 
+from sim.arenas import ENV_IDS
 from sim.hfo_gym import HFOSingleAgentEnv
 from teachers.hfo import Defender, Goalie, StrongOffense
 
@@ -18,5 +27,13 @@ def make_hfo_env(offense_agents: int = 1, defense_agents: int = 1, **kwargs) -> 
     return HFOSingleAgentEnv(others, offense_agents=offense_agents, defense_agents=defense_agents, **kwargs)
 
 
-if ENV_ID not in gym.registry:
-    gym.register(ENV_ID, entry_point="teachers.envs:make_hfo_env", max_episode_steps=None)
+def register() -> None:
+    """Register every id (once; a second call changes nothing)."""
+    if ENV_ID not in gym.registry:
+        gym.register(ENV_ID, entry_point="teachers.envs:make_hfo_env", max_episode_steps=None)
+    for env_id, (cls, kwargs) in ENV_IDS.items():
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point=f"sim.arenas.envs:{cls}", kwargs=kwargs)
+
+
+register()

@@ -138,6 +138,9 @@ def test_failing_participants_are_recorded_and_the_tournament_goes_on(tmp_path, 
             def __init__(self):
                 raise RuntimeError("no weights here")
 
+            def act(self, observation):
+                return None
+
         class Flaky(Policy):
             def act(self, observation):
                 raise ValueError("bad day")

@@ -125,9 +125,19 @@ def test_grid_test_stops_a_looping_greedy_policy():
     assert grid_test(5, learner, images) is False  # all-equal Q: always UP, bumps the top wall
 
 
-def test_train_grid_runs_and_scores_each_epoch():
+def test_train_grid_scores_the_successful_test_rounds_so_far():
+    # no update before the last step: every epoch's greedy test round is the untrained network's,
+    # which solves the 2 x 2 grid for seed 2 and not for seed 0 (built alone, seeded the same)
+    world = GridWorld(2)
+    images = frames_tensor(np.stack([world.cell_image(c) for c in range(1, world.cells + 1)]))
+    for seed, solved in ((0, False), (2, True)):
+        cfg = DQNConfig(steps=60, learning_starts=61, batch_size=8, seed=seed)
+        assert grid_test(2, Learner(4, cfg), images) is solved
+        assert train_grid(2, cfg, epoch_steps=20)["scores"] == ([1, 2, 3] if solved else [0, 0, 0])
+    # training: one score per epoch, each a success more or not
     result = train_grid(3, DQNConfig(steps=60, learning_starts=20, batch_size=8), epoch_steps=20)
-    assert len(result["scores"]) == 3 and result["scores"] == sorted(result["scores"])
+    assert len(result["scores"]) == 3 and set(np.diff([0, *result["scores"]])) <= {0, 1}
+    assert result["final_loss"] is not None
 
 
 def test_bad_dqn_settings_are_refused_naming_the_setting():
@@ -218,7 +228,7 @@ def test_potential_is_fitted_on_teacher_actions():
 def test_dqn_policy_plays_grid_and_room_frames_through_the_policy_interface():
     import gymnasium as gym
 
-    import sim.arenas  # noqa: F401
+    import teachers  # noqa: F401 - registers the ids
 
     policy = DQNPolicy(Learner(3, DQNConfig()).q)
     policy.reset(None, seed=0)

@@ -8,6 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import sim.arenas
+import teachers  # noqa: F401 - registers the ids
 from sim.arenas import ENV_IDS
 
 
@@ -58,5 +59,21 @@ def test_bad_actions_give_a_clear_error(env_id):
 
 
 def test_module_prefixed_make_imports_the_package():
-    assert gym.make("sim.arenas:touchline/RoomLine-v0").unwrapped.engine.max_frames == 5000
+    assert gym.make("teachers:touchline/RoomLine-v0").unwrapped.engine.max_frames == 5000
     assert sim.arenas.RoomEnv is type(gym.make("touchline/RoomLine-v0").unwrapped)
+
+
+def test_one_module_registers_every_id():
+    """A fresh interpreter: sim.arenas alone registers nothing; import teachers registers them all."""
+    import subprocess
+    import sys
+
+    code = (
+        "import gymnasium as gym, sim.arenas\n"
+        "before = sorted(i for i in gym.registry if i.startswith('touchline/'))\n"
+        "import teachers\n"
+        "after = sorted(i for i in gym.registry if i.startswith('touchline/'))\n"
+        "print(before, after)"
+    )
+    output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert output.strip() == f"[] {sorted([*ENV_IDS, 'touchline/HFO-v0'])}"

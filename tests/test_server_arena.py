@@ -11,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 from test_server_support import TOUCHLINE, Process, free_endpoint, open_session, query_json, start_server
 
-import sim.arenas  # noqa: F401 - registers the ids
+import teachers  # noqa: F401 - registers the ids
 from agents.client import Client
 from sim.hfo import trial_seed
 from sim.server import Keys

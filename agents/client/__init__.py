@@ -14,14 +14,15 @@ The modules, one job each:
 - ``arena_mirror``: ``ArenaMirror``, the served arena copied on the agent's side for policies that
   read its state rather than its frames (the navigation teachers), and ``MirrorDiverged``;
 - ``hfo_facade``: ``HFOEnvironment``, HFO's Python agent API (``connectToServer``, ``getState``,
-  ``act``, ``step``) with HFO's action numbers and statuses, for porting HFO agents;
-- ``arena_teachers``: the arena teachers by name (``ARENA_TEACHERS``, ``arena_teacher``).
+  ``act``, ``step``) with HFO's action numbers and statuses, for porting HFO agents.
+
+The arena teachers are registered by name with the other teachers (``teachers.ARENA_TEACHERS``);
+``agents.policies.resolve_policy(name, arena=mirror.env)`` builds one on a mirror.
 
 Every public name is importable from ``agents.client``.
 """
 
 from agents.client.arena_mirror import ArenaMirror, MirrorDiverged
-from agents.client.arena_teachers import ARENA_TEACHERS, arena_teacher
 from agents.client.hfo_facade import (
     CAPTURED_BY_DEFENSE,
     CATCH,
@@ -41,7 +42,6 @@ from agents.client.hfo_facade import (
 from agents.client.network import Client, JoinError, Message, Seat
 
 __all__ = [
-    "ARENA_TEACHERS",
     "CAPTURED_BY_DEFENSE",
     "CATCH",
     "DASH",
@@ -62,5 +62,4 @@ __all__ = [
     "Message",
     "MirrorDiverged",
     "Seat",
-    "arena_teacher",
 ]

@@ -4,7 +4,9 @@ state (the navigation teachers) play an arena seat over the network::
     with Client(connect=["tcp/127.0.0.1:7450"]) as client:
         seat = client.join()
         mirror = ArenaMirror(seat.arena)
-        rounds = client.play(arena_teacher("grid-teacher", mirror.env), mirror=mirror)
+        rounds = client.play(resolve_policy("grid-teacher", arena=mirror.env), mirror=mirror)
+
+(``agents.policies.resolve_policy`` builds the arena teachers of ``teachers.ARENA_TEACHERS``.)
 """
 
 from __future__ import annotations

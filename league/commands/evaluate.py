@@ -10,7 +10,7 @@ import sys
 from tqdm import tqdm
 
 from agents.hfo.evaluate import compare, evaluate, format_comparisons
-from league.policies import resolve_policy
+from agents.policies import SPEC_HELP, resolve_policy
 from league.stats import format_table
 from sim.hfo import HFOConfig
 from sim.params import ConfigError
@@ -21,11 +21,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--policy",
         action="append",
         required=True,
-        help="checkpoint file or policy name; repeat to compare (the first is the reference)",
+        help=f"{SPEC_HELP}; repeat to compare (the first is the reference)",
     )
     parser.add_argument("--trials", type=int, default=1000, help="exactly this many trials per policy")
     parser.add_argument("--seed", type=int, default=1, help="HFO seed (trial i uses trial_seed(seed, i))")
-    parser.add_argument("--defense", default="goalie", help="the goalie's policy")
+    parser.add_argument("--defense", default="goalie", help="the goalie's policy (the same specs)")
     parser.add_argument("--slots", type=int, default=500, help="trials played side by side (batched)")
     parser.add_argument("--config", help="TOML file with an [hfo] table (offense/defense stay 1v1)")
     parser.add_argument("--json", action="store_true", help="print the summaries and tests as JSON")

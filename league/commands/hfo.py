@@ -1,4 +1,4 @@
-"""``touchline hfo``: run seeded HFO trials in-process with built-in policies."""
+"""``touchline hfo``: run seeded HFO trials in-process (any policy spec of ``agents.policies``)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import time
 
 from tqdm import tqdm
 
-import teachers
+from agents.policies import SPEC_HELP, resolve_policy
 from league.stats import format_table, outcome_summary
 from sim.hfo import HFOConfig, run_trials
 from sim.params import ServerParams
@@ -19,13 +19,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--offense",
         default="teacher",
-        help="offense policy (one per offense player, "
-        "comma-separated, or one name for all): teacher, offense, random, module:Class",
+        help=f"offense policy, one per offense player comma-separated or one for all: {SPEC_HELP}",
     )
     parser.add_argument(
         "--defense",
         default="goalie",
-        help="defense policies; the first is the goalie (default: goalie; further players default to defender)",
+        help="defense policies, comma-separated; the first is the goalie (default: goalie; further players default "
+        "to defender)",
     )
     parser.add_argument(
         "--offense-players",
@@ -69,11 +69,7 @@ def run(args: argparse.Namespace) -> int:
         fullstate=args.fullstate or base.fullstate,
         deterministic=args.deterministic or base.deterministic,
     )
-    try:
-        policies = [teachers.make(name) for name in offense_names + defense_names]
-    except ValueError as error:
-        print(f"touchline hfo: {error}", file=sys.stderr)
-        return 2
+    policies = [resolve_policy(name) for name in offense_names + defense_names]
     started = time.perf_counter()
     with tqdm(total=config.trials, unit="trial", disable=args.json or None, file=sys.stderr) as bar:
         records = run_trials(config, policies, params=params, on_trial=lambda record: bar.update(1))

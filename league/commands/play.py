@@ -1,6 +1,6 @@
 """``touchline play``: connect a policy to a running server as a network agent (an HFO seat or an
-arena seat; the arena teachers ``grid-teacher``, ``room-teacher`` and ``room-teacher-memoryless``
-play on an ``agents.client.ArenaMirror`` of the served arena)."""
+arena seat; the arena teachers (``teachers.ARENA_TEACHERS``) play on an ``agents.client.ArenaMirror``
+of the served arena)."""
 
 from __future__ import annotations
 
@@ -11,9 +11,8 @@ import signal
 import sys
 from pathlib import Path
 
-from agents.client import ARENA_TEACHERS, ArenaMirror, Client, JoinError, MirrorDiverged, arena_teacher
-from league.policies import resolve_policy
-from sim.params import ConfigError
+from agents.client import ArenaMirror, Client, JoinError, MirrorDiverged
+from agents.policies import SPEC_HELP, resolve_policy, seat_kind
 from sim.server import DEFAULT_ENDPOINT
 
 
@@ -21,8 +20,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--policy",
         required=True,
-        help="built-in name (teacher, goalie, ...; arenas: "
-        f"{', '.join(ARENA_TEACHERS)}), module:Class, or a checkpoint file (.pt)",
+        help=f"the policy: {SPEC_HELP}",
     )
     parser.add_argument(
         "--connect",
@@ -56,11 +54,8 @@ def _interrupt(signum, frame):
 
 
 def run(args: argparse.Namespace) -> int:
-    try:
-        policy = None if args.policy in ARENA_TEACHERS else resolve_policy(args.policy)
-    except (ConfigError, ValueError) as error:
-        print(f"touchline play: {error}", file=sys.stderr)
-        return 2
+    kind = seat_kind(args.policy)
+    policy = None if kind == "arena" else resolve_policy(args.policy)  # a broken checkpoint fails before joining
     token_path = Path(args.token_file) if args.token_file else None
     token = token_path.read_text().strip() if token_path and token_path.exists() else None
     team = {"base_left": "offense", "base_right": "defense"}.get(args.team, args.team)
@@ -96,11 +91,14 @@ def run(args: argparse.Namespace) -> int:
                 f"{seat.arena['task']} {seat.arena['kwargs'] or ''}, {layout} uint8 frames",
                 flush=True,
             )
+            if kind == "hfo":
+                print(f"touchline play: {args.policy} plays HFO seats; this server plays an arena", file=sys.stderr)
+                return 2
             if policy is None:
                 mirror = ArenaMirror(seat.arena)
-                policy = arena_teacher(args.policy, mirror.env)
+                policy = resolve_policy(args.policy, arena=mirror.env)
         else:
-            if policy is None:
+            if kind == "arena":
                 print(f"touchline play: {args.policy} plays arena seats; this server plays HFO", file=sys.stderr)
                 return 2
             print(

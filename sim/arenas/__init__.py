@@ -1,7 +1,8 @@
 """Navigation side arenas: the numbered grid and the first-person rooms (see docs/NAVIGATION.md).
 
-Importing this package registers the Gymnasium ids below; ``gymnasium.make("sim.arenas:touchline/
-Grid-v0")`` imports it on demand.
+``ENV_IDS`` names the Gymnasium ids below; ``import teachers`` registers them (``teachers.envs``, the one
+place that registers Touchline's ids), and ``gymnasium.make("teachers:touchline/Grid-v0")`` imports it
+on demand.
 
 - ``touchline/Grid-v0``: N x N grid, ``size`` keyword (default 5); ``Grid5-v0``, ``Grid15-v0``,
   ``Grid30-v0`` fix the size
@@ -13,14 +14,13 @@ Grid-v0")`` imports it on demand.
 
 from __future__ import annotations
 
-import gymnasium as gym
-
 from sim.arenas.envs import GridEnv, RoomEnv
 from sim.arenas.grid import GridAction, GridWorld
 from sim.arenas.tasks import TASKS, RoomAction, RoomArena
 
 __all__ = ["GridEnv", "RoomEnv", "GridWorld", "GridAction", "RoomArena", "RoomAction", "TASKS", "ENV_IDS"]
 
+#: id -> (the class in sim.arenas.envs, its keyword arguments)
 ENV_IDS: dict[str, tuple[str, dict]] = {
     "touchline/Grid-v0": ("GridEnv", {}),
     "touchline/Grid5-v0": ("GridEnv", {"size": 5}),
@@ -31,7 +31,3 @@ ENV_IDS: dict[str, tuple[str, dict]] = {
     "touchline/RoomObject-v0": ("RoomEnv", {"task": "object"}),
     "touchline/RoomDisks-v0": ("RoomEnv", {"task": "disks"}),
 }
-
-for _id, (_class, _kwargs) in ENV_IDS.items():
-    if _id not in gym.registry:
-        gym.register(id=_id, entry_point=f"sim.arenas.envs:{_class}", kwargs=_kwargs)
