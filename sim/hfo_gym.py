@@ -19,7 +19,10 @@ Terminated on GOAL, CAPTURED_BY_DEFENSE, OUT_OF_BOUNDS; truncated on OUT_OF_TIME
 
 ## Arguments
 ``others``: one policy per other seat (other offense players first, then the defense; the first
-defender is the goalie); any ``HFOConfig`` field; ``reward``.
+defender is the goalie); any ``HFOConfig`` field; ``reward``. The other seats play under the trial
+rule of ``sim.trial`` (the env's ``TrialLoop``): each is reset with the trial's seed plus its seat
+index, acts on its float64 observation, and a policy that raises plays NOOP, counted as an invalid
+action, as in ``sim.hfo.run_trials``.
 
 ## Version history
 - v0: first release.
@@ -30,7 +33,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import gymnasium as gym
-import numpy as np
 
 from sim.hfo_v0 import HFOParallelEnv
 from sim.policy import Policy
@@ -61,19 +63,19 @@ class HFOSingleAgentEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         observations, infos = self.parallel.reset(seed=seed, options=options)
-        seed_base = infos[self.me]["trial_seed"]
+        loop = self.parallel.loop
         for index, policy in enumerate(self.others.values(), start=1):
-            policy.reset(self.parallel.game.specs[index], seed=seed_base + index)
-        self._observations = observations
+            loop.reset_policy(policy, index)
         return observations[self.me], infos[self.me]
 
     def step(self, action):
+        loop = self.parallel.loop
         actions = {
-            agent: policy.act(self._observations[agent].astype(np.float64)) for agent, policy in self.others.items()
+            agent: loop.act(policy, loop.observations[index])
+            for index, (agent, policy) in enumerate(self.others.items(), start=1)
         }
         actions[self.me] = action
         observations, rewards, terminations, truncations, infos = self.parallel.step(actions)
-        self._observations = observations
         return (
             observations[self.me],
             rewards.get(self.me, 0.0),

@@ -38,7 +38,9 @@ OUT_OF_TIME; ``infos[agent]["status"]`` names the outcome. ``reset`` starts the 
 
 ## Seeding
 ``reset(seed=s)`` plays trial 0 of seed ``s``; each later ``reset()`` the next trial of that seed,
-exactly as ``sim.hfo.run_trials`` does, so the env and the fast loop give the same trials.
+placed by the same ``sim.trial.TrialLoop`` that ``sim.hfo.run_trials`` uses, so the env and the fast
+loop give the same trials (``infos[agent]["trial_seed"]`` is the seed to reset a policy of seat
+``k`` with, plus ``k``, as the loop does).
 
 ## Version history
 - v0: first release.
@@ -54,8 +56,10 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from sim.actions import NUM_ACTION_TYPES
-from sim.hfo import HFOConfig, HFOGame, Outcome, trial_seed
+from sim.geometry import PITCH
+from sim.hfo import HFOConfig, HFOGame, Outcome
 from sim.params import ServerParams
+from sim.trial import TrialLoop
 
 REWARDS = ("none", "goal", "shaped")
 
@@ -78,7 +82,8 @@ class HFOParallelEnv(ParallelEnv):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.config = HFOConfig(offense=offense_agents, defense=defense_agents, **config)
-        self.game = HFOGame(self.config, params)
+        self.loop = TrialLoop(HFOGame(self.config, params))
+        self.game = self.loop.game
         self.reward_name = reward
         self.render_mode = render_mode
         self.possible_agents = [f"{spec.team}_{spec.unum}" for spec in self.game.specs]
@@ -106,9 +111,8 @@ class HFOParallelEnv(ParallelEnv):
     def reset(self, seed: int | None = None, options: dict | None = None):
         if seed is not None:
             self._seed, self._trial = int(seed), 0
-        self.current_seed = trial_seed(self._seed, self._trial)
+        self.current_seed, observations = self.loop.begin(self._trial, run_seed=self._seed)
         self._trial += 1
-        observations = self.game.reset(self.current_seed)
         self.agents = list(self.possible_agents)
         self._touched = [False] * self.config.num_players
         self._shaping_state = self._distances()
@@ -129,7 +133,7 @@ class HFOParallelEnv(ParallelEnv):
                 commands.append((kind, *(parameters.tolist() + [0.0, 0.0])[:2]))
             else:
                 commands.append(action)
-        result = self.game.step(commands)
+        result = self.loop.step(commands)
         status = result.status
         rewards = self._rewards(status)
         done = status != Outcome.IN_GAME
@@ -166,7 +170,7 @@ class HFOParallelEnv(ParallelEnv):
         world = self.game.world
         ball = world.position[0]
         to_ball = np.hypot(*(world.position[1:] - ball).T)
-        to_goal = math.hypot(52.5 - ball[0], ball[1])
+        to_goal = math.hypot(PITCH.half_length - ball[0], ball[1])
         return to_ball, to_goal
 
     def _rewards(self, status: Outcome) -> dict:

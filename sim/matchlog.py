@@ -27,6 +27,8 @@ Re-simulation needs only the header and ``actions``: ``HFOGame.reset(seed)`` and
 ``step_commands(actions[t])`` reproduce the trial, and ``state_digest`` (a SHA-256 over the float64
 state after every cycle, taken once at the trial's end over the rows kept in a preallocated array)
 proves it bit for bit. The float32 arrays are for re-rendering.
+``Recorder`` makes a trial's log as an observer of the trial loop (``sim.trial.TrialLoop``), the
+same whether the trial is played in-process (``play_trials``) or served (``league.remote``).
 Schema changes bump ``SCHEMA_VERSION``; readers refuse versions they do not know.
 """
 
@@ -44,10 +46,10 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.actions import sanitize
-from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord, _safe_act
+from sim.hfo import HFOConfig, HFOGame, Outcome, StepResult, TrialRecord
 from sim.params import ConfigError, ServerParams
 from sim.policy import Policy
+from sim.trial import Observer, TrialLoop
 
 FORMAT = "touchline-matchlog"
 SCHEMA_VERSION = 2
@@ -75,15 +77,25 @@ class TrialLog:
     late: list[int] = field(default_factory=list)  #: per seat: cycles a remote seat missed its deadline
 
 
-class _Recorder:
-    """Keeps the float64 state after every cycle in one preallocated array (a row a cycle, no
+class Recorder(Observer):
+    """The match-log observer of a ``sim.trial.TrialLoop``: a ``TrialLog`` per trial in ``logs``.
+
+    It keeps the float64 state after every cycle in one preallocated array (a row a cycle, no
     allocation on the hot path) and digests the rows once, when the trial ends: the same bytes in
     the same order as a per-cycle digest, at a fraction of the cost. One recorder serves all the
-    trials of a game (``start`` begins the next one); ``play_trials`` writes commands straight into
-    their row."""
+    trials of a loop. ``states=False`` keeps the events and per-seat invalid counts only (no digest,
+    no arrays: logging off, for measuring what logging costs); ``keep_arrays=False`` keeps the
+    digest but not the arrays."""
 
-    def __init__(self, game: HFOGame, keep_arrays: bool):
-        self.keep = keep_arrays
+    def __init__(self, *, keep_arrays: bool = True, states: bool = True):
+        self.keep, self.track = keep_arrays, states
+        self.logs: list[TrialLog] = []
+        self.events: list[tuple[int, str]] = []
+        self.game: HFOGame | None = None
+        self.rows = 0
+
+    def _allocate(self, game: HFOGame) -> None:
+        self.game = game
         world = game.world
         self.seats = len(world.body_angle)
         # views of the world's state arrays (updated in place every cycle, never replaced)
@@ -93,24 +105,39 @@ class _Recorder:
         rows = max(game.config.frames_per_trial, game.config.untouched_time, 1) + 2
         self.states = np.empty((rows, width))
         self.commands = np.empty((rows, self.seats, 3))
-        self.rows = 0
 
-    def start(self) -> None:
-        """Begin a trial: the first row is the placement."""
-        self.rows = 0
-        self.add()
+    def begin(self, loop: TrialLoop) -> None:
+        self.events = []
+        if self.track:
+            if loop.game is not self.game:
+                self._allocate(loop.game)
+            # the first row is the placement
+            np.concatenate(self.parts, out=self.states[0])
+            self.rows = 1
 
-    def grow(self) -> None:
-        self.states = np.concatenate((self.states, np.empty_like(self.states)))
-        self.commands = np.concatenate((self.commands, np.empty_like(self.commands)))
+    def cycle(self, loop: TrialLoop, result: StepResult) -> None:
+        cycle = loop.game.cycle
+        if self.track:
+            # the hot path: the row after cycle c is states[c]; its commands are commands[c - 1]
+            if cycle == len(self.states):
+                self.states = np.concatenate((self.states, np.empty_like(self.states)))
+                self.commands = np.concatenate((self.commands, np.empty_like(self.commands)))
+            np.concatenate(self.parts, out=self.states[cycle])
+            self.commands[cycle - 1] = loop.game.last_commands
+            self.rows = cycle + 1
+        for text in result.events:
+            self.events.append((cycle, text))
 
-    def add(self) -> None:
-        """Append the state now (``play_trials`` inlines this: row ``c`` after cycle ``c``)."""
-        if self.rows == len(self.states):
-            self.grow()
-        # one float64 row per cycle: positions, velocities, body angles, stamina
-        np.concatenate(self.parts, out=self.states[self.rows])
-        self.rows += 1
+    def end(self, loop: TrialLoop, record: TrialRecord) -> None:
+        self.logs.append(
+            TrialLog(
+                record=record,
+                invalid_actions=list(loop.game.invalid_actions),
+                events=self.events,
+                state_digest=self.digest() if self.track else "",
+                arrays=self.arrays() if self.track else {},
+            )
+        )
 
     def digest(self) -> str:
         return hashlib.sha256(self.states[: self.rows]).hexdigest()
@@ -135,11 +162,6 @@ def state_arrays(states: np.ndarray, seats: int, actions: np.ndarray) -> dict[st
     }
 
 
-def state_digest(states: np.ndarray) -> str:
-    """The SHA-256 of float64 state rows, as ``state_digest`` in the header."""
-    return hashlib.sha256(np.ascontiguousarray(states, dtype=np.float64)).hexdigest()
-
-
 def play_trials(
     config: HFOConfig,
     policies: Sequence[Policy],
@@ -149,77 +171,33 @@ def play_trials(
     keep_arrays: bool = True,
     record: bool = True,
 ) -> list[TrialLog]:
-    """Play the given trial indices of ``config`` as ``sim.hfo.run_trials(first_trial=k, trials=1)``
-    does (same seeds, same policy resets), keeping what a match log needs.
+    """Play the given trial indices of ``config`` under the trial rule of ``sim.trial`` (the same
+    trials as ``sim.hfo.run_trials(first_trial=k, trials=1)``), keeping what a match log needs.
 
     One ``HFOGame`` serves all the trials: its reset places every trial in a fresh pymunk space
     (``World.set_state``), so no contact state or spatial-index order survives from one trial into
     the next; a trial depends on its seed alone, not on the batch it ran in (the re-simulation
-    test, which replays every trial on a new game, checks it bit for bit). ``record=False`` keeps nothing (no
-    digest, no arrays): the same trials with logging off, for measuring what logging costs."""
-    from sim.hfo import trial_seed
-
-    if len(policies) != config.num_players:
-        raise ValueError(f"{config.offense}v{config.defense} needs {config.num_players} policies, got {len(policies)}")
-    seats = config.num_players
-    game = HFOGame(config, params)
-    recorder = _Recorder(game, keep_arrays) if record else None
-    logs = []
+    test, which replays every trial on a new game, checks it bit for bit). ``record=False`` keeps
+    no digest and no arrays: the same trials with logging off, for measuring what logging costs."""
+    recorder = Recorder(keep_arrays=keep_arrays, states=record)
+    loop = TrialLoop(HFOGame(config, params), [recorder])
+    loop.check_policies(policies)
     for trial in trials:
-        seed = trial_seed(config.seed, trial)
-        observations = game.reset(seed)
-        for index, (policy, spec) in enumerate(zip(policies, game.specs, strict=True)):
-            policy.reset(spec, seed=seed + index)
-        if recorder is not None:
-            recorder.start()
-        events: list[tuple[int, str]] = []
-        status = Outcome.IN_GAME
-        while status == Outcome.IN_GAME:
-            # the hot path: the row after cycle c is states[c]; its commands go to commands[c - 1]
-            if recorder is None:
-                commands = np.empty((seats, 3))
-            else:
-                if game.cycle + 1 == len(recorder.states):
-                    recorder.grow()
-                commands = recorder.commands[game.cycle]
-            for index, (policy, observation) in enumerate(zip(policies, observations, strict=True)):
-                clean, reason = sanitize(_safe_act(policy, observation))
-                game.last_invalid[index] = reason
-                if reason is not None:
-                    game.invalid_actions[index] += 1
-                commands[index] = clean
-            result = game.step_commands(commands)
-            observations, status = result.observations, result.status
-            if recorder is not None:
-                np.concatenate(recorder.parts, out=recorder.states[game.cycle])
-            for text in result.events:
-                events.append((game.cycle, text))
-        if recorder is not None:
-            recorder.rows = game.cycle + 1
-        logs.append(
-            TrialLog(
-                record=game.record(trial, seed),
-                invalid_actions=list(game.invalid_actions),
-                events=events,
-                state_digest=recorder.digest() if recorder else "",
-                arrays=recorder.arrays() if recorder else {},
-            )
-        )
-    return logs
+        loop.play(trial, policies)
+    return recorder.logs
 
 
 def resimulate(config: HFOConfig, params: ServerParams, seed: int, actions: np.ndarray) -> tuple[TrialRecord, str]:
     """Replay stored commands from a trial's seed; returns the record and the state digest."""
-    game = HFOGame(config, params)
-    game.reset(seed)
-    recorder = _Recorder(game, keep_arrays=False)
-    recorder.start()
+    recorder = Recorder(keep_arrays=False)
+    loop = TrialLoop(HFOGame(config, params), [recorder])
+    loop.start(-1, seed)
     for commands in actions:
-        if game.status != Outcome.IN_GAME:
+        if loop.game.status != Outcome.IN_GAME:
             break
-        game.step_commands(np.asarray(commands, dtype=np.float64))
-        recorder.add()
-    return game.record(-1, seed), recorder.digest()
+        loop.step_commands(np.asarray(commands, dtype=np.float64))
+    loop.finish()
+    return recorder.logs[-1].record, recorder.logs[-1].state_digest
 
 
 # -- files ------------------------------------------------------------------------------------------
@@ -362,11 +340,11 @@ __all__ = [
     "READABLE_VERSIONS",
     "SCHEMA_VERSION",
     "MatchLog",
+    "Recorder",
     "StoredTrial",
     "TrialLog",
     "play_trials",
     "resimulate",
     "state_arrays",
-    "state_digest",
     "write",
 ]

@@ -1,13 +1,14 @@
 """Batched lockstep rollouts: many HFO trials at once, one network call per cycle for all of them.
 
 ``play`` runs trials ``first_trial .. first_trial + trials - 1`` of a config on ``slots`` fields
-side by side. A policy that decides in batches (``batched = True``, the learned policies) is called
-once per cycle with ``act_batch`` over every slot (a slot whose trial ended gets the next trial, with
-its ``starts`` flag set); any other policy is copied per slot and called with ``act`` as
-``sim.hfo.run_trials`` does. Trial ``i`` uses ``trial_seed(config.seed, i)`` and the seats are reset
-with ``seed + seat``, so a trial's record depends only on the config, its index and the policies (the
-same as ``run_trials``'s, and as ``run_trials(config, ..., trials=1, first_trial=i)``) whatever the
-slot count; tests/test_agents_evaluate.py checks it.
+side by side, each slot a ``sim.trial.TrialLoop``, so every trial follows the one trial rule (its
+seed, the seats' resets, a raising policy playing NOOP counted as invalid). A policy that decides in
+batches (``batched = True``, the learned policies) is called once per cycle with ``act_batch`` over
+every slot (a slot whose trial ended gets the next trial, with its ``starts`` flag set); any other
+policy is copied per slot and called with ``act`` as ``sim.hfo.run_trials`` does. A trial's record
+depends only on the config, its index and the policies (the same as ``run_trials``'s, and as
+``run_trials(config, ..., trials=1, first_trial=i)``) whatever the slot count;
+tests/test_sim_trial.py checks it.
 
 Recording (demonstrations, DAgger): ``record_seat`` stores that seat's observations and actions per
 trial. With a ``labeler`` (a teacher) the stored action is the labeler's on every state, and the
@@ -23,10 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim.actions import sanitize
-from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord, trial_seed
+from sim.actions import NOOP
+from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord
 from sim.params import ServerParams
 from sim.policy import Policy
+from sim.trial import TrialLoop
 
 
 @dataclass
@@ -79,7 +81,7 @@ def play(
         raise ValueError("a labeler needs a record_seat")
     total = config.trials if trials is None else trials
     slots = max(1, min(slots, total)) if total else 0
-    games = [HFOGame(config, params) for _ in range(slots)]
+    loops = [TrialLoop(HFOGame(config, params)) for _ in range(slots)]
     specs = config.seat_specs()
     batched = [_is_batched(policy) for policy in policies]
     for policy, spec, is_batched in zip(policies, specs, batched, strict=True):
@@ -94,8 +96,6 @@ def play(
     result = RolloutResult(records=[])
     next_trial, last_trial = first_trial, first_trial + total
     current: list[int | None] = [None] * slots
-    seeds = [0] * slots
-    observations: list[list[np.ndarray] | None] = [None] * slots
     starts = np.zeros(slots, dtype=bool)
     mixers: list[np.random.Generator | None] = [None] * slots
     buffers: list[tuple[list, list] | None] = [None] * slots
@@ -106,15 +106,15 @@ def play(
         if next_trial >= last_trial or (max_samples is not None and recorded_steps >= max_samples):
             current[slot] = None
             return False
-        trial, seed = next_trial, trial_seed(config.seed, next_trial)
+        loop = loops[slot]
+        current[slot] = next_trial
+        seed, _ = loop.begin(next_trial)
         next_trial += 1
-        current[slot], seeds[slot] = trial, seed
-        observations[slot] = games[slot].reset(seed)
-        for index, spec in enumerate(specs):
-            if local[slot][index] is not None:
-                local[slot][index].reset(spec, seed=seed + index)
+        for index, policy in enumerate(local[slot]):
+            if policy is not None:
+                loop.reset_policy(policy, index)
         if labeler is not None:
-            labelers[slot].reset(specs[record_seat], seed=seed + record_seat)
+            loop.reset_policy(labelers[slot], record_seat)
             mixers[slot] = np.random.default_rng([seed, 0xDA66E])
         if record_seat is not None:
             buffers[slot] = ([], [])
@@ -126,44 +126,47 @@ def play(
     size = {index: spec.observation_size for index, spec in enumerate(specs)}
     while any(trial is not None for trial in current):
         active = [slot for slot in range(slots) if current[slot] is not None]
-        chosen = np.zeros((slots, config.num_players, 3))
+        chosen: list[list] = [[None] * config.num_players for _ in range(slots)]
         for index, policy in enumerate(policies):
             if batched[index]:
                 # every slot gets a row (a finished slot a zero row) so rows keep their hidden state
                 batch = np.zeros((slots, size[index]), dtype=np.float32)
                 for slot in active:
-                    batch[slot] = observations[slot][index]
-                chosen[:, index] = policy.act_batch(batch, starts)
+                    batch[slot] = loops[slot].observations[index]
+                rows = np.asarray(policy.act_batch(batch, starts), dtype=np.float64)
+                for slot in active:
+                    chosen[slot][index] = rows[slot]
             else:
                 for slot in active:
-                    chosen[slot, index] = _safe_act(local[slot][index], observations[slot][index])
+                    loop = loops[slot]
+                    chosen[slot][index] = loop.act(local[slot][index], loop.observations[index])
         starts[:] = False
         for slot in active:
-            actions = chosen[slot]
+            loop, actions = loops[slot], chosen[slot]
             if labeler is not None:
-                observation = observations[slot][record_seat]
-                label = np.asarray(_safe_act(labelers[slot], observation), dtype=np.float64)
+                observation = loop.observations[record_seat]
+                label = loop.act(labelers[slot], observation)
                 if beta >= 1.0 or mixers[slot].random() < beta:
-                    actions = actions.copy()
                     actions[record_seat] = label
                 buffers[slot][0].append(observation)
-                buffers[slot][1].append(label)
+                # the label as the labeler gave it (a raising labeler's: NOOP, as played)
+                buffers[slot][1].append(np.asarray(NOOP if isinstance(label, Exception) else label, np.float64))
                 recorded_steps += 1
             elif record_seat is not None:
-                buffers[slot][0].append(observations[slot][record_seat])
-                buffers[slot][1].append(np.asarray(sanitize(actions[record_seat])[0], dtype=np.float64))
+                buffers[slot][0].append(loop.observations[record_seat])
+            step = loop.step(actions)
+            if record_seat is not None and labeler is None:
+                buffers[slot][1].append(loop.game.last_commands[record_seat].copy())  # the command executed
                 recorded_steps += 1
-            step = games[slot].step(list(actions))
-            observations[slot] = step.observations
             if step.status != Outcome.IN_GAME:
-                record = games[slot].record(current[slot], seeds[slot])
+                record = loop.finish()
                 result.records.append(record)
                 if record_seat is not None:
                     obs, acts = buffers[slot]
                     result.recorded.append(
                         RecordedTrial(
                             current[slot],
-                            seeds[slot],
+                            loop.seed,
                             np.asarray(obs, np.float32),
                             np.asarray(acts, np.float64),
                             int(step.status),
@@ -174,15 +177,6 @@ def play(
                 start(slot)
     result.sort()
     return result
-
-
-def _safe_act(policy: Policy, observation: np.ndarray):
-    """A policy that raises plays a NOOP this cycle (HFOGame counts it as invalid)."""
-    try:
-        action = policy.act(observation)
-        return tuple(action)
-    except Exception:  # a broken policy must not stop the run
-        return (5, 0.0, 0.0)
 
 
 def collect(

@@ -1,21 +1,22 @@
-"""HFO trials behind the match server: ``HFOSession`` plays an ``HFOGame`` exactly as
-``sim.hfo.run_trials`` does (trial ``i`` seeded ``trial_seed(config.seed, i)``, every policy reset
-with ``seed = trial_seed + seat_index``), and speaks HFO's observations and actions on the wire."""
+"""HFO trials behind the match server: ``HFOSession`` hands every trial to a ``sim.trial.TrialLoop``,
+so a served trial follows the trial rule that ``sim.hfo.run_trials`` follows (trial ``i`` seeded
+``trial_seed(config.seed, i)``, every policy reset with ``seed = trial_seed + seat_index``, a raising
+local policy playing NOOP), and speaks HFO's observations and actions on the wire."""
 
 from __future__ import annotations
 
 import base64
 import json
 import math
+from collections.abc import Sequence
 
-import numpy as np
-
-from sim.actions import NOOP, Action, ActionType, sanitize
-from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord, _safe_act, _Trajectory, trial_seed
+from sim.actions import NOOP, Action, ActionType
+from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord
 from sim.params import ServerParams
 from sim.policy import Policy
 from sim.server.protocol import BadMessage
 from sim.server.session import SeatInfo, Session
+from sim.trial import Observer, Trajectory, TrialLoop, cycle_record
 
 OBSERVATION_ENCODINGS = ("json", "f64-base64")
 ACTION_NAMES = {kind.name: int(kind) for kind in ActionType}
@@ -57,13 +58,22 @@ class HFOSession(Session):
     idle_action = NOOP
     idle_name = "NOOP"
 
-    def __init__(self, config: HFOConfig, params: ServerParams | None = None, *, record_trajectories: bool = False):
+    def __init__(
+        self,
+        config: HFOConfig,
+        params: ServerParams | None = None,
+        *,
+        record_trajectories: bool = False,
+        observers: Sequence[Observer] = (),
+    ):
+        """``record_trajectories`` keeps every frame in the records; ``observers`` (``sim.trial``)
+        see every trial served, as they would an in-process run's."""
         self.config = config
-        self.game = HFOGame(config, params)
+        self.loop = TrialLoop(HFOGame(config, params), [*([Trajectory()] if record_trajectories else []), *observers])
+        self.game = self.loop.game
         self.seats = [SeatInfo(spec.team, spec.unum, spec.goalie) for spec in self.game.specs]
         self.trials = config.trials
         self.record_trajectories = record_trajectories
-        self._trajectory: _Trajectory | None = None
 
     def encoding(self, requested) -> tuple[str, bool]:
         encoding = "json" if requested is None else requested
@@ -87,24 +97,21 @@ class HFOSession(Session):
         }
 
     def begin(self, trial: int) -> tuple[int, list]:
-        seed = trial_seed(self.config.seed, trial)
-        observations = self.game.reset(seed)
-        self._trajectory = _Trajectory(self.game) if self.record_trajectories else None
-        return seed, observations
+        return self.loop.begin(trial)
 
     def reset_policy(self, policy: Policy, index: int, seed: int) -> None:
-        policy.reset(self.game.specs[index], seed=seed + index)
+        if seed != self.loop.seed:
+            raise ValueError(f"seed {seed} is not the seed of the trial begun ({self.loop.seed})")
+        self.loop.reset_policy(policy, index)
 
     def act(self, policy: Policy, observation) -> object:
-        return _safe_act(policy, observation)
+        return self.loop.act(policy, observation)
 
     def parse_action(self, value) -> Action:
         return Action(*parse_action(value))  # an Action takes sanitize's fast path
 
     def step(self, actions: list) -> tuple[list, str, object]:
-        result = self.game.step(actions)
-        if self._trajectory is not None:
-            self._trajectory.add(self.game, actions)
+        result = self.loop.step(actions)
         return result.observations, result.status.name, result.events
 
     def publish(self, seat, head: str, seed: int, observation) -> None:
@@ -115,21 +122,13 @@ class HFOSession(Session):
             seat.publisher_obs.put(f'{head}{seed + seat.index},"obs":{json.dumps(observation.tolist())}}}')
 
     def record(self, trial: int, seed: int) -> TrialRecord:
-        record = self.game.record(trial, seed)
-        if self._trajectory is not None:
-            record.trajectory = self._trajectory.arrays()
-        return record
+        if (trial, seed) != (self.loop.trial, self.loop.seed):
+            raise ValueError(f"trial {trial} (seed {seed}) is not the trial begun ({self.loop.trial})")
+        return self.loop.finish()
 
     def cycle_record(self, trial, cycle, status, events, actions, late) -> dict:
-        return {
-            "trial": trial,
-            "cycle": cycle,
-            "status": status,
-            "events": events,
-            "late": late,
-            "actions": np.array([sanitize(a)[0] for a in actions], dtype=np.float64),
-            **self.game.snapshot(),
-        }
+        # the commands the game executed: the actions played, sanitized
+        return cycle_record(self.game, trial, status, events, late)
 
 
 __all__ = ["ACTION_NAMES", "OBSERVATION_ENCODINGS", "HFOSession", "Outcome", "parse_action"]
