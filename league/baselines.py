@@ -1,44 +1,41 @@
-"""Regenerate docs/results/hfo_baselines.md: each hand-coded offense policy against the goalie.
+"""docs/results/hfo_baselines.md: each hand-coded offense policy against the goalie.
 
-Run: ``python -m league.baselines [--trials 1000] [--seed 1]``.
+Run: ``touchline reproduce baselines [--trials 1000] [--seed 1]``.
 """
 
 from __future__ import annotations
 
-import argparse
 import time
 from pathlib import Path
 
-import teachers
+from agents.policies import resolve_policy
 from league.stats import outcome_summary
 from sim.hfo import OUTCOMES, HFOConfig, run_trials
+from sim.params import ConfigError
 
 OFFENSE = ("teacher", "offense", "random")
+#: the thesis's teacher against HFO's agent2d goalie (its Table 8.1), in %
 THESIS_TEACHER = {"GOAL": 44.37, "CAPTURED_BY_DEFENSE": 51.43, "OUT_OF_BOUNDS": 4.19, "OUT_OF_TIME": 0.0}
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--trials", type=int, default=1000)
-    parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--out", default="docs/results/hfo_baselines.md")
-    args = parser.parse_args(argv)
+def write_baselines(trials: int = 1000, seed: int = 1, out="docs/results/hfo_baselines.md", *, log=print) -> Path:
+    """Play ``trials`` 1v1 trials of each of ``OFFENSE`` against the goalie and write the page."""
+    if trials < 1:
+        raise ConfigError(f"--trials must be >= 1, got {trials}")
     rows = []
     for name in OFFENSE:
         started = time.perf_counter()
-        records = run_trials(
-            HFOConfig(trials=args.trials, seed=args.seed), [teachers.make(name), teachers.make("goalie")]
-        )
+        records = run_trials(HFOConfig(trials=trials, seed=seed), [resolve_policy(name), resolve_policy("goalie")])
         seconds = time.perf_counter() - started
         rows.append((name, outcome_summary(records), seconds))
-        print(f"{name}: done in {seconds:.1f} s")
+        log(f"{name}: done in {seconds:.1f} s")
     lines = [
         "# HFO baselines: hand-coded offense against the goalie",
         "",
-        f"1v1 (one offense player against the goalie), {args.trials} trials per row, seed {args.seed}, "
+        f"1v1 (one offense player against the goalie), {trials} trials per row, seed {seed}, "
         "noise on, HFO defaults (untouched 100, 1000 frames per trial). Rates with 95% Wilson intervals.",
         "",
-        f"Regenerate: `.venv/bin/python -m league.baselines --trials {args.trials} --seed {args.seed}`",
+        f"Regenerate: `touchline reproduce baselines --trials {trials} --seed {seed}`",
         "",
         "| offense | " + " | ".join(o.name for o in OUTCOMES) + " | mean cycles | seconds |",
         "|---|" + "---|" * (len(OUTCOMES) + 2),
@@ -66,11 +63,11 @@ def main(argv: list[str] | None = None) -> int:
         "as the thesis saw 44% against HFO's goalie; `tests/test_teachers.py` checks that on other seeds.",
         "",
     ]
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text("\n".join(lines))
-    print(f"wrote {args.out}")
-    return 0
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(lines))
+    log(f"wrote {out}")
+    return out
 
 
-if __name__ == "__main__":
-    raise SystemExit(main())
+__all__ = ["OFFENSE", "THESIS_TEACHER", "write_baselines"]

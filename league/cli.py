@@ -18,7 +18,7 @@ COMMANDS = {
     "record": ("league.commands.record", "record demonstrations of a policy"),
     "train": ("league.commands.train", "train a learned policy from a TOML config"),
     "evaluate": ("league.commands.evaluate", "evaluate and compare policies over seeded trials"),
-    "reproduce": ("league.commands.reproduce", "regenerate the thesis's HFO imitation experiment"),
+    "reproduce": ("league.commands.reproduce", "regenerate a results page: hfo, navigation or baselines"),
     "tournament": ("league.commands.tournament", "run (or resume) an HFO tournament from a TOML file"),
     "report": ("league.commands.report", "print and write the report of a tournament"),
     "replay": ("league.commands.replay", "open a stored trial in Rerun or save it as .rrd"),

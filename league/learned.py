@@ -1,6 +1,6 @@
 """Learned participants: ``learned = "mlp" | "lstm" | "dagger"`` in a tournament file.
 
-The agents are the ones ``agents.hfo.reproduce.default_agents`` provides: the shuffled MLP, the
+The agents are the ones ``agents.hfo.zoo.default_agents`` provides: the shuffled MLP, the
 episodic LSTM and the shuffled MLP after three DAgger iterations, trained from fresh teacher
 demonstrations on first use and cached in a directory; later runs read them back (agents.hfo
 decides when a cached file is still valid). Nothing here trains: this module only asks for them.
@@ -22,7 +22,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from agents.hfo.reproduce import DEFAULT_AGENTS
+from agents.hfo.zoo import DEFAULT_AGENTS
 from sim.params import ConfigError
 
 AGENTS = tuple(DEFAULT_AGENTS)  #: the names a ``learned = NAME`` participant may use
@@ -61,7 +61,7 @@ def resolve(
     if not names:
         return {}
     settings = settings or LearnedSettings()
-    from agents.hfo.reproduce import default_agents
+    from agents.hfo.zoo import default_agents
 
     paths = default_agents(settings.cache, samples=settings.samples, seed=settings.seed, log=log)
     return {name: Path(paths[name]) for name in names}
@@ -72,12 +72,12 @@ def learned_policy(name: str, checkpoint: str | Path | None = None, *, settings:
     workers are), otherwise resolved (and trained on first use) in ``settings.cache``."""
     import torch
 
-    from agents.hfo.policy import load_policy
+    from agents.policies import resolve_policy
 
     check_name(name)
     torch.set_num_threads(1)  # one worker process per core: more threads only contend
     path = Path(checkpoint) if checkpoint is not None else resolve([name], settings, log=_quiet)[name]
-    return load_policy(path, name=name)
+    return resolve_policy(str(path), name=name)
 
 
 __all__ = ["AGENTS", "LearnedSettings", "learned_policy", "resolve"]

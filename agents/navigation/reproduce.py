@@ -1,16 +1,15 @@
-"""Regenerate docs/results/navigation.md: the thesis's navigation experiments on Touchline's arenas.
-
-    python -m agents.navigation.reproduce [--out docs/results/navigation.md] [--help]
+"""The thesis's navigation experiments on Touchline's arenas: the pipeline.
 
 Runs, in order: direct imitation with the thesis CNN on the four room tasks (and the teachers on
 the same rounds), active imitation on follow the line, DQN on the rooms, and DQN on the 5/15/30
 grids with fixed and adaptive target updates and with and without reward shaping. The defaults are
-sized for about 15 minutes on one CPU core; every number on the page comes from this run.
+sized for about 15 minutes on one CPU core. ``run`` keeps every number in
+``docs/results/navigation/results.json``, from which ``agents.navigation.page`` writes
+docs/results/navigation.md and its plots; ``touchline reproduce navigation`` does both.
 """
 
 from __future__ import annotations
 
-import argparse
 import copy
 import dataclasses
 import json
@@ -38,14 +37,13 @@ from sim.arenas.tasks import RoomArena
 from teachers.navigation import RoomTeacher
 
 ROOM_TASKS = ("flag", "object", "line", "disks")
-TASK_TITLES = {"flag": "reach the flag", "object": "reach object", "line": "follow the line", "disks": "eat all disks"}
-THESIS_IMITATION = {"flag": 0.962, "object": 0.531, "line": 0.407, "disks": 1051}
-THESIS_TEACHER_DISKS = 1073
-THESIS_DQN = {"flag": 0.064, "object": 0.060, "line": 0.0, "disks": 51}
 
 
 @dataclass(frozen=True)
 class Config:
+    """The budget of the run (the thesis's sizes in the help texts); every field is a flag of
+    ``touchline reproduce navigation``."""
+
     out: str = field(default="docs/results/navigation.md", metadata={"help": "the results page to write"})
     seed: int = field(default=1, metadata={"help": "base seed of every run"})
     demo_frames: int = field(default=4000, metadata={"help": "teacher frames per room task (thesis: 20,000)"})
@@ -65,24 +63,6 @@ class Config:
     grid_periods: tuple[int, ...] = field(default=(10000, 2500, 500, 100), metadata={"help": "fixed target periods"})
     shaping_trajectories: int = field(default=5, metadata={"help": "teacher trajectories for the potential"})
     shaping_updates: int = field(default=300, metadata={"help": "regression updates of the potential network"})
-    from_results: str = field(
-        default="",
-        metadata={"help": "rewrite the page and plots from a results.json of an earlier run, running nothing"},
-    )
-
-
-def parse_args() -> Config:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    for f in dataclasses.fields(Config):
-        kind = f.type if isinstance(f.type, type) else type(f.default)
-        if isinstance(f.default, tuple):
-            parser.add_argument(
-                f"--{f.name.replace('_', '-')}", type=int, nargs="+", default=f.default, help=f.metadata["help"]
-            )
-        else:
-            parser.add_argument(f"--{f.name.replace('_', '-')}", type=kind, default=f.default, help=f.metadata["help"])
-    args = vars(parser.parse_args())
-    return Config(**{k: tuple(v) if isinstance(v, list) else v for k, v in args.items()})
 
 
 class Clock:
@@ -234,273 +214,19 @@ def grid_experiments(cfg: Config, clock: Clock) -> dict:
     return results
 
 
-# -- the page ------------------------------------------------------------------------------------------
-def plots(out_dir: Path, imit: dict, active: dict, dqn: dict, grids: dict, cfg: Config) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    tasks = [t for t in ROOM_TASKS if t != "disks"]
-    x = np.arange(len(tasks))
-    fig, ax = plt.subplots(figsize=(7, 3.5))
-    ax.bar(x - 0.3, [imit[t]["teacher"]["success"] for t in tasks], 0.2, label="teacher (ours)")
-    ax.bar(x - 0.1, [imit[t]["agent"]["success"] for t in tasks], 0.2, label="CNN imitation (ours)")
-    ax.bar(x + 0.1, [THESIS_IMITATION[t] for t in tasks], 0.2, label="CNN imitation (thesis)")
-    ax.bar(x + 0.3, [dqn[t]["success"] for t in tasks], 0.2, label="DQN (ours)")
-    ax.set_xticks(x, [TASK_TITLES[t] for t in tasks])
-    ax.set_ylabel("success rate")
-    ax.set_ylim(0, 1.05)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out_dir / "rooms.png", dpi=110)
-    plt.close(fig)
-
-    history = active["history"]
-    fig, ax = plt.subplots(figsize=(5, 3.5))
-    ax.plot([h["queries"] for h in history], [h["success"] for h in history], "o-", label="active imitation")
-    ax.axhline(
-        imit["line"]["agent"]["success"], color="grey", ls="--", label=f"direct imitation, {cfg.demo_frames} frames"
-    )
-    ax.set_xlabel("teacher queries (on top of the initial frames)")
-    ax.set_ylabel("follow the line: success")
-    ax.set_ylim(0, 1.05)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out_dir / "active.png", dpi=110)
-    plt.close(fig)
-
-    sizes = list(grids)
-    fig, axes = plt.subplots(1, len(sizes), figsize=(4 * len(sizes), 3.3), squeeze=False)
-    for ax, size in zip(axes[0], sizes, strict=True):
-        for label, run in grids[size]["runs"].items():
-            epochs = np.arange(1, len(run["scores"]) + 1) * cfg.grid_epoch_steps
-            ax.plot(epochs, run["scores"], label=label)
-        ax.set_title(f"{size} x {size}: fixed vs adaptive target update")
-        ax.set_xlabel("training steps")
-        ax.set_ylabel("score (successful test rounds)")
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out_dir / "grid_target_update.png", dpi=110)
-    plt.close(fig)
-
-    fig, axes = plt.subplots(1, len(sizes), figsize=(4 * len(sizes), 3.3), squeeze=False)
-    for ax, size in zip(axes[0], sizes, strict=True):
-        for label, run in grids[size]["shaping"].items():
-            if run is None:
-                continue
-            epochs = np.arange(1, len(run["scores"]) + 1) * cfg.grid_epoch_steps
-            ax.plot(epochs, run["scores"], ls="-" if "shaped" in label else "--", label=label)
-        ax.set_title(f"{size} x {size}: with and without shaping")
-        ax.set_xlabel("training steps")
-        ax.set_ylabel("score (successful test rounds)")
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out_dir / "grid_shaping.png", dpi=110)
-    plt.close(fig)
+def results_path(cfg: Config) -> Path:
+    """Where ``run`` keeps its results: ``navigation/results.json`` beside the page."""
+    return Path(cfg.out).parent / "navigation" / "results.json"
 
 
-def percent(x: float) -> str:
-    return f"{100 * x:.1f}%"
-
-
-def write_page(path: Path, cfg: Config, imit: dict, active: dict, dqn: dict, grids: dict, clock: Clock) -> None:
-    total = sum(clock.sections.values())
-    rel = path.parent / "navigation"
-    L = []
-    L.append("# Navigation: the thesis's pixel agents on Touchline's arenas\n")
-    L.append(
-        "Generated by `python -m agents.navigation.reproduce` (every number below comes from that run; "
-        "the thesis's figures are quoted beside ours). Arenas: docs/NAVIGATION.md.\n"
-    )
-    L.append("## Budget\n")
-    L.append("| quantity | thesis | this run |\n|---|---|---|")
-    L.append(f"| teacher frames per room task | 20,000 | {cfg.demo_frames} |")
-    L.append(f"| CNN epochs | not stated | {cfg.cnn_epochs} (RMSprop, lr {cfg.cnn_lr}) |")
-    L.append(
-        f"| CNN input | 120x90 | {120 // cfg.downsample}x{90 // cfg.downsample} "
-        f"({cfg.downsample}x{cfg.downsample} block average of the 120x90 frame) |"
-    )
-    L.append(f"| evaluation rounds per room task | 1000 | {cfg.eval_rounds} (DQN: {cfg.room_dqn_eval_rounds}) |")
-    L.append(f"| DQN training on rooms | 100 epochs | {cfg.room_dqn_steps} steps per task |")
-    L.append(
-        "| DQN training on grids | 1000 epochs x 2500 steps | "
-        + ", ".join(f"{s}x{s}: {n} steps" for s, n in zip(cfg.grid_sizes, cfg.grid_steps, strict=True))
-        + f"; a greedy test round every {cfg.grid_epoch_steps} steps |"
-    )
-    cpu = sum(clock.cpu.values())
-    L.append(
-        f"| time of this run | | {cpu / 60:.1f} min CPU, {total / 60:.1f} min wall "
-        "(one torch thread, on a 2-core machine shared with other work) |\n"
-    )
-    L.append("CPU seconds per part: " + ", ".join(f"{k} {v:.0f}" for k, v in clock.cpu.items()) + ".\n")
-
-    L.append("## Direct imitation on the rooms\n")
-    L.append(f"![rooms]({rel.name}/rooms.png)\n")
-    L.append("| task | teacher (ours) | CNN imitation (ours) | CNN imitation (thesis) | DQN (ours) | DQN (thesis) |")
-    L.append("|---|---|---|---|---|---|")
-    for t in ROOM_TASKS:
-        if t == "disks":
-            per = cfg.eval_rounds
-            L.append(
-                f"| {TASK_TITLES[t]} (disks eaten in {per} rounds) | {imit[t]['teacher']['disks']} | "
-                f"{imit[t]['agent']['disks']} | "
-                f"1051 in 1000 rounds (teacher 1073) | {dqn[t]['disks']} in {cfg.room_dqn_eval_rounds} | 51 in 1000 |"
-            )
-        else:
-            L.append(
-                f"| {TASK_TITLES[t]} | {percent(imit[t]['teacher']['success'])} | "
-                f"{percent(imit[t]['agent']['success'])} | "
-                f"{percent(THESIS_IMITATION[t])} | {percent(dqn[t]['success'])} | {percent(THESIS_DQN[t])} |"
-            )
-    L.append("")
-    outcomes = "; ".join(f"{TASK_TITLES[t]}: {imit[t]['agent']['outcomes']}" for t in ROOM_TASKS)
-    L.append(f"Outcomes of the CNN's rounds: {outcomes}.\n")
-    final_losses = ", ".join(f"{TASK_TITLES[t]} {imit[t]['losses'][-1]:.2f}" for t in ROOM_TASKS)
-    L.append(
-        f"Training cross-entropy after the last epoch: {final_losses} (ln 3 = 1.10 is chance): the networks are "
-        "far from fitting the teacher's actions at this budget; whether the thesis's 20,000 frames and more epochs "
-        "close the gap is not tested here.\n"
-    )
-
-    L.append("## Active imitation on follow the line\n")
-    L.append(f"![active]({rel.name}/active.png)\n")
-    L.append(
-        "| iteration | teacher queries so far | training samples | frames played | success |\n|---|---|---|---|---|"
-    )
-    for i, h in enumerate(active["history"]):
-        L.append(f"| {i} | {h['queries']} | {h['samples']} | {h['played']} | {percent(h['success'])} |")
-    L.append(
-        f"\nStart: the direct-imitation network and its {cfg.demo_frames} teacher frames; "
-        f"each iteration plays {cfg.active_rounds} rounds, "
-        f"querying the teacher when the entropy of the CNN's action distribution exceeds {cfg.active_threshold} nats, "
-        f"then retrains {cfg.active_epochs} epochs on the augmented set.\n"
-    )
-
-    L.append("## DQN on the grids\n")
-    L.append(f"![target update]({rel.name}/grid_target_update.png)\n")
-    L.append(f"![shaping]({rel.name}/grid_shaping.png)\n")
-    L.append("Final score (successful greedy test rounds) of each run:\n")
-    L.append("| grid | run | final score | test rounds | target copies |\n|---|---|---|---|---|")
-    for size, g in grids.items():
-        for label, run in {**g["runs"], **{k: v for k, v in g["shaping"].items() if "plain, epsilon 1.0" != k}}.items():
-            L.append(
-                f"| {size}x{size} | {label} | {run['scores'][-1]} | {len(run['scores'])} | {run['target_updates']} |"
-            )
-    L.append(
-        f"\nShaping runs use the fixed period {min(cfg.grid_periods)}; "
-        f"`plain, epsilon 1.0` is the `fixed {min(cfg.grid_periods)}` run. "
-        f"The potential network was fitted on {cfg.shaping_trajectories} teacher trajectories "
-        "from random start cells.\n"
-    )
-
-    L.append("## Which claims of the thesis hold here\n")
-    L.extend(claims(cfg, imit, active, dqn, grids))
-    path.write_text("\n".join(L) + "\n")
-
-
-def _claim(text: str, rows: list[tuple[int, float, float]], a_label: str, b_label: str) -> str:
-    """One claim line: it holds when the first score beats the second on every grid size."""
-    holds = all(a > b for _, a, b in rows)
-    cases = "; ".join(f"{size}x{size}: {a_label} {a} vs {b_label} {b}" for size, a, b in rows)
-    return f"- *{text}*: {'holds' if holds else 'does not hold'} ({cases})."
-
-
-def claims(cfg: Config, imit: dict, active: dict, dqn: dict, grids: dict) -> list[str]:
-    out = []
-    order = sorted(("flag", "object", "line"), key=lambda t: -imit[t]["agent"]["success"])
-    thesis_order = ["flag", "object", "line"]
-    out.append(
-        "- *Direct imitation solves reach the flag best, then reach object, then follow the line* "
-        "(thesis 96.2 / 53.1 / 40.7%): "
-        f"our order is {' > '.join(TASK_TITLES[t] for t in order)} "
-        f"({' / '.join(percent(imit[t]['agent']['success']) for t in order)}); "
-        + ("the order holds." if order == thesis_order else "the order does not hold.")
-    )
-    ratio = imit["disks"]["agent"]["disks"] / max(1, imit["disks"]["teacher"]["disks"])
-    out.append(
-        "- *Imitation eats nearly as many disks as the teacher* (thesis 1051 vs 1073, 98%): "
-        f"ours {imit['disks']['agent']['disks']} "
-        f"vs {imit['disks']['teacher']['disks']} ({100 * ratio:.0f}%); "
-        + ("holds." if ratio >= 0.9 else "does not hold at our budget.")
-    )
-    better = all(imit[t]["agent"]["success"] >= dqn[t]["success"] for t in ("flag", "object", "line")) and (
-        imit["disks"]["agent"]["disks"] / cfg.eval_rounds >= dqn["disks"]["disks"] / cfg.room_dqn_eval_rounds
-    )
-    out.append(
-        "- *DQN from pixels is far below direct imitation on the rooms*: "
-        + ("holds on every task" if better else "does not hold on every task")
-        + f" (DQN: {', '.join(percent(dqn[t]['success']) for t in ('flag', 'object', 'line'))}; our DQN had "
-        f"{cfg.room_dqn_steps} steps per task, far less than the thesis's 100 epochs)."
-    )
-    h = active["history"]
-    gain = h[-1]["success"] - h[0]["success"]
-    out.append(
-        f"- *Active imitation improves follow the line markedly with few samples*: from {percent(h[0]['success'])} to "
-        f"{percent(h[-1]['success'])} with {h[-1]['queries']} queries (direct imitation with {cfg.demo_frames} frames: "
-        f"{percent(imit['line']['agent']['success'])}); "
-        + ("holds." if gain >= 0.1 else "not shown by our run (the gain is under 10 points).")
-    )
-    adaptive_wins, shaping_wins, shaping_low_eps = [], [], []
-    for size, g in grids.items():
-        fixed = [r["scores"][-1] for k, r in g["runs"].items() if k.startswith("fixed")]
-        adaptive_wins.append((size, g["runs"]["adaptive 0.02"]["scores"][-1], max(fixed)))
-        s = g["shaping"]
-        if s["plain, epsilon 1.0"] is not None:
-            shaping_wins.append((size, s["shaped, epsilon 1.0"]["scores"][-1], s["plain, epsilon 1.0"]["scores"][-1]))
-        shaping_low_eps.append((size, s["shaped, epsilon 0.4"]["scores"][-1], s["plain, epsilon 0.4"]["scores"][-1]))
-    out.append(_claim("The adaptive target update beats every fixed period", adaptive_wins, "adaptive", "best fixed"))
-    out.append(_claim("Shaping from demonstrations learns faster", shaping_wins, "shaped", "plain"))
-    out.append(
-        _claim("Shaping helps most with little exploration (initial epsilon 0.4)", shaping_low_eps, "shaped", "plain")
-    )
-    big = max(grids)
-    learned_big = max(r["scores"][-1] for r in grids[big]["runs"].values())
-    small = min(grids)
-    learned_small = max(r["scores"][-1] for r in grids[small]["runs"].values())
-    out.append(
-        f"- *DQN learns {small}x{small} but struggles on {big}x{big}*: best score {learned_small} on {small}x{small}, "
-        f"{learned_big} on {big}x{big}; " + ("holds." if learned_small > learned_big else "does not hold.")
-    )
-    out.append(
-        "\nThe grid runs are about 1/1000 of the thesis's training, so the curves show the start of learning only; "
-        "a fixed period at least as long as a run never copies the network within it, so one run stands for all "
-        "such periods."
-    )
-    return out
-
-
-def rewrite(cfg: Config) -> None:
-    """Page and plots from the results.json of an earlier run (with that run's configuration)."""
-    raw = json.loads(Path(cfg.from_results).read_text())
-    stored = {k: tuple(v) if isinstance(v, list) else v for k, v in raw["config"].items()}
-    stored.update(out=cfg.out, from_results=cfg.from_results)
-    run_cfg = Config(**{k: v for k, v in stored.items() if k in {f.name for f in dataclasses.fields(Config)}})
-    clock = Clock()
-    clock.sections, clock.cpu = raw["seconds"], raw["cpu_seconds"]
-    grids = {int(k): v for k, v in raw["grids"].items()}
-    out = Path(cfg.out)
-    (out.parent / "navigation").mkdir(parents=True, exist_ok=True)
-    plots(out.parent / "navigation", raw["imitation"], raw["active"], raw["room_dqn"], grids, run_cfg)
-    write_page(out, run_cfg, raw["imitation"], raw["active"], raw["room_dqn"], grids, clock)
-    print(f"rewrote {out} from {cfg.from_results}")
-
-
-def main(cfg: Config) -> None:
+def run(cfg: Config) -> dict:
+    """Every experiment; returns the results (JSON types only) and writes them to ``results_path(cfg)``."""
     torch.set_num_threads(1)
-    if cfg.from_results:
-        rewrite(cfg)
-        return
-    out = Path(cfg.out)
-    out_dir = out.parent / "navigation"
-    out_dir.mkdir(parents=True, exist_ok=True)
     clock = Clock()
     imit = imitation(cfg, clock)
     active = active_imitation(cfg, clock, imit["line"])
     dqn = room_dqn(cfg, clock)
     grids = grid_experiments(cfg, clock)
-    plots(out_dir, imit, active, dqn, grids, cfg)
-    write_page(out, cfg, imit, active, dqn, grids, clock)
     raw = {
         "config": dataclasses.asdict(cfg),
         "imitation": {t: {k: v for k, v in r.items() if k not in ("model", "data")} for t, r in imit.items()},
@@ -510,9 +236,11 @@ def main(cfg: Config) -> None:
         "seconds": clock.sections,
         "cpu_seconds": clock.cpu,
     }
-    (out_dir / "results.json").write_text(json.dumps(raw, indent=1, default=float))
-    print(f"wrote {out} and {out_dir}/")
+    path = results_path(cfg)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(raw, indent=1, default=float))
+    print(f"wrote {path}")
+    return json.loads(path.read_text())
 
 
-if __name__ == "__main__":
-    main(parse_args())
+__all__ = ["Config", "ROOM_TASKS", "results_path", "run"]

@@ -1,0 +1,277 @@
+"""The results page of the navigation experiments: docs/results/navigation.md and its plots, written
+from the results of ``agents.navigation.reproduce.run`` (its ``results.json``), with the thesis's
+figures beside ours and a discussion of which of its claims hold."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+
+from agents.navigation.reproduce import ROOM_TASKS, Config
+
+TASK_TITLES = {"flag": "reach the flag", "object": "reach object", "line": "follow the line", "disks": "eat all disks"}
+#: the thesis's figures (docs/REFERENCES.md): success rates of the CNN and of DQN per room task;
+#: disks eaten in 1000 rounds
+THESIS_IMITATION = {"flag": 0.962, "object": 0.531, "line": 0.407, "disks": 1051}
+THESIS_TEACHER_DISKS = 1073
+THESIS_DQN = {"flag": 0.064, "object": 0.060, "line": 0.0, "disks": 51}
+
+
+def from_results(path, out: str | None = None) -> Path:
+    """Write the page (``out``, default: the run's own ``out``) and its plots from the
+    ``results.json`` of a run, with that run's configuration; runs nothing. Returns the page."""
+    raw = json.loads(Path(path).read_text())
+    stored = {k: tuple(v) if isinstance(v, list) else v for k, v in raw["config"].items()}
+    if out is not None:
+        stored["out"] = out
+    cfg = Config(**{k: v for k, v in stored.items() if k in {f.name for f in dataclasses.fields(Config)}})
+    grids = {int(k): v for k, v in raw["grids"].items()}
+    page = Path(cfg.out)
+    (page.parent / "navigation").mkdir(parents=True, exist_ok=True)
+    plots(page.parent / "navigation", raw["imitation"], raw["active"], raw["room_dqn"], grids, cfg)
+    write_page(page, cfg, raw["imitation"], raw["active"], raw["room_dqn"], grids, raw["seconds"], raw["cpu_seconds"])
+    return page
+
+
+def plots(out_dir: Path, imit: dict, active: dict, dqn: dict, grids: dict, cfg: Config) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tasks = [t for t in ROOM_TASKS if t != "disks"]
+    x = np.arange(len(tasks))
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.bar(x - 0.3, [imit[t]["teacher"]["success"] for t in tasks], 0.2, label="teacher (ours)")
+    ax.bar(x - 0.1, [imit[t]["agent"]["success"] for t in tasks], 0.2, label="CNN imitation (ours)")
+    ax.bar(x + 0.1, [THESIS_IMITATION[t] for t in tasks], 0.2, label="CNN imitation (thesis)")
+    ax.bar(x + 0.3, [dqn[t]["success"] for t in tasks], 0.2, label="DQN (ours)")
+    ax.set_xticks(x, [TASK_TITLES[t] for t in tasks])
+    ax.set_ylabel("success rate")
+    ax.set_ylim(0, 1.05)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out_dir / "rooms.png", dpi=110)
+    plt.close(fig)
+
+    history = active["history"]
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    ax.plot([h["queries"] for h in history], [h["success"] for h in history], "o-", label="active imitation")
+    ax.axhline(
+        imit["line"]["agent"]["success"], color="grey", ls="--", label=f"direct imitation, {cfg.demo_frames} frames"
+    )
+    ax.set_xlabel("teacher queries (on top of the initial frames)")
+    ax.set_ylabel("follow the line: success")
+    ax.set_ylim(0, 1.05)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out_dir / "active.png", dpi=110)
+    plt.close(fig)
+
+    sizes = list(grids)
+    fig, axes = plt.subplots(1, len(sizes), figsize=(4 * len(sizes), 3.3), squeeze=False)
+    for ax, size in zip(axes[0], sizes, strict=True):
+        for label, run in grids[size]["runs"].items():
+            epochs = np.arange(1, len(run["scores"]) + 1) * cfg.grid_epoch_steps
+            ax.plot(epochs, run["scores"], label=label)
+        ax.set_title(f"{size} x {size}: fixed vs adaptive target update")
+        ax.set_xlabel("training steps")
+        ax.set_ylabel("score (successful test rounds)")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out_dir / "grid_target_update.png", dpi=110)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(1, len(sizes), figsize=(4 * len(sizes), 3.3), squeeze=False)
+    for ax, size in zip(axes[0], sizes, strict=True):
+        for label, run in grids[size]["shaping"].items():
+            if run is None:
+                continue
+            epochs = np.arange(1, len(run["scores"]) + 1) * cfg.grid_epoch_steps
+            ax.plot(epochs, run["scores"], ls="-" if "shaped" in label else "--", label=label)
+        ax.set_title(f"{size} x {size}: with and without shaping")
+        ax.set_xlabel("training steps")
+        ax.set_ylabel("score (successful test rounds)")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out_dir / "grid_shaping.png", dpi=110)
+    plt.close(fig)
+
+
+def percent(x: float) -> str:
+    return f"{100 * x:.1f}%"
+
+
+def write_page(
+    path: Path, cfg: Config, imit: dict, active: dict, dqn: dict, grids: dict, seconds: dict, cpu_seconds: dict
+) -> None:
+    total = sum(seconds.values())
+    rel = path.parent / "navigation"
+    L = []
+    L.append("# Navigation: the thesis's pixel agents on Touchline's arenas\n")
+    L.append(
+        "Generated by `touchline reproduce navigation` (every number below comes from that run; "
+        "the thesis's figures are quoted beside ours). Arenas: docs/NAVIGATION.md.\n"
+    )
+    L.append("## Budget\n")
+    L.append("| quantity | thesis | this run |\n|---|---|---|")
+    L.append(f"| teacher frames per room task | 20,000 | {cfg.demo_frames} |")
+    L.append(f"| CNN epochs | not stated | {cfg.cnn_epochs} (RMSprop, lr {cfg.cnn_lr}) |")
+    L.append(
+        f"| CNN input | 120x90 | {120 // cfg.downsample}x{90 // cfg.downsample} "
+        f"({cfg.downsample}x{cfg.downsample} block average of the 120x90 frame) |"
+    )
+    L.append(f"| evaluation rounds per room task | 1000 | {cfg.eval_rounds} (DQN: {cfg.room_dqn_eval_rounds}) |")
+    L.append(f"| DQN training on rooms | 100 epochs | {cfg.room_dqn_steps} steps per task |")
+    L.append(
+        "| DQN training on grids | 1000 epochs x 2500 steps | "
+        + ", ".join(f"{s}x{s}: {n} steps" for s, n in zip(cfg.grid_sizes, cfg.grid_steps, strict=True))
+        + f"; a greedy test round every {cfg.grid_epoch_steps} steps |"
+    )
+    cpu = sum(cpu_seconds.values())
+    L.append(
+        f"| time of this run | | {cpu / 60:.1f} min CPU, {total / 60:.1f} min wall "
+        "(one torch thread, on a 2-core machine shared with other work) |\n"
+    )
+    L.append("CPU seconds per part: " + ", ".join(f"{k} {v:.0f}" for k, v in cpu_seconds.items()) + ".\n")
+
+    L.append("## Direct imitation on the rooms\n")
+    L.append(f"![rooms]({rel.name}/rooms.png)\n")
+    L.append("| task | teacher (ours) | CNN imitation (ours) | CNN imitation (thesis) | DQN (ours) | DQN (thesis) |")
+    L.append("|---|---|---|---|---|---|")
+    for t in ROOM_TASKS:
+        if t == "disks":
+            per = cfg.eval_rounds
+            L.append(
+                f"| {TASK_TITLES[t]} (disks eaten in {per} rounds) | {imit[t]['teacher']['disks']} | "
+                f"{imit[t]['agent']['disks']} | "
+                f"{THESIS_IMITATION[t]} in 1000 rounds (teacher {THESIS_TEACHER_DISKS}) | {dqn[t]['disks']} in "
+                f"{cfg.room_dqn_eval_rounds} | {THESIS_DQN[t]} in 1000 |"
+            )
+        else:
+            L.append(
+                f"| {TASK_TITLES[t]} | {percent(imit[t]['teacher']['success'])} | "
+                f"{percent(imit[t]['agent']['success'])} | "
+                f"{percent(THESIS_IMITATION[t])} | {percent(dqn[t]['success'])} | {percent(THESIS_DQN[t])} |"
+            )
+    L.append("")
+    outcomes = "; ".join(f"{TASK_TITLES[t]}: {imit[t]['agent']['outcomes']}" for t in ROOM_TASKS)
+    L.append(f"Outcomes of the CNN's rounds: {outcomes}.\n")
+    final_losses = ", ".join(f"{TASK_TITLES[t]} {imit[t]['losses'][-1]:.2f}" for t in ROOM_TASKS)
+    L.append(
+        f"Training cross-entropy after the last epoch: {final_losses} (ln 3 = 1.10 is chance): the networks are "
+        "far from fitting the teacher's actions at this budget; whether the thesis's 20,000 frames and more epochs "
+        "close the gap is not tested here.\n"
+    )
+
+    L.append("## Active imitation on follow the line\n")
+    L.append(f"![active]({rel.name}/active.png)\n")
+    L.append(
+        "| iteration | teacher queries so far | training samples | frames played | success |\n|---|---|---|---|---|"
+    )
+    for i, h in enumerate(active["history"]):
+        L.append(f"| {i} | {h['queries']} | {h['samples']} | {h['played']} | {percent(h['success'])} |")
+    L.append(
+        f"\nStart: the direct-imitation network and its {cfg.demo_frames} teacher frames; "
+        f"each iteration plays {cfg.active_rounds} rounds, "
+        f"querying the teacher when the entropy of the CNN's action distribution exceeds {cfg.active_threshold} nats, "
+        f"then retrains {cfg.active_epochs} epochs on the augmented set.\n"
+    )
+
+    L.append("## DQN on the grids\n")
+    L.append(f"![target update]({rel.name}/grid_target_update.png)\n")
+    L.append(f"![shaping]({rel.name}/grid_shaping.png)\n")
+    L.append("Final score (successful greedy test rounds) of each run:\n")
+    L.append("| grid | run | final score | test rounds | target copies |\n|---|---|---|---|---|")
+    for size, g in grids.items():
+        for label, run in {**g["runs"], **{k: v for k, v in g["shaping"].items() if "plain, epsilon 1.0" != k}}.items():
+            L.append(
+                f"| {size}x{size} | {label} | {run['scores'][-1]} | {len(run['scores'])} | {run['target_updates']} |"
+            )
+    L.append(
+        f"\nShaping runs use the fixed period {min(cfg.grid_periods)}; "
+        f"`plain, epsilon 1.0` is the `fixed {min(cfg.grid_periods)}` run. "
+        f"The potential network was fitted on {cfg.shaping_trajectories} teacher trajectories "
+        "from random start cells.\n"
+    )
+
+    L.append("## Which claims of the thesis hold here\n")
+    L.extend(claims(cfg, imit, active, dqn, grids))
+    path.write_text("\n".join(L) + "\n")
+
+
+def _claim(text: str, rows: list[tuple[int, float, float]], a_label: str, b_label: str) -> str:
+    """One claim line: it holds when the first score beats the second on every grid size."""
+    holds = all(a > b for _, a, b in rows)
+    cases = "; ".join(f"{size}x{size}: {a_label} {a} vs {b_label} {b}" for size, a, b in rows)
+    return f"- *{text}*: {'holds' if holds else 'does not hold'} ({cases})."
+
+
+def claims(cfg: Config, imit: dict, active: dict, dqn: dict, grids: dict) -> list[str]:
+    out = []
+    order = sorted(("flag", "object", "line"), key=lambda t: -imit[t]["agent"]["success"])
+    thesis_order = ["flag", "object", "line"]
+    out.append(
+        "- *Direct imitation solves reach the flag best, then reach object, then follow the line* "
+        "(thesis 96.2 / 53.1 / 40.7%): "
+        f"our order is {' > '.join(TASK_TITLES[t] for t in order)} "
+        f"({' / '.join(percent(imit[t]['agent']['success']) for t in order)}); "
+        + ("the order holds." if order == thesis_order else "the order does not hold.")
+    )
+    ratio = imit["disks"]["agent"]["disks"] / max(1, imit["disks"]["teacher"]["disks"])
+    out.append(
+        "- *Imitation eats nearly as many disks as the teacher* (thesis 1051 vs 1073, 98%): "
+        f"ours {imit['disks']['agent']['disks']} "
+        f"vs {imit['disks']['teacher']['disks']} ({100 * ratio:.0f}%); "
+        + ("holds." if ratio >= 0.9 else "does not hold at our budget.")
+    )
+    better = all(imit[t]["agent"]["success"] >= dqn[t]["success"] for t in ("flag", "object", "line")) and (
+        imit["disks"]["agent"]["disks"] / cfg.eval_rounds >= dqn["disks"]["disks"] / cfg.room_dqn_eval_rounds
+    )
+    out.append(
+        "- *DQN from pixels is far below direct imitation on the rooms*: "
+        + ("holds on every task" if better else "does not hold on every task")
+        + f" (DQN: {', '.join(percent(dqn[t]['success']) for t in ('flag', 'object', 'line'))}; our DQN had "
+        f"{cfg.room_dqn_steps} steps per task, far less than the thesis's 100 epochs)."
+    )
+    h = active["history"]
+    gain = h[-1]["success"] - h[0]["success"]
+    out.append(
+        f"- *Active imitation improves follow the line markedly with few samples*: from {percent(h[0]['success'])} to "
+        f"{percent(h[-1]['success'])} with {h[-1]['queries']} queries (direct imitation with {cfg.demo_frames} frames: "
+        f"{percent(imit['line']['agent']['success'])}); "
+        + ("holds." if gain >= 0.1 else "not shown by our run (the gain is under 10 points).")
+    )
+    adaptive_wins, shaping_wins, shaping_low_eps = [], [], []
+    for size, g in grids.items():
+        fixed = [r["scores"][-1] for k, r in g["runs"].items() if k.startswith("fixed")]
+        adaptive_wins.append((size, g["runs"]["adaptive 0.02"]["scores"][-1], max(fixed)))
+        s = g["shaping"]
+        if s["plain, epsilon 1.0"] is not None:
+            shaping_wins.append((size, s["shaped, epsilon 1.0"]["scores"][-1], s["plain, epsilon 1.0"]["scores"][-1]))
+        shaping_low_eps.append((size, s["shaped, epsilon 0.4"]["scores"][-1], s["plain, epsilon 0.4"]["scores"][-1]))
+    out.append(_claim("The adaptive target update beats every fixed period", adaptive_wins, "adaptive", "best fixed"))
+    out.append(_claim("Shaping from demonstrations learns faster", shaping_wins, "shaped", "plain"))
+    out.append(
+        _claim("Shaping helps most with little exploration (initial epsilon 0.4)", shaping_low_eps, "shaped", "plain")
+    )
+    big = max(grids)
+    learned_big = max(r["scores"][-1] for r in grids[big]["runs"].values())
+    small = min(grids)
+    learned_small = max(r["scores"][-1] for r in grids[small]["runs"].values())
+    out.append(
+        f"- *DQN learns {small}x{small} but struggles on {big}x{big}*: best score {learned_small} on {small}x{small}, "
+        f"{learned_big} on {big}x{big}; " + ("holds." if learned_small > learned_big else "does not hold.")
+    )
+    out.append(
+        "\nThe grid runs are about 1/1000 of the thesis's training, so the curves show the start of learning only; "
+        "a fixed period at least as long as a run never copies the network within it, so one run stands for all "
+        "such periods."
+    )
+    return out
+
+
+__all__ = ["THESIS_DQN", "THESIS_IMITATION", "THESIS_TEACHER_DISKS", "from_results", "plots", "write_page"]
