@@ -8,10 +8,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import teachers
 from agents.hfo import dagger
 from agents.hfo.data import load
 from agents.hfo.train import load_config, train
+from agents.policies import resolve_policy
 from sim.config import ConfigError
 
 
@@ -32,7 +32,7 @@ def run(args: argparse.Namespace) -> int:
         options = dagger.DaggerConfig.from_mapping(file.dagger, where)
         try:
             schedule = dagger.beta_schedule(options.beta)
-            teacher = teachers.make(options.teacher)
+            teacher = resolve_policy(options.teacher)
         except ValueError as error:  # a ConfigError too
             raise ConfigError(f"{where}: {error}") from error
     cfg = file.train
@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
             result,
             data,
             teacher,
-            [teachers.make("goalie")],
+            [resolve_policy("goalie")],
             file.hfo,
             iterations=options.iterations,
             samples=options.samples,
