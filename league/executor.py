@@ -1,8 +1,8 @@
-"""Executors: where batches of trials run. A local process pool by default; Ray as an optional extra.
+"""Executors: where units run. A local process pool by default; Ray as an optional extra.
 
-A *unit* is a picklable dict naming one pairing, its seats and a list of trial indices; ``run_unit``
-plays it in whatever process it lands in and returns plain rows for the store. Executors only move
-units and results around: ``Executor.run(units)`` yields each result as it completes.
+Executors only transport: ``Executor.run(units)`` sends each unit (``league.units``: a picklable
+batch of one pairing's trials) to ``league.units.run_unit`` in some process and yields each result
+as it completes. What a unit is and how it is played is ``league.units``'s business.
 """
 
 from __future__ import annotations
@@ -11,135 +11,11 @@ import multiprocessing
 import os
 import threading
 import time
-import traceback
 from collections.abc import Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-from sim import matchlog
-from sim.hfo import HFOConfig
-from sim.params import ConfigError, ServerParams
-
-
-class AgentFailure(Exception):
-    """A participant could not play: ``status`` is TIMEOUT, ERROR or INVALID."""
-
-    def __init__(self, participant: str, status: str, detail: str):
-        super().__init__(f"{participant}: {status}: {detail}")
-        self.participant, self.status, self.detail = participant, status, detail
-
-
-# -- building policies ------------------------------------------------------------------------------
-def build_policy(participant: dict):
-    """A local policy for one seat from a participant description (``Participant`` as a dict)."""
-    kind, source, name = participant["kind"], participant["source"], participant["name"]
-    try:
-        if kind == "builtin":
-            import teachers
-
-            return teachers.make(source)
-        if kind == "checkpoint":
-            import torch
-
-            from agents.hfo.policy import load_policy
-
-            torch.set_num_threads(1)  # one worker process per core: more threads only contend
-            return load_policy(source, name=name)
-        if kind == "learned":
-            from league.learned import learned_policy
-
-            return learned_policy(source, checkpoint=participant.get("checkpoint"))
-    except AgentFailure:
-        raise
-    except Exception as error:  # a broken checkpoint or class is this participant's failure, not ours
-        raise AgentFailure(name, "ERROR", f"cannot load {kind} {source!r}: {type(error).__name__}: {error}") from error
-    raise AgentFailure(name, "ERROR", f"{kind} participants cannot sit in a local seat")
-
-
-_cache: dict = {"key": None, "policies": None}
-
-
-def _policies(unit: dict) -> list:
-    key = (unit["tournament"], unit["pairing_id"])
-    if _cache["key"] != key:
-        _cache["key"], _cache["policies"] = None, None
-        _cache["policies"] = [build_policy(seat) for seat in unit["seats"]]
-        _cache["key"] = key
-    return _cache["policies"]
-
-
-def run_unit(unit: dict) -> dict:
-    """Play one unit's trials; never raises (failures come back as ``failure``)."""
-    started = time.perf_counter()
-    result = {"pairing_id": unit["pairing_id"], "trials": unit["trials"], "rows": [], "statuses": [], "failure": None}
-    try:
-        config = HFOConfig(**unit["hfo"])
-        params = ServerParams(**unit["server"])
-        if any(seat["kind"] == "remote" for seat in unit["seats"]):
-            from league.remote import play_remote_trials
-
-            logs, left = play_remote_trials(config, params, unit)
-            for event in left:
-                seat = event.get("seat")
-                result["statuses"].append(
-                    {
-                        "participant": unit["seats"][seat]["name"] if seat is not None else "?",
-                        "seat": seat,
-                        "trial": event.get("trial"),
-                        "status": "ERROR",
-                        "detail": f"left the match at cycle {event.get('cycle')}; {event.get('plays')} played for it",
-                    }
-                )
-        else:
-            logs = matchlog.play_trials(
-                config, _policies(unit), unit["trials"], params=params, keep_arrays=unit["log_path"] is not None
-            )
-        reference = None
-        if unit["log_path"] is not None:
-            matchlog.write(
-                unit["log_path"],
-                config,
-                params,
-                [seat["name"] for seat in unit["seats"]],
-                logs,
-                extra={"tournament": unit["tournament"], "pairing": unit["pairing"]},
-            )
-            reference = unit["log_ref"]
-        for log in logs:
-            row = log.record.summary()
-            row["match_log"] = f"{reference}#{log.record.trial}" if reference else None
-            result["rows"].append(row)
-            for seat, count in enumerate(log.invalid_actions):
-                if count:
-                    result["statuses"].append(
-                        {
-                            "participant": unit["seats"][seat]["name"],
-                            "seat": seat,
-                            "trial": log.record.trial,
-                            "status": "INVALID",
-                            "detail": f"{count} unreadable or failing action(s)",
-                        }
-                    )
-            for seat, count in enumerate(log.late):
-                if count:
-                    result["statuses"].append(
-                        {
-                            "participant": unit["seats"][seat]["name"],
-                            "seat": seat,
-                            "trial": log.record.trial,
-                            "status": "TIMEOUT",
-                            "detail": f"{count} cycle(s) past the deadline (NOOP played)",
-                        }
-                    )
-    except AgentFailure as failure:
-        result["failure"] = {"participant": failure.participant, "status": failure.status, "detail": failure.detail}
-    except Exception as error:  # a bug in a worker must not stop the tournament either
-        result["failure"] = {
-            "participant": None,
-            "status": "ERROR",
-            "detail": f"{type(error).__name__}: {error}\n{traceback.format_exc(limit=5)}",
-        }
-    result["seconds"] = time.perf_counter() - started
-    return result
+from league.units import has_remote, run_unit
+from sim.params import ConfigError
 
 
 # -- executors --------------------------------------------------------------------------------------
@@ -155,10 +31,6 @@ def _watch_parent(parent: int) -> None:
     threading.Thread(target=watch, daemon=True, name="parent-watch").start()
 
 
-def _is_remote(unit: dict) -> bool:
-    return any(seat["kind"] == "remote" for seat in unit["seats"])
-
-
 class ProcessExecutor:
     """A local pool of worker processes (spawned, so no thread or lock state is inherited). Units
     with a remote agent are served one at a time in this process, beside the pool, since they
@@ -169,8 +41,8 @@ class ProcessExecutor:
 
     def run(self, units: Iterable[dict]) -> Iterator[dict]:
         units = list(units)
-        remote = [unit for unit in units if _is_remote(unit)]
-        units = [unit for unit in units if not _is_remote(unit)]
+        remote = [unit for unit in units if has_remote(unit)]
+        units = [unit for unit in units if not has_remote(unit)]
         for unit in remote:
             yield run_unit(unit)
         if not units:
@@ -234,4 +106,4 @@ def make_executor(backend: str, workers: int, ray_address: str = ""):
     return ProcessExecutor(workers)
 
 
-__all__ = ["AgentFailure", "ProcessExecutor", "RayExecutor", "build_policy", "make_executor", "run_unit"]
+__all__ = ["ProcessExecutor", "RayExecutor", "make_executor"]

@@ -10,11 +10,9 @@ an agent that leaves mid-match as ERROR (the server plays NOOP for it from then 
 
 from __future__ import annotations
 
-import numpy as np
-
-from league.executor import AgentFailure, build_policy
+from league.participants import AgentFailure, build_policy, is_remote
 from sim.hfo import HFOConfig
-from sim.matchlog import TrialLog, state_arrays, state_digest
+from sim.matchlog import Recorder, TrialLog
 from sim.params import ServerParams
 
 
@@ -29,28 +27,22 @@ def _runs(trials: list[int]) -> list[tuple[int, int]]:
     return runs
 
 
-def _state_rows(trajectory: dict) -> np.ndarray:
-    """The float64 rows ``sim.matchlog`` digests, rebuilt from a server trajectory (same layout)."""
-    position = np.concatenate((trajectory["ball"][:, None, :], trajectory["players"]), axis=1)
-    velocity = np.concatenate((trajectory["ball_velocity"][:, None, :], trajectory["player_velocities"]), axis=1)
-    frames = position.shape[0]
-    return np.concatenate(
-        (position.reshape(frames, -1), velocity.reshape(frames, -1), trajectory["body_angles"], trajectory["stamina"]),
-        axis=1,
-    )
-
-
 def play_remote_trials(config: HFOConfig, params: ServerParams, unit: dict) -> tuple[list[TrialLog], list[dict]]:
-    """Serve the unit's trials with the remote seats open; returns the logs and 'left' events."""
+    """Serve the unit's trials with the remote seats open; returns the logs and 'left' events.
+
+    The session's trial loop carries the same match-log recorder as ``sim.matchlog.play_trials``,
+    so a served trial's log (digest, arrays, events, per-seat invalid actions) is made as a local
+    one's; the server adds the cycles each seat missed its deadline (``late``)."""
     from sim.server import MatchServer, ServeOptions
+    from sim.server.hfo_session import HFOSession
 
     seats = unit["seats"]
-    remote = [i for i, seat in enumerate(seats) if seat["kind"] == "remote"]
+    remote = [i for i, seat in enumerate(seats) if is_remote(seat)]
     names = {seats[i]["source"] for i in remote}
     if len(names) != 1:
         raise AgentFailure(seats[remote[0]]["name"], "ERROR", "a pairing may hold one remote agent (in any seats)")
     agent = seats[remote[0]]
-    policies = [None if seat["kind"] == "remote" else build_policy(seat) for seat in seats]
+    policies = [None if is_remote(seat) else build_policy(seat) for seat in seats]
     settings = unit.get("remote") or {}
     options = ServeOptions(
         server=settings.get("server", "touchline"),
@@ -58,13 +50,15 @@ def play_remote_trials(config: HFOConfig, params: ServerParams, unit: dict) -> t
         listen=tuple(settings.get("listen", ("tcp/127.0.0.1:7450",))),
         deadline_ms=1000.0 * agent.get("action_timeout", 1.0),
     )
-    cycles: dict[int, list[dict]] = {}
+    recorder = Recorder(keep_arrays=unit["log_path"] is not None)
+    session = HFOSession(config, params, observers=[recorder])
+    late: dict[int, list[int]] = {}
     left: list[dict] = []
 
     def sink(record: dict) -> None:
-        cycles.setdefault(record["trial"], []).append(
-            {"events": record["events"], "late": record["late"], "actions": record["actions"]}
-        )
+        missed = late.setdefault(record["trial"], [0] * len(seats))
+        for index in record["late"]:
+            missed[index] += 1
 
     ended = []
 
@@ -74,10 +68,7 @@ def play_remote_trials(config: HFOConfig, params: ServerParams, unit: dict) -> t
         elif event.get("event") == "left" and not ended:  # leaving after the end is the normal goodbye
             left.append(event)
 
-    logs: list[TrialLog] = []
-    with MatchServer(
-        config, policies, params=params, options=options, sink=sink, on_event=on_event, record_trajectories=True
-    ) as server:
+    with MatchServer(session, policies, options=options, sink=sink, on_event=on_event, keep_records=False) as server:
         if not server.wait_for_seats(timeout=agent.get("join_timeout", 30.0)):
             raise AgentFailure(
                 agent["name"],
@@ -87,28 +78,10 @@ def play_remote_trials(config: HFOConfig, params: ServerParams, unit: dict) -> t
             )
         for first, count in _runs(unit["trials"]):
             server.first_trial = first
-            for record in server.run(trials=count):
-                steps = cycles.pop(record.trial, [])
-                trajectory = record.trajectory or {}
-                actions = np.stack([s["actions"] for s in steps]) if steps else np.zeros((0, len(seats), 3))
-                states = _state_rows(trajectory)
-                late = [0] * len(seats)
-                for step in steps:
-                    for index in step["late"]:
-                        late[index] += 1
-                events = [(k + 1, text) for k, step in enumerate(steps) for text in step["events"]]
-                arrays = state_arrays(states, len(seats), actions) if unit["log_path"] else {}
-                logs.append(
-                    TrialLog(
-                        record=record,
-                        invalid_actions=[0] * len(seats),
-                        events=events,
-                        state_digest=state_digest(states),
-                        arrays=arrays,
-                        late=late,
-                    )
-                )
-    return logs, left
+            server.run(trials=count)
+    for log in recorder.logs:
+        log.late = late.pop(log.record.trial, [0] * len(seats))
+    return recorder.logs, left
 
 
 __all__ = ["play_remote_trials"]

@@ -7,8 +7,6 @@ missing and plays them with the same seeds; a half-written batch is simply playe
 
 from __future__ import annotations
 
-import dataclasses
-import json
 import os
 import sys
 import time
@@ -21,6 +19,7 @@ from tqdm import tqdm
 from league.executor import make_executor
 from league.store import Store, file_hash
 from league.tournament import Tournament
+from league.units import make_units
 from sim.params import ConfigError
 
 SHORT = {"GOAL": "goal", "CAPTURED_BY_DEFENSE": "captured", "OUT_OF_BOUNDS": "out", "OUT_OF_TIME": "time"}
@@ -34,48 +33,6 @@ class RunSummary:
     total: int  #: trials stored now
     seconds: float
     failed_pairings: list[str]
-
-
-def _units(
-    tournament: Tournament, store: Store, tournament_id: int, log_dir: str, learned: dict[str, Path]
-) -> tuple[list[dict], int]:
-    participants = {p.name: dataclasses.asdict(p) for p in tournament.participants}
-    for participant in participants.values():
-        if participant["kind"] == "learned":  # workers load the file resolved here, they never train
-            participant["checkpoint"] = str(learned[participant["source"]])
-    hfo, server = dataclasses.asdict(tournament.hfo), dataclasses.asdict(tournament.server)
-    units, done_total = [], 0
-    for row in store.pairings(tournament_id):
-        done = store.done_trials(row["id"])
-        done_total += len(done)
-        if row["status"] != "PENDING":
-            continue
-        missing = [k for k in range(tournament.trials) if k not in done]
-        members = [*json.loads(row["offense_members"]), *json.loads(row["defense_members"])]
-        seats = [participants[name] for name in members]
-        remote = any(seat["kind"] == "remote" for seat in seats)
-        # a remote agent is one process: its pairing runs as one unit, not as parallel batches
-        size = len(missing) if remote else tournament.execution.batch
-        for start in range(0, len(missing), max(size, 1)):
-            chunk = missing[start : start + size]
-            unit = {
-                "tournament": tournament.name,
-                "pairing_id": row["id"],
-                "pairing": f"{row['offense']} v {row['defense']}",
-                "trials": chunk,
-                "hfo": hfo,
-                "server": server,
-                "seats": seats,
-                "log_path": None,
-                "log_ref": None,
-                "remote": tournament.remote,
-            }
-            if tournament.match_logs:
-                relative = f"{log_dir}/p{row['id']:04d}/{chunk[0]:06d}-{chunk[-1]:06d}.npz"
-                unit["log_path"] = str(store.path.parent / relative)
-                unit["log_ref"] = relative
-            units.append(unit)
-    return units, done_total
 
 
 def run_tournament(
@@ -111,7 +68,7 @@ def run_tournament(
         else:
             tournament_id = existing["id"]
             _check_same_agents(tournament, store, tournament_id, hashes)
-        units, done_before = _units(tournament, store, tournament_id, log_dir, learned)
+        units, done_before = make_units(tournament, store, tournament_id, log_dir, learned)
         pairing_names = {row["id"]: f"{row['offense']} v {row['defense']}" for row in store.pairings(tournament_id)}
         remaining = Counter(unit["pairing_id"] for unit in units)
         total = tournament.trials * len(pairing_names)

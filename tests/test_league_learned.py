@@ -5,16 +5,16 @@ the checkpoint the tournament process resolved for them."""
 from __future__ import annotations
 
 import sqlite3
-import textwrap
 
 import pytest
+from tournament_files import GOALIE, write_tournament
 
 import teachers
 from agents.hfo.policy import load_policy
 from agents.hfo.rollout import collect
 from agents.hfo.train import TrainConfig, train
 from league import tournament as tournament_file
-from league.executor import build_policy
+from league.participants import build_policy
 from league.runner import run_tournament
 from league.store import file_hash
 from sim.hfo import HFOConfig, run_trials
@@ -32,29 +32,13 @@ def tiny_checkpoint(tmp_path_factory):
 
 
 def test_a_trained_checkpoint_plays_its_trials_in_worker_processes(tmp_path, tiny_checkpoint):
-    path = tmp_path / "t.toml"
-    path.write_text(
-        textwrap.dedent(f"""
-        [tournament]
-        name = "learned"
-        seed = 3
-        trials = 6
-        store = "t.sqlite"
-
-        [execution]
-        workers = 2
-        batch = 3
-
-        [[participant]]
-        name = "tiny"
-        checkpoint = "{tiny_checkpoint}"
-        roles = ["offense"]
-
-        [[participant]]
-        name = "goalie"
-        policy = "goalie"
-        roles = ["defense"]
-    """)
+    path = write_tournament(
+        tmp_path / "t.toml",
+        name="learned",
+        seed=3,
+        trials=6,
+        execution={"workers": 2, "batch": 3},
+        participants=[{"name": "tiny", "checkpoint": str(tiny_checkpoint), "roles": ["offense"]}, GOALIE],
     )
     summary = run_tournament(tournament_file.load(path), progress=False)
     assert summary.total == 6 and not summary.failed_pairings
@@ -82,30 +66,21 @@ def test_a_learned_participant_loads_the_resolved_checkpoint(tiny_checkpoint):
 
 
 def test_learned_settings_and_names_are_checked(tmp_path):
-    body = textwrap.dedent("""
-        [tournament]
-        name = "x"
-        [learned]
-        cache = "agents-cache"
-        samples = 500
-        [[participant]]
-        name = "a"
-        learned = "{name}"
-        roles = ["offense"]
-        [[participant]]
-        name = "goalie"
-        policy = "goalie"
-        roles = ["defense"]
-    """)
-    path = tmp_path / "t.toml"
-    path.write_text(body.format(name="lstm"))
+    def write(name: str, samples: int = 500):
+        return write_tournament(
+            tmp_path / "t.toml",
+            learned={"cache": "agents-cache", "samples": samples},
+            participants=[{"name": "a", "learned": name, "roles": ["offense"]}, GOALIE],
+        )
+
+    path = write("lstm")
     loaded = tournament_file.load(path)
     settings = loaded.learned_settings()
     assert (settings.cache, settings.samples) == (str(tmp_path / "agents-cache"), 500)
     assert loaded.fingerprint()["learned"] == {"samples": 500, "seed": 101}
-    path.write_text(body.format(name="gpt"))
+    write("gpt")
     with pytest.raises(ConfigError, match="unknown learned agent 'gpt'"):
         tournament_file.load(path)
-    path.write_text(body.format(name="mlp").replace("samples = 500", "samples = 5"))
+    write("mlp", samples=5)
     with pytest.raises(ConfigError, match=r"\[learned\] samples: must be >= 100"):
         tournament_file.load(path)

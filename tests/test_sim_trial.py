@@ -18,6 +18,7 @@ from sim.hfo_gym import HFOSingleAgentEnv
 from sim.params import ServerParams
 from sim.policy import Policy
 from sim.server import MatchServer, ServeOptions
+from sim.server.hfo_session import HFOSession
 from sim.trial import CycleRecords, Observer, Trajectory, TrialLoop, trial_seed
 
 CONFIG = HFOConfig(offense=2, defense=2, trials=6, seed=9)
@@ -91,6 +92,27 @@ def test_the_match_server_plays_the_same_trials_in_process(reference):
     np.testing.assert_array_equal(np.stack([c["actions"] for c in first]), reference[0].trajectory["actions"])
     np.testing.assert_array_equal(np.stack([c["ball"] for c in first]), reference[0].trajectory["ball"][1:])
     assert first[-1]["status"] == reference[0].outcome.name
+
+
+def test_served_trials_are_logged_as_local_ones():
+    """league.remote records served trials with the recorder play_trials uses: the same logs."""
+    config = HFOConfig(trials=4, seed=6)
+    recorder = matchlog.Recorder()
+    session = HFOSession(config, observers=[recorder])
+    line = [Clumsy(), teachers.make("goalie")]
+    with MatchServer(session, line, options=ServeOptions(listen=(_free_endpoint(),)), keep_records=False) as server:
+        server.first_trial = 2
+        server.run(trials=2)
+    local = matchlog.play_trials(config, [Clumsy(), teachers.make("goalie")], [2, 3])
+    assert [log.record.summary() for log in recorder.logs] == [log.record.summary() for log in local]
+    for served, played in zip(recorder.logs, local, strict=True):
+        assert (served.invalid_actions, served.events, served.state_digest) == (
+            played.invalid_actions,
+            played.events,
+            played.state_digest,
+        )
+        for name in matchlog.ARRAYS:
+            np.testing.assert_array_equal(served.arrays[name], played.arrays[name], err_msg=name)
 
 
 def test_the_gym_env_plays_the_same_trials(reference):
