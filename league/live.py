@@ -1,11 +1,13 @@
 """``touchline serve --live``: a running session streamed to Rerun, drawn as replays are.
 
-``LiveStream`` is a ``sim.server.MatchServer`` sink (``sink(cycle_record)``, called after every
-cycle). It draws with league.replay's functions and entity layout (pitch, players, bodies, view
-cones, ball and trail, stamina, chosen actions, referee log), so a live session and a replay look
-the same. Frames are batched: one ``send_columns`` per entity every ``interval`` seconds of wall time
-and at each trial's end, never a call per entity per cycle, so streaming costs the session the same
-small share of its time however fast it runs.
+``LiveStream`` takes cycle records (``sim.trial.cycle_record``, one after every cycle): it is a
+``sim.server.MatchServer`` sink, and an in-process run streams the same way through the trial
+loop's observer, ``run_trials(..., observers=[sim.trial.CycleRecords(LiveStream(...))])``. It draws
+with league.replay's functions and entity layout (pitch, players, bodies, view cones, ball and
+trail, stamina, chosen actions, referee log), so a live session and a replay look the same. Frames
+are batched: one ``send_columns`` per entity every ``interval`` seconds of wall time and at each
+trial's end, never a call per entity per cycle, so streaming costs the session the same small share
+of its time however fast it runs.
 
 Timelines: ``session_cycle`` (cycles since the session began: the one to follow live), ``trial``,
 ``cycle`` (within the trial) and ``sim_time``. Frames start at cycle 1 (the sink sees the state

@@ -7,11 +7,11 @@ import json
 import re
 import subprocess
 import sys
-import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
+from tournament_files import GOALIE, TEACHER, policy, write_tournament
 
 import teachers
 from league import tournament as tournament_file
@@ -20,6 +20,7 @@ from league.runner import run_tournament
 from sim import matchlog
 from sim.hfo import HFOConfig, run_trials
 from sim.params import ConfigError, ServerParams
+from sim.trial import CycleRecords
 
 RERUN = str(Path(sys.executable).parent / "rerun")
 TOUCHLINE = [sys.executable, "-m", "league.cli"]
@@ -69,48 +70,16 @@ def test_unknown_schema_versions_and_junk_are_refused(tmp_path):
 @pytest.fixture(scope="module")
 def small_tournament(tmp_path_factory):
     folder = tmp_path_factory.mktemp("replay")
-    path = folder / "t.toml"
-    path.write_text(
-        textwrap.dedent("""
-        [tournament]
-        name = "replays"
-        seed = 5
-        trials = 4
-        store = "r.sqlite"
-
-        [hfo]
-        offense = 2
-        defense = 2
-
-        [execution]
-        workers = 1
-        batch = 4
-
-        [[participant]]
-        name = "teacher"
-        policy = "teacher"
-        roles = ["offense"]
-
-        [[participant]]
-        name = "offense"
-        policy = "offense"
-        roles = ["offense"]
-
-        [[participant]]
-        name = "goalie"
-        policy = "goalie"
-        roles = []
-
-        [[participant]]
-        name = "defender"
-        policy = "defender"
-        roles = ["defense"]
-
-        [[lineup]]
-        name = "keeper+back"
-        side = "defense"
-        members = ["goalie", "defender"]
-    """).replace("roles = []", 'roles = ["defense"]')
+    path = write_tournament(
+        folder / "t.toml",
+        name="replays",
+        seed=5,
+        trials=4,
+        store="r.sqlite",
+        hfo={"offense": 2, "defense": 2},
+        execution={"workers": 1, "batch": 4},
+        participants=[TEACHER, policy("offense", "offense"), GOALIE, policy("defender", "defense")],
+        lineups=[{"name": "keeper+back", "side": "defense", "members": ["goalie", "defender"]}],
     )
     run_tournament(tournament_file.load(path), progress=False)
     return path
@@ -195,8 +164,6 @@ def test_single_trial_reference_and_report(small_tournament, tmp_path):
 def test_serve_live_save_streams_a_session_to_a_verified_rrd(tmp_path):
     import socket
 
-    from rerun.chunk import RrdReader
-
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
@@ -220,6 +187,25 @@ def test_serve_live_save_streams_a_session_to_a_verified_rrd(tmp_path):
         timeout=60,
     )
     assert result.returncode == 0, result.stderr
+    _assert_a_live_recording(out)
+
+
+def test_a_live_stream_draws_an_in_process_run_too(tmp_path):
+    """The live view is a trial-loop observer: the same recording from run_trials as from serve."""
+    from league.live import LiveStream
+
+    config = HFOConfig(trials=2, seed=4)
+    out = tmp_path / "local.rrd"
+    live = LiveStream(config, ServerParams(), ["teacher", "goalie"], save=out)
+    records = run_trials(config, [teachers.make("teacher"), teachers.make("goalie")], observers=[CycleRecords(live)])
+    live.close()
+    assert live.session_cycle == sum(record.cycles for record in records)
+    _assert_a_live_recording(out)
+
+
+def _assert_a_live_recording(out):
+    from rerun.chunk import RrdReader
+
     verify = subprocess.run([RERUN, "rrd", "verify", str(out)], capture_output=True, text=True, timeout=60)
     assert verify.returncode == 0, verify.stdout + verify.stderr
     # the live recording holds the replay's entities (drawn by the same functions), on the session timeline
