@@ -16,6 +16,7 @@ the players, the trial's log line, referee calls per cycle):
   trials, from the game log, with HFO's seed.
 
 Positions and velocities come rounded to 0.0001 (the game log's precision), angles to 0.001 degree.
+Neck angles are left out: librcsc turns an agent's neck by itself, and when depends on timing.
 """
 
 from __future__ import annotations
@@ -65,7 +66,6 @@ class Trace:
     ball: np.ndarray  #: (N + 1, 4): x, y, vx, vy
     players: np.ndarray  #: (N + 1, P, 4)
     body: np.ndarray  #: (N + 1, P) degrees
-    neck: np.ndarray  #: (N + 1, P)
     stamina: np.ndarray  #: (N + 1, P, 4): stamina, effort, recovery, capacity
     state: np.ndarray  #: (N + 1, P) rcssserver state bits
     commands: np.ndarray  #: (N, P, 3)
@@ -93,7 +93,6 @@ class Trace:
             "ball": self.ball,
             "players": self.players,
             "body": self.body,
-            "neck": self.neck,
             "stamina": self.stamina,
             "state": self.state,
             "commands": self.commands,
@@ -121,7 +120,7 @@ class Placements:
 
 
 _FIELDS = {
-    "trace": ("cycles", "ball", "players", "body", "neck", "stamina", "state", "commands", "requested"),
+    "trace": ("cycles", "ball", "players", "body", "stamina", "state", "commands", "requested"),
     "placements": ("trial", "start", "ball", "players", "body"),
 }
 
@@ -221,7 +220,6 @@ def build_trace(
         ball=game.ball[rows].copy(),
         players=np.stack([np.concatenate([t.position[rows], t.velocity[rows]], axis=1) for t in tracks], axis=1),
         body=np.stack([t.body[rows] for t in tracks], axis=1),
-        neck=np.stack([t.neck[rows] for t in tracks], axis=1),
         stamina=np.stack([t.stamina[rows] for t in tracks], axis=1),
         state=np.stack([t.state[rows] for t in tracks], axis=1),
         commands=table,

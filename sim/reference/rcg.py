@@ -21,6 +21,7 @@ refused with a message.
 
 from __future__ import annotations
 
+import gzip
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -129,9 +130,18 @@ def _params(line: str) -> dict[str, str]:
     return {key: value.strip().strip('"') for key, value in _PARAM.findall(line)}
 
 
+def read_log_text(path: str | Path) -> str:
+    """A log file's text; ``.gz`` files (rcssserver's ``game_log_compression``) are decompressed."""
+    path = Path(path)
+    if path.suffix == ".gz":
+        with gzip.open(path, "rt", errors="replace") as handle:
+            return handle.read()
+    return path.read_text(errors="replace")
+
+
 def parse_rcg(path: str | Path) -> GameLog:
-    """Parse a text game log file (``ULG4``/``ULG5``)."""
-    return parse_rcg_text(Path(path).read_text(errors="replace"))
+    """Parse a text game log file (``ULG4``/``ULG5``, plain or ``.gz``)."""
+    return parse_rcg_text(read_log_text(path))
 
 
 def parse_rcg_text(text: str) -> GameLog:

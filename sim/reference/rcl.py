@@ -86,8 +86,10 @@ class CommandLog:
 
 
 def parse_rcl(path: str | Path) -> CommandLog:
-    """Parse a command log file."""
-    return parse_rcl_text(Path(path).read_text(errors="replace"))
+    """Parse a command log file (plain or ``.gz``)."""
+    from sim.reference.rcg import read_log_text
+
+    return parse_rcl_text(read_log_text(path))
 
 
 def parse_rcl_text(text: str) -> CommandLog:

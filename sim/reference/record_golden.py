@@ -15,6 +15,7 @@ log. One HFO instance runs at a time.
 from __future__ import annotations
 
 import argparse
+import gzip
 import sys
 import tempfile
 import time
@@ -33,6 +34,8 @@ from sim.reference.rcg import parse_rcg
 from sim.reference.rcl import parse_rcl
 
 SEED = 7
+#: scenarios whose game and command logs are kept too (``raw/``), for the parser tests
+RAW_SCENARIOS = ("turn", "catch_ban")
 #: the HFO and server this was recorded with (stored in every file)
 SOURCE = "HFO b8b2a1d, rcssserver 15.2.2 (mhauskn/rcssserver 82212ee), librcsc d222758"
 BALL_NEAR_GOAL = 0.9  #: ball x as a fraction of half the pitch: 47.25 m
@@ -308,7 +311,9 @@ def _players(plans, specs, options: HFOOptions) -> list[dict]:
     ]
 
 
-def record_scenario(scenario: Scenario, hfo_dir: Path, out: Path) -> list[Path]:
+def record_scenario(scenario: Scenario, hfo_dir: Path, out: Path, raw: Path | None = None) -> list[Path]:
+    """Record one scenario's traces into ``out``; with ``raw``, also its game and command logs (gzip),
+    the command log without the trainer's and the parked npcs' set-up chatter before kick-off."""
     options = scenario.options
     plans = plan_seats(
         options.offense_agents,
@@ -340,8 +345,10 @@ def record_scenario(scenario: Scenario, hfo_dir: Path, out: Path) -> list[Path]:
             keep_actions=True,
             until_server_ends=scenario.until_server_ends,
         )
-        game = parse_rcg(next(Path(logs).glob("*.rcg")))
-        commands = parse_rcl(next(Path(logs).glob("*.rcl")))
+        game_path, command_path = next(Path(logs).glob("*.rcg")), next(Path(logs).glob("*.rcl"))
+        game, commands = parse_rcg(game_path), parse_rcl(command_path)
+        if raw is not None:
+            _save_raw(game_path, command_path, raw / scenario.name)
     players = _players(plans, specs, options)
     written = []
     trials = max(len(run.actions), len(run.episodes))
@@ -373,6 +380,15 @@ def record_scenario(scenario: Scenario, hfo_dir: Path, out: Path) -> list[Path]:
         )
         written.append(golden.save(trace, out / f"{name}.npz"))
     return written
+
+
+def _save_raw(game_path: Path, command_path: Path, stem: Path) -> None:
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    with gzip.open(stem.with_suffix(".rcg.gz"), "wt") as handle:
+        handle.write(game_path.read_text())
+    kept = [line for line in command_path.read_text().splitlines() if not line.startswith("0,")]
+    with gzip.open(stem.with_suffix(".rcl.gz"), "wt") as handle:
+        handle.write("\n".join(kept) + "\n")
 
 
 # -- placements ---------------------------------------------------------------------------------------
@@ -443,7 +459,8 @@ def main(argv: list[str] | None = None) -> int:
         if wanted and scenario.name not in wanted:
             continue
         started = time.perf_counter()
-        paths = record_scenario(scenario, hfo_dir, out)
+        raw = out / "raw" if scenario.name in RAW_SCENARIOS else None
+        paths = record_scenario(scenario, hfo_dir, out, raw)
         print(f"{scenario.name}: {', '.join(p.name for p in paths)} ({time.perf_counter() - started:.1f} s)")
     for label in PLACEMENTS:
         if wanted and f"placements_{label}" not in wanted:
