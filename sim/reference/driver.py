@@ -135,6 +135,7 @@ class HFORun:
     seconds: float  #: wall time from the first cycle to the last outcome
     cycles: int  #: server cycles over that time
     log_dir: Path | None = None
+    port: int | None = None  #: rcssserver's player port (the run used it and the next two)
     #: with ``keep_actions``: per trial, the (cycles, agents, 3) actions each agent seat asked for
     actions: list[np.ndarray] = field(default_factory=list)
 
@@ -189,6 +190,7 @@ def play(
             for handle in handles:
                 handle.close()
         server.wait(5.0)  # after its last trial the server finishes and the launcher ends by itself
+    run.log_dir = Path(log_dir) if log_dir is not None else None  # else the logs went with the scratch dir
     return run
 
 
@@ -246,7 +248,7 @@ def _trial_loop(
     if until_server_ends:
         episodes = _episodes(server, 0, timeout)
     cycles = episodes[-1].end - episodes[0].start if episodes else 0
-    return HFORun(records, episodes, list(plans), options, seconds, cycles, server.log_dir, actions_log)
+    return HFORun(records, episodes, list(plans), options, seconds, cycles, server.log_dir, server.port, actions_log)
 
 
 def _reset_policies(seats, seed: int, trial: int) -> None:
