@@ -1,0 +1,152 @@
+"""The same policies in Touchline and in the real HFO: outcomes, tests between them, and speed.
+
+For each offense policy (``teacher``, ``offense``, ``random`` by default) in 1v1, N trials each:
+
+- Touchline in-process (``sim.hfo.run_trials``) against Touchline's goalie;
+- the real HFO with Touchline's goalie as HFO's defense agent (``--agent-play-goalie``): the same
+  policies on both sides, so outcome differences are the engines';
+- the real HFO against HFO's own agent2d goalie npc (the setting researchers report on).
+
+Noise on, HFO's default placement and limits in both. Each HFO row is tested against the Touchline
+row: a chi-square test on the four outcome counts and a two-proportion z-test on the goal rate.
+Speed: HFO's sync-mode cycles per second (server cycles over the trial loop's wall time, all 22
+player processes running) against Touchline's in-process cycles per second, as a ratio.
+
+    python bench/vs_hfo.py --hfo-dir DIR [--trials 100] [--policy teacher --policy offense] [--json]
+
+Without HFO (no ``--hfo-dir`` and no ``TOUCHLINE_HFO_DIR``) it prints why and exits 0. One HFO
+instance runs at a time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+import teachers
+from agents.hfo.evaluate import outcome_test
+from sim.hfo import OUTCOMES, HFOConfig, run_trials
+from sim.reference.driver import run_trials_in_hfo
+from sim.reference.locate import HFONotFound, find_hfo
+from sim.stats import outcome_summary, two_proportion_test
+
+
+def touchline_row(policy_name: str, config: HFOConfig) -> dict:
+    run_trials(
+        config.replace(trials=3, seed=config.seed + 10_000), [teachers.make(policy_name), teachers.make("goalie")]
+    )
+    started = time.perf_counter()  # after the warm-up above: numba compiles the kernels on first use
+    records = run_trials(config, [teachers.make(policy_name), teachers.make("goalie")])
+    seconds = time.perf_counter() - started
+    return _row(policy_name, "touchline goalie", "touchline", records, sum(r.cycles for r in records), seconds)
+
+
+def hfo_row(policy_name: str, config: HFOConfig, hfo_dir, goalie: str) -> dict:
+    defense = teachers.make("goalie") if goalie == "agent" else None
+    run = run_trials_in_hfo(config, [teachers.make(policy_name), defense], hfo_dir=hfo_dir)
+    label = "touchline goalie" if goalie == "agent" else "agent2d goalie npc"
+    return _row(policy_name, label, f"hfo ({goalie})", run.records, run.cycles, run.seconds)
+
+
+def _row(policy, goalie, engine, records, cycles, seconds) -> dict:
+    summary = outcome_summary(records)
+    return {
+        "policy": policy,
+        "goalie": goalie,
+        "engine": engine,
+        "summary": summary,
+        "cycles": int(cycles),
+        "seconds": round(seconds, 3),
+        "cycles_per_second": cycles / seconds if seconds > 0 else 0.0,
+    }
+
+
+def compare_rows(reference: dict, other: dict) -> dict:
+    a, b = reference["summary"], other["summary"]
+    chi2, p_outcomes = outcome_test(a, b)
+    goals_a, goals_b = a["outcomes"]["GOAL"]["count"], b["outcomes"]["GOAL"]["count"]
+    z, p_goal = two_proportion_test(goals_a, a["trials"], goals_b, b["trials"])
+    return {
+        "goal_difference": b["outcomes"]["GOAL"]["rate"] - a["outcomes"]["GOAL"]["rate"],
+        "chi2": chi2,
+        "p_outcomes": p_outcomes,
+        "z_goal": z,
+        "p_goal": p_goal,
+        "speed_ratio": reference["cycles_per_second"] / other["cycles_per_second"] if other["cycles_per_second"] else 0,
+    }
+
+
+def format_rows(rows: list[dict]) -> str:
+    names = [o.name for o in OUTCOMES]
+    header = (
+        f"{'policy':<8} {'goalie':<19} {'engine':<11} {'trials':>6} "
+        + " ".join(f"{n[:9]:>9}" for n in names)
+        + f" {'mean cyc':>8} {'cycles/s':>9}"
+    )
+    lines = [header, "-" * len(header)]
+    for row in rows:
+        s = row["summary"]
+        cells = " ".join(f"{100 * s['outcomes'][n]['rate']:8.1f}%" for n in names)
+        lines.append(
+            f"{row['policy']:<8} {row['goalie']:<19} {row['engine']:<11} {s['trials']:>6} {cells} "
+            f"{s['mean_cycles']:8.1f} {row['cycles_per_second']:9.0f}"
+        )
+    return "\n".join(lines)
+
+
+def format_tests(tests: list[dict]) -> str:
+    header = (
+        f"{'policy':<8} {'HFO row':<11} {'goal HFO-T':>10} {'chi2':>7} {'p (outc.)':>10} {'p (goal)':>9}"
+        f" {'Touchline/HFO speed':>20}"
+    )
+    lines = [header, "-" * len(header)]
+    for t in tests:
+        lines.append(
+            f"{t['policy']:<8} {t['engine']:<11} {100 * t['goal_difference']:+9.1f}% {t['chi2']:7.2f} "
+            f"{t['p_outcomes']:10.3g} {t['p_goal']:9.3g} {t['speed_ratio']:19.1f}x"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--hfo-dir", help="a built HFO (default: $TOUCHLINE_HFO_DIR)")
+    parser.add_argument(
+        "--trials", type=int, default=100, help="trials per policy and engine (the issue's figure: 1000)"
+    )
+    parser.add_argument("--policy", action="append", help="offense policies (default: teacher, offense, random)")
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--no-npc", action="store_true", help="skip the runs against HFO's agent2d goalie npc")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args(argv)
+    try:
+        hfo_dir = find_hfo(args.hfo_dir)
+    except HFONotFound as error:
+        print(f"bench/vs_hfo.py skipped: {error}")
+        return 0
+    config = HFOConfig(trials=args.trials, seed=args.seed)
+    rows, tests = [], []
+    for name in args.policy or ["teacher", "offense", "random"]:
+        reference = touchline_row(name, config)
+        rows.append(reference)
+        for goalie in ("agent",) if args.no_npc else ("agent", "npc"):
+            row = hfo_row(name, config, hfo_dir, goalie)
+            rows.append(row)
+            tests.append({"policy": name, "engine": row["engine"], **compare_rows(reference, row)})
+        if not args.json:
+            print(f"{name}: done", file=sys.stderr)
+    if args.json:
+        print(json.dumps({"trials": args.trials, "seed": args.seed, "rows": rows, "tests": tests}, indent=1))
+        return 0
+    print(f"1v1, {args.trials} trials per row, seed {args.seed}, noise on; Touchline in-process vs the real HFO (sync)")
+    print(format_rows(rows))
+    print("\nEach HFO row against the Touchline row of the same policy (chi-square on the four outcomes,")
+    print("two-proportion z on goals; p > 0.01: not shown different), and the speed ratio:")
+    print(format_tests(tests))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
