@@ -7,7 +7,7 @@ import json
 
 import numpy as np
 import torch
-from test_server_support import free_endpoint, start_server, write_config
+from server_support import free_endpoint, start_server, write_config
 
 import teachers
 from agents.client import Client

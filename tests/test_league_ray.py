@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import sqlite3
-import textwrap
 
 import pytest
+from tournament_files import write_tournament
 
 from league import tournament as tournament_file
 from league.runner import run_tournament
@@ -14,33 +14,17 @@ ray = pytest.importorskip("ray")
 
 
 def test_ray_backend_plays_the_same_trials_as_the_process_pool(tmp_path):
-    text = textwrap.dedent("""
-        [tournament]
-        name = "fan"
-        seed = 9
-        trials = 6
-        store = "{store}"
-        match_logs = false
-
-        [execution]
-        backend = "{backend}"
-        workers = 1
-        batch = 3
-
-        [[participant]]
-        name = "teacher"
-        policy = "teacher"
-        roles = ["offense"]
-
-        [[participant]]
-        name = "goalie"
-        policy = "goalie"
-        roles = ["defense"]
-    """)
     rows = {}
     for backend in ("ray", "process"):
-        path = tmp_path / f"{backend}.toml"
-        path.write_text(text.format(store=f"{backend}.sqlite", backend=backend))
+        path = write_tournament(
+            tmp_path / f"{backend}.toml",
+            name="fan",
+            seed=9,
+            trials=6,
+            store=f"{backend}.sqlite",
+            tournament={"match_logs": False},
+            execution={"backend": backend, "workers": 1, "batch": 3},
+        )
         summary = run_tournament(tournament_file.load(path), progress=False)
         assert summary.total == 6
         with sqlite3.connect(tmp_path / f"{backend}.sqlite") as db:

@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
+from tournament_files import GOALIE, TEACHER, policy, write_tournament
 
 import teachers
 from league import tournament as tournament_file
@@ -28,32 +29,14 @@ def write(path: Path, text: str) -> Path:
     return path
 
 
-BASIC = """
-    [tournament]
-    name = "t"
-    seed = 11
-    trials = {trials}
-    store = "t.sqlite"
+BASIC = [TEACHER, policy("random", "offense"), GOALIE]
 
-    [execution]
-    workers = {workers}
-    batch = {batch}
 
-    [[participant]]
-    name = "teacher"
-    policy = "teacher"
-    roles = ["offense"]
-
-    [[participant]]
-    name = "random"
-    policy = "random"
-    roles = ["offense"]
-
-    [[participant]]
-    name = "goalie"
-    policy = "goalie"
-    roles = ["defense"]
-"""
+def basic(path: Path, trials: int, workers: int, batch: int, extra: list[dict] = ()) -> Path:
+    """teacher and random against the goalie, seed 11."""
+    return write_tournament(
+        path, trials=trials, participants=[*BASIC, *extra], execution={"workers": workers, "batch": batch}
+    )
 
 
 def expected(offense: str, trials: int, seed: int = 11) -> list[tuple[str, int]]:
@@ -76,7 +59,7 @@ def stored(store: Path, offense: str) -> list[tuple[str, int]]:
 
 
 def test_tournament_matches_run_trials_and_resume_is_a_no_op(tmp_path):
-    path = write(tmp_path / "t.toml", BASIC.format(trials=8, workers=2, batch=3))
+    path = basic(tmp_path / "t.toml", trials=8, workers=2, batch=3)
     # the report at the end is tested with the replays (test_single_trial_reference_and_report)
     result = subprocess.run(
         [*TOUCHLINE, "tournament", str(path), "--no-progress", "--no-report"],
@@ -97,7 +80,7 @@ def test_tournament_matches_run_trials_and_resume_is_a_no_op(tmp_path):
 
 def test_sigkill_then_resume_loses_and_repeats_nothing(tmp_path):
     trials = 30
-    path = write(tmp_path / "t.toml", BASIC.format(trials=trials, workers=1, batch=2))
+    path = basic(tmp_path / "t.toml", trials=trials, workers=1, batch=2)
     store = tmp_path / "t.sqlite"
     process = subprocess.Popen(
         [*TOUCHLINE, "tournament", str(path), "--no-progress", "--no-report"],
@@ -147,18 +130,8 @@ def test_failing_participants_are_recorded_and_the_tournament_goes_on(tmp_path, 
     """)
     )
     monkeypatch.syspath_prepend(str(tmp_path))
-    text = BASIC.format(trials=4, workers=2, batch=2) + textwrap.dedent("""
-        [[participant]]
-        name = "broken"
-        policy = "brittle:Broken"
-        roles = ["offense"]
-
-        [[participant]]
-        name = "flaky"
-        policy = "brittle:Flaky"
-        roles = ["offense"]
-    """)
-    path = write(tmp_path / "t.toml", text)
+    extra = [policy("broken", "offense", source="brittle:Broken"), policy("flaky", "offense", source="brittle:Flaky")]
+    path = basic(tmp_path / "t.toml", trials=4, workers=2, batch=2, extra=extra)
     summary = run_tournament(tournament_file.load(path), progress=False)
     assert summary.failed_pairings == ["broken v goalie"]
     with sqlite3.connect(tmp_path / "t.sqlite") as db:
@@ -178,45 +151,18 @@ def _free_port() -> int:
 
 def test_remote_participant_in_another_process_and_one_that_never_joins(tmp_path):
     port = _free_port()
-    path = write(
+    path = write_tournament(
         tmp_path / "t.toml",
-        f"""
-        [tournament]
-        name = "net"
-        seed = 11
-        trials = 5
-        store = "t.sqlite"
-
-        [remote]
-        server = "league-test"
-        listen = ["tcp/127.0.0.1:{port}"]
-
-        [execution]
-        workers = 1
-
-        [[participant]]
-        name = "teacher"
-        policy = "teacher"
-        roles = ["offense"]
-
-        [[participant]]
-        name = "visitor"
-        remote = true
-        join_timeout = 60
-        action_timeout = 5
-        roles = ["offense"]
-
-        [[participant]]
-        name = "ghost"
-        remote = true
-        join_timeout = 0.5
-        roles = ["offense"]
-
-        [[participant]]
-        name = "goalie"
-        policy = "goalie"
-        roles = ["defense"]
-    """,
+        name="net",
+        trials=5,
+        remote={"server": "league-test", "listen": [f"tcp/127.0.0.1:{port}"]},
+        execution={"workers": 1},
+        participants=[
+            TEACHER,
+            {"name": "visitor", "remote": True, "join_timeout": 60, "action_timeout": 5, "roles": ["offense"]},
+            {"name": "ghost", "remote": True, "join_timeout": 0.5, "roles": ["offense"]},
+            GOALIE,
+        ],
     )
     agent = subprocess.Popen(
         [

@@ -12,7 +12,7 @@ import threading
 import time
 
 import pytest
-from test_server_support import free_endpoint, open_session, query_json, start_agent, start_server, write_config
+from server_support import free_endpoint, open_session, query_json, start_agent, start_server, write_config
 
 import teachers
 from agents.client import Client

@@ -9,7 +9,7 @@ import time
 
 import gymnasium as gym
 import numpy as np
-from test_server_support import TOUCHLINE, Process, free_endpoint, open_session, query_json, start_server
+from server_support import TOUCHLINE, Process, free_endpoint, open_session, query_json, start_server
 
 import teachers  # noqa: F401 - registers the ids
 from agents.client import Client

@@ -6,7 +6,7 @@ import re
 
 import pytest
 import zenoh
-from test_server_support import ROOT, free_endpoint
+from server_support import ROOT, free_endpoint
 
 from sim.params import ConfigError
 from sim.server import zenoh_config

@@ -6,7 +6,7 @@ from __future__ import annotations
 import threading
 
 import numpy as np
-from test_server_support import free_endpoint
+from server_support import free_endpoint
 
 import teachers
 from agents.client import (

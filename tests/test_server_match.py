@@ -11,7 +11,7 @@ import sys
 import time
 
 import numpy as np
-from test_server_support import ROOT, free_endpoint, open_session, query_json, start_agent, start_server, write_config
+from server_support import ROOT, free_endpoint, open_session, query_json, start_agent, start_server, write_config
 
 import teachers
 from sim.actions import ActionType

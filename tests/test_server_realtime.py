@@ -11,7 +11,7 @@ import threading
 import time
 
 import numpy as np
-from test_server_support import free_endpoint, open_session, start_server, write_config
+from server_support import free_endpoint, open_session, start_server, write_config
 
 import teachers
 from agents.client import Client

@@ -73,12 +73,27 @@ def test_shaped_reward_rewards_approaching_the_ball():
 
 
 def test_rgb_render_draws_the_pitch():
+    from sim import render
+
     env = hfo_v0.parallel_env(offense_agents=2, defense_agents=2, render_mode="rgb_array")
     env.reset(seed=0)
+    players = [(20.0, -10.0), (40.0, 20.0), (51.0, 0.0), (45.0, -20.0)]  # offense 1, 2; goalie; defender
+    env.game.world.set_state(np.array([30.0, 10.0]), np.zeros(2), np.array(players), [0.0] * 4)
     frame = env.render()
-    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
-    colours = {tuple(c) for c in frame.reshape(-1, 3)[::7]}
-    assert (220, 50, 40) in colours or len(colours) > 3
+    # half a pitch, 8 pixels a metre, from 2 m behind the halfway line and 2 m beyond the touch lines
+    half_length, half_width = 52.5, 34.0
+    assert frame.dtype == np.uint8 and frame.shape == (int((2 * half_width + 4) * 8), int((half_length + 5) * 8), 3)
+
+    def at(x, y):
+        return tuple(frame[int((y + half_width + 2) * 8), int((x + 2) * 8)])
+
+    assert at(30.0, 10.0) == render.BALL
+    assert [at(x, y) for x, y in players] == [render.OFFENSE, render.OFFENSE, render.GOALIE, render.DEFENSE]
+    assert at(21.2, -10.0) == (0, 0, 0)  # offense 1's heading mark, 1.2 m ahead along body angle 0
+    lines = [(0.0, 5.0), (20.0, -half_width), (20.0, half_width), (half_length, -20.0), (36.0, 15.0), (9.15, 0.0)]
+    assert [at(x, y) for x, y in lines] == [render.LINE] * len(lines)  # halfway, touch, goal, box lines, circle
+    assert at(half_length + 1.0, 0.0) == (200, 200, 200)  # inside the goal
+    assert at(10.0, 25.0) == at(50.0, 30.0) == at(53.0, 20.0) == render.GRASS
 
 
 def test_gymnasium_env_passes_check_env():

@@ -4,11 +4,11 @@ import math
 
 import numpy as np
 import pytest
+from scenarios import place, scenario
 
 from sim import features as F
 from sim.hfo import HFOConfig, HFOGame
 from sim.perception import quantize_distance
-from tests.conftest import place, scenario
 
 
 def observe(game):

@@ -2,12 +2,12 @@
 
 import numpy as np
 import pytest
+from scenarios import place, scenario
 
 import teachers
 from sim.actions import NOOP, Dash
 from sim.hfo import HFOConfig, HFOGame, Outcome, run_trials, trial_seed
 from sim.params import ConfigError
-from tests.conftest import place, scenario
 
 
 def run_until_end(game, actions, limit=200):

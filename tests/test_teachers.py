@@ -80,8 +80,9 @@ def test_teachers_decide_from_the_observation_alone():
 def test_a_defender_on_the_ball_traps_it_for_the_capture():
     """HFO captures after two cycles of defense possession: a defender that cleared the ball instead
     would turn its tackles into OUT_OF_BOUNDS."""
+    from scenarios import place
+
     from sim.hfo import HFOGame
-    from tests.conftest import place
 
     game = HFOGame(HFOConfig(offense=1, defense=2, deterministic=True))
     game.reset(0)
