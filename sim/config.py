@@ -298,10 +298,4 @@ def check_tables(document: Mapping, tables: Iterable[str], where: str) -> None:
         raise ConfigError(f"{where}: unknown table(s) {', '.join(unknown)} (known: {', '.join(known)})")
 
 
-def load(cls: type[T], path: str | Path, table: str, *, tables: Iterable[str] | None = None) -> T:
-    """``cls`` from the ``[table]`` of a TOML file (defaults where the file has none)."""
-    document = load_toml(path, tables=tables)
-    return from_mapping(cls, document.get(table, {}), f"{path} [{table}]")
-
-
-__all__ = ["ConfigError", "Range", "check_ranges", "check_tables", "from_mapping", "load", "load_toml", "ranged"]
+__all__ = ["ConfigError", "Range", "check_ranges", "check_tables", "from_mapping", "load_toml", "ranged"]

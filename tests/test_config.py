@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from sim.config import ConfigError, Range, from_mapping, load, load_toml, ranged
+from sim.config import ConfigError, Range, from_mapping, load_toml, ranged
 from sim.hfo import HFOConfig
 from sim.params import ServerParams
 
@@ -108,7 +108,7 @@ def test_a_file_is_named_with_its_table(tmp_path):
         HFOConfig.from_toml(path)
     path.write_text("[serv]\n[hfo]\n")
     with pytest.raises(ConfigError, match=rf"{path}: unknown table\(s\) serv \(known: hfo, server\)"):
-        load(HFOConfig, path, "hfo", tables=("hfo", "server"))
+        load_toml(path, tables=("hfo", "server"))
     with pytest.raises(ConfigError, match="no such file"):
         load_toml(tmp_path / "missing.toml")
 

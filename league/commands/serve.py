@@ -16,7 +16,8 @@ step_limit, rounds, seed) instead of ``[hfo]`` and ``[server]``, and one seat::
                                   # room-teacher-memoryless) or module:Class
     fallback = "noop"             # "noop": a departed agent's round waits for it; or a policy
 
-See examples/serve_1v1.toml, examples/serve_grid.toml and docs/PROTOCOL.md.
+Any other table is refused, and so is a key, type or range that does not fit (``sim.config``). See
+examples/serve_1v1.toml, examples/serve_grid.toml and docs/PROTOCOL.md.
 """
 
 from __future__ import annotations
