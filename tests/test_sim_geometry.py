@@ -4,6 +4,7 @@ teachers' decoding and the renderer agree on where its lines, posts and landmark
 import math
 
 import pytest
+from scenarios import place, scenario
 
 from sim import features as F
 from sim import render
@@ -12,7 +13,6 @@ from sim.geometry import FIXED_FIELDS, PITCH, Geometry
 from sim.hfo import Outcome
 from sim.params import ConfigError, ServerParams
 from teachers.hfo import View
-from tests.conftest import place, scenario
 
 
 @pytest.mark.parametrize("key", FIXED_FIELDS)
