@@ -46,11 +46,15 @@ class Geometry:
     #: 1.05 x the width (top and bottom edges)
     edge_max_x: float
     edge_max_y: float
-    #: HFO's trial placement (its referee's ``resetField``): offense players start within
-    #: ``offense_radius`` of the ball, clipped to ``offense_x_min <= x <= half_length`` and
-    #: ``|y| <= placement_half_width``; defenders but the goalie start at
-    #: ``defense_x_min <= x <= half_length``, ``|y| <= placement_half_width``
-    offense_radius: float
+    #: HFO's trial placement (``HFORef::resetField``, rcssserver ``src/referee.cpp``): each offense
+    #: player starts in a square cell of side ``offense_cell`` whose corner is ``offense_cell`` times
+    #: one of ``offense_cells`` (shuffled every trial) from the ball, clipped to
+    #: ``offense_x_min <= x <= half_length`` and ``|y| <= placement_half_width``; the one on the ball
+    #: ``on_ball_offset`` behind it; defenders but the goalie at ``defense_x_min <= x <= half_length``,
+    #: ``|y| <= placement_half_width``
+    offense_cell: float
+    offense_cells: tuple[tuple[int, int], ...]
+    on_ball_offset: float
     offense_x_min: float
     defense_x_min: float
     placement_half_width: float
@@ -71,7 +75,9 @@ class Geometry:
             max_distance=math.hypot(half_length, params.pitch_width),
             edge_max_x=11 * half_length / 10,
             edge_max_y=21 * params.pitch_width / 20,
-            offense_radius=params.pitch_length / 10,
+            offense_cell=params.pitch_length / 10,
+            offense_cells=((-1, -1), (-1, 1), (1, 1), (1, -1), (0, 2), (0, -2), (-2, -2), (-2, 2), (2, 2), (2, -2)),
+            on_ball_offset=0.1,
             offense_x_min=-0.1,
             defense_x_min=2 * params.pitch_length / 5,
             placement_half_width=2 * params.pitch_width / 5,

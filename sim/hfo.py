@@ -1,9 +1,17 @@
 """Half Field Offense: trial placement, the referee and its four outcomes, and ``run_trials``.
 
 An ``HFOGame`` runs one trial at a time on a ``World``: ``reset(seed)`` places the ball and the
-players as HFO's referee does, ``step(actions)`` runs one cycle and judges it. Outcomes are checked
-every cycle in HFO's order: GOAL, OUT_OF_BOUNDS, CAPTURED_BY_DEFENSE, OUT_OF_TIME. ``run_trials``
-plays exactly N trials (HFO plays N + 1) with local policies in every seat.
+players as HFO's referee does (``HFORef::resetField``: the offense on shuffled 10.5 m cells around
+the ball, the goalie on its goal line, the other defenders in front of the goal), ``step(actions)``
+runs one cycle and the ``Referee`` judges it as ``HFORef::analyse`` does, in HFO's order: GOAL (the
+ball's path crossed the goal line between the posts), OUT_OF_BOUNDS (the previous cycle's ball was
+outside the half), CAPTURED_BY_DEFENSE (two cycles of defense possession, not necessarily
+consecutive and reset only by the offense's, or the goalie within reach of the ball), OUT_OF_TIME
+(more than ``untouched_time`` cycles untouched, or more than ``frames_per_trial`` cycles). A trial's
+``cycles`` is HFO's trial duration: the placement is cycle 0, and the first judged cycle is 1.
+``judge_states`` runs the referee on recorded states (the golden traces of the real HFO; the rules,
+their sources and their tests are in docs/FIDELITY.md). ``run_trials`` plays exactly N trials (HFO
+plays N + 1) with local policies in every seat.
 
 How a trial is seeded and played (trial ``i`` from ``trial_seed(seed, i)``, seat ``k`` reset with
 that seed ``+ k``, a raising policy playing NOOP) is written once, in ``sim.trial.TrialLoop``, which
@@ -12,14 +20,13 @@ every path uses: ``run_trials`` here, match logs, the match server, batched roll
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from enum import IntEnum
 
 import numpy as np
 
-from sim.actions import NOOP, sanitize
+from sim.actions import NOOP, sanitize, server_commands
 from sim.config import ConfigError, from_mapping, load_toml
 from sim.features import high_level_size, low_level_size
 from sim.geometry import PITCH
@@ -54,6 +61,7 @@ class HFOConfig:
     frames_per_trial: int = 1000  #: a trial longer than this ends OUT_OF_TIME
     untouched_time: int = 100  #: cycles with nobody within kickable distance before OUT_OF_TIME
     #: 0: nobody is placed on the ball; k: offense player k starts at the ball; -1: a random one
+    #: (HFO's --offense-on-ball with a number above the offense's)
     offense_on_ball: int = 0
     ball_x_min: float = 0.0  #: ball x range, as fractions of half a pitch length
     ball_x_max: float = 0.2
@@ -162,6 +170,119 @@ class StepResult:
     events: list[str]
 
 
+#: cycles of defense possession that end a trial (``HFORef::TURNOVER_TIME``, rcssserver ``src/referee.cpp``)
+TURNOVER_TIME = 2
+
+
+class Referee:
+    """HFO's referee (``HFORef::analyse`` in rcssserver ``src/referee.cpp``, rewritten here): judges
+    one trial cycle by cycle on the ball's and the players' positions.
+
+    ``start(ball)`` begins a trial at its placement (HFO's ``resetField``: nothing is judged in the
+    trial's first cycle, the placement). ``judge(cycle, ball, players)`` judges the state after
+    cycle ``cycle`` (1, 2, ... counted from the placement, so the cycle a trial ends in is HFO's trial
+    duration, ``end - start`` of its ``.hfo`` log), in HFO's order:
+
+    1. GOAL: the ball crossed the goal line between the previous cycle and this one
+       (``Referee::crossGoalLine``: the line ``ball_size`` behind x = 52.5, the crossing point
+       interpolated on the ball's path, inside the posts' outer edges ``goal_width / 2 + goal_post_radius``);
+    2. OUT_OF_BOUNDS: the *previous* cycle's ball was outside HFO's half (``HFORef::inHFOArea``:
+       ``0 <= x <= 52.5``, ``|y| <= 34``), so the call comes one cycle after the ball left;
+    3. CAPTURED_BY_DEFENSE: the take time has reached ``TURNOVER_TIME``;
+    4. OUT_OF_TIME: the untouched time is above ``untouched_time`` or the cycle above
+       ``frames_per_trial`` (both strict);
+    5. else the cycle is counted: the untouched time goes up by one, and the players are scanned
+       in seat order (HFO's: offense, then defense from the goalie, by uniform number) for one whose
+       centre is closer to the ball than the kickable area (``player_size + ball_size +
+       kickable_margin``): anybody within resets the untouched time and becomes the holder; the scan
+       stops at the first defender, whose team's take time goes up by one; any offense player within
+       (before it in the scan) resets the take time to 0, so a contested ball is the offense's. The
+       take time is reset by nothing else: it accumulates over cycles that need not be consecutive.
+       If the holder is the goalie (defense seat 1, HFO's unum 1) the trial ends CAPTURED_BY_DEFENSE
+       at once, contested or not.
+
+    ``caught`` tells ``judge`` that the goalie caught the ball this cycle: the server's catch moves
+    the goalie next to the ball (``Player::goalieCatch``), within the kickable area at the next
+    judgement, so a catch makes the goalie the holder.
+    """
+
+    def __init__(self, config: HFOConfig, params: ServerParams):
+        self.offense, self.defense = config.offense, config.defense
+        self.untouched_time, self.frames_per_trial = config.untouched_time, config.frames_per_trial
+        self.kickable_area = params.player_size + params.ball_size + params.kickable_margin
+        self.goal_line = PITCH.half_length + params.ball_size
+        self.goal_mouth = PITCH.goal_half_width + params.goal_post_radius
+        self.start(np.zeros(2))
+
+    def start(self, ball) -> None:
+        """A trial placed with the ball at ``ball``: every count back to zero (``resetField``)."""
+        self.previous_ball = np.array(ball, dtype=np.float64)
+        self.take_time = 0
+        self.untouched = 0
+        self.holder: int | None = None  #: seat of the last player found within the kickable area
+
+    def crossed_goal_line(self, ball) -> bool:
+        """``Referee::crossGoalLine`` for the attacked goal, from the previous ball to ``ball``."""
+        (x0, y0), (x, y) = self.previous_ball, ball
+        if x == x0 or abs(x) <= self.goal_line or abs(x0) > self.goal_line or x <= 0.0:
+            return False  # no move along x, not over the line now, over it before, or the other half
+        if abs(y0) > self.goal_mouth and abs(x0) > PITCH.half_length:
+            return False  # from behind the goal line outside the posts
+        crossing_y = y0 + (y - y0) / (x - x0) * (self.goal_line - x0)
+        return abs(crossing_y) <= self.goal_mouth
+
+    def in_area(self, ball) -> bool:
+        """``HFORef::inHFOArea``: the attacked half, its lines included."""
+        x, y = ball
+        return 0.0 <= x <= PITCH.half_length and abs(y) <= PITCH.half_width
+
+    def judge(self, cycle: int, ball, players, caught: bool = False) -> Outcome:
+        """The outcome after cycle ``cycle`` with the ball at ``ball`` and the players at ``players``
+        ((n, 2), seat order); ``IN_GAME`` while the trial goes on."""
+        ball = np.asarray(ball, dtype=np.float64)
+        status = Outcome.IN_GAME
+        if self.crossed_goal_line(ball):
+            status = Outcome.GOAL
+        elif not self.in_area(self.previous_ball):
+            status = Outcome.OUT_OF_BOUNDS
+        elif self.take_time >= TURNOVER_TIME:
+            status = Outcome.CAPTURED_BY_DEFENSE
+        elif self.untouched > self.untouched_time or cycle > self.frames_per_trial:
+            status = Outcome.OUT_OF_TIME
+        else:
+            self.untouched += 1
+            offense_has_it = False
+            gaps = np.asarray(players, dtype=np.float64) - ball
+            within = gaps[:, 0] ** 2 + gaps[:, 1] ** 2 < self.kickable_area**2
+            for index in np.flatnonzero(within):
+                self.holder, self.untouched = int(index), 0
+                if index < self.offense:
+                    offense_has_it = True
+                else:
+                    self.take_time += 1
+                    break
+            if offense_has_it:
+                self.take_time = 0
+            if caught:
+                self.holder, self.untouched = self.offense, 0
+            if self.defense > 0 and self.holder == self.offense:
+                status = Outcome.CAPTURED_BY_DEFENSE
+        self.previous_ball = ball.copy()
+        return status
+
+
+def judge_states(config: HFOConfig, balls, players, params: ServerParams | None = None) -> tuple[Outcome, int]:
+    """A trial's states through the referee: ``balls`` (N + 1, 2) and ``players`` (N + 1, n, 2) from
+    the placement (row 0) on. Returns the first outcome and its cycle, or ``(IN_GAME, N)``."""
+    referee = Referee(config, params or ServerParams())
+    referee.start(balls[0])
+    for cycle in range(1, len(balls)):
+        status = referee.judge(cycle, balls[cycle], players[cycle])
+        if status != Outcome.IN_GAME:
+            return status, cycle
+    return Outcome.IN_GAME, len(balls) - 1
+
+
 class HFOGame:
     """One HFO field: place a trial, run cycles, judge them."""
 
@@ -172,57 +293,68 @@ class HFOGame:
         goalies = tuple(spec.goalie for spec in self.specs)
         self.world = World(self.params, config.num_players, goalies)
         self.perception = Perception(self.params, config.offense, config.defense, fullstate=config.fullstate)
+        self.referee = Referee(config, self.params)
         self.rng = np.random.default_rng(0)
         self.cycle = 0
         self.status = Outcome.IN_GAME
         self.last_touch: int | None = None
-        self.untouched = 0
-        self.defense_holding = 0
         self.invalid_actions = [0] * config.num_players
         self.last_invalid: list[str | None] = [None] * config.num_players
-        self.last_commands = np.zeros((config.num_players, 3))  #: what each seat executed last cycle
+        self.last_commands = np.zeros((config.num_players, 3))  #: the server command each seat executed last cycle
+        self.last_actions = np.zeros((config.num_players, 3))  #: the sanitized HFO action each seat chose
 
     # -- trial placement --------------------------------------------------------------------------
     def reset(self, seed: int) -> list[np.ndarray]:
-        """Place a new trial from ``seed`` and return every seat's first observation."""
-        c, p, g = self.config, self.params, PITCH
+        """Place a new trial from ``seed`` and return every seat's first observation.
+
+        HFO's placement (``HFORef::resetField``, rcssserver ``src/referee.cpp``, rewritten here), with
+        numpy's generator in place of the server's mt19937 (the same distributions, not the same
+        draws): the ball uniform in the configured ranges; the ten offense cells shuffled; offense
+        player k (seat order) on the ball if ``offense_on_ball`` names it (-1: a random one), at
+        ``on_ball_offset`` behind the ball, else in cell k: ``ball + offense_cell * (U(0, 1) + offset)``
+        on each axis, clipped to the placement area (the on-ball player uses up its cell index too);
+        the goalie on the goal line's centre; other defenders uniform in the area in front of the
+        goal. Velocities are zero and stamina full (``Player::place``, ``Player::recoverAll``).
+        Body angles are uniform: the server keeps each player's angle from the end of the previous
+        trial, but a Touchline trial draws everything from its own seed (``sim.trial``), so the
+        angle it would inherit is not known (docs/FIDELITY.md, "Placement")."""
+        c, g = self.config, PITCH
         self.rng = np.random.default_rng(seed)
         rng = self.rng
-        half_length, half_width, y_limit = g.half_length, g.half_width, g.placement_half_width
         ball = np.array(
             [
-                rng.uniform(c.ball_x_min, c.ball_x_max) * half_length,
-                rng.uniform(c.ball_y_min, c.ball_y_max) * half_width,
+                rng.uniform(c.ball_x_min, c.ball_x_max) * g.half_length,
+                rng.uniform(c.ball_y_min, c.ball_y_max) * g.half_width,
             ]
         )
+        cells = rng.permutation(len(g.offense_cells))
+        on_ball = c.offense_on_ball - 1 if c.offense_on_ball >= 0 else int(rng.integers(c.offense))
+        y_limit = g.placement_half_width
         players = np.zeros((c.num_players, 2))
-        on_ball = c.offense_on_ball if c.offense_on_ball >= 0 else int(rng.integers(1, c.offense + 1))
         for k in range(c.offense):
-            radius, angle = g.offense_radius * math.sqrt(rng.uniform()), rng.uniform(-math.pi, math.pi)
-            spot = ball + radius * np.array([math.cos(angle), math.sin(angle)])
-            if k + 1 == on_ball:
-                spot = ball - np.array([p.player_size + p.ball_size + 0.2, 0.0])
-            players[k] = np.clip(spot[0], g.offense_x_min, half_length), np.clip(spot[1], -y_limit, y_limit)
+            if k == on_ball:
+                players[k] = ball[0] - g.on_ball_offset, ball[1]
+                continue
+            # HFO has ten cells for its ten offense players at most; an 11th (full-pitch loads only) reuses one
+            dx, dy = g.offense_cells[cells[k % len(cells)]]
+            x = ball[0] + g.offense_cell * (rng.uniform() + dx)
+            y = ball[1] + g.offense_cell * (rng.uniform() + dy)
+            players[k] = np.clip(x, g.offense_x_min, g.half_length), np.clip(y, -y_limit, y_limit)
         for k in range(c.defense):
-            index = c.offense + k
             if k == 0:
-                players[index] = (half_length, 0.0)
+                players[c.offense] = g.half_length, 0.0
             else:
-                players[index] = rng.uniform(g.defense_x_min, half_length), rng.uniform(-y_limit, y_limit)
-        # everybody starts facing the ball, as agent2d's players turn to it at a reset
-        delta = ball - players
-        angles = np.degrees(np.arctan2(delta[:, 1], delta[:, 0]))
+                players[c.offense + k] = rng.uniform(g.defense_x_min, g.half_length), rng.uniform(-y_limit, y_limit)
+        angles = rng.uniform(-180.0, 180.0, c.num_players)
         self.world.set_state(ball, (0.0, 0.0), players, angles)
+        self.referee.start(ball)
         self.cycle = 0
         self.status = Outcome.IN_GAME
         self.last_touch = None
-        self.untouched = 0
-        self.defense_holding = 0
         self.invalid_actions = [0] * c.num_players
         self.last_invalid = [None] * c.num_players
         self.perception.reset()
         self.perception.update(self.world)
-        self._note_touches()
         return self.observations()
 
     def observations(self) -> list[np.ndarray]:
@@ -238,61 +370,40 @@ class HFOGame:
             raise RuntimeError("the trial is over: call reset() first")
         if len(actions) != self.config.num_players:
             raise ValueError(f"need {self.config.num_players} actions, got {len(actions)}")
-        commands = np.empty((self.config.num_players, 3))
+        chosen = np.empty((self.config.num_players, 3))
         for index, action in enumerate(actions):
             clean, reason = sanitize(action)
             self.last_invalid[index] = reason
             if reason is not None:
                 self.invalid_actions[index] += 1
-            commands[index] = clean
-        return self.step_commands(commands)
+            chosen[index] = clean
+        self.last_actions = chosen
+        # HFO's actions become the server commands its API would send (sim.actions.server_commands)
+        return self.step_commands(server_commands(chosen, self.world))
 
     def step_commands(self, commands: np.ndarray) -> StepResult:
-        """``step`` for an already sanitized (n, 3) command array."""
+        """``step`` for an (n, 3) array of server commands, executed as they are (a re-simulation
+        of ``last_commands``)."""
         self.last_commands = commands
         world = self.world
-        previous_ball = world.position[0].copy()
         world.step(commands, None if self.config.deterministic else self.rng)
         self.cycle += 1
-        events = self._judge(previous_ball)
+        events = self._judge()
         self.perception.update(world)
         return StepResult(self.observations(), self.status, events)
 
-    def _note_touches(self) -> np.ndarray:
-        kickable = self.world.kickable()
+    def _note_touches(self) -> None:
+        """The last player to kick, tackle or catch the ball (for ``last_touch`` and the scorer)."""
         for index in self.world.kicked_by:
             self.last_touch = index
-        if kickable.any():
-            self.untouched = 0
-        else:
-            self.untouched += 1
-        return kickable
 
-    def _judge(self, previous_ball: np.ndarray) -> list[str]:
-        c, p, world = self.config, self.params, self.world
-        kickable = self._note_touches()
-        x, y = world.position[0]
-        half_length, half_goal = p.pitch_length / 2, p.goal_width / 2
+    def _judge(self) -> list[str]:
+        """The referee's call on the state after this cycle (``Referee``)."""
+        c, world = self.config, self.world
+        self._note_touches()
+        caught = c.defense > 0 and world.caught_by == c.offense
+        status = self.referee.judge(self.cycle, world.position[0], world.position[1:], caught)
         events = []
-        status = Outcome.IN_GAME
-        if x > half_length + p.ball_size:
-            # where the ball crossed the goal line (it may have moved up to 3 m this cycle)
-            x0, y0 = previous_ball
-            crossing_y = y0 + (y - y0) * (half_length - x0) / (x - x0) if x != x0 else y
-            status = Outcome.GOAL if abs(crossing_y) <= half_goal else Outcome.OUT_OF_BOUNDS
-        elif x < 0.0 or abs(y) > p.pitch_width / 2:
-            status = Outcome.OUT_OF_BOUNDS
-        if status == Outcome.IN_GAME and c.defense > 0:
-            defense = kickable[c.offense :]
-            goalie_has_it = bool(defense[0]) or world.caught_by == c.offense
-            if defense.any():
-                self.defense_holding += 1
-            else:
-                self.defense_holding = 0
-            if goalie_has_it or self.defense_holding >= 2:
-                status = Outcome.CAPTURED_BY_DEFENSE
-        if status == Outcome.IN_GAME and (self.untouched >= c.untouched_time or self.cycle >= c.frames_per_trial):
-            status = Outcome.OUT_OF_TIME
         if world.caught_by >= 0:
             events.append(f"catch by defense {world.caught_by - c.offense + 1}")
         if status != Outcome.IN_GAME:
@@ -369,8 +480,11 @@ __all__ = [
     "NOOP",
     "Outcome",
     "OUTCOMES",
+    "Referee",
     "StepResult",
+    "TURNOVER_TIME",
     "TrialRecord",
+    "judge_states",
     "run_trials",
     "trial_seed",
 ]

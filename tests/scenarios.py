@@ -20,5 +20,4 @@ def place(game: HFOGame, ball, players, angles=None, ball_velocity=(0.0, 0.0)):
     game.world.set_state(np.array(ball, float), np.array(ball_velocity, float), np.array(players, float), angles)
     game.perception.reset()
     game.perception.update(game.world)
-    game.untouched = 0
-    game.defense_holding = 0
+    game.referee.start(game.world.position[0])

@@ -33,7 +33,7 @@ def test_the_geometry_is_derived_from_the_server_params():
     assert PITCH.max_distance == F.MAX_DISTANCE == math.hypot(52.5, 68.0)
     assert (F.OUT_OF_BOUNDS_X, F.OUT_OF_BOUNDS_Y) == (57.75, 71.4)  # HFO's 1.1 x 52.5 and 1.05 x 68
     # HFO's placement: 0.1, 0.4 and 0.4 of the pitch's length and width
-    assert (PITCH.offense_radius, PITCH.defense_x_min, PITCH.placement_half_width) == (10.5, 42.0, 27.2)
+    assert (PITCH.offense_cell, PITCH.defense_x_min, PITCH.placement_half_width) == (10.5, 42.0, 27.2)
     assert F.LANDMARKS == PITCH.landmarks and len(F.LANDMARKS) == 11
     # a goal depth (drawn only) is no fixed field: the geometry follows it
     assert Geometry.of(ServerParams(goal_depth=3.0)).goal_depth == 3.0
