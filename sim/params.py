@@ -1,11 +1,15 @@
-"""Server parameters: every physical constant, with rcssserver's names and defaults (v15-v19).
+"""Server parameters: every physical constant, with rcssserver's names and the values HFO's
+rcssserver 15 runs with.
 
-Where Touchline departs from rcssserver the field's comment says so. Each field carries the range of
-values that mean something physically (``ranged(default, "[0, 1]")``, see ``sim.config``): decays,
-probabilities and thresholds in [0, 1], sizes, masses and speed limits positive, rates and noise
-non-negative; anything outside is refused with the key named. The pitch's dimensions
-(``FIXED_FIELDS``) are rcssserver's: other values are refused (see ``sim.geometry``). Load overrides
-from the ``[server]`` table of a TOML file with ``ServerParams.from_toml(path)``.
+HFO's launcher (``bin/HFO``) changes none of the physical parameters (only ``player_rand``,
+``ball_rand``, ``kick_rand`` and ``wind_rand`` to 0 with ``--deterministic``), so the defaults are
+rcssserver 15's (``ServerParam`` in src/serverparam.cpp) and its default player type's. Where
+Touchline departs from rcssserver the field's comment says so (docs/FIDELITY.md lists the rules).
+Each field carries the range of values that mean something physically
+(``ranged(default, "[0, 1]")``, see ``sim.config``): decays, probabilities and thresholds in [0, 1],
+sizes and speed limits positive, rates and noise non-negative; anything outside is refused with the
+key named. The pitch's dimensions (``FIXED_FIELDS``) are rcssserver's: other values are refused (see
+``sim.geometry``). Load overrides from the ``[server]`` table of a TOML file with ``ServerParams.from_toml(path)``.
 """
 
 from __future__ import annotations
@@ -46,11 +50,17 @@ class ServerParams:
     kickable_margin: float = ranged(0.7, ">= 0")
     inertia_moment: float = ranged(5.0, ">= 0")
     max_power: float = ranged(100.0, "> 0")
+    #: the least kick power (rcssserver's minpower: a negative kick pushes the ball backwards)
+    min_power: float = ranged(-100.0, "<= 0")
     #: HFO runs rcssserver 15, where backward dashes exist; rcssserver 17+ sets this to 0.
     min_dash_power: float = ranged(-100.0, "<= 0")
     max_moment: float = ranged(180.0, "(0, 180]")
     side_dash_rate: float = ranged(0.4, ">= 0")
     back_dash_rate: float = ranged(0.6, ">= 0")
+    #: the server rounds every dash direction to a multiple of this (degrees; 0: any direction)
+    dash_angle_step: float = ranged(45.0, "[0, 180]")
+    #: stamina a dash may use beyond what is left (rcssserver 13+; stamina never goes below 0)
+    extra_stamina: float = ranged(50.0, ">= 0")
     # noise
     kick_rand: float = ranged(0.1, ">= 0")
     player_rand: float = ranged(0.1, ">= 0")
@@ -60,13 +70,20 @@ class ServerParams:
     tackle_back_dist: float = ranged(0.0, ">= 0")
     tackle_width: float = ranged(1.25, "> 0")
     tackle_exponent: float = ranged(6.0, ">= 0")
+    #: a tackle's length: the tackler's commands of the next tackle_cycles - 1 cycles are ignored
     tackle_cycles: int = ranged(10, ">= 0")
     tackle_power_rate: float = ranged(0.027, ">= 0")
     max_tackle_power: float = ranged(100.0, ">= 0")
+    #: the power of a tackle straight backwards (rcssserver 13+: 0)
+    max_back_tackle_power: float = ranged(0.0, ">= 0")
+    #: a tackle's noise is kick_rand times this
+    tackle_rand_factor: float = ranged(2.0, ">= 0")
     catchable_area_l: float = ranged(1.2, "> 0")
     catchable_area_w: float = ranged(1.0, "> 0")
     catch_probability: float = ranged(1.0, "[0, 1]")
-    # stamina (rcssserver's model without v13's stamina capacity)
+    #: after every catch attempt the goalie cannot catch for this many cycles (the attempt's included)
+    catch_ban_cycle: int = ranged(5, ">= 0")
+    # stamina (rcssserver's model without v14's stamina capacity: 130600, more than a trial uses)
     stamina_max: float = ranged(8000.0, "> 0")
     stamina_inc_max: float = ranged(45.0, ">= 0")
     recover_dec_thr: float = ranged(0.3, "[0, 1]")
@@ -87,14 +104,6 @@ class ServerParams:
     memory_cycles: int = ranged(30, ">= 0")
     # simulation
     simulator_step_ms: int = ranged(100, ">= 1")
-    #: largest distance a body may move in one physics substep; below ball_size + player_size
-    #: (0.385 m) so a 3 m/cycle ball cannot tunnel through a player
-    max_substep_distance: float = ranged(0.3, "> 0")
-    #: the same near a goal post: below ball_size + goal_post_radius (0.145 m)
-    post_substep_distance: float = ranged(0.12, "> 0")
-    ball_elasticity: float = ranged(0.5, "[0, 1]")
-    player_mass: float = ranged(60.0, "> 0")
-    ball_mass: float = ranged(0.45, "> 0")
 
     def __post_init__(self):
         problems = check_ranges(self)

@@ -1,14 +1,21 @@
-"""The physical world: a pymunk space on rcssserver's geometry and rcssserver's actuators.
+"""The physical world: rcssserver 15's per-cycle rules, with pymunk finding the overlaps.
 
-One ``step`` is one 100 ms cycle with rcssserver's per-cycle semantics: each command turns into an
-acceleration (clipped to ``*_accel_max``), ``u = v + a`` is clipped to ``*_speed_max``, noise is added,
-the bodies move by ``u`` inside pymunk (which resolves contacts with other players, the ball and the
-goal posts), and the velocity decays once: ``v = decay * u``. Time inside pymunk is measured in
-cycles, so a velocity is in metres per cycle, as in rcssserver. Substeps are chosen per cycle from the
-fastest body so that nothing moves more than ``max_substep_distance`` per substep: a ball at
-3 m/cycle takes 10 substeps, a cycle where everything is slow takes one.
+One ``step`` is one 100 ms cycle, the order of rcssserver's ``Stadium::step`` (src/stadium.cpp):
 
-Object 0 is the ball; objects 1..n are the players in seat order.
+1. each player's command becomes an acceleration (dash, kick, tackle push the player or the ball),
+   a turn changes the body angle at once, a catch moves the goalie (``Player::dash``, ``turn``,
+   ``kick``, ``tackle``, ``goalieCatch`` in src/player.cpp);
+2. every object moves (``MPObject::_inc``, src/object.cpp): the acceleration is clipped to
+   ``*_accel_max``, ``u = v + a`` clipped to ``*_speed_max``, polar noise is added, a goal post in
+   the way reflects the object, ``p += u``, and the velocity decays, ``v = decay * u``;
+3. the overlaps left at the end of the move are resolved (``Stadium::collisions``): pymunk's space
+   finds which circles overlap, and each overlapping pair is moved apart about its midpoint; up to
+   ten passes, and every object that collided has its velocity multiplied by -0.1, once;
+4. stamina, effort and recovery are updated (``Player::updateStamina``), the catch ban counts down.
+
+There are no substeps: as in rcssserver a fast ball can pass through a player between two cycles.
+Velocities are in metres per cycle. Object 0 is the ball; objects 1..n are the players in seat order.
+The rules, their sources and their tests are listed in docs/FIDELITY.md.
 """
 
 from __future__ import annotations
@@ -23,7 +30,13 @@ from numba import njit
 from sim.actions import ActionType
 from sim.params import ServerParams
 
-BALL_COLLISION, PLAYER_COLLISION, POST_COLLISION = 1, 2, 3
+BALL_COLLISION, PLAYER_COLLISION = 1, 2
+#: rcssserver's EPS (src/utility.h): the extra gap left between two objects moved apart
+EPS = 1.0e-10
+#: uniform draws per object and cycle: turn noise, kick or tackle noise (2), tackle success,
+#: catch success, movement noise (2)
+DRAWS = 7
+_TURN_DRAW, _KICK_R, _KICK_ANGLE, _TACKLE_DRAW, _CATCH_DRAW, _MOVE_R, _MOVE_ANGLE = range(DRAWS)
 
 
 @njit(cache=True)
@@ -39,29 +52,35 @@ def normalize_angle(degrees: float) -> float:
 
 @njit(cache=True)
 def dash_direction_rate(direction: float, side_dash_rate: float, back_dash_rate: float) -> float:
-    """rcssserver's dash efficiency by direction: 1 straight ahead, side_dash_rate at +-90 degrees,
-    back_dash_rate straight behind, linear in between."""
+    """rcssserver's dash efficiency by direction (``Player::dash``): 1 straight ahead, side_dash_rate
+    at +-90 degrees, back_dash_rate straight behind, linear in between, bounded to [0, 1]. The
+    direction is the one the command gave, before a negative power turns the push around."""
     magnitude = abs(direction)
     if magnitude > 90.0:
-        return back_dash_rate - (back_dash_rate - side_dash_rate) * (1.0 - (magnitude - 90.0) / 90.0)
-    return side_dash_rate + (1.0 - side_dash_rate) * (1.0 - magnitude / 90.0)
+        rate = back_dash_rate - (back_dash_rate - side_dash_rate) * (1.0 - (magnitude - 90.0) / 90.0)
+    else:
+        rate = side_dash_rate + (1.0 - side_dash_rate) * (1.0 - magnitude / 90.0)
+    return min(max(rate, 0.0), 1.0)
 
 
 @njit(cache=True)
 def kick_effective_rate(dir_diff: float, gap: float, kick_power_rate: float, kickable_margin: float) -> float:
-    """Fraction of ``power`` that reaches the ball (rcssserver's kick equation): ``dir_diff`` is the
-    angle between body and ball, ``gap`` the distance between the surfaces."""
+    """Fraction of ``power`` that reaches the ball (``Player::kick``): ``dir_diff`` is the angle
+    between body and ball, ``gap`` the distance between the surfaces, negative when the ball is
+    inside the player (rcssserver does not bound it, so such a kick is stronger)."""
     return kick_power_rate * (1.0 - 0.25 * abs(dir_diff) / 180.0 - 0.25 * gap / kickable_margin)
 
 
 class World:
-    """Ball, players and goal posts; ``step`` applies one command per player and advances a cycle."""
+    """Ball, players and goal posts; ``step`` executes one server command per player and advances a
+    cycle."""
 
     def __init__(self, params: ServerParams, num_players: int, goalies: tuple[bool, ...] | None = None):
         self.params = params
         self.num_players = num_players
         self.goalies = np.array(goalies if goalies is not None else [False] * num_players, dtype=bool)
         half_length, half_goal = params.pitch_length / 2, params.goal_width / 2
+        #: the goal posts as landmarks (the goal mouth's corners)
         self.posts = np.array(
             [[sx * half_length, sy * half_goal] for sx in (-1, 1) for sy in (-1, 1)], dtype=np.float64
         )
@@ -72,62 +91,71 @@ class World:
         self.stamina = np.full(num_players, params.stamina_max)
         self.effort = np.ones(num_players)
         self.recovery = np.ones(num_players)
-        self.frozen = np.zeros(num_players, dtype=np.int64)  # cycles left frozen after a tackle
+        #: cycles whose commands a player still ignores after a tackle
+        self.frozen = np.zeros(num_players, dtype=np.int64)
+        #: cycles the goalie still cannot catch after a catch attempt
+        self.catch_ban = np.zeros(num_players, dtype=np.int64)
         self.last_action_ok = np.ones(num_players, dtype=bool)
         self.caught_by = -1  # player index holding the ball after a catch, or -1
-        self.kicked_by: list[int] = []  # players that touched the ball in the last cycle
-        self.substeps = 1
-        self._no_noise = np.zeros((num_players + 1, 6))
+        self.kicked_by: list[int] = []  # players that kicked, tackled or caught the ball in the last cycle
+        #: players whose circle overlapped the ball's at the end of the last cycle (a touch for the referee)
+        self.collided_with_ball: list[int] = []
+        self.collision_passes = 0  # overlap-resolution passes in the last cycle (0: nothing overlapped)
+        self._no_noise = np.zeros((count, DRAWS))
         self._kicked = np.zeros(num_players, dtype=np.int64)
+        self._accel = np.zeros((count, 2))
+        self._collided = np.zeros(count, dtype=np.bool_)
         self._scalars = np.array([getattr(params, name) for name in _SCALARS], dtype=np.float64)
         self._radii = np.full(count, params.player_size)
         self._radii[0] = params.ball_size
+        self._pairs = np.zeros((count * (count - 1) // 2, 2), dtype=np.int64)
         self._build_space()
 
     def _build_space(self) -> None:
-        """A fresh pymunk space: nothing (cached contacts, the spatial index's order) survives from
-        one trial into the next, so a trial's trajectory depends on its seed alone. Bodies start at
-        ``self.position``."""
+        """A fresh pymunk space of the ball's and the players' circles, which finds the overlaps at
+        the end of a cycle (its contacts are recorded, never solved: the rule is rcssserver's).
+        Nothing survives from one trial into the next, so a trial depends on its seed alone."""
         params, num_players = self.params, self.num_players
-        count = num_players + 1
         self.space = pymunk.Space()
-        self.space.iterations = 10
-        self.space.damping = 1.0  # decay is applied once per cycle, by hand, as rcssserver does
         self.bodies: list[pymunk.Body] = []
-        ball = pymunk.Body(params.ball_mass, pymunk.moment_for_circle(params.ball_mass, 0, params.ball_size))
-        ball.position = (float(self.position[0, 0]), float(self.position[0, 1]))
-        shape = pymunk.Circle(ball, params.ball_size)
-        shape.elasticity, shape.friction, shape.collision_type = params.ball_elasticity, 0.0, BALL_COLLISION
-        self.space.add(ball, shape)
-        self.bodies.append(ball)
-        for index in range(num_players):
-            body = pymunk.Body(params.player_mass, float("inf"))  # orientation is ours, not pymunk's
-            body.position = (float(self.position[index + 1, 0]), float(self.position[index + 1, 1]))
-            shape = pymunk.Circle(body, params.player_size)
-            shape.elasticity, shape.friction, shape.collision_type = 0.2, 0.0, PLAYER_COLLISION
+        self._index_of_shape: dict[pymunk.Shape, int] = {}
+        for index in range(num_players + 1):
+            radius = params.ball_size if index == 0 else params.player_size
+            body = pymunk.Body(1.0, float("inf"))  # moved by hand: pymunk never integrates it
+            body.position = (float(self.position[index, 0]), float(self.position[index, 1]))
+            # a hair larger than the object, so pymunk reports every pair the server's strict test
+            # (distance^2 < (r_a + r_b)^2, ``_overlapping``) could call overlapping, touching ones too
+            shape = pymunk.Circle(body, radius + _DETECTION_MARGIN)
+            shape.collision_type = BALL_COLLISION if index == 0 else PLAYER_COLLISION
             self.space.add(body, shape)
             self.bodies.append(body)
-        for x, y in self.posts:
-            post = pymunk.Circle(self.space.static_body, params.goal_post_radius, (x, y))
-            post.elasticity, post.collision_type = 0.6, POST_COLLISION
-            self.space.add(post)
+            self._index_of_shape[shape] = index
+        self._contacts: list[tuple[int, int]] = []
+        self.space.on_collision(pre_solve=self._record_contact)
         # bulk access to pymunk's bodies (pymunk.batch), in pymunk's own order of bodies
         ids = pymunk.batch.Buffer()
         pymunk.batch.get_space_bodies(self.space, pymunk.batch.BodyFields.BODY_ID, ids)
         native_ids = np.frombuffer(ids.int_buf(), dtype=np.int64)
         index_of = {body.id: index for index, body in enumerate(self.bodies)}
-        # pymunk lists its static body too (the posts hang on it): its records are skipped
-        native = [(row, index_of[int(i)]) for row, i in enumerate(native_ids) if int(i) in index_of]
-        self._native_rows = np.array([row for row, _ in native], dtype=np.int64)
-        self._native_order = np.array([index for _, index in native], dtype=np.int64)
-        rows, order = self._native_rows, self._native_order
-        if np.array_equal(order, np.arange(count)) and np.array_equal(rows, rows[0] + np.arange(count)):
-            # the usual case: pymunk keeps our order, so plain slices replace fancy indexing
-            self._native_rows, self._native_order = slice(int(rows[0]), int(rows[0]) + count), slice(0, count)
-        self._io = np.zeros((len(native_ids), 4))  # x, y, vx, vy per pymunk body, pymunk's order
+        self._native_order = np.array([index_of[int(i)] for i in native_ids], dtype=np.int64)
+        self._io = np.zeros((len(native_ids), 4))  # x, y, vx, vy per pymunk body (velocities stay 0)
         self._io_batch = pymunk.batch.Buffer()
         self._io_batch.set_float_buf(self._io.ravel())
-        self._state_batch = pymunk.batch.Buffer()
+
+    def _record_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data) -> None:
+        a, b = arbiter.shapes
+        self._contacts.append((self._index_of_shape[a], self._index_of_shape[b]))
+        arbiter.process_collision = False  # found, not solved: the resolution is rcssserver's
+
+    def overlaps(self) -> list[tuple[int, int]]:
+        """The pairs of objects whose circles overlap now (lower index first): pymunk finds the
+        contacts, rcssserver's test (``Stadium::collisions``: distance^2 < (r_a + r_b)^2) decides."""
+        self._io[:, :2] = self.position[self._native_order]
+        pymunk.batch.set_space_bodies(self.space, _POSITION_VELOCITY, self._io_batch)
+        self._contacts.clear()
+        self.space.step(1.0)  # zero velocities: nothing moves, the contacts are detected
+        position, radii = self.position, self._radii
+        return [(min(a, b), max(a, b)) for a, b in self._contacts if _overlapping(position, radii, a, b)]
 
     # -- state ---------------------------------------------------------------------------------
     def set_state(self, ball_position, ball_velocity, player_positions, body_angles, player_velocities=None):
@@ -141,28 +169,35 @@ class World:
         self.effort[:] = 1.0
         self.recovery[:] = 1.0
         self.frozen[:] = 0
+        self.catch_ban[:] = 0
         self.last_action_ok[:] = True
         self.caught_by = -1
         self.kicked_by = []
+        self.collided_with_ball = []
+        self.collision_passes = 0
         self._build_space()
 
     # -- one cycle -----------------------------------------------------------------------------
     def step(self, actions: np.ndarray, rng: np.random.Generator | None) -> None:
-        """Apply one sanitized action per player, ``actions[i] = (type, power, direction)``, and
-        advance one cycle. ``rng=None`` means deterministic mode: no noise at all."""
-        p, n = self.params, self.num_players
+        """Execute one server command per player, ``actions[i] = (type, power, direction)`` with
+        rcssserver's meaning (TURN's direction is the moment), and advance one cycle.
+        ``rng=None`` means deterministic mode: no noise at all."""
+        n = self.num_players
         if rng is None:
             draws = self._no_noise
         else:  # the same number of draws every cycle, whatever the players do
-            draws = rng.random((n + 1, 6))
-        self.caught_by, kicked = _actuate(
+            draws = rng.random((n + 1, DRAWS))
+        self._accel[:] = 0.0
+        caught_by, kicked, catch_now = _actuate(
             np.ascontiguousarray(actions, dtype=np.float64),
             self.position,
             self.velocity,
+            self._accel,
             self.body_angle,
             self.stamina,
             self.effort,
             self.frozen,
+            self.catch_ban,
             self.last_action_ok,
             self.goalies,
             self.caught_by,
@@ -171,33 +206,37 @@ class World:
             self._scalars,
             self._kicked,
         )
+        self.caught_by = caught_by
         self.kicked_by = [int(i) for i in self._kicked[:kicked]]
-        if _free_flight(self.position, self.velocity, self._radii, self.posts, p.goal_post_radius):
-            # nothing can touch anything this cycle: p += u exactly as pymunk would, without it
-            self.substeps = 0
-        else:
-            self._move_in_pymunk()
-        velocity = self.velocity
-        _recover(velocity, self.stamina, self.effort, self.recovery, self._scalars)
+        self._collided[:] = False
+        if catch_now:  # Stadium::ballCaught resolves the overlaps right after the goalie moved
+            self._resolve_collisions()
+        _move(self.position, self.velocity, self._accel, self._radii, draws, rng is not None, self._scalars)
+        self.collided_with_ball = self._resolve_collisions()
+        _recover(self.stamina, self.effort, self.recovery, self.catch_ban, self._scalars)
 
-    def _move_in_pymunk(self) -> None:
-        """Move every body by its velocity inside pymunk, which resolves the contacts; substeps fine
-        enough that nothing tunnels."""
-        p = self.params
-        substeps = _substeps(self.position, self.velocity, self.posts, p.max_substep_distance, p.post_substep_distance)
-        self.substeps = substeps
-        self._io[self._native_rows, :2] = self.position[self._native_order]
-        self._io[self._native_rows, 2:] = self.velocity[self._native_order]
-        pymunk.batch.set_space_bodies(self.space, _POSITION_VELOCITY, self._io_batch)
-        dt = 1.0 / substeps
-        step = self.space.step
-        for _ in range(substeps):
-            step(dt)
-        self._state_batch.clear()
-        pymunk.batch.get_space_bodies(self.space, _POSITION_VELOCITY, self._state_batch)
-        records = np.frombuffer(self._state_batch.float_buf()).reshape(-1, 4)
-        self.position[self._native_order] = records[self._native_rows, :2]
-        self.velocity[self._native_order] = records[self._native_rows, 2:]
+    def _resolve_collisions(self) -> list[int]:
+        """rcssserver's ``Stadium::collisions``: up to ten passes, each moving every overlapping pair
+        apart; then the velocity of every object that collided times -0.1. Returns the players that
+        overlapped the ball."""
+        passes = 0
+        touched: set[int] = set()
+        position, radii = self.position, self._radii
+        while passes < _COLLISION_PASSES and _may_overlap(position, radii):
+            # every pair, the catching goalie and the ball included: HFO's server never holds the
+            # ball at the goalie's side (Stadium::incMovableObjects does only in free-kick modes)
+            pairs = self.overlaps()
+            passes += 1
+            if not pairs:
+                break
+            touched.update(b - 1 for a, b in pairs if a == 0)
+            self._pairs[: len(pairs)] = pairs
+            _separate(position, radii, self._pairs, len(pairs), self._collided)
+        self.collision_passes = passes
+        if self._collided.any():
+            self.velocity[self._collided] *= -0.1
+            self._collided[:] = False
+        return sorted(touched)
 
     # -- derived facts -------------------------------------------------------------------------
     def ball_gaps(self) -> np.ndarray:
@@ -211,13 +250,18 @@ class World:
 
 
 # -- compiled kernels --------------------------------------------------------------------------------
+_COLLISION_PASSES = 10  # Stadium::collisions' max_loop
+_DETECTION_MARGIN = 1.0e-6  # metres added to pymunk's circles (see World._build_space)
 _SCALARS = (
     "min_dash_power",
     "max_power",
+    "min_power",
     "max_moment",
     "dash_power_rate",
     "side_dash_rate",
     "back_dash_rate",
+    "dash_angle_step",
+    "extra_stamina",
     "player_accel_max",
     "inertia_moment",
     "player_size",
@@ -233,15 +277,21 @@ _SCALARS = (
     "tackle_exponent",
     "tackle_cycles",
     "max_tackle_power",
+    "max_back_tackle_power",
     "tackle_power_rate",
+    "tackle_rand_factor",
     "catchable_area_l",
     "catchable_area_w",
     "catch_probability",
+    "catch_ban_cycle",
     "ball_accel_max",
     "ball_rand",
     "player_rand",
     "player_speed_max",
     "player_decay",
+    "pitch_length",
+    "goal_width",
+    "goal_post_radius",
     "stamina_max",
     "recover_dec_thr",
     "recover_dec",
@@ -256,10 +306,13 @@ _SCALARS = (
 (
     MIN_DASH,
     MAX_POWER,
+    MIN_POWER,
     MAX_MOMENT,
     DASH_RATE,
     SIDE_RATE,
     BACK_RATE,
+    DASH_STEP,
+    EXTRA_STAMINA,
     PLAYER_ACCEL,
     INERTIA,
     PLAYER_SIZE,
@@ -275,15 +328,21 @@ _SCALARS = (
     TACKLE_EXPONENT,
     TACKLE_CYCLES,
     TACKLE_POWER,
+    TACKLE_BACK_POWER,
     TACKLE_RATE,
+    TACKLE_RAND_FACTOR,
     CATCH_LENGTH,
     CATCH_WIDTH,
     CATCH_PROBABILITY,
+    CATCH_BAN,
     BALL_ACCEL_MAX,
     BALL_RAND,
     PLAYER_RAND,
     PLAYER_SPEED_MAX,
     PLAYER_DECAY,
+    PITCH_LENGTH,
+    GOAL_WIDTH,
+    POST_RADIUS,
     STAMINA_MAX,
     RECOVER_DEC_THR,
     RECOVER_DEC,
@@ -309,44 +368,191 @@ def _ball_gaps(position, out, radii):
 
 
 @njit(cache=True)
-def _free_flight(position, velocity, radii, posts, post_radius):
-    """When no two bodies (nor a body and a post) can meet this cycle, move them all by their
-    velocity and return True; otherwise change nothing and return False."""
-    count = position.shape[0]
-    margin = 0.05
-    speeds = np.empty(count)
-    for k in range(count):
-        speeds[k] = math.sqrt(velocity[k, 0] ** 2 + velocity[k, 1] ** 2)
-    for a in range(count):
-        for b in range(a + 1, count):
-            gap = math.sqrt((position[a, 0] - position[b, 0]) ** 2 + (position[a, 1] - position[b, 1]) ** 2)
-            if gap - radii[a] - radii[b] <= speeds[a] + speeds[b] + margin:
-                return False
-        for k in range(posts.shape[0]):
-            gap = math.sqrt((position[a, 0] - posts[k, 0]) ** 2 + (position[a, 1] - posts[k, 1]) ** 2)
-            if gap - radii[a] - post_radius <= speeds[a] + margin:
-                return False
-    for k in range(count):
-        position[k, 0] += velocity[k, 0]
-        position[k, 1] += velocity[k, 1]
-    return True
+def _overlapping(position, radii, a, b):
+    """rcssserver's overlap test of two objects (``Stadium::collisions``)."""
+    dx, dy = position[a, 0] - position[b, 0], position[a, 1] - position[b, 1]
+    return dx * dx + dy * dy < (radii[a] + radii[b]) ** 2
 
 
 @njit(cache=True)
-def _substeps(position, velocity, posts, max_distance, post_distance):
-    """Physics substeps for this cycle: nothing may move more than ``max_distance`` per substep,
-    and a ball near a goal post no more than ``post_distance`` (a post is thinner than a player)."""
-    fastest = 0.0
+def _may_overlap(position, radii):
+    """Whether any two objects' bounding boxes overlap (pymunk is asked only then)."""
+    count = position.shape[0]
+    for a in range(count):
+        for b in range(a + 1, count):
+            reach = radii[a] + radii[b] + 2 * _DETECTION_MARGIN
+            if abs(position[a, 0] - position[b, 0]) < reach and abs(position[a, 1] - position[b, 1]) < reach:
+                return True
+    return False
+
+
+@njit(cache=True)
+def _separate(position, radii, pairs, count, collided):
+    """One pass of rcssserver's overlap resolution (``Stadium::calcCollisionPos``): each pair is
+    pushed apart about its midpoint to just over the sum of the radii (growing by 0.01% until it
+    is); an object in several pairs goes to the mean of its positions (``moveToCollisionPos``)."""
+    total = np.zeros_like(position)
+    seen = np.zeros(position.shape[0], dtype=np.int64)
+    for k in range(count):
+        a, b = pairs[k, 0], pairs[k, 1]
+        reach = radii[a] + radii[b]
+        mid_x = (position[a, 0] + position[b, 0]) / 2.0
+        mid_y = (position[a, 1] + position[b, 1]) / 2.0
+        ax, ay = position[a, 0] - mid_x, position[a, 1] - mid_y
+        bx, by = position[b, 0] - mid_x, position[b, 1] - mid_y
+        half = reach / 2.0 + EPS
+        if (position[a, 0] == position[b, 0] and position[a, 1] == position[b, 1]) or (
+            math.sqrt(ax * ax + ay * ay) < EPS and math.sqrt(bx * bx + by * by) < EPS
+        ):
+            # on top of each other: rcssserver picks a random direction; Touchline separates
+            # them along x (the lower index towards -x) so that the engine stays deterministic
+            ax, ay, bx, by = -half, 0.0, half, 0.0
+        else:
+            scale = half / max(math.sqrt(ax * ax + ay * ay), EPS)
+            ax, ay = ax * scale, ay * scale
+            scale = half / max(math.sqrt(bx * bx + by * by), EPS)
+            bx, by = bx * scale, by * scale
+        grow = 0
+        while (ax - bx) ** 2 + (ay - by) ** 2 < reach * reach and grow < 10:
+            ax, ay, bx, by = ax * 1.0001, ay * 1.0001, bx * 1.0001, by * 1.0001
+            grow += 1
+        total[a, 0] += mid_x + ax
+        total[a, 1] += mid_y + ay
+        total[b, 0] += mid_x + bx
+        total[b, 1] += mid_y + by
+        seen[a] += 1
+        seen[b] += 1
     for k in range(position.shape[0]):
-        fastest = max(fastest, math.sqrt(velocity[k, 0] ** 2 + velocity[k, 1] ** 2))
-    substeps = max(1, int(math.ceil(fastest / max_distance)))
-    ball_speed = math.sqrt(velocity[0, 0] ** 2 + velocity[0, 1] ** 2)
-    if ball_speed > post_distance:
-        for k in range(posts.shape[0]):
-            near = max(abs(posts[k, 0] - position[0, 0]), abs(posts[k, 1] - position[0, 1]))
-            if near < ball_speed + 0.5:
-                substeps = max(substeps, int(math.ceil(ball_speed / post_distance)))
-    return substeps
+        if seen[k] > 0:
+            position[k, 0] = total[k, 0] / seen[k]
+            position[k, 1] = total[k, 1] / seen[k]
+            collided[k] = True
+
+
+@njit(cache=True)
+def _nearest_post(x, y, c):
+    """The centre of the goal post nearest to (x, y) by quadrant (rcssserver's ``nearestPost``):
+    each post is a circle just outside the goal mouth's corner, at (+-(52.5 - r), +-(7.01 + r))."""
+    px = c[PITCH_LENGTH] / 2.0 - c[POST_RADIUS]
+    py = c[GOAL_WIDTH] / 2.0 + c[POST_RADIUS]
+    return (px if x > 0 else -px), (py if y > 0 else -py)
+
+
+@njit(cache=True)
+def _segment_hits_circle(bx, by, ex, ey, cx, cy, radius):
+    """Where the move from (bx, by) to (ex, ey) first enters the circle, as rcssserver's
+    ``intersect`` (src/object.cpp) decides it: no hit when the move is too short to reach the
+    circle, when the line misses or grazes it, when neither crossing lies on the move, or when the
+    move starts on the circle and leaves it. Returns (hit, x, y)."""
+    if bx == ex and by == ey:
+        return False, 0.0, 0.0
+    dx, dy = ex - bx, ey - by
+    fx, fy = bx - cx, by - cy
+    if math.sqrt(dx * dx + dy * dy) < math.sqrt(fx * fx + fy * fy) - radius:
+        return False, 0.0, 0.0
+    a = dx * dx + dy * dy
+    half_b = fx * dx + fy * dy
+    discriminant = half_b * half_b - a * (fx * fx + fy * fy - radius * radius)
+    if discriminant <= 0.0:
+        return False, 0.0, 0.0
+    root = math.sqrt(discriminant)
+    t1, t2 = (-half_b - root) / a, (-half_b + root) / a
+    first_on, second_on = 0.0 <= t1 <= 1.0, 0.0 <= t2 <= 1.0
+    if not first_on and not second_on:
+        return False, 0.0, 0.0
+    t, other_on = (t1, second_on) if first_on else (t2, False)
+    if t == 0.0 and not other_on:
+        return False, 0.0, 0.0  # touching the circle and moving away
+    return True, bx + t * dx, by + t * dy
+
+
+@njit(cache=True)
+def _post_bounce(position, velocity, k, radius, c):
+    """rcssserver's goal posts for object k (``MPObject::_inc``): an object found inside a post is
+    put on its rim and its velocity mirrored; a move that enters a post is reflected there, the
+    rest of the move mirrored about the post's normal, the speed kept. Returns where the move ends."""
+    x, y = position[k, 0], position[k, 1]
+    reach = c[POST_RADIUS] + radius
+    cx, cy = _nearest_post(x, y, c)
+    guard = 0
+    while math.sqrt((x - cx) ** 2 + (y - cy) ** 2) < reach and guard < 100:
+        guard += 1
+        dx, dy = x - cx, y - cy
+        distance = math.sqrt(dx * dx + dy * dy)
+        if distance == 0.0:  # rcssserver: a random direction; Touchline: straight out along x
+            dx, dy = reach, 0.0
+        else:
+            dx, dy = dx * reach / distance, dy * reach / distance
+        x, y = cx + dx, cy + dy
+        while math.sqrt((x - cx) ** 2 + (y - cy) ** 2) < reach:
+            dx, dy = dx * 1.01, dy * 1.01
+            x, y = cx + dx, cy + dy
+        vx, vy = velocity[k, 0], velocity[k, 1]
+        if vx != 0.0 or vy != 0.0:
+            nx, ny = cx - x, cy - y
+            norm = math.sqrt(nx * nx + ny * ny)
+            nx, ny = nx / norm, ny / norm
+            along = vx * nx + vy * ny
+            velocity[k, 0], velocity[k, 1] = vx - 2.0 * along * nx, vy - 2.0 * along * ny
+        cx, cy = _nearest_post(x, y, c)
+    ex, ey = x + velocity[k, 0], y + velocity[k, 1]
+    for _ in range(100):
+        if x == ex and y == ey:
+            break
+        hit, hx, hy = _segment_hits_circle(x, y, ex, ey, cx, cy, reach)
+        hit_x, hit_y = cx, cy
+        if not hit:
+            sx, sy = _nearest_post(ex, ey, c)
+            if sx != cx or sy != cy:
+                hit, hx, hy = _segment_hits_circle(x, y, ex, ey, sx, sy, reach)
+                hit_x, hit_y = sx, sy
+        if not hit:
+            break
+        nx, ny = hit_x - hx, hit_y - hy
+        norm = math.sqrt(nx * nx + ny * ny)
+        nx, ny = nx / max(norm, EPS), ny / max(norm, EPS)
+        x, y = hx - EPS * nx, hy - EPS * ny  # a hair away from the post, as rcssserver does
+        rx, ry = ex - x, ey - y
+        along = rx * nx + ry * ny
+        rx, ry = rx - 2.0 * along * nx, ry - 2.0 * along * ny
+        ex, ey = x + rx, y + ry
+        speed = math.sqrt(velocity[k, 0] ** 2 + velocity[k, 1] ** 2)
+        heading = math.atan2(ry, rx) if (rx != 0.0 or ry != 0.0) else 0.0
+        velocity[k, 0], velocity[k, 1] = speed * math.cos(heading), speed * math.sin(heading)
+        cx, cy = _nearest_post(x, y, c)
+    return ex, ey
+
+
+@njit(cache=True)
+def _move(position, velocity, accel, radii, draws, noisy, c):
+    """``MPObject::_inc`` for every object: u = v + a (accel and speed clipped when there is an
+    acceleration), polar noise (length U(0, rand |u|), direction U(-pi, pi)), goal posts, p += u,
+    v = decay * u."""
+    for k in range(position.shape[0]):
+        accel_max = c[BALL_ACCEL_MAX] if k == 0 else c[PLAYER_ACCEL]
+        speed_max = c[BALL_SPEED_MAX] if k == 0 else c[PLAYER_SPEED_MAX]
+        rand = c[BALL_RAND] if k == 0 else c[PLAYER_RAND]
+        decay = c[BALL_DECAY] if k == 0 else c[PLAYER_DECAY]
+        ax, ay = accel[k, 0], accel[k, 1]
+        if ax != 0.0 or ay != 0.0:
+            size = math.sqrt(ax * ax + ay * ay)
+            if size > accel_max:
+                ax, ay = ax * accel_max / size, ay * accel_max / size
+            velocity[k, 0] += ax
+            velocity[k, 1] += ay
+            speed = math.sqrt(velocity[k, 0] ** 2 + velocity[k, 1] ** 2)
+            if speed > speed_max:
+                velocity[k, 0] *= speed_max / speed
+                velocity[k, 1] *= speed_max / speed
+        if noisy and rand > 0.0:
+            length = draws[k, _MOVE_R] * rand * math.sqrt(velocity[k, 0] ** 2 + velocity[k, 1] ** 2)
+            angle = (2.0 * draws[k, _MOVE_ANGLE] - 1.0) * math.pi
+            velocity[k, 0] += length * math.cos(angle)
+            velocity[k, 1] += length * math.sin(angle)
+        ex, ey = _post_bounce(position, velocity, k, radii[k], c)
+        position[k, 0], position[k, 1] = ex, ey
+        velocity[k, 0] *= decay
+        velocity[k, 1] *= decay
 
 
 @njit(cache=True)
@@ -354,10 +560,12 @@ def _actuate(
     actions,
     position,
     velocity,
+    accel,
     body_angle,
     stamina,
     effort,
     frozen,
+    catch_ban,
     last_ok,
     goalies,
     caught_by,
@@ -366,133 +574,142 @@ def _actuate(
     c,
     kicked,
 ):
-    """rcssserver's actuators for every player, then u = v + a, noise and speed caps.
-    ``draws[k]`` are six uniform [0, 1) numbers for object k (ball first): kick noise, tackle, catch,
-    movement noise; returns the goalie holding
-    the ball (or -1) and how many players touched the ball (their indices in ``kicked``)."""
+    """rcssserver's actuators (src/player.cpp) for every player: accelerations into ``accel``
+    (players 1..n, the ball 0), turns and catches applied at once. ``draws[k]`` are the uniform
+    [0, 1) numbers of object k (see ``DRAWS``). Returns the goalie holding the ball (or -1), how
+    many players touched the ball (their indices in ``kicked``) and whether a catch succeeded."""
     n = body_angle.shape[0]
-    ball_ax, ball_ay = 0.0, 0.0
     ball_x, ball_y = position[0, 0], position[0, 1]
+    ball_speed = math.sqrt(velocity[0, 0] ** 2 + velocity[0, 1] ** 2)
     touched = 0
+    catch_now = False
     for i in range(n):
         kind, power, direction = int(actions[i, 0]), actions[i, 1], actions[i, 2]
-        ok = True
-        cost = 0.0
-        if frozen[i] > 0:
+        if frozen[i] > 0:  # Player::resetCommandFlags: commands are ignored while a tackle lasts
             frozen[i] -= 1
             last_ok[i] = kind == _NOOP
             continue
+        ok = True
         px, py = position[i + 1, 0], position[i + 1, 1]
+        body = body_angle[i]
         r = draws[i + 1]
-        if kind == _DASH:
+        if kind == _DASH:  # Player::dash
             power = min(max(power, c[MIN_DASH]), c[MAX_POWER])
-            cost = power if power >= 0 else -2.0 * power
-            if cost > stamina[i]:  # not enough stamina: dash with what is left
-                power = stamina[i] if power >= 0 else -stamina[i] / 2.0
-                cost = stamina[i]
-            dash_direction = normalize_angle(direction)
-            if power < 0:  # a backward dash is a forward dash the other way
-                power, dash_direction = -power, normalize_angle(dash_direction + 180.0)
-            rate = dash_direction_rate(dash_direction, c[SIDE_RATE], c[BACK_RATE])
-            magnitude = min(effort[i] * power * c[DASH_RATE] * rate, c[PLAYER_ACCEL])
-            heading = math.radians(body_angle[i] + dash_direction)
-            velocity[i + 1, 0] += magnitude * math.cos(heading)
-            velocity[i + 1, 1] += magnitude * math.sin(heading)
-        elif kind == _TURN:
+            direction = min(max(direction, -180.0), 180.0)
+            if c[DASH_STEP] > EPS:
+                direction = c[DASH_STEP] * np.rint(direction / c[DASH_STEP])
+            back = power < 0.0
+            need = -2.0 * power if back else power
+            need = min(need, stamina[i] + c[EXTRA_STAMINA])
+            stamina[i] = max(0.0, stamina[i] - need)
+            power = -need / 2.0 if back else need
+            rate = dash_direction_rate(direction, c[SIDE_RATE], c[BACK_RATE])
+            magnitude = abs(effort[i] * power * rate * c[DASH_RATE])
+            heading = math.radians(body + direction + (180.0 if back else 0.0))
+            accel[i + 1, 0] += magnitude * math.cos(heading)
+            accel[i + 1, 1] += magnitude * math.sin(heading)
+        elif kind == _TURN:  # Player::turn: the moment, noisy by +-player_rand, damped by speed
             moment = min(max(direction, -c[MAX_MOMENT]), c[MAX_MOMENT])
+            if noisy:
+                moment *= 1.0 + (2.0 * r[_TURN_DRAW] - 1.0) * c[PLAYER_RAND]
             speed = math.sqrt(velocity[i + 1, 0] ** 2 + velocity[i + 1, 1] ** 2)
-            body_angle[i] = normalize_angle(body_angle[i] + moment / (1.0 + c[INERTIA] * speed))
-        elif kind == _KICK:
+            body_angle[i] = normalize_angle(body + moment / (1.0 + c[INERTIA] * speed))
+        elif kind == _KICK:  # Player::kick
             dx, dy = ball_x - px, ball_y - py
-            gap = math.sqrt(dx * dx + dy * dy) - c[PLAYER_SIZE] - c[BALL_SIZE]
-            if gap <= c[KICKABLE_MARGIN] and caught_by < 0:
-                power = min(max(power, 0.0), c[MAX_POWER])
-                gap = max(gap, 0.0)
-                dir_diff = abs(normalize_angle(math.degrees(math.atan2(dy, dx)) - body_angle[i]))
+            reach = c[PLAYER_SIZE] + c[BALL_SIZE] + c[KICKABLE_MARGIN]
+            if dx * dx + dy * dy <= reach * reach and caught_by < 0:
+                power = min(max(power, c[MIN_POWER]), c[MAX_POWER])
+                direction = min(max(direction, -c[MAX_MOMENT]), c[MAX_MOMENT])
+                gap = math.sqrt(dx * dx + dy * dy) - c[PLAYER_SIZE] - c[BALL_SIZE]
+                dir_diff = abs(normalize_angle(math.degrees(math.atan2(dy, dx)) - body))
                 magnitude = power * kick_effective_rate(dir_diff, gap, c[KICK_RATE], c[KICKABLE_MARGIN])
-                heading = math.radians(body_angle[i] + direction)
+                heading = math.radians(body + direction)
                 kx, ky = magnitude * math.cos(heading), magnitude * math.sin(heading)
                 if noisy and c[KICK_RAND] > 0:
-                    # rcssserver: the worse the position and the faster the ball, the noisier
+                    # the worse the ball's position and the faster it moves, the noisier
                     position_rate = 0.5 + 0.25 * (dir_diff / 180.0 + gap / c[KICKABLE_MARGIN])
-                    ball_speed = math.sqrt(velocity[0, 0] ** 2 + velocity[0, 1] ** 2)
                     speed_rate = 0.5 + 0.5 * ball_speed / (c[BALL_SPEED_MAX] * c[BALL_DECAY])
                     max_noise = c[KICK_RAND] * power / c[MAX_POWER] * (position_rate + speed_rate)
-                    noise_length, noise_angle = r[0] * max_noise, (2.0 * r[1] - 1.0) * math.pi
-                    kx += noise_length * math.cos(noise_angle)
-                    ky += noise_length * math.sin(noise_angle)
-                ball_ax += kx
-                ball_ay += ky
+                    length, angle = r[_KICK_R] * max_noise, (2.0 * r[_KICK_ANGLE] - 1.0) * math.pi
+                    kx += length * math.cos(angle)
+                    ky += length * math.sin(angle)
+                accel[0, 0] += kx
+                accel[0, 1] += ky
                 kicked[touched] = i
                 touched += 1
             else:
                 ok = False
-        elif kind == _TACKLE:
-            frozen[i] = int(c[TACKLE_CYCLES])
+        elif kind == _TACKLE:  # Player::tackle (the v12+ model)
+            # the player ignores the commands of the next tackle_cycles - 1 cycles
+            frozen[i] = max(int(c[TACKLE_CYCLES]) - 1, 0)
             dx, dy = ball_x - px, ball_y - py
-            body = math.radians(body_angle[i])
-            along = dx * math.cos(body) + dy * math.sin(body)
-            across = -dx * math.sin(body) + dy * math.cos(body)
+            radians = math.radians(body)
+            along = dx * math.cos(radians) + dy * math.sin(radians)
+            across = -dx * math.sin(radians) + dy * math.cos(radians)
             reach = c[TACKLE_DIST] if along > 0 else c[TACKLE_BACK]
-            fail = 1.0
-            if reach > 0:
+            ok = False
+            if abs(reach) > 1.0e-5:
                 exponent = c[TACKLE_EXPONENT]
                 fail = (abs(along) / reach) ** exponent + (abs(across) / c[TACKLE_WIDTH]) ** exponent
-            # deterministic mode: a tackle succeeds when it is more likely than not
-            ok = fail < 1.0 and (r[2] >= fail if noisy else fail < 0.5)
-            if ok and caught_by < 0:
-                magnitude = c[TACKLE_POWER] * c[TACKLE_RATE] * (1.0 - 0.5 * abs(direction) / 180.0)
-                heading = math.radians(body_angle[i] + direction)
-                ball_ax += magnitude * math.cos(heading)
-                ball_ay += magnitude * math.sin(heading)
-                kicked[touched] = i
-                touched += 1
-        elif kind == _CATCH:
+                # deterministic mode: a tackle succeeds when it is more likely than not
+                ok = fail < 1.0 and (r[_TACKLE_DRAW] < 1.0 - fail if noisy else fail < 0.5)
+                if ok and caught_by < 0:
+                    angle = min(max(direction, -c[MAX_MOMENT]), c[MAX_MOMENT])
+                    strength = c[TACKLE_BACK_POWER] + (c[TACKLE_POWER] - c[TACKLE_BACK_POWER]) * (
+                        1.0 - abs(angle) / 180.0
+                    )
+                    ball_angle = abs(math.degrees(math.atan2(across, along))) if (along or across) else 0.0
+                    magnitude = strength * c[TACKLE_RATE] * (1.0 - 0.5 * ball_angle / 180.0)
+                    heading = math.radians(body + angle)
+                    tx, ty = magnitude * math.cos(heading), magnitude * math.sin(heading)
+                    if noisy and c[KICK_RAND] > 0:
+                        position_rate = 0.5 + 0.5 * (1.0 - fail)
+                        speed_rate = 0.5 + 0.5 * ball_speed / (c[BALL_SPEED_MAX] * c[BALL_DECAY])
+                        max_noise = c[KICK_RAND] * c[TACKLE_RAND_FACTOR] * (position_rate + speed_rate)
+                        length, noise_angle = r[_KICK_R] * max_noise, (2.0 * r[_KICK_ANGLE] - 1.0) * math.pi
+                        tx += length * math.cos(noise_angle)
+                        ty += length * math.sin(noise_angle)
+                    accel[0, 0] += tx
+                    accel[0, 1] += ty
+                    kicked[touched] = i
+                    touched += 1
+        elif kind == _CATCH:  # Player::goalieCatch
             ok = False
-            if goalies[i]:
+            if goalies[i] and catch_ban[i] == 0:
+                catch_ban[i] = int(c[CATCH_BAN])  # every attempt starts the ban, caught or not
                 dx, dy = ball_x - px, ball_y - py
-                heading = math.radians(body_angle[i] + direction)
+                heading = math.radians(body + min(max(direction, -c[MAX_MOMENT]), c[MAX_MOMENT]))
                 along = dx * math.cos(heading) + dy * math.sin(heading)
                 across = -dx * math.sin(heading) + dy * math.cos(heading)
                 if 0.0 <= along <= c[CATCH_LENGTH] and abs(across) <= c[CATCH_WIDTH] / 2:
-                    ok = (r[3] < c[CATCH_PROBABILITY]) if noisy else c[CATCH_PROBABILITY] > 0
-                if ok:
-                    caught_by = i
-                    kicked[touched] = i
-                    touched += 1
+                    ok = (r[_CATCH_DRAW] < c[CATCH_PROBABILITY]) if noisy else c[CATCH_PROBABILITY] > 0
+                    if ok:
+                        # the goalie steps to the ball, stops and faces it
+                        distance = math.sqrt(dx * dx + dy * dy)
+                        scale = (distance - c[BALL_SIZE] - c[PLAYER_SIZE]) / max(distance, EPS)
+                        position[i + 1, 0] += dx * scale
+                        position[i + 1, 1] += dy * scale
+                        body_angle[i] = math.degrees(math.atan2(dy, dx)) if (dx or dy) else 0.0
+                        velocity[i + 1, 0], velocity[i + 1, 1] = 0.0, 0.0
+                        caught_by = i
+                        catch_now = True
+                        kicked[touched] = i
+                        touched += 1
+                    else:  # a fumble: the ball's velocity mirrored about the catch direction
+                        vx, vy = velocity[0, 0], velocity[0, 1]
+                        nx, ny = math.cos(heading), math.sin(heading)
+                        along_v = vx * nx + vy * ny
+                        accel[0, 0] += -2.0 * along_v * nx
+                        accel[0, 1] += -2.0 * along_v * ny
         last_ok[i] = ok
-        stamina[i] -= cost
-    # the ball: accel clipped, then u = v + a (rcssserver's MPObject::_inc)
-    accel = math.sqrt(ball_ax * ball_ax + ball_ay * ball_ay)
-    if accel > c[BALL_ACCEL_MAX]:
-        ball_ax *= c[BALL_ACCEL_MAX] / accel
-        ball_ay *= c[BALL_ACCEL_MAX] / accel
-    velocity[0, 0] += ball_ax
-    velocity[0, 1] += ball_ay
-    for k in range(n + 1):
-        limit = c[BALL_SPEED_MAX] if k == 0 else c[PLAYER_SPEED_MAX]
-        rand = c[BALL_RAND] if k == 0 else c[PLAYER_RAND]
-        speed = math.sqrt(velocity[k, 0] ** 2 + velocity[k, 1] ** 2)
-        if noisy and rand > 0:  # rcssserver: uniform noise up to rand * speed on each axis
-            velocity[k, 0] += (2.0 * draws[k, 4] - 1.0) * rand * speed
-            velocity[k, 1] += (2.0 * draws[k, 5] - 1.0) * rand * speed
-            speed = math.sqrt(velocity[k, 0] ** 2 + velocity[k, 1] ** 2)
-        if speed > limit:
-            velocity[k, 0] *= limit / speed
-            velocity[k, 1] *= limit / speed
-    if caught_by >= 0:  # the goalie holds the ball: it moves with the goalie
-        velocity[0, 0], velocity[0, 1] = velocity[caught_by + 1, 0], velocity[caught_by + 1, 1]
-    return caught_by, touched
+    return caught_by, touched, catch_now
 
 
 @njit(cache=True)
-def _recover(velocity, stamina, effort, recovery, c):
-    """Decay once a cycle, and rcssserver's stamina recovery (updateStamina)."""
-    velocity[0, 0] *= c[BALL_DECAY]
-    velocity[0, 1] *= c[BALL_DECAY]
+def _recover(stamina, effort, recovery, catch_ban, c):
+    """rcssserver's ``Player::updateStamina`` (without v14's stamina capacity), and the catch ban's
+    countdown (``Player::updateCapacity``)."""
     for i in range(stamina.shape[0]):
-        velocity[i + 1, 0] *= c[PLAYER_DECAY]
-        velocity[i + 1, 1] *= c[PLAYER_DECAY]
         if stamina[i] <= c[RECOVER_DEC_THR] * c[STAMINA_MAX]:
             recovery[i] = max(c[RECOVER_MIN], recovery[i] - c[RECOVER_DEC])
         if stamina[i] <= c[EFFORT_DEC_THR] * c[STAMINA_MAX]:
@@ -500,3 +717,5 @@ def _recover(velocity, stamina, effort, recovery, c):
         if stamina[i] >= c[EFFORT_INC_THR] * c[STAMINA_MAX]:
             effort[i] = min(1.0, effort[i] + c[EFFORT_INC])
         stamina[i] = min(c[STAMINA_MAX], stamina[i] + recovery[i] * c[STAMINA_INC])
+        if catch_ban[i] > 0:
+            catch_ban[i] -= 1

@@ -120,7 +120,7 @@ def test_a_file_is_named_with_its_table(tmp_path):
         ("player_decay", 1.5),
         ("catch_probability", 2),
         ("ball_size", 0),
-        ("player_mass", -60),
+        ("player_size", -0.3),
         ("ball_speed_max", 0),
         ("kick_rand", -0.1),
         ("view_width", 0),
