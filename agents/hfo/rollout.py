@@ -156,7 +156,7 @@ def play(
                 buffers[slot][0].append(loop.observations[record_seat])
             step = loop.step(actions)
             if record_seat is not None and labeler is None:
-                buffers[slot][1].append(loop.game.last_commands[record_seat].copy())  # the command executed
+                buffers[slot][1].append(loop.game.last_actions[record_seat].copy())  # the action played
                 recorded_steps += 1
             if step.status != Outcome.IN_GAME:
                 record = loop.finish()
