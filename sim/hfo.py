@@ -210,20 +210,21 @@ class Referee:
         self.offense, self.defense = config.offense, config.defense
         self.untouched_time, self.frames_per_trial = config.untouched_time, config.frames_per_trial
         self.kickable_area = params.player_size + params.ball_size + params.kickable_margin
+        self._reach_squared = self.kickable_area**2
         self.goal_line = PITCH.half_length + params.ball_size
         self.goal_mouth = PITCH.goal_half_width + params.goal_post_radius
         self.start(np.zeros(2))
 
     def start(self, ball) -> None:
         """A trial placed with the ball at ``ball``: every count back to zero (``resetField``)."""
-        self.previous_ball = np.array(ball, dtype=np.float64)
+        self.previous_ball = (float(ball[0]), float(ball[1]))
         self.take_time = 0
         self.untouched = 0
         self.holder: int | None = None  #: seat of the last player found within the kickable area
 
     def crossed_goal_line(self, ball) -> bool:
         """``Referee::crossGoalLine`` for the attacked goal, from the previous ball to ``ball``."""
-        (x0, y0), (x, y) = self.previous_ball, ball
+        (x0, y0), (x, y) = self.previous_ball, (float(ball[0]), float(ball[1]))
         if x == x0 or abs(x) <= self.goal_line or abs(x0) > self.goal_line or x <= 0.0:
             return False  # no move along x, not over the line now, over it before, or the other half
         if abs(y0) > self.goal_mouth and abs(x0) > PITCH.half_length:
@@ -239,7 +240,7 @@ class Referee:
     def judge(self, cycle: int, ball, players, caught: bool = False) -> Outcome:
         """The outcome after cycle ``cycle`` with the ball at ``ball`` and the players at ``players``
         ((n, 2), seat order); ``IN_GAME`` while the trial goes on."""
-        ball = np.asarray(ball, dtype=np.float64)
+        ball = (float(ball[0]), float(ball[1]))
         status = Outcome.IN_GAME
         if self.crossed_goal_line(ball):
             status = Outcome.GOAL
@@ -252,10 +253,11 @@ class Referee:
         else:
             self.untouched += 1
             offense_has_it = False
-            gaps = np.asarray(players, dtype=np.float64) - ball
-            within = gaps[:, 0] ** 2 + gaps[:, 1] ** 2 < self.kickable_area**2
-            for index in np.flatnonzero(within):
-                self.holder, self.untouched = int(index), 0
+            bx, by = ball
+            for index, (x, y) in enumerate(players.tolist() if isinstance(players, np.ndarray) else players):
+                if (x - bx) ** 2 + (y - by) ** 2 >= self._reach_squared:
+                    continue
+                self.holder, self.untouched = index, 0
                 if index < self.offense:
                     offense_has_it = True
                 else:
@@ -267,7 +269,7 @@ class Referee:
                 self.holder, self.untouched = self.offense, 0
             if self.defense > 0 and self.holder == self.offense:
                 status = Outcome.CAPTURED_BY_DEFENSE
-        self.previous_ball = ball.copy()
+        self.previous_ball = ball
         return status
 
 
