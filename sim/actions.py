@@ -141,7 +141,7 @@ def sanitize(action) -> tuple[Action, str | None]:
 def server_commands(commands: np.ndarray, world) -> np.ndarray:
     """The server commands HFO's Python API sends for sanitized HFO actions (one row per player of
     ``world``, a ``sim.world.World``), which is what ``World.step`` executes. HFO's API goes through
-    librcsc's ``ActionEffector`` (rcsc/player/action_effector.cpp), which changes three commands
+    librcsc's ``ActionEffector`` (rcsc/player/action_effector.cpp), which changes four commands
     before they reach rcssserver:
 
     - TURN is the angle to turn by: sent as ``angle * (1 + inertia_moment * speed)``, bounded to
@@ -156,61 +156,4 @@ def server_commands(commands: np.ndarray, world) -> np.ndarray:
 
     TACKLE and NOOP go out as they are. Returns a new array; ``commands`` is left alone.
     """
-    out = np.array(commands, dtype=np.float64, copy=True)
-    params = world.params
-    for index in range(out.shape[0]):
-        kind = int(out[index, 0])
-        if kind == ActionType.TURN:
-            vx, vy = world.velocity[index + 1]
-            moment = out[index, 2] * (1.0 + params.inertia_moment * math.sqrt(vx * vx + vy * vy))
-            moment = min(max(moment, -params.max_moment), params.max_moment)
-            out[index, 2] = np.rint(moment * 1000.0) * 0.001
-        elif kind == ActionType.DASH:
-            out[index, 1], out[index, 2] = _conserved_dash(world, index, out[index, 1], out[index, 2])
-        elif kind == ActionType.KICK:
-            if not world.kickable()[index]:
-                out[index] = (float(ActionType.NOOP), 0.0, 0.0)
-        elif kind == ActionType.CATCH:
-            dx, dy = world.position[0] - world.position[index + 1]
-            diagonal = math.degrees(math.atan2(params.catchable_area_w * 0.5, params.catchable_area_l))
-            relative = math.degrees(math.atan2(dy, dx)) - world.body_angle[index] + diagonal
-            out[index, 2] = (relative + 180.0) % 360.0 - 180.0
-    return out
-
-
-def _conserved_dash(world, index: int, power: float, direction: float) -> tuple[float, float]:
-    """librcsc's ``conserve_dash_power``: the dash power that stamina allows and that does not push
-    the player past ``player_speed_max``; the direction rounded as the server will round it."""
-    params = world.params
-    power = min(max(power, params.min_dash_power), params.max_power)
-    direction = min(max(direction, -180.0), 180.0)
-    if params.dash_angle_step > 0:
-        direction = params.dash_angle_step * float(np.rint(direction / params.dash_angle_step))
-    back = power < 0.0
-    # librcsc counts only the stamina left, not the server's extra_stamina (the stamina trace shows
-    # the power cut to it)
-    available = world.stamina[index]
-    if available < (-2.0 * power if back else power):
-        power = -0.5 * available if back else available
-    magnitude = abs(direction)
-    if magnitude > 90.0:
-        rate = params.back_dash_rate - (params.back_dash_rate - params.side_dash_rate) * (
-            1.0 - (magnitude - 90.0) / 90.0
-        )
-    else:
-        rate = params.side_dash_rate + (1.0 - params.side_dash_rate) * (1.0 - magnitude / 90.0)
-    rate = min(max(rate, 0.0), 1.0)
-    dash_rate = params.dash_power_rate * world.effort[index]
-    accel = abs(power * rate * dash_rate)
-    if accel > 0.0 and rate > 0.0:
-        heading = math.radians(world.body_angle[index] + direction + (180.0 if back else 0.0))
-        vx, vy = world.velocity[index + 1]
-        ux, uy = vx + accel * math.cos(heading), vy + accel * math.sin(heading)
-        limit = params.player_speed_max
-        if ux * ux + uy * uy > limit * limit + 0.0001:
-            along = vx * math.cos(heading) + vy * math.sin(heading)
-            across = -vx * math.sin(heading) + vy * math.cos(heading)
-            accel = math.sqrt(max(limit * limit - across * across, 0.0)) - along
-        power = accel / dash_rate / rate * (-1.0 if back else 1.0)
-        power = min(max(power, params.min_dash_power), params.max_power)
-    return float(np.rint(power * 1000.0) * 0.001), direction
+    return world.server_commands(commands)

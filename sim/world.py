@@ -222,7 +222,11 @@ class World:
         passes = 0
         touched: set[int] = set()
         position, radii = self.position, self._radii
-        while passes < _COLLISION_PASSES and _may_overlap(position, radii):
+        # pymunk is asked when two bounding boxes overlap; after a pass, only when the server's own
+        # test still finds an overlap (pairs just moved apart touch, their boxes always overlap)
+        while passes < _COLLISION_PASSES and (
+            _may_overlap(position, radii) if passes == 0 else _any_overlapping(position, radii)
+        ):
             # every pair, the catching goalie and the ball included: HFO's server never holds the
             # ball at the goalie's side (Stadium::incMovableObjects does only in free-kick modes)
             pairs = self.overlaps()
@@ -237,6 +241,13 @@ class World:
             self.velocity[self._collided] *= -0.1
             self._collided[:] = False
         return sorted(touched)
+
+    def server_commands(self, actions: np.ndarray) -> np.ndarray:
+        """The server commands HFO's API sends for sanitized HFO actions in the state now (see
+        ``sim.actions.server_commands``); a new array."""
+        out = np.array(actions, dtype=np.float64)
+        _hfo_commands(out, self.position, self.velocity, self.body_angle, self.stamina, self.effort, self._scalars)
+        return out
 
     # -- derived facts -------------------------------------------------------------------------
     def ball_gaps(self) -> np.ndarray:
@@ -372,6 +383,17 @@ def _overlapping(position, radii, a, b):
     """rcssserver's overlap test of two objects (``Stadium::collisions``)."""
     dx, dy = position[a, 0] - position[b, 0], position[a, 1] - position[b, 1]
     return dx * dx + dy * dy < (radii[a] + radii[b]) ** 2
+
+
+@njit(cache=True)
+def _any_overlapping(position, radii):
+    """Whether any two objects overlap by rcssserver's test."""
+    count = position.shape[0]
+    for a in range(count):
+        for b in range(a + 1, count):
+            if _overlapping(position, radii, a, b):
+                return True
+    return False
 
 
 @njit(cache=True)
@@ -553,6 +575,52 @@ def _move(position, velocity, accel, radii, draws, noisy, c):
         position[k, 0], position[k, 1] = ex, ey
         velocity[k, 0] *= decay
         velocity[k, 1] *= decay
+
+
+@njit(cache=True)
+def _hfo_commands(out, position, velocity, body_angle, stamina, effort, c):
+    """librcsc's conversions of HFO's actions (rcsc/player/action_effector.cpp), in place; see
+    ``sim.actions.server_commands``."""
+    reach = c[PLAYER_SIZE] + c[BALL_SIZE] + c[KICKABLE_MARGIN]
+    for i in range(out.shape[0]):
+        kind = int(out[i, 0])
+        vx, vy = velocity[i + 1, 0], velocity[i + 1, 1]
+        if kind == _TURN:  # ActionEffector::setTurn
+            moment = out[i, 2] * (1.0 + c[INERTIA] * math.sqrt(vx * vx + vy * vy))
+            moment = min(max(moment, -c[MAX_MOMENT]), c[MAX_MOMENT])
+            out[i, 2] = np.rint(moment * 1000.0) * 0.001
+        elif kind == _DASH:  # ActionEffector::setDash, conserve_dash_power
+            power = min(max(out[i, 1], c[MIN_DASH]), c[MAX_POWER])
+            direction = min(max(out[i, 2], -180.0), 180.0)
+            if c[DASH_STEP] > EPS:
+                direction = c[DASH_STEP] * np.rint(direction / c[DASH_STEP])
+            back = power < 0.0
+            # librcsc counts only the stamina left, not the server's extra_stamina (the stamina
+            # trace shows the power cut to it)
+            if stamina[i] < (-2.0 * power if back else power):
+                power = -0.5 * stamina[i] if back else stamina[i]
+            rate = dash_direction_rate(direction, c[SIDE_RATE], c[BACK_RATE])
+            dash_rate = c[DASH_RATE] * effort[i]
+            accel = abs(power * rate * dash_rate)
+            if accel > 0.0 and rate > 0.0:
+                heading = math.radians(body_angle[i] + direction + (180.0 if back else 0.0))
+                cos, sin = math.cos(heading), math.sin(heading)
+                ux, uy = vx + accel * cos, vy + accel * sin
+                limit = c[PLAYER_SPEED_MAX]
+                if ux * ux + uy * uy > limit * limit + 0.0001:  # PlayerType::normalizeAccel
+                    along, across = vx * cos + vy * sin, -vx * sin + vy * cos
+                    accel = math.sqrt(max(limit * limit - across * across, 0.0)) - along
+                power = accel / dash_rate / rate * (-1.0 if back else 1.0)
+                power = min(max(power, c[MIN_DASH]), c[MAX_POWER])
+            out[i, 1], out[i, 2] = np.rint(power * 1000.0) * 0.001, direction
+        elif kind == _KICK:  # PlayerAgent::doKick: not sent out of reach
+            dx, dy = position[0, 0] - position[i + 1, 0], position[0, 1] - position[i + 1, 1]
+            if dx * dx + dy * dy > reach * reach:
+                out[i, 0], out[i, 1], out[i, 2] = float(_NOOP), 0.0, 0.0
+        elif kind == _CATCH:  # ActionEffector::setCatch
+            dx, dy = position[0, 0] - position[i + 1, 0], position[0, 1] - position[i + 1, 1]
+            diagonal = math.degrees(math.atan2(c[CATCH_WIDTH] * 0.5, c[CATCH_LENGTH]))
+            out[i, 2] = normalize_angle(math.degrees(math.atan2(dy, dx)) - body_angle[i] + diagonal)
 
 
 @njit(cache=True)
