@@ -1,7 +1,10 @@
 """Low-level player commands: the one action encoding every seat, policy and client uses.
 
-An action is ``(type, power, direction)``. ``power`` is used by DASH and KICK; ``direction`` is the
-angle in degrees relative to the body for DASH, KICK, TACKLE and CATCH, and the turn moment for TURN.
+An action is ``(type, power, direction)`` with HFO's meaning. ``power`` is used by DASH and KICK;
+``direction`` is the angle in degrees relative to the body for DASH, KICK, TACKLE and CATCH (HFO aims
+a catch by itself), and the angle to turn by for TURN. ``server_commands`` turns actions into the
+server commands HFO's API sends, which ``sim.world.World.step`` executes (there TURN's direction is
+the server's moment).
 Type numbers are compact (0..5) so that they index a ``Discrete(6)`` space and classifier heads;
 ``HFO_ACTION_IDS`` maps them to the numbers of HFO's C++/Python API for people porting agents.
 """
@@ -56,8 +59,8 @@ def Dash(power: float, direction: float = 0.0) -> Action:  # noqa: N802 - comman
     return Action(ActionType.DASH, power, direction)
 
 
-def Turn(moment: float) -> Action:  # noqa: N802
-    return Action(ActionType.TURN, 0.0, moment)
+def Turn(angle: float) -> Action:  # noqa: N802
+    return Action(ActionType.TURN, 0.0, angle)
 
 
 def Kick(power: float, direction: float) -> Action:  # noqa: N802
