@@ -20,7 +20,9 @@ def test_loss_falls_on_a_small_dataset(tmp_path):
     data = collect(HFOConfig(seed=5), [teachers.make("teacher"), teachers.make("goalie")], 600, slots=8)
     for cfg in (
         TrainConfig(name="mlp", max_epochs=12, patience=100),
-        TrainConfig(name="lstm", model="lstm", sequences="episodic", batch_size=2, max_epochs=6, patience=100),
+        # 600 steps are 6 trials of HFO's placement and physics (9 before): 9 epochs give the LSTM's
+        # episodic batches of 2 as many optimiser steps as 6 epochs gave on 9 trials
+        TrainConfig(name="lstm", model="lstm", sequences="episodic", batch_size=2, max_epochs=9, patience=100),
     ):
         result = train(cfg, data, out=tmp_path / f"{cfg.name}.pt", progress=False)
         first, last = result.history[0], result.history[-1]
