@@ -15,7 +15,7 @@ and five arrays holding every trial of the file one after the other (trial ``k``
 ``cycles + 1`` frame rows from its ``frame_offset`` and ``cycles`` action rows from its
 ``action_offset``; five arrays a file, not five a trial, keep writing cheap):
 
-- ``actions``  (cycles, seats, 3) float64: the sanitized command each seat executed each cycle;
+- ``actions``  (cycles, seats, 3) float64: the server command each seat executed each cycle;
 - ``ball``     (cycles + 1, 4) float32: ball x, y, vx, vy after each cycle (row 0: the placement);
 - ``players``  (cycles + 1, seats, 4) float32: player x, y, vx, vy;
 - ``body``     (cycles + 1, seats) float32: body angles in degrees;
@@ -116,14 +116,16 @@ class Recorder(Observer):
             self.rows = 1
 
     def cycle(self, loop: TrialLoop, result: StepResult) -> None:
-        cycle = loop.game.cycle
+        game = loop.game
+        cycle = game.cycle
         if self.track:
             # the hot path: the row after cycle c is states[c]; its commands are commands[c - 1]
             if cycle == len(self.states):
                 self.states = np.concatenate((self.states, np.empty_like(self.states)))
                 self.commands = np.concatenate((self.commands, np.empty_like(self.commands)))
             np.concatenate(self.parts, out=self.states[cycle])
-            self.commands[cycle - 1] = loop.game.last_commands
+            if self.keep:
+                self.commands[cycle - 1] = game.last_commands
             self.rows = cycle + 1
         for text in result.events:
             self.events.append((cycle, text))

@@ -114,7 +114,8 @@ class TrialLoop:
         return result
 
     def step_commands(self, commands: np.ndarray) -> StepResult:
-        """Play one cycle of already sanitized ``(seats, 3)`` commands (a re-simulation)."""
+        """Play one cycle of ``(seats, 3)`` server commands as they are (a re-simulation of
+        ``HFOGame.last_commands``: ``step`` turns the policies' HFO actions into them)."""
         result = self.game.step_commands(commands)
         self._played(result)
         return result
