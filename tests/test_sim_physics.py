@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from sim.actions import ActionType
+from sim.actions import ActionType, server_commands
 from sim.params import ServerParams
 from sim.world import World
 
@@ -253,3 +253,24 @@ def test_noise_is_seeded_and_off_in_deterministic_mode():
     assert not np.array_equal(run(1), run(2))
     assert np.array_equal(run(None), run(None))
     assert not np.array_equal(run(None), run(1))
+
+
+def test_hfos_turn_is_an_angle_the_conversion_makes_the_moment():
+    """sim.actions.server_commands (librcsc's setTurn): an HFO TURN by 30 degrees while moving is
+    sent as the moment 30 * (1 + inertia_moment * speed), and the body turns by 30."""
+    params = ServerParams()
+    world = world_with([(-40.0, 0.0)])
+    world.velocity[1] = (0.1, 0.0)
+    command = server_commands(np.array([[ActionType.TURN, 0, 30]]), world)
+    assert command[0, 2] == pytest.approx(30 * (1 + params.inertia_moment * 0.1))
+    world.step(command, None)
+    assert world.body_angle[0] == pytest.approx(30.0, abs=1e-3)
+
+
+def test_hfos_catch_aims_at_the_ball_and_a_kick_out_of_reach_is_not_sent():
+    keeper = world_with([(20.0, 0.0), (0.0, 0.0)], ball=(0.0, 1.0), goalies=(False, True))
+    command = server_commands(np.array([[ActionType.KICK, 50, 0], [ActionType.CATCH, 0, -120]]), keeper)
+    assert int(command[0, 0]) == ActionType.NOOP  # the offense player is 20 m from the ball
+    assert command[1, 2] == pytest.approx(90 + math.degrees(math.atan2(0.5, 1.2)))
+    keeper.step(command, None)
+    assert keeper.caught_by == 1
