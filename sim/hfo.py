@@ -199,11 +199,8 @@ class Referee:
        (before it in the scan) resets the take time to 0, so a contested ball is the offense's. The
        take time is reset by nothing else: it accumulates over cycles that need not be consecutive.
        If the holder is the goalie (defense seat 1, HFO's unum 1) the trial ends CAPTURED_BY_DEFENSE
-       at once, contested or not.
-
-    ``caught`` tells ``judge`` that the goalie caught the ball this cycle: the server's catch moves
-    the goalie next to the ball (``Player::goalieCatch``), within the kickable area at the next
-    judgement, so a catch makes the goalie the holder.
+       at once, contested or not. A catch ends a trial this way: it moves the goalie next to the
+       ball (``Player::goalieCatch``, ``sim.world``), within the kickable area.
     """
 
     def __init__(self, config: HFOConfig, params: ServerParams):
@@ -237,7 +234,7 @@ class Referee:
         x, y = ball
         return 0.0 <= x <= PITCH.half_length and abs(y) <= PITCH.half_width
 
-    def judge(self, cycle: int, ball, players, caught: bool = False) -> Outcome:
+    def judge(self, cycle: int, ball, players) -> Outcome:
         """The outcome after cycle ``cycle`` with the ball at ``ball`` and the players at ``players``
         ((n, 2), seat order); ``IN_GAME`` while the trial goes on."""
         ball = (float(ball[0]), float(ball[1]))
@@ -265,8 +262,6 @@ class Referee:
                     break
             if offense_has_it:
                 self.take_time = 0
-            if caught:
-                self.holder, self.untouched = self.offense, 0
             if self.defense > 0 and self.holder == self.offense:
                 status = Outcome.CAPTURED_BY_DEFENSE
         self.previous_ball = ball
@@ -403,8 +398,7 @@ class HFOGame:
         """The referee's call on the state after this cycle (``Referee``)."""
         c, world = self.config, self.world
         self._note_touches()
-        caught = c.defense > 0 and world.caught_by == c.offense
-        status = self.referee.judge(self.cycle, world.position[0], world.position[1:], caught)
+        status = self.referee.judge(self.cycle, world.position[0], world.position[1:])
         events = []
         if world.caught_by >= 0:
             events.append(f"catch by defense {world.caught_by - c.offense + 1}")
