@@ -187,9 +187,10 @@ class World:
             draws = self._no_noise
         else:  # the same number of draws every cycle, whatever the players do
             draws = rng.random((n + 1, DRAWS))
-        self._accel[:] = 0.0
+        if type(actions) is not np.ndarray or actions.dtype != np.float64 or not actions.flags.c_contiguous:
+            actions = np.ascontiguousarray(actions, dtype=np.float64)
         caught_by, kicked, catch_now = _actuate(
-            np.ascontiguousarray(actions, dtype=np.float64),
+            actions,
             self.position,
             self.velocity,
             self._accel,
@@ -207,12 +208,14 @@ class World:
             self._kicked,
         )
         self.caught_by = caught_by
-        self.kicked_by = [int(i) for i in self._kicked[:kicked]]
-        self._collided[:] = False
+        self.kicked_by = self._kicked[:kicked].tolist() if kicked else []
         if catch_now:  # Stadium::ballCaught resolves the overlaps right after the goalie moved
             self._resolve_collisions()
         _move(self.position, self.velocity, self._accel, self._radii, draws, rng is not None, self._scalars)
-        self.collided_with_ball = self._resolve_collisions()
+        if _may_overlap(self.position, self._radii):
+            self.collided_with_ball = self._resolve_collisions()
+        else:  # nothing near anything: no pass at all
+            self.collided_with_ball, self.collision_passes = [], 0
         _recover(self.stamina, self.effort, self.recovery, self.catch_ban, self._scalars)
 
     def _resolve_collisions(self) -> list[int]:
@@ -221,6 +224,7 @@ class World:
         overlapped the ball."""
         passes = 0
         touched: set[int] = set()
+        collided = False
         position, radii = self.position, self._radii
         # pymunk is asked when two bounding boxes overlap; after a pass, only when the server's own
         # test still finds an overlap (pairs just moved apart touch, their boxes always overlap)
@@ -236,8 +240,9 @@ class World:
             touched.update(b - 1 for a, b in pairs if a == 0)
             self._pairs[: len(pairs)] = pairs
             _separate(position, radii, self._pairs, len(pairs), self._collided)
+            collided = True
         self.collision_passes = passes
-        if self._collided.any():
+        if collided:
             self.velocity[self._collided] *= -0.1
             self._collided[:] = False
         return sorted(touched)
@@ -647,6 +652,7 @@ def _actuate(
     [0, 1) numbers of object k (see ``DRAWS``). Returns the goalie holding the ball (or -1), how
     many players touched the ball (their indices in ``kicked``) and whether a catch succeeded."""
     n = body_angle.shape[0]
+    accel[:] = 0.0
     ball_x, ball_y = position[0, 0], position[0, 1]
     ball_speed = math.sqrt(velocity[0, 0] ** 2 + velocity[0, 1] ** 2)
     touched = 0
