@@ -59,8 +59,12 @@ def write_baselines(trials: int = 1000, seed: int = 1, out="docs/results/hfo_bas
         "shoots at the corner the goalie leaves open).",
         "- `random`: uniformly random dash, turn and kick commands.",
         "",
-        "The goalie's parameters (`teachers.hfo.Goalie`) put the thesis teacher's goal rate inside 30-60%, "
-        "as the thesis saw 44% against HFO's goalie; `tests/test_teachers.py` checks that on other seeds.",
+        "The goalie (`teachers.hfo.Goalie`) was tuned on the engine before HFO's placement and physics "
+        "(docs/FIDELITY.md), where it let the thesis teacher score 30-60%. On the faithful engine the "
+        "teacher, which never turns and whose dashes the server rounds to 45 degrees, mostly runs out of "
+        "time; in the real HFO against agent2d's goalie it scores 7-8% (`python bench/vs_hfo.py`). The "
+        "goalie and the teachers are still to be re-tuned on the faithful game; `tests/test_teachers.py` "
+        "keeps the 30-60% check as a strict expected failure until then.",
         "",
     ]
     out = Path(out)

@@ -36,7 +36,7 @@ def test_thesis_teacher_never_turns_or_tackles():
     reason="calibrated under the former placement (everybody facing the ball, offense within 10.5 m): "
     "under HFO's (docs/FIDELITY.md, Placement) the teacher, which never turns, runs out of time in 65% "
     "of these trials (the thesis's teacher: 0%) and scores 23%; the goalie and the teachers are to be "
-    "re-tuned on the faithful engine with held-out seeds (issue 10's next part)",
+    "re-tuned on the faithful engine with held-out seeds (issue 11)",
 )
 def test_goalie_is_calibrated_for_the_thesis_teacher():
     """The thesis's teacher scored 44.37% against HFO's goalie (docs/REFERENCES.md): Touchline's
