@@ -178,6 +178,15 @@ def test_serve_refuses_a_misspelled_table(tmp_path, capsys):
     assert "an arena session takes no [server] table" in _run(capsys, "serve", "--config", str(path))
 
 
+def test_hfo_and_evaluate_refuse_a_misspelled_table(tmp_path, capsys):
+    path = tmp_path / "trials.toml"
+    path.write_text("[hfo]\ntrials = 3\n[sever]\nball_decay = 0.5\n")
+    message = _run(capsys, "hfo", "--config", str(path))
+    assert f"{path}: unknown table(s) sever (known: hfo, server)" in message
+    message = _run(capsys, "evaluate", "--config", str(path), "--policy", "random", "--trials", "2")
+    assert f"{path}: unknown table(s) sever (known: hfo)" in message
+
+
 def test_record_refuses_team_sizes_it_cannot_record(tmp_path, capsys):
     path = tmp_path / "record.toml"
     out = str(tmp_path / "demos")

@@ -16,6 +16,7 @@ from tqdm import tqdm
 from agents.hfo.evaluate import compare, evaluate, format_comparisons
 from agents.policies import SPEC_HELP, resolve_policy
 from league.stats import format_table
+from sim.config import load_toml
 from sim.hfo import HFOConfig
 from sim.params import ConfigError
 
@@ -45,6 +46,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.config:
+        load_toml(args.config, tables=("hfo",))  # a misspelled table is refused, not ignored
     base = HFOConfig.from_toml(args.config) if args.config else HFOConfig()
     if args.trials < 1:
         raise ConfigError(f"--trials must be >= 1, got {args.trials}")

@@ -11,6 +11,7 @@ from tqdm import tqdm
 
 from agents.policies import SPEC_HELP, resolve_policy
 from league.stats import format_table, outcome_summary
+from sim.config import load_toml
 from sim.hfo import HFOConfig, run_trials
 from sim.params import ServerParams
 
@@ -54,6 +55,8 @@ def _names(text: str, count: int | None, fill: str) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.config:
+        load_toml(args.config, tables=("hfo", "server"))  # a misspelled table is refused, not ignored
     params = ServerParams.from_toml(args.config) if args.config else ServerParams()
     base = HFOConfig.from_toml(args.config) if args.config else HFOConfig()
     offense_names = _names(args.offense, args.offense_players, "")
