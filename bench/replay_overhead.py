@@ -3,12 +3,12 @@ repetition so that machine noise hits them alike; times are this process's CPU t
 (time.process_time), which other load on a shared machine disturbs far less than wall time:
 
 - ``run_trials``: sim.hfo's loop (one game reused for all trials);
-- ``unlogged``: the league's loop with logging off (``matchlog.play_trials(record=False)``: a fresh
-  game per trial, no digest, no arrays, no file);
+- ``unlogged``: the league's loop with logging off (``matchlog.play_trials(record=False)``: the same
+  trial loop, no digest, no arrays, no file);
 - ``logged``: the league's loop as tournaments run it: digest, arrays kept, the match log written.
 
-The logging overhead is logged / unlogged; logged / run_trials is printed beside it (it adds the
-cost of a fresh game per trial, which the league pays with logging off too)."""
+The logging overhead is logged / unlogged; logged / run_trials is printed beside it (both loops are
+``sim.trial.TrialLoop``: it adds only what the league's path does around it)."""
 
 from __future__ import annotations
 
