@@ -84,8 +84,14 @@ class Match:
             assert time.monotonic() < end, f"no {code!r} error on seat {seat}; got {got}"
             time.sleep(0.005)
 
+    def late_counts(self) -> list[int]:
+        return [s["late"] for s in query_json(self.session, KEYS.status)[1]["seats"]]
+
     def begin(self) -> float:
         self.mark = {seat: len(errors) for seat, errors in self.errors.items()}
+        # a fresh agent process may miss an early deadline on a loaded machine (its first decision
+        # compiles and imports); what a case must not do is make a seat late while it is handled
+        self.late_before = self.late_counts()
         self.started = time.monotonic()
         return self.started
 
@@ -97,7 +103,7 @@ class Match:
         assert max(gaps) < 0.5 * DEADLINE_MS / 1000, f"a cycle took {max(gaps):.3f} s"
         status = query_json(self.session, KEYS.status)[1]
         assert status["seats"][seat]["errors"].get(code, 0) >= 1
-        assert [s["late"] for s in status["seats"]] == [0, 0]
+        assert [s["late"] for s in status["seats"]] == self.late_before
         assert self.goalie.popen.poll() is None and self.server.popen.poll() is None
 
     def close(self) -> None:
