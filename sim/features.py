@@ -43,6 +43,8 @@ PLAYER_BODY_SIN, PLAYER_BODY_COS = 3, 4
 PLAYER_SPEED = 5
 PLAYER_VELOCITY_SIN, PLAYER_VELOCITY_COS = 6, 7
 
+#: librcsc's margin inside the kickable area for the kickable flag (``SelfObject::updateBallInfo``)
+KICKABLE_BUFFER = 0.055
 SELF_SPEED_RANGE = (0.0, 0.46)
 BALL_SPEED_RANGE = (0.0, 5.0)
 PLAYER_SPEED_RANGE = (0.0, 0.75)
@@ -91,8 +93,8 @@ class LowLevelLayout:
         names = [
             "self position valid",
             "self velocity valid",
-            "self velocity angle sin (relative)",
-            "self velocity angle cos (relative)",
+            "self velocity angle sin (body - velocity)",
+            "self velocity angle cos (body - velocity)",
             "self speed",
             "self body angle sin (global)",
             "self body angle cos (global)",

@@ -68,6 +68,7 @@ class Perception:
         self.memory_body = np.zeros((n, objects))
         self.memory_age = np.full((n, objects), _NEVER, dtype=np.int64)
         self.visible = np.zeros((n, objects), dtype=np.bool_)
+        self._ball_contact = np.zeros(n, dtype=np.bool_)
         # for each team: its players' seat indices, and the object indices of teammates and opponents
         offense_ids = np.arange(offense, dtype=np.int64) + 1
         defense_ids = np.arange(defense, dtype=np.int64) + 1 + offense
@@ -151,6 +152,9 @@ class Perception:
     def low_level(self, world) -> list[np.ndarray]:
         """The HFO low-level vector of every player, in seat order."""
         out: list[np.ndarray] = [None] * self.num_players  # type: ignore[list-item]
+        contact = self._ball_contact
+        contact[:] = False
+        contact[world.collided_with_ball] = True
         for sign, players, mates, opponents in self._teams:
             if len(players) == 0:
                 continue
@@ -167,6 +171,7 @@ class Perception:
                 world.stamina,
                 world.frozen,
                 world.last_action_ok,
+                contact,
                 self.memory_position,
                 self.memory_velocity,
                 self.memory_body,
@@ -403,6 +408,7 @@ def _low_level(
     stamina,
     frozen,
     last_action_ok,
+    ball_contact,
     memory_position,
     memory_velocity,
     memory_body,
@@ -430,15 +436,19 @@ def _low_level(
         cos_b, sin_b = math.cos(body), math.sin(body)
         out[F.SELF_POSITION_VALID], out[F.SELF_VELOCITY_VALID] = 1.0, 1.0
         speed = _relative(scratch, 0, vx, vy, cos_b, sin_b, max_distance)
-        out[F.SELF_VELOCITY_ANGLE_SIN], out[F.SELF_VELOCITY_ANGLE_COS] = scratch[0], scratch[1]
+        # HFO (lowlevel_feature_extractor.cpp, ExtractFeatures): the angle of the body seen from the
+        # velocity, sin(body - velocity direction): the opposite sign of the other relative angles
+        out[F.SELF_VELOCITY_ANGLE_SIN], out[F.SELF_VELOCITY_ANGLE_COS] = -scratch[0], scratch[1]
         out[F.SELF_SPEED] = _norm(speed, F.SELF_SPEED_RANGE[0], F.SELF_SPEED_RANGE[1])
         out[F.SELF_BODY_SIN], out[F.SELF_BODY_COS] = sin_b, cos_b
         out[F.STAMINA] = _norm(stamina[i], 0.0, stamina_max)
         out[F.FROZEN] = 1.0 if frozen[i] > 0 else -1.0
-        # contacts, from the true state (a player feels what it touches)
+        # contacts, from the true state (a player feels what it touches); with the ball, the server's
+        # own collision of the last cycle (rcssserver reports it in sense_body, librcsc's
+        # collidesWithBall), not a distance: a player just pushed apart from the ball touches it
         bx, by = position[0, 0] - position[i + 1, 0], position[0, 1] - position[i + 1, 1]
         ball_gap = math.sqrt(bx * bx + by * by) - player_size - ball_size
-        out[F.COLLIDING_BALL] = 1.0 if ball_gap <= tolerance else -1.0
+        out[F.COLLIDING_BALL] = 1.0 if ball_contact[i] else -1.0
         touching = -1.0
         for j in range(n):
             if j != i:
@@ -452,7 +462,9 @@ def _low_level(
             if math.sqrt(dx * dx + dy * dy) <= player_size + post_radius + tolerance:
                 touching = 1.0
         out[F.COLLIDING_POST] = touching
-        out[F.KICKABLE] = 1.0 if ball_gap <= kickable_margin else -1.0
+        # librcsc (SelfObject::updateBallInfo): kickable within the kickable area less a 0.055 m buffer
+        # (the buffer of a ball seen this cycle, as under fullstate)
+        out[F.KICKABLE] = 1.0 if ball_gap <= kickable_margin - F.KICKABLE_BUFFER else -1.0
         for k in range(landmarks.shape[0]):
             landmark = F.LANDMARK_START + 3 * k
             _relative(out, landmark, landmarks[k, 0] - px, landmarks[k, 1] - py, cos_b, sin_b, max_distance)
@@ -492,7 +504,8 @@ def _low_level(
             distances = np.empty(count)
             for k in range(count):
                 j = group[k]
-                if memory_age[i, j] < memory_cycles:
+                # HFO lists only the players of x > 0 in the agent's own frame (ExtractFeatures)
+                if memory_age[i, j] < memory_cycles and sign * memory_position[i, j, 0] > 0.0:
                     dx = sign * memory_position[i, j, 0] - px
                     dy = sign * memory_position[i, j, 1] - py
                     distances[k] = math.sqrt(dx * dx + dy * dy)

@@ -775,7 +775,9 @@ def _actuate(
                         along_v = vx * nx + vy * ny
                         accel[0, 0] += -2.0 * along_v * nx
                         accel[0, 1] += -2.0 * along_v * ny
-        last_ok[i] = ok
+        # HFO's last-action flag is whether the API sent the command (Agent::actionImpl): a NOOP, and
+        # a KICK librcsc did not send (out of reach, see _hfo_commands), give False
+        last_ok[i] = ok and kind != _NOOP
     return caught_by, touched, catch_now
 
 
