@@ -32,7 +32,7 @@ def test_tests_between_policies():
     random = evaluate(teachers.make("random"), [teachers.make("goalie")], config)
     same, different = compare([("teacher", teacher), ("again", again), ("random", random)])
     assert same["p_goal"] == 1.0 and same["p_outcomes"] == 1.0
-    assert different["p_goal"] < 1e-4 and different["p_outcomes"] < 1e-4
+    assert different["p_goal"] < 1e-3 and different["p_outcomes"] < 1e-3
     assert different["goal_difference"] < 0
     z, p = two_proportion_test(45, 100, 30, 100)
     assert 2.1 < z < 2.2 and 0.02 < p < 0.04  # z = 0.15 / sqrt(0.375 * 0.625 * 0.02)

@@ -155,7 +155,7 @@ def record(hfo_dir: str | None, trials: int, seed: int) -> dict[str, np.ndarray]
         "states_seen": len(agent.states),
     }
     return {
-        "features": np.stack(kept_states),
+        "features": np.stack(kept_states).astype(np.float32),  # HFO's features are C floats: exact
         "cycles": log.times[rows].astype(np.int64),
         "shows": shows[rows],
         "actions": np.stack(kept_actions),
