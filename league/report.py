@@ -117,6 +117,21 @@ def _cell(entry: dict) -> str:
     return f"{100 * entry['rate']:5.1f}% [{100 * low:4.1f}, {100 * high:4.1f}]"
 
 
+def _pairing_rows(analysis: dict) -> list[list[str]]:
+    """One row per pairing: the line-ups, trials, each outcome's rate and interval, mean cycles, status."""
+    return [
+        [
+            p["offense"],
+            p["defense"],
+            str(p["summary"]["trials"]),
+            *(_cell(p["summary"]["outcomes"][o.name]) for o in OUTCOMES),
+            f"{p['summary']['mean_cycles']:.1f}",
+            p["status"],
+        ]
+        for p in analysis["pairings"]
+    ]
+
+
 def _table(header: list[str], rows: list[list[str]]) -> list[str]:
     widths = [max(len(str(x)) for x in column) for column in zip(header, *rows, strict=True)]
     line = lambda cells: "  ".join(str(c).ljust(w) for c, w in zip(cells, widths, strict=True)).rstrip()  # noqa: E731
@@ -131,18 +146,7 @@ def terminal_text(results: Results, analysis: dict) -> str:
         "",
     ]
     header = ["offense", "defense", "trials", *(LABELS[o.name] for o in OUTCOMES), "cycles", "status"]
-    rows = [
-        [
-            p["offense"],
-            p["defense"],
-            str(p["summary"]["trials"]),
-            *(_cell(p["summary"]["outcomes"][o.name]) for o in OUTCOMES),
-            f"{p['summary']['mean_cycles']:.1f}",
-            p["status"],
-        ]
-        for p in analysis["pairings"]
-    ]
-    lines += _table(header, rows)
+    lines += _table(header, _pairing_rows(analysis))
     if analysis["ratings"]:
         lines += ["", "Ratings (Bradley-Terry, goals; Elo scale, 95% bootstrap interval)"]
         ranked = sorted(analysis["ratings"].items(), key=lambda kv: -kv[1]["rating"])
@@ -290,17 +294,7 @@ def markdown(results: Results, analysis: dict, images: dict[str, str]) -> str:
     lines += ["", "## Outcomes per pairing (95% Wilson intervals)", ""]
     lines += _markdown_table(
         ["offense", "defense", "trials", *(LABELS[o.name] for o in OUTCOMES), "mean cycles", "status"],
-        [
-            [
-                p["offense"],
-                p["defense"],
-                str(p["summary"]["trials"]),
-                *(_cell(p["summary"]["outcomes"][o.name]) for o in OUTCOMES),
-                f"{p['summary']['mean_cycles']:.1f}",
-                p["status"],
-            ]
-            for p in analysis["pairings"]
-        ],
+        _pairing_rows(analysis),
     )
     if "outcomes" in images:
         lines += ["", f"![outcomes per offense line-up]({images['outcomes']})"]
