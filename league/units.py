@@ -129,28 +129,21 @@ def run_unit(unit: dict) -> dict:
             row = log.record.summary()
             row["match_log"] = f"{reference}#{log.record.trial}" if reference else None
             result["rows"].append(row)
-            for seat, count in enumerate(log.invalid_actions):
-                if count:
-                    result["statuses"].append(
-                        {
-                            "participant": unit["seats"][seat]["name"],
-                            "seat": seat,
-                            "trial": log.record.trial,
-                            "status": "INVALID",
-                            "detail": f"{count} unreadable or failing action(s)",
-                        }
-                    )
-            for seat, count in enumerate(log.late):
-                if count:
-                    result["statuses"].append(
-                        {
-                            "participant": unit["seats"][seat]["name"],
-                            "seat": seat,
-                            "trial": log.record.trial,
-                            "status": "TIMEOUT",
-                            "detail": f"{count} cycle(s) past the deadline (NOOP played)",
-                        }
-                    )
+            for status, counts, detail in (
+                ("INVALID", log.invalid_actions, "{} unreadable or failing action(s)"),
+                ("TIMEOUT", log.late, "{} cycle(s) past the deadline (NOOP played)"),
+            ):
+                for seat, count in enumerate(counts):
+                    if count:
+                        result["statuses"].append(
+                            {
+                                "participant": unit["seats"][seat]["name"],
+                                "seat": seat,
+                                "trial": log.record.trial,
+                                "status": status,
+                                "detail": detail.format(count),
+                            }
+                        )
     except AgentFailure as failure:
         result["failure"] = {"participant": failure.participant, "status": failure.status, "detail": failure.detail}
     except Exception as error:  # a bug in a worker must not stop the tournament either

@@ -629,6 +629,17 @@ def _hfo_commands(out, position, velocity, body_angle, stamina, effort, c):
 
 
 @njit(cache=True)
+def _ball_push_noise(scale, position_rate, ball_speed, r, c):
+    """The polar noise rcssserver adds to a kick's or a tackle's push on the ball (``Player::kick``,
+    ``Player::tackle``): length U(0, scale * (position_rate + speed_rate)), direction U(-pi, pi),
+    where the faster the ball already moves, the larger ``speed_rate``."""
+    speed_rate = 0.5 + 0.5 * ball_speed / (c[BALL_SPEED_MAX] * c[BALL_DECAY])
+    max_noise = scale * (position_rate + speed_rate)
+    length, angle = r[_KICK_R] * max_noise, (2.0 * r[_KICK_ANGLE] - 1.0) * math.pi
+    return length * math.cos(angle), length * math.sin(angle)
+
+
+@njit(cache=True)
 def _actuate(
     actions,
     position,
@@ -702,11 +713,9 @@ def _actuate(
                 if noisy and c[KICK_RAND] > 0:
                     # the worse the ball's position and the faster it moves, the noisier
                     position_rate = 0.5 + 0.25 * (dir_diff / 180.0 + gap / c[KICKABLE_MARGIN])
-                    speed_rate = 0.5 + 0.5 * ball_speed / (c[BALL_SPEED_MAX] * c[BALL_DECAY])
-                    max_noise = c[KICK_RAND] * power / c[MAX_POWER] * (position_rate + speed_rate)
-                    length, angle = r[_KICK_R] * max_noise, (2.0 * r[_KICK_ANGLE] - 1.0) * math.pi
-                    kx += length * math.cos(angle)
-                    ky += length * math.sin(angle)
+                    nx, ny = _ball_push_noise(c[KICK_RAND] * power / c[MAX_POWER], position_rate, ball_speed, r, c)
+                    kx += nx
+                    ky += ny
                 accel[0, 0] += kx
                 accel[0, 1] += ky
                 kicked[touched] = i
@@ -738,11 +747,9 @@ def _actuate(
                     tx, ty = magnitude * math.cos(heading), magnitude * math.sin(heading)
                     if noisy and c[KICK_RAND] > 0:
                         position_rate = 0.5 + 0.5 * (1.0 - fail)
-                        speed_rate = 0.5 + 0.5 * ball_speed / (c[BALL_SPEED_MAX] * c[BALL_DECAY])
-                        max_noise = c[KICK_RAND] * c[TACKLE_RAND_FACTOR] * (position_rate + speed_rate)
-                        length, noise_angle = r[_KICK_R] * max_noise, (2.0 * r[_KICK_ANGLE] - 1.0) * math.pi
-                        tx += length * math.cos(noise_angle)
-                        ty += length * math.sin(noise_angle)
+                        nx, ny = _ball_push_noise(c[KICK_RAND] * c[TACKLE_RAND_FACTOR], position_rate, ball_speed, r, c)
+                        tx += nx
+                        ty += ny
                     accel[0, 0] += tx
                     accel[0, 1] += ty
                     kicked[touched] = i
