@@ -3,8 +3,10 @@
 ``LiveStream`` takes cycle records (``sim.trial.cycle_record``, one after every cycle): it is a
 ``sim.server.MatchServer`` sink, and an in-process run streams the same way through the trial
 loop's observer, ``run_trials(..., observers=[sim.trial.CycleRecords(LiveStream(...))])``. It draws
-with league.replay's functions and entity layout (pitch, players, bodies, view cones, ball and
-trail, stamina, chosen actions, referee log), so a live session and a replay look the same. Frames
+with league.replay's functions and entity layout (pitch, players, kickable areas, bodies, stamina
+bars, view cones, ball and trail, scoreboard, match panel, stamina, chosen actions, referee log), so
+a live session and a replay look the same; the scoreboard counts the session's goals and the match
+panel its outcomes. Frames
 are batched: one ``send_columns`` per entity every ``interval`` seconds of wall time and at each
 trial's end, never a call per entity per cycle, so streaming costs the session the same small share
 of its time however fast it runs.
@@ -26,7 +28,17 @@ from pathlib import Path
 import numpy as np
 
 from league import replay
-from league.replay import cycle_times, log_actions, log_frames, log_static, log_texts, seat_colours, seat_labels
+from league.replay import (
+    cycle_times,
+    log_actions,
+    log_documents,
+    log_frames,
+    log_static,
+    log_texts,
+    match_document,
+    scoreboard_text,
+    seat_labels,
+)
 from sim.hfo import HFOConfig
 from sim.params import ServerParams
 
@@ -87,7 +99,10 @@ class LiveStream:
                 hfo=f"{config.offense}v{config.defense}",
             ),
         )
-        log_static(self.rec, params, self.labels, seat_colours(seats), cones=cones)
+        log_static(self.rec, params, seats, cones=cones)
+        self.seats, self.title = seats, title
+        self.tally: dict[str, int] = {}  # outcome -> trials of the session ended so far
+        self.documents: list[tuple[int, int, int, str]] = []  # (session cycle, trial, cycle, markdown)
         self.policies = ", ".join(f"{label}={name}" for label, name in zip(self.labels, policies, strict=True))
         self.session_cycle = 0
         self.trial: int | None = None
@@ -111,8 +126,21 @@ class LiveStream:
             self.texts.append(
                 (self.session_cycle, record["trial"], 0, f"trial {record['trial']}: {self.policies}", "INFO")
             )
+            self.documents.append(
+                (self.session_cycle, record["trial"], 0, self._document(f"trial {record['trial']}: in play"))
+            )
         self.session_cycle += 1
-        self.frames.append({**record, "session_cycle": self.session_cycle})
+        over = record["status"] != "IN_GAME"
+        if over:
+            self.tally[record["status"]] = self.tally.get(record["status"], 0) + 1
+        scoreboard = scoreboard_text(
+            record["trial"],
+            record["cycle"],
+            record["status"] if over else "in play",
+            self.tally.get("GOAL", 0),
+            sum(self.tally.values()),
+        )
+        self.frames.append({**record, "session_cycle": self.session_cycle, "scoreboard": scoreboard})
         for text in record["events"]:
             if text != record["status"]:
                 self.texts.append((self.session_cycle, record["trial"], record["cycle"], text, "INFO"))
@@ -126,8 +154,19 @@ class LiveStream:
                     "WARN",
                 )
             )
+            self.documents.append(
+                (
+                    self.session_cycle,
+                    record["trial"],
+                    record["cycle"],
+                    self._document(f"trial {record['trial']}: {record['status']} after {record['cycle']} cycles"),
+                )
+            )
         if record["status"] != "IN_GAME" or time.monotonic() - self.flushed >= self.interval:
             self.flush()
+
+    def _document(self, state: str) -> str:
+        return match_document(self.title, self.seats, state, dict(self.tally))
 
     def flush(self) -> None:
         """Send the frames and log lines collected since the last flush."""
@@ -149,6 +188,7 @@ class LiveStream:
                 ball=ball,
                 body=np.stack([f["body_angles"] for f in frames]),
                 stamina=np.stack([f["stamina"] for f in frames]),
+                scoreboard=[f["scoreboard"] for f in frames],
                 cones=self.cones,
                 ball_before=self.ball_before,
             )
@@ -165,6 +205,12 @@ class LiveStream:
             columns = np.array([t[:3] for t in self.texts])
             log_texts(self.rec, self._times(columns[:, 0], columns[:, 1], columns[:, 2]), [t[3:] for t in self.texts])
             self.texts = []
+        if self.documents:
+            columns = np.array([d[:3] for d in self.documents])
+            log_documents(
+                self.rec, self._times(columns[:, 0], columns[:, 1], columns[:, 2]), [d[3] for d in self.documents]
+            )
+            self.documents = []
 
     def close(self) -> None:
         self.flush()

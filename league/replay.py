@@ -1,16 +1,23 @@
 """Rerun replays built from match logs (the source of truth): an .rrd can always be regenerated.
 
 One recording per trial. Every time-varying entity is written with one ``send_columns`` call per
-trial, on two timelines: ``cycle`` (sequence) and ``sim_time`` (duration, 100 ms a cycle).
+trial, on two timelines: ``cycle`` (sequence) and ``sim_time`` (duration, 100 ms a cycle). The
+colours are ``sim.render``'s, the same as ``render_pitch``'s frames.
 
 Entities:
-- ``pitch/lines``, ``pitch/goals`` (static): pitch markings and the goals;
-- ``pitch/players``: players in team colours, labelled with their unums (``O1``, ``G1``, ``D2``);
-- ``pitch/bodies``: a short line along each player's body direction;
+- ``pitch/lines``, ``pitch/goals`` (static): pitch markings and the goals (the view's background is
+  the grass);
+- ``pitch/players``: player discs in team colours, labelled with their numbers;
+- ``pitch/kickable``: each player's kickable area (the ball's centre within it can be kicked);
+- ``pitch/bodies``: a line along each player's body direction;
+- ``pitch/stamina/empty``, ``pitch/stamina/level``: a stamina bar under each player;
 - ``pitch/view_cones`` (optional): each player's view cone (``view_width``, drawn 12 m long);
 - ``pitch/ball`` and ``pitch/ball_trail`` (the last ``TRAIL`` cycles);
+- ``pitch/scoreboard``: the trial, cycle, play state and score, above the pitch;
+- ``match``: the trial's line-up, play state and outcome as a text document;
 - ``referee``: trial start, events and the outcome as a text log;
-- ``stamina/<player>``, ``action/<player>/type|power|direction``: scalars per player.
+- ``stamina/<player>``, ``action/type|power|direction/<player>``: scalars per player (players are
+  named ``O1``, ``G1``, ``D2``: team and number).
 """
 
 from __future__ import annotations
@@ -20,11 +27,13 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from collections.abc import Sequence
 from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 
+from sim import render
 from sim.actions import ActionType
 from sim.geometry import PITCH, Geometry
 from sim.matchlog import MatchLog, StoredTrial, resimulate
@@ -32,11 +41,19 @@ from sim.params import ConfigError
 
 TRAIL = 10  #: cycles of ball trail
 CONE_LENGTH = 12.0  #: metres; the view cone is unbounded in the simulation, this is only how it is drawn
-BODY_LINE = 1.5  #: metres
-COLOURS = {"offense": (240, 200, 40, 255), "goalie": (40, 90, 200, 255), "defense": (200, 50, 50, 255)}
-BALL_COLOUR = (250, 250, 250, 255)
-LINE_COLOUR = (230, 240, 230, 255)
+BODY_LINE = 1.5  #: metres from the player's centre
+PLAYER_RADIUS = 0.6  #: metres: a player's disc (twice the body, to be seen on a whole pitch)
+BALL_RADIUS = 0.35  #: metres (four times the ball)
+STAMINA_BAR = (2.0, 1.6, 0.18)  #: metres: a stamina bar's length, its offset under the player, its half-thickness
+#: a stamina bar's colour above half, above a quarter, and below
+STAMINA_COLOURS = ((120, 230, 120, 255), (245, 165, 40, 255), (235, 60, 60, 255))
+STAMINA_EMPTY = (40, 40, 40, 200)
 APPLICATION = "touchline_replay"
+ACTION_LEGEND = ", ".join(f"{int(a)} {a.name}" for a in ActionType)
+
+
+def rgba(colour: tuple[int, ...], alpha: int = 255) -> tuple[int, int, int, int]:
+    return (*colour[:3], alpha)
 
 
 def rerun_version() -> str:
@@ -105,23 +122,42 @@ def seat_labels(header: dict) -> list[str]:
     ]
 
 
-def _blueprint(labels: list[str]):
+def seat_colours(seats: list[dict]) -> np.ndarray:
+    """(seats, 4) RGBA: ``sim.render``'s colour of each seat."""
+    return np.array([rgba(render.player_colour(s["team"], s["goalie"])) for s in seats], dtype=np.uint8)
+
+
+def blueprint():
+    """The layout: the pitch left; the match panel, the stamina and chosen-action plots and the
+    referee's log right. Each view's contents are entities ``log_static`` and ``log_frames`` write
+    (tests/test_viewer.py checks them against a recording's entities)."""
     import rerun.blueprint as rrb
 
+    g = PITCH
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial2DView(
                 origin="pitch",
                 name="Pitch",
+                background=rgba(render.GRASS),
                 visual_bounds=rrb.VisualBounds2D(
-                    x_range=[-3.0, PITCH.half_length + 3.5], y_range=[-PITCH.half_width - 2.0, PITCH.half_width + 2.0]
+                    x_range=[-3.0, g.half_length + 3.5], y_range=[-g.half_width - 4.0, g.half_width + 2.0]
                 ),
             ),
             rrb.Vertical(
+                rrb.TextDocumentView(origin="match", name="Match"),
                 rrb.TimeSeriesView(origin="stamina", name="Stamina"),
-                rrb.TimeSeriesView(origin="action", name="Chosen action", contents=["action/*/type"]),
+                rrb.Tabs(
+                    rrb.TimeSeriesView(
+                        origin="action/type",
+                        name=f"Chosen action ({ACTION_LEGEND})",
+                        axis_y=rrb.ScalarAxis(range=(-0.5, len(ActionType) - 0.5)),
+                    ),
+                    rrb.TimeSeriesView(origin="action/power", name="Action power"),
+                    rrb.TimeSeriesView(origin="action/direction", name="Action direction"),
+                ),
                 rrb.TextLogView(origin="referee", name="Referee"),
-                row_shares=[2, 2, 1],
+                row_shares=[2, 2, 2, 1],
             ),
             column_shares=[3, 2],
         ),
@@ -129,41 +165,95 @@ def _blueprint(labels: list[str]):
     )
 
 
-def seat_colours(seats: list[dict]) -> np.ndarray:
-    return np.array([COLOURS["goalie" if s["goalie"] else s["team"]] for s in seats], dtype=np.uint8)
+def _circle(radius: float, points: int = 33) -> np.ndarray:
+    angles = np.linspace(0.0, 2 * math.pi, points)
+    return radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
 
 
-def log_static(rec, params, labels: list[str], colours: np.ndarray, *, cones: bool = True) -> None:
-    """The pitch, the goals and every entity's style (static): what a recording logs once."""
+def log_static(rec, params, seats: list[dict], *, cones: bool = True) -> None:
+    """The blueprint, the pitch, the goals and every entity's style (static): what a recording logs once."""
     import rerun as rr
 
-    rec.send_blueprint(_blueprint(labels))
-    rec.log("pitch/lines", rr.LineStrips2D(_pitch_lines(params), colors=LINE_COLOUR, radii=0.08), static=True)
-    rec.log("pitch/goals", rr.LineStrips2D(_goals(params), colors=(255, 255, 255, 255), radii=0.15), static=True)
+    labels, colours = seat_labels({"seats": seats}), seat_colours(seats)
+    numbers = [str(seat["unum"]) for seat in seats]
+    rec.send_blueprint(blueprint())
     rec.log(
-        "pitch/players",
-        rr.Points2D.from_fields(colors=colours, labels=labels, radii=max(params.player_size, 0.5), show_labels=True),
+        "pitch/lines",
+        rr.LineStrips2D(_pitch_lines(params), colors=rgba(render.LINE), radii=0.12, draw_order=1.0),
         static=True,
     )
-    rec.log("pitch/ball", rr.Points2D.from_fields(colors=BALL_COLOUR, radii=max(params.ball_size, 0.35)), static=True)
-    rec.log("pitch/ball_trail", rr.LineStrips2D.from_fields(colors=(250, 250, 250, 120), radii=0.1), static=True)
-    rec.log("pitch/bodies", rr.LineStrips2D.from_fields(colors=colours, radii=0.12), static=True)
+    rec.log(
+        "pitch/goals", rr.LineStrips2D(_goals(params), colors=rgba(render.GOAL), radii=0.2, draw_order=1.0), static=True
+    )
+    rec.log(
+        "pitch/players",
+        rr.Points2D.from_fields(colors=colours, labels=numbers, radii=PLAYER_RADIUS, show_labels=True, draw_order=5.0),
+        static=True,
+    )
+    kickable = params.player_size + params.ball_size + params.kickable_margin
+    rec.log(
+        "pitch/kickable",
+        rr.Ellipses2D.from_fields(
+            half_sizes=[(kickable, kickable)] * len(seats),
+            colors=np.concatenate([colours[:, :3], np.full((len(seats), 1), 160, np.uint8)], axis=1),
+            line_radii=0.05,
+            draw_order=4.0,
+        ),
+        static=True,
+    )
+    rec.log(
+        "pitch/bodies",
+        rr.LineStrips2D.from_fields(colors=rgba(render.HEADING), radii=0.12, draw_order=6.0),
+        static=True,
+    )
+    rec.log(
+        "pitch/stamina/empty",
+        rr.LineStrips2D.from_fields(colors=STAMINA_EMPTY, radii=STAMINA_BAR[2], draw_order=6.0),
+        static=True,
+    )
+    rec.log("pitch/stamina/level", rr.LineStrips2D.from_fields(radii=STAMINA_BAR[2], draw_order=7.0), static=True)
+    rec.log(
+        "pitch/ball",
+        rr.Points2D.from_fields(colors=rgba(render.BALL), radii=BALL_RADIUS, draw_order=8.0),
+        static=True,
+    )
+    rec.log(
+        "pitch/ball_trail",
+        rr.LineStrips2D.from_fields(colors=rgba(render.BALL, 120), radii=0.1, draw_order=3.0),
+        static=True,
+    )
+    rec.log(
+        "pitch/scoreboard",
+        rr.Points2D.from_fields(
+            positions=[(PITCH.half_length / 2, -PITCH.half_width - 2.5)],
+            colors=(20, 20, 20, 255),
+            radii=0.01,
+            show_labels=True,
+            draw_order=9.0,
+        ),
+        static=True,
+    )
     if cones:
         rec.log(
             "pitch/view_cones",
             rr.LineStrips2D.from_fields(
-                colors=np.concatenate([colours[:, :3], np.full((len(labels), 1), 70, np.uint8)], axis=1), radii=0.05
+                colors=np.concatenate([colours[:, :3], np.full((len(seats), 1), 90, np.uint8)], axis=1),
+                radii=0.05,
+                draw_order=2.0,
             ),
             static=True,
         )
-    action_names = ", ".join(f"{int(a)} {a.name}" for a in ActionType)
     for seat, label in enumerate(labels):
         rec.log(f"stamina/{label}", rr.SeriesLines(colors=colours[seat], names=label), static=True)
-        rec.log(
-            f"action/{label}/type",
-            rr.SeriesPoints(colors=colours[seat], names=f"{label} ({action_names})"),
-            static=True,
-        )
+        rec.log(f"action/type/{label}", rr.SeriesPoints(colors=colours[seat], names=label), static=True)
+        rec.log(f"action/power/{label}", rr.SeriesPoints(colors=colours[seat], names=label), static=True)
+        rec.log(f"action/direction/{label}", rr.SeriesPoints(colors=colours[seat], names=label), static=True)
+
+
+def stamina_colours(stamina: np.ndarray, stamina_max: float) -> np.ndarray:
+    """RGBA per value: ``STAMINA_COLOURS`` above half, above a quarter, and below."""
+    share = stamina / stamina_max
+    return np.array(STAMINA_COLOURS, dtype=np.uint8)[np.where(share > 0.5, 0, np.where(share > 0.25, 1, 2))]
 
 
 def log_frames(
@@ -176,42 +266,55 @@ def log_frames(
     ball: np.ndarray,
     body: np.ndarray,
     stamina: np.ndarray,
+    scoreboard: Sequence[str],
     cones: bool = True,
     ball_before: np.ndarray | None = None,
 ) -> None:
-    """Frames (one row per index in ``times``): players, bodies, view cones, the ball and its trail,
-    stamina. ``ball_before`` holds the ball positions preceding the first frame (for the trail)."""
+    """Frames (one row per index in ``times``): players, their kickable areas, bodies, stamina bars
+    and view cones, the ball and its trail, the scoreboard's text, stamina. ``ball_before`` holds
+    the ball positions preceding the first frame (for the trail)."""
     import rerun as rr
 
     seats, frames = len(labels), players.shape[0]
-    positions = players[:, :, :2].reshape(-1, 2)
-    rec.send_columns(
-        "pitch/players", indexes=times, columns=rr.Points2D.columns(positions=positions).partition([seats] * frames)
-    )
+    every = [seats] * frames
+    where = players[:, :, :2].astype(np.float64)
+    positions = where.reshape(-1, 2)
+    rec.send_columns("pitch/players", indexes=times, columns=rr.Points2D.columns(positions=positions).partition(every))
+    rec.send_columns("pitch/kickable", indexes=times, columns=rr.Ellipses2D.columns(centers=positions).partition(every))
     rec.send_columns("pitch/ball", indexes=times, columns=rr.Points2D.columns(positions=ball[:, :2]))
     radians = np.radians(body.astype(np.float64))
     heading = np.stack([np.cos(radians), np.sin(radians)], axis=2)
-    tips = players[:, :, :2] + BODY_LINE * heading
-    body_strips = np.stack([players[:, :, :2], tips], axis=2).reshape(-1, 2, 2)
+    body_strips = np.stack([where, where + BODY_LINE * heading], axis=2).reshape(-1, 2, 2)
     rec.send_columns(
-        "pitch/bodies",
+        "pitch/bodies", indexes=times, columns=rr.LineStrips2D.columns(strips=list(body_strips)).partition(every)
+    )
+    length, below, _ = STAMINA_BAR
+    start = where + np.array([-length / 2, below])
+    share = np.clip(stamina.astype(np.float64) / params.stamina_max, 0.0, 1.0)
+    full = np.stack([start, start + np.array([length, 0.0])], axis=2).reshape(-1, 2, 2)
+    level = np.stack([start, start + np.stack([length * share, np.zeros_like(share)], axis=2)], axis=2)
+    rec.send_columns(
+        "pitch/stamina/empty", indexes=times, columns=rr.LineStrips2D.columns(strips=list(full)).partition(every)
+    )
+    rec.send_columns(
+        "pitch/stamina/level",
         indexes=times,
-        columns=rr.LineStrips2D.columns(strips=list(body_strips)).partition([seats] * frames),
+        columns=rr.LineStrips2D.columns(
+            strips=list(level.reshape(-1, 2, 2)), colors=stamina_colours(stamina.reshape(-1), params.stamina_max)
+        ).partition(every),
     )
     history = ball[:, :2] if ball_before is None else np.concatenate((ball_before[:, :2], ball[:, :2]))
     before = len(history) - frames
     trails = [history[max(0, before + k - TRAIL) : before + k + 1] for k in range(frames)]
     rec.send_columns("pitch/ball_trail", indexes=times, columns=rr.LineStrips2D.columns(strips=trails))
+    rec.send_columns("pitch/scoreboard", indexes=times, columns=rr.Points2D.columns(labels=list(scoreboard)))
     if cones:
         half = math.radians(params.view_width / 2)
         left = np.stack([np.cos(radians - half), np.sin(radians - half)], axis=2) * CONE_LENGTH
         right = np.stack([np.cos(radians + half), np.sin(radians + half)], axis=2) * CONE_LENGTH
-        origin = players[:, :, :2]
-        cone = np.stack([origin + left, origin, origin + right], axis=2).reshape(-1, 3, 2)
+        cone = np.stack([where + left, where, where + right], axis=2).reshape(-1, 3, 2)
         rec.send_columns(
-            "pitch/view_cones",
-            indexes=times,
-            columns=rr.LineStrips2D.columns(strips=list(cone)).partition([seats] * frames),
+            "pitch/view_cones", indexes=times, columns=rr.LineStrips2D.columns(strips=list(cone)).partition(every)
         )
     for seat, label in enumerate(labels):
         rec.send_columns(
@@ -228,7 +331,7 @@ def log_actions(rec, times: list, labels: list[str], actions: np.ndarray) -> Non
     for seat, label in enumerate(labels):
         for k, name in enumerate(("type", "power", "direction")):
             rec.send_columns(
-                f"action/{label}/{name}",
+                f"action/{name}/{label}",
                 indexes=times,
                 columns=rr.Scalars.columns(scalars=actions[:, seat, k].astype(np.float64)),
             )
@@ -246,6 +349,18 @@ def log_texts(rec, times: list, texts: list[tuple[str, str]]) -> None:
         )
 
 
+def log_documents(rec, times: list, documents: list[str]) -> None:
+    """The match panel's markdown, one document per index in ``times``."""
+    import rerun as rr
+
+    if documents:
+        rec.send_columns(
+            "match",
+            indexes=times,
+            columns=rr.TextDocument.columns(text=documents, media_type=["text/markdown"] * len(documents)),
+        )
+
+
 def cycle_times(cycles: np.ndarray, step: float) -> list:
     """The ``cycle`` and ``sim_time`` time columns of these cycles."""
     import rerun as rr
@@ -253,12 +368,33 @@ def cycle_times(cycles: np.ndarray, step: float) -> list:
     return [rr.TimeColumn("cycle", sequence=cycles), rr.TimeColumn("sim_time", duration=cycles * step)]
 
 
+def outcome_text(outcome: str, scorer: Sequence | None = None) -> str:
+    return outcome + (f" by {scorer[0]} {scorer[1]}" if scorer else "")
+
+
+def scoreboard_text(trial: int, cycle: int, state: str, goals: int, trials: int) -> str:
+    """The line above the pitch: trial, cycle, play state, and the offense's goals in the trials
+    finished so far (this one included once it is over)."""
+    return f"trial {trial}  |  cycle {cycle}  |  {state}  |  goals {goals} of {trials}"
+
+
+def match_document(title: str, seats: list[dict], state: str, tally: dict[str, int] | None = None) -> str:
+    """The match panel: the title, each seat's player and policy, the play state, the outcomes so far."""
+    lines = [f"### {title}", "", f"**{state}**", "", "| player | team | policy |", "|---|---|---|"]
+    for label, seat in zip(seat_labels({"seats": seats}), seats, strict=True):
+        lines.append(f"| {label} | {'goalie' if seat['goalie'] else seat['team']} | `{seat['policy']}` |")
+    if tally:
+        lines += ["", "| outcome | trials |", "|---|---|", *(f"| {name} | {count} |" for name, count in tally.items())]
+    return "\n".join(lines)
+
+
 def trial_texts(info: dict, policies: str) -> list[tuple[int, str, str]]:
     """A trial's referee log: its start, its events and its outcome, as (cycle, text, level)."""
     texts = [(0, f"trial {info['trial']} (seed {info['seed']}): {policies}", "INFO")]
     texts += [(cycle, text, "INFO") for cycle, text in info["events"] if text != info["outcome"]]
-    scorer = f" by {info['scorer'][0]} {info['scorer'][1]}" if info.get("scorer") else ""
-    texts.append((info["cycles"], f"{info['outcome']}{scorer} after {info['cycles']} cycles", "WARN"))
+    texts.append(
+        (info["cycles"], f"{outcome_text(info['outcome'], info.get('scorer'))} after {info['cycles']} cycles", "WARN")
+    )
     return texts
 
 
@@ -269,12 +405,11 @@ def record_trial(trial: StoredTrial, path: str | Path, *, cones: bool = True, ti
     header, info, arrays = trial.header, trial.info, trial.arrays
     if "players" not in arrays:
         raise ConfigError("this match log holds outcomes only (match_logs were off): nothing to render")
-    params = trial.params
+    params, seats = trial.params, header["seats"]
     labels = seat_labels(header)
     players, actions = arrays["players"], arrays["actions"]
     cycles = np.arange(players.shape[0])
     step = params.simulator_step_ms / 1000.0
-    colours = seat_colours(header["seats"])
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -290,10 +425,17 @@ def record_trial(trial: StoredTrial, path: str | Path, *, cones: bool = True, ti
             seed=str(info["seed"]),
             outcome=info["outcome"],
             rerun_sdk=rerun_version(),
-            policies=[s["policy"] for s in header["seats"]],
+            policies=[s["policy"] for s in seats],
         ),
     )
-    log_static(rec, params, labels, colours, cones=cones)
+    log_static(rec, params, seats, cones=cones)
+    outcome = outcome_text(info["outcome"], info.get("scorer"))
+    goal = int(info["outcome"] == "GOAL")
+    last = len(cycles) - 1
+    scoreboard = [
+        scoreboard_text(info["trial"], c, outcome if c == last else "in play", goal if c == last else 0, int(c == last))
+        for c in range(len(cycles))
+    ]
     # one column per entity for the whole trial
     log_frames(
         rec,
@@ -304,12 +446,22 @@ def record_trial(trial: StoredTrial, path: str | Path, *, cones: bool = True, ti
         ball=arrays["ball"],
         body=arrays["body"],
         stamina=arrays["stamina"],
+        scoreboard=scoreboard,
         cones=cones,
     )
     log_actions(rec, cycle_times(cycles[:-1], step), labels, actions)
-    policies = ", ".join(f"{label}={seat['policy']}" for label, seat in zip(labels, header["seats"], strict=True))
+    policies = ", ".join(f"{label}={seat['policy']}" for label, seat in zip(labels, seats, strict=True))
     texts = trial_texts(info, policies)
     log_texts(rec, cycle_times(np.array([t[0] for t in texts]), step), [t[1:] for t in texts])
+    heading = f"{recording_id} (seed {info['seed']})"
+    log_documents(
+        rec,
+        cycle_times(np.array([0, last]), step),
+        [
+            match_document(heading, seats, "in play"),
+            match_document(heading, seats, f"{outcome} after {info['cycles']} cycles"),
+        ],
+    )
     rec.flush()
     rec.disconnect()
     return path
@@ -373,7 +525,10 @@ def select_trials(
 
 
 def check(stored: StoredTrial, row: dict | None = None) -> list[str]:
-    """Re-simulate a stored trial; returns the differences (none when it replays bit for bit)."""
+    """Re-simulate a stored trial; returns the differences (none when it replays bit for bit), or
+    why it cannot be verified."""
+    if "actions" not in stored.arrays or not stored.info.get("state_digest"):
+        return ["cannot verify: its match log holds the outcome only (no commands or no state digest)"]
     record, digest = resimulate(stored.config, stored.params, stored.info["seed"], stored.arrays["actions"])
     problems = []
     if record.outcome.name != stored.info["outcome"] or record.cycles != stored.info["cycles"]:
@@ -394,8 +549,11 @@ def rerun_executable() -> str:
 
 
 def open_viewer(files: list[Path]) -> int:
-    """Open recordings in the Rerun viewer, bound to loopback only."""
-    return subprocess.call([rerun_executable(), "--bind", "127.0.0.1", *map(str, files)])
+    """Open recordings in the Rerun viewer, bound to loopback only; returns the viewer's exit status."""
+    try:
+        return subprocess.call([rerun_executable(), "--bind", "127.0.0.1", *map(str, files)])
+    except OSError as error:
+        raise ConfigError(f"cannot start the Rerun viewer ({error}); --save writes the .rrd files instead") from error
 
 
 def temporary_folder() -> Path:

@@ -1,4 +1,7 @@
-"""Drawing the pitch to an RGB array with numpy only (no window, no display)."""
+"""Drawing the pitch to an RGB array with numpy only (no window, no display).
+
+The colours here are the only definition of the pitch's and the teams' colours: ``render_pitch``
+and the Rerun replays and live views (``league.replay``) both draw with them."""
 
 from __future__ import annotations
 
@@ -8,10 +11,17 @@ from sim.geometry import Geometry
 
 GRASS = (34, 120, 50)
 LINE = (235, 235, 235)
+GOAL = (200, 200, 200)
 OFFENSE = (220, 50, 40)
 DEFENSE = (40, 90, 220)
 GOALIE = (250, 200, 30)
 BALL = (255, 255, 255)
+HEADING = (0, 0, 0)
+
+
+def player_colour(team: str, goalie: bool) -> tuple[int, int, int]:
+    """A player's colour: the goalie's, or its team's (``"offense"`` or ``"defense"``)."""
+    return GOALIE if goalie else OFFENSE if team == "offense" else DEFENSE
 
 
 def render_pitch(world, offense: int, half: bool = True, scale: float = 8.0) -> np.ndarray:
@@ -43,20 +53,17 @@ def render_pitch(world, offense: int, half: bool = True, scale: float = 8.0) -> 
     lines |= np.abs(np.hypot(px, py) - g.centre_circle_radius) < thickness
     image[lines] = LINE
     goal = (np.abs(py) <= g.goal_half_width) & (np.abs(px) > goal_x) & (np.abs(px) < goal_x + g.goal_depth)
-    image[goal] = (200, 200, 200)
+    image[goal] = GOAL
 
     def disc(x, y, radius, colour):
         mask = (px - x) ** 2 + (py - y) ** 2 <= radius**2
         image[mask] = colour
 
     for index, (x, y) in enumerate(world.position[1:]):
-        if index < offense:
-            colour = OFFENSE
-        else:
-            colour = GOALIE if world.goalies[index] else DEFENSE
+        colour = player_colour("offense" if index < offense else "defense", bool(world.goalies[index]))
         disc(x, y, max(world.params.player_size * 2.0, 1.2), colour)
         heading = np.radians(world.body_angle[index])
-        disc(x + 1.2 * np.cos(heading), y + 1.2 * np.sin(heading), 0.45, (0, 0, 0))
+        disc(x + 1.2 * np.cos(heading), y + 1.2 * np.sin(heading), 0.45, HEADING)
     ball = world.position[0]
     disc(ball[0], ball[1], 0.8, BALL)
     return image

@@ -112,7 +112,7 @@ def test_replay_cli_checks_and_writes_verified_rrd(small_tournament, tmp_path):
     assert verify.returncode == 0, verify.stdout + verify.stderr
     # the recording holds what the blueprint lays out
     printed = subprocess.run([RERUN, "rrd", "print", str(files[0])], capture_output=True, text=True, timeout=60)
-    for entity in ("pitch/players", "pitch/ball_trail", "pitch/view_cones", "referee", "stamina/O1", "action/G1/type"):
+    for entity in ("pitch/players", "pitch/ball_trail", "pitch/view_cones", "referee", "stamina/O1", "action/type/G1"):
         assert entity in printed.stdout
 
 
@@ -219,6 +219,10 @@ def _assert_a_live_recording(out):
         "/pitch/ball_trail",
         "/referee",
         "/stamina/O1",
-        "/action/G1/type",
+        "/action/type/G1",
+        "/pitch/kickable",
+        "/pitch/stamina/level",
+        "/pitch/scoreboard",
+        "/match",
     } <= timed, timed
     assert all("session_cycle" in chunk.timeline_names for chunk in chunks if str(chunk.entity_path) != "/__properties")

@@ -22,7 +22,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--no-cones", action="store_true", help="leave out the view cones")
     parser.add_argument(
-        "--check", action="store_true", help="re-simulate each trial and compare with the log and the store"
+        "--check",
+        action="store_true",
+        help="re-simulate each trial and compare it with its log and the store (no viewer; with --save the "
+        "recordings are written too); exits 1 when a trial differs or cannot be verified",
     )
 
 
@@ -40,6 +43,10 @@ def run(args: argparse.Namespace) -> int:
             problems = check(stored, row)
             failures += bool(problems)
             print(f"{title}: " + ("re-simulates bit for bit" if not problems else "; ".join(problems)))
+        if failures:
+            print(f"touchline replay: {failures} of {len(selected)} trials failed the check", file=sys.stderr)
+        if not args.save:
+            return 1 if failures else 0
     if args.save and len(selected) == 1 and args.save.endswith(".rrd"):
         paths = [record_trial(selected[0][1], args.save, cones=not args.no_cones, title=selected[0][0])]
     else:
@@ -51,5 +58,5 @@ def run(args: argparse.Namespace) -> int:
     for path in paths:
         print(path, file=sys.stderr)
     if not args.save:
-        open_viewer(paths)
+        return open_viewer(paths)
     return 1 if failures else 0
