@@ -7,15 +7,18 @@ It joins the offense, chases the ball, shoots at the goal and prints every trial
 """
 
 import argparse
+import hashlib
+import hmac
 import json
 import math
 import queue
+import secrets
 import sys
 import time
 
 import zenoh
 
-PROTOCOL = 1
+PROTOCOL = 2
 # low-level feature indices (docs/PROTOCOL.md, "Observations")
 KICKABLE, GOAL_SIN, GOAL_COS, BALL_VALID, BALL_SIN, BALL_COS = 12, 13, 14, 50, 51, 52
 DASH, TURN, KICK = 0, 1, 3
@@ -29,6 +32,16 @@ def decide(obs):
         return [KICK, 100.0, math.degrees(math.atan2(obs[GOAL_SIN], obs[GOAL_COS]))]
     ball = math.degrees(math.atan2(obs[BALL_SIN], obs[BALL_COS]))
     return [TURN, 0.0, ball] if abs(ball) > 15 else [DASH, 100.0, 0.0]
+
+
+def signed(key, label, payload, attachment):
+    """The message's header (b"" if none) when its attachment starts with HMAC-SHA256(key, label +
+    header + payload), else None: a forgery, or a message for another agent."""
+    if attachment is None or len(attachment) < 32:
+        return None
+    mac, header = attachment[:32], attachment[32:]
+    expected = hmac.new(key, label + header + payload, hashlib.sha256).digest()
+    return header if hmac.compare_digest(mac, expected) else None
 
 
 def main():
@@ -61,7 +74,9 @@ def main():
         alive = session.liveliness().declare_subscriber(f"{base}/alive/server", server_up.put, history=True)
         server_up.get(timeout=args.wait)
         # 2. join: a query on <base>/join with a JSON request; the reply (or error) is JSON too
-        request = {"protocol": PROTOCOL, "team": "offense", "role": "player", "unum": None, "name": "standalone"}
+        #    a fresh join id per join; a retry sends the same request, and gets the same reply
+        join_id = secrets.token_hex(12)
+        request = {"protocol": PROTOCOL, "join_id": join_id, "team": "offense", "role": "player", "name": "standalone"}
         reply = None
         while reply is None and time.monotonic() < deadline:
             for answer in session.get(f"{base}/join", payload=json.dumps(request), timeout=2.0):
@@ -74,20 +89,36 @@ def main():
             f"joined seat {reply['seat']} ({reply['team']} {reply['unum']}), {reply['observation']['size']} features",
             flush=True,
         )
-        # 3. presence, then the per-cycle exchange
-        token = session.liveliness().declare_token(reply["liveliness"])
+        key = bytes.fromhex(reply["key"])  # the seat key: never sent again, by anyone
+        last_seq = [reply["seq"]]
         inbox = queue.SimpleQueue()
-        errors = []
-        observations = session.declare_subscriber(
-            reply["keys"]["observation"], lambda sample: inbox.put(sample.payload.to_string())
-        )
-        error_replies = session.declare_subscriber(
-            reply["keys"]["error"], lambda sample: errors.append(sample.payload.to_string())
-        )
+        errors, dropped = [], []
+
+        def on_observation(sample):  # only the server's messages, each newer than the last, get through
+            payload = sample.payload.to_bytes()
+            attachment = sample.attachment.to_bytes() if sample.attachment is not None else None
+            message = json.loads(payload) if signed(key, b"obs", payload, attachment) is not None else None
+            if message is None or message["seq"] <= last_seq[0]:
+                dropped.append(payload[:40])
+                return
+            last_seq[0] = message["seq"]
+            inbox.put(message)
+
+        def on_error(sample):
+            payload = sample.payload.to_bytes()
+            attachment = sample.attachment.to_bytes() if sample.attachment is not None else None
+            if signed(key, b"err", payload, attachment) is not None:
+                errors.append(payload.decode())
+
+        # 3. subscribers and the publisher first, then presence: the server counts the seat as ours
+        #    once the liveliness token appears
+        observations = session.declare_subscriber(reply["keys"]["observation"], on_observation)
+        error_replies = session.declare_subscriber(reply["keys"]["error"], on_error)
         actions = session.declare_publisher(reply["keys"]["action"], express=True)
+        token = session.liveliness().declare_token(reply["liveliness"])
         played = 0
         while args.trials == 0 or played < args.trials:
-            message = json.loads(inbox.get(timeout=60))
+            message = inbox.get(timeout=60)
             if message["type"] == "end":
                 print(f"match ended: {message['reason']}", flush=True)
                 break
@@ -95,17 +126,11 @@ def main():
                 played += 1
                 print(f"trial {message['trial']}: {message['status']} after {message['cycle']} cycles", flush=True)
                 continue
-            actions.put(
-                json.dumps(
-                    {
-                        "trial": message["trial"],
-                        "cycle": message["cycle"],
-                        "token": reply["token"],
-                        "action": decide(message["obs"]),
-                    }
-                )
-            )
+            action = {"trial": message["trial"], "cycle": message["cycle"], "action": decide(message["obs"])}
+            payload = json.dumps(action).encode()
+            actions.put(payload, attachment=hmac.new(key, b"act" + payload, hashlib.sha256).digest())
         print(f"errors: {len(errors)}", *errors[:3], flush=True)
+        print(f"dropped messages: {len(dropped)}", flush=True)
         for entity in (actions, error_replies, observations, token, alive):
             entity.undeclare()
 

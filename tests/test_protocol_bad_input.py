@@ -1,5 +1,6 @@
-"""Bad input on the wire: every case gets an error reply on the sender's error key that names the
-problem, is counted by the server, and does not delay the other seat's play.
+"""Bad input on the wire: every signed case gets an error reply on the sender's error key that names
+the problem, is counted by the server, and does not delay the other seat's play; unsigned or
+forged messages are counted and never answered.
 
 One server process, one goalie agent process (seat 1), seat 0 played by a client in this process
 (its policy notes when it is asked to act), and a separate zenoh session that misbehaves."""
@@ -17,6 +18,7 @@ from server_support import free_endpoint, open_session, query_json, start_agent,
 import teachers
 from agents.client import Client
 from sim.server import PROTOCOL_VERSION, Keys
+from sim.server.protocol import ACT, sign
 
 KEYS = Keys("touchline", "match")
 DEADLINE_MS = 3000  # a seat that waited for a deadline would show a gap this long
@@ -65,11 +67,15 @@ class Match:
             assert time.monotonic() < end, "the match stopped advancing"
             time.sleep(0.01)
 
-    def send(self, payload, seat: int = 0) -> None:
-        self.publishers[seat].put(payload if isinstance(payload, (bytes, str)) else json.dumps(payload))
+    def send(self, payload, seat: int = 0, key: bytes | None = None) -> None:
+        """Put ``payload`` on ``seat``'s action key, signed with ``key`` (default seat 0's, b"": unsigned)."""
+        data = payload if isinstance(payload, bytes) else (payload if isinstance(payload, str) else json.dumps(payload))
+        data = data.encode() if isinstance(data, str) else data
+        key = self.seat.key if key is None else key
+        self.publishers[seat].put(data, attachment=sign(key, ACT, data) if key else None)
 
     def action(self, **changes) -> dict:
-        message = {"trial": 0, "cycle": 0, "token": self.seat.token, "action": [0, 50.0, 0.0]}
+        message = {"trial": 0, "cycle": 0, "action": [0, 50.0, 0.0]}
         message.update(changes)
         return message
 
@@ -94,6 +100,9 @@ class Match:
         self.late_before = self.late_counts()
         self.started = time.monotonic()
         return self.started
+
+    def counted(self, code: str, seat: int) -> int:
+        return query_json(self.session, KEYS.status)[1]["seats"][seat]["errors"].get(code, 0)
 
     def assert_not_delayed(self, code: str, seat: int = 0) -> None:
         """Play went on at its pace while the bad input was handled, and the server counted it."""
@@ -181,51 +190,50 @@ def test_unknown_action_type(match):
 
 
 def test_huge_message(match):
+    """Refused unread, so nobody can be told: counted only."""
+    before = match.counted("too_large", 0)
     match.begin()
     match.send(json.dumps(match.action(padding="x" * 200_000)))
-    detail = match.expect("too_large")["detail"]
-    assert "bytes" in detail and "4096" in detail
+    end = time.monotonic() + 10
+    while match.counted("too_large", 0) == before:
+        assert time.monotonic() < end, "the large message was not counted"
+        time.sleep(0.02)
     match.assert_not_delayed("too_large")
+    assert not match.errors[0][match.mark[0] :]
 
 
 def test_flood(match):
+    """The holder's own flood of signed messages: dropped unread after the limit, answered once a cycle."""
     match.begin()
-    junk = json.dumps(match.action(token="f" * 32))
+    junk = json.dumps(match.action(trial=-5))
     for _ in range(3000):
         match.send(junk)
-    assert "messages on this seat's action key in one cycle" in match.expect("flood")["detail"]
+    assert "signed messages on this seat's action key in one cycle" in match.expect("flood")["detail"]
     match.assert_not_delayed("flood")
     # answers are rate limited: far fewer error replies than messages
     assert len(match.errors[0]) - match.mark[0] < 1500
 
 
-def test_wrong_token(match):
+def test_unsigned_and_forged_messages_are_counted_never_answered(match):
+    before = [match.counted("unauthenticated", seat) for seat in (0, 1)]
     match.begin()
-    match.send(match.action(token="0" * 32))
-    assert "not seat 0's" in match.expect("bad_token")["detail"]
-    match.assert_not_delayed("bad_token")
-
-
-def test_missing_token(match):
-    match.begin()
-    message = match.action()
-    del message["token"]
-    match.send(message)
-    assert "no 'token'" in match.expect("missing_token")["detail"]
-    match.assert_not_delayed("missing_token")
-
-
-def test_acting_for_another_seat(match):
-    match.begin()
-    match.send(match.action(), seat=1)  # seat 0's token on seat 1's key
-    detail = match.expect("wrong_seat", seat=0)["detail"]
-    assert "seat 0's token was sent on seat 1's action key" in detail
-    match.assert_not_delayed("wrong_seat", seat=0)
+    match.send(match.action(), key=b"")  # unsigned
+    match.send(match.action(), key=b"k" * 32)  # signed with a key that is not the seat's
+    match.send(match.action(), seat=1)  # seat 0's key on seat 1's action key
+    end = time.monotonic() + 10
+    while [match.counted("unauthenticated", seat) for seat in (0, 1)] != [before[0] + 2, before[1] + 1]:
+        assert time.monotonic() < end, "the forged messages were not counted"
+        time.sleep(0.02)
+    match.assert_not_delayed("unauthenticated")
+    assert not match.errors[0][match.mark[0] :] and not match.errors[1][match.mark[1] :]
 
 
 def test_past_and_future_cycles(match):
     match.begin()
     match.send(match.action(trial=-1, cycle=0))
+    assert "trial -1 cycle 0 refused" in match.expect("past_cycle")["detail"]
+    match.begin()
+    match.send(match.action(trial=-1, cycle=0))  # a refused message sent again is refused again, not a replay
     assert "trial -1 cycle 0 refused" in match.expect("past_cycle")["detail"]
     match.begin()
     match.send(match.action(trial=10**9, cycle=5))
@@ -238,10 +246,20 @@ def test_join_refusals_name_the_problem(match):
     kind, error = query_json(session, KEYS.join, json.dumps({"protocol": PROTOCOL_VERSION + 1, "team": "offense"}))
     assert kind == "err" and error["error"] == "protocol_version"
     assert f"speaks protocol {PROTOCOL_VERSION}" in error["detail"]
-    kind, error = query_json(session, KEYS.join, json.dumps({"protocol": PROTOCOL_VERSION, "team": "defense"}))
+    # a protocol-1 client (tokens in clear) is told why, before anything else is looked at
+    kind, error = query_json(session, KEYS.join, json.dumps({"protocol": 1, "team": "offense", "token": None}))
+    assert kind == "err" and error["error"] == "protocol_version" and "update the client" in error["detail"]
+    join = {"protocol": PROTOCOL_VERSION, "join_id": "test-join-0001"}
+    kind, error = query_json(session, KEYS.join, json.dumps({**join, "team": "defense"}))
     assert kind == "err" and error["error"] == "no_seat" and "defense 1 (goalie) taken" in error["detail"]
-    kind, error = query_json(session, KEYS.join, json.dumps({"protocol": PROTOCOL_VERSION, "token": "1" * 32}))
-    assert kind == "err" and error["error"] == "bad_token"
+    kind, error = query_json(session, KEYS.join, json.dumps({**join, "seat": 0, "proof": "1" * 64}))
+    assert kind == "err" and error["error"] == "bad_proof"
+    kind, error = query_json(session, KEYS.join, json.dumps({**join, "token": "1" * 32}))
+    assert kind == "err" and error["error"] == "wrong_schema" and "'token'" in error["detail"]
+    kind, error = query_json(session, KEYS.join, json.dumps({"protocol": PROTOCOL_VERSION}))
+    assert kind == "err" and error["error"] == "wrong_schema" and "join_id" in error["detail"]
+    kind, error = query_json(session, KEYS.join, json.dumps({**join, "name": "x" * 10_000}))
+    assert kind == "err" and error["error"] == "too_large" and "4096" in error["detail"]
     kind, error = query_json(session, KEYS.join, b"\xff not json")
     assert kind == "err" and error["error"] == "not_json"
     match.begin()

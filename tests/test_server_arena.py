@@ -14,7 +14,7 @@ from server_support import TOUCHLINE, Process, free_endpoint, open_session, quer
 import teachers  # noqa: F401 - registers the ids
 from agents.client import Client
 from sim.hfo import trial_seed
-from sim.server import Keys
+from sim.server import PROTOCOL_VERSION, Keys
 from teachers.navigation import GridTeacher
 
 
@@ -128,10 +128,8 @@ def test_bad_arena_actions_get_error_replies_and_the_round_goes_on(tmp_path):
             seat = client.join()
             message = client.receive(timeout=30)
             assert (message.trial, message.cycle, message.status) == (0, 0, "IN_GAME")
-            publisher = session.declare_publisher(keys.action(seat.index))
-            # readiness: the server's subscriber is known to this new session (else the first puts are lost)
-            _wait(lambda: publisher.matching_status.matching, what="the server's action subscriber")
-            head = f'{{"trial": 0, "cycle": 0, "token": "{seat.token}", "action": '
+            # the client's publisher is matched: its first observation came through the same session
+            head = '{"trial": 0, "cycle": 0, "action": '
             cases = [
                 ("7", "unknown_action", "out of range"),
                 ("-1", "unknown_action", "out of range"),
@@ -144,7 +142,7 @@ def test_bad_arena_actions_get_error_replies_and_the_round_goes_on(tmp_path):
                 ("null", "wrong_type", "NoneType"),
             ]
             for text, _, _ in cases:
-                publisher.put(head + text + "}")
+                client.send_raw((head + text + "}").encode())
             _wait(
                 lambda: len([e for e in client.errors if e["error"] != "late"]) >= len(cases),
                 what="an error reply per bad action",
@@ -167,7 +165,7 @@ def test_bad_arena_actions_get_error_replies_and_the_round_goes_on(tmp_path):
             assert (again.trial, again.cycle) == (0, 0)
             np.testing.assert_array_equal(again.observation, message.observation)
             # the server is still there and plays a good action (by name, as the join reply lists them)
-            publisher.put(head + '"RIGHT"}')
+            client.send_raw((head + '"RIGHT"}').encode())
             following = client.receive(timeout=10)
             while following.cycle == 0:  # a repeat of cycle 0 sent before the action arrived
                 following = client.receive(timeout=10)
@@ -176,7 +174,6 @@ def test_bad_arena_actions_get_error_replies_and_the_round_goes_on(tmp_path):
             status = query_json(session, keys.status)[1]
             counted = status["seats"][0]["errors"]
             assert counted["unknown_action"] == 3 and counted["wrong_type"] == 4 and counted["not_finite"] == 2
-            publisher.undeclare()
         server.popen.terminate()
         assert server.finish(20) == 0, server.output
     finally:
@@ -200,7 +197,7 @@ def test_a_local_teacher_seat_and_a_refused_hfo_join(tmp_path):
     server = start_server(config, endpoint)
     session = open_session(endpoint)
     try:
-        request = {"protocol": 1, "team": "offense", "name": "lost"}
+        request = {"protocol": PROTOCOL_VERSION, "join_id": "lost-agent-1", "team": "offense", "name": "lost"}
         kind, reply = query_json(session, Keys("touchline", "match").join, json.dumps(request))
         assert kind == "err" and reply["error"] == "wrong_schema" and "'arena'" in reply["detail"]
     finally:

@@ -52,7 +52,7 @@ class HFOEnvironment:
         team_name: str = "base_left",
         play_goalie: bool = False,  # noqa: N802 - HFO's name
         unum: int | None = None,
-        token: str | None = None,
+        rejoin: dict | None = None,
     ) -> None:
         team = {"base_left": "offense", "base_right": "defense"}.get(team_name, team_name)
         self.client = Client(
@@ -60,7 +60,7 @@ class HFOEnvironment:
             team=team,
             role="goalie" if play_goalie else None,
             unum=unum,
-            token=token,
+            rejoin=rejoin,
             name="hfo-facade",
         )
         self.client.join()

@@ -15,8 +15,10 @@ returns an int; ``play(..., mirror=...)`` keeps an ``ArenaMirror`` (agents/clien
 in step with the served arena.
 
 A client holds a liveliness token while it is joined; if it dies the server plays its seat with
-no-ops (or a fallback policy) and a new client can take the seat back with ``token=`` (the token
-of the join reply, ``client.seat.token``).
+no-ops (or a fallback policy) and a new client can take the seat back with ``rejoin=`` (the seat
+and key of the join reply, ``client.seat.credentials``). The key never crosses the wire again:
+every action is signed with it, and every message from the server is checked against it (forged,
+unsigned and replayed messages are dropped and counted in ``client.rejected``).
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ import base64
 import json
 import math
 import queue
+import re
+import secrets
 import threading
 import time
 from collections import Counter, deque
@@ -38,10 +42,24 @@ import zenoh
 from sim.actions import NOOP, sanitize
 from sim.policy import Policy, SeatSpec
 from sim.server import DEFAULT_ENDPOINT, PROTOCOL_VERSION, Keys, zenoh_config
+from sim.server.protocol import ACT, ERR, OBS, rejoin_proof, sign, verify
+
+SEQ = re.compile(rb'"seq": ?(\d+)')
+ZENOH_SOURCE = re.compile(r"\s+at /\S+\.rs:\d+\.?")  #: where in zenoh's Rust sources an error was raised
+
+
+def zenoh_message(error: Exception) -> str:
+    """A zenoh error's text without the path of zenoh's own source file."""
+    return ZENOH_SOURCE.sub("", str(error)).strip()
 
 
 class JoinError(RuntimeError):
-    """The server refused the join (the message names why) or could not be reached in time."""
+    """The server refused the join (``code`` names why: docs/PROTOCOL.md, "Joining") or could not
+    be reached in time (``code`` None)."""
+
+    def __init__(self, message: str, code: str | None = None):
+        super().__init__(message)
+        self.code = code
 
 
 @dataclass(frozen=True)
@@ -53,12 +71,17 @@ class Seat:
     side: str
     unum: int
     goalie: bool
-    token: str
+    key: bytes  #: the seat key: signs every action, checks every message from the server
     spec: SeatSpec | None  #: None for an arena seat
     reply: dict
     kind: str = "hfo"  #: "hfo" or "arena"
     layout: dict | None = None  #: the join reply's observation layout
     arena: dict | None = None  #: arena seats: the served arena (task id, env kwargs, rounds, seed)
+
+    @property
+    def credentials(self) -> dict:
+        """What a later client needs to rejoin this seat (``Client(rejoin=...)``): keep it secret."""
+        return {"seat": self.index, "key": self.key.hex()}
 
 
 @dataclass
@@ -98,7 +121,7 @@ class Client:
         team: str | None = None,
         role: str | None = None,
         unum: int | None = None,
-        token: str | None = None,
+        rejoin: dict | None = None,
         name: str = "agent",
         wait_s: float = 60.0,
         on_waiting: Callable[[str], None] | None = None,
@@ -111,10 +134,10 @@ class Client:
             "team": team,
             "role": role,
             "unum": unum,
-            "token": token,
             "name": name,
             "observation_encoding": observation_encoding,
         }
+        self.rejoin = rejoin  #: ``{"seat", "key"}`` of an earlier join: rejoin that seat
         self.wait_s = wait_s
         self.zenoh_config_file = zenoh_config_file  #: a zenoh JSON5 config (TLS, user/password): docs/DEPLOY.md
         self.on_waiting = on_waiting  #: called once if the server is not up yet, with what is awaited
@@ -122,10 +145,16 @@ class Client:
         self.seat: Seat | None = None
         self.errors: deque[dict] = deque(maxlen=100)  #: the latest error replies from the server
         self.error_counts: Counter = Counter()
+        #: messages on the seat's keys that were dropped: not signed with the seat key, or replayed
+        self.rejected: Counter = Counter()
+        self.end_reason = ""
         self._inbox: queue.SimpleQueue = queue.SimpleQueue()
         self._server_up = threading.Event()
-        self._server_gone = False
-        self._entities: list = []
+        self._entities: list = []  # the session's, for as long as it is open
+        self._seat_entities: list = []  # the seat's, until it is left
+        self._last_seq = -1
+        self._key = b""
+        self._presence = ""
 
     def __enter__(self) -> Client:
         return self
@@ -144,18 +173,23 @@ class Client:
                     self.on_waiting(f"no zenoh endpoint at {', '.join(self.connect)} yet")
                     self.on_waiting = None
                 if time.monotonic() > deadline:
-                    raise JoinError(f"no zenoh endpoint answered at {', '.join(self.connect)}: {error}") from None
+                    raise JoinError(
+                        f"no zenoh endpoint answered at {', '.join(self.connect)}: {zenoh_message(error)}"
+                    ) from None
                 time.sleep(0.1)
 
     def _on_server_alive(self, sample: zenoh.Sample) -> None:
         if sample.kind == zenoh.SampleKind.PUT:
             self._server_up.set()
-        elif self.seat is not None:
-            self._server_gone = True
-            self._inbox.put((b'{"type":"end","reason":"server down"}', None))
+            return
+        self._server_up.clear()
+        if self.seat is not None:
+            self._inbox.put((None, None))  # the server is gone: ``receive`` says "server down"
 
-    def join(self) -> Seat:
-        """Join (or, with a token, rejoin) a seat; waits up to ``wait_s`` for the server to come up."""
+    def join(self, check: Callable[[Seat], None] | None = None) -> Seat:
+        """Join (or, with ``rejoin``, rejoin) a seat; waits up to ``wait_s`` for the server to come
+        up. ``check(seat)`` runs before the agent declares its presence: if it raises, the client
+        leaves without ever holding the seat (its reservation expires) and the error propagates."""
         deadline = time.monotonic() + self.wait_s
         if self.session is None:
             self._open(deadline)
@@ -164,19 +198,29 @@ class Client:
                     self.keys.server_alive, self._on_server_alive, history=True
                 )
             )
+        if self.seat is not None:
+            self.leave()
         if not self._server_up.wait(max(0.0, deadline - time.monotonic())):
             raise JoinError(f"no Touchline server {self.keys.base} within {self.wait_s:g} s")
+        request = dict(self.request, join_id=secrets.token_hex(12))
+        if self.rejoin is not None:
+            request["seat"] = int(self.rejoin["seat"])
+            request["proof"] = rejoin_proof(bytes.fromhex(self.rejoin["key"]), request["join_id"])
+        payload = json.dumps(request)
         reply = None
         while reply is None:
-            # the join queryable may take a moment to be known after the liveliness token: retry
-            for answer in self.session.get(self.keys.join, payload=json.dumps(self.request), timeout=2.0):
+            # the join queryable may take a moment to be known after the liveliness token, or a reply
+            # may be lost: send the same request again (the same join id gets the same reply)
+            for answer in self.session.get(self.keys.join, payload=payload, timeout=2.0):
                 if answer.ok is not None:
                     reply = json.loads(answer.ok.payload.to_bytes())
                 else:
                     error = json.loads(answer.err.payload.to_bytes())
-                    raise JoinError(f"join refused ({error.get('error')}): {error.get('detail')}")
+                    raise JoinError(f"join refused ({error.get('error')}): {error.get('detail')}", error.get("error"))
             if reply is None and time.monotonic() > deadline:
                 raise JoinError(f"the server {self.keys.base} did not answer the join")
+        self._last_seq = int(reply["seq"])
+        key = bytes.fromhex(reply["key"] if "key" in reply else self.rejoin["key"])
         observation = reply["observation"]
         kind = reply.get("kind", "hfo")
         if kind == "arena":
@@ -198,42 +242,79 @@ class Client:
             reply.get("side", ""),
             reply["unum"],
             reply["goalie"],
-            reply["token"],
+            key,
             spec,
             reply,
             kind,
             observation,
             reply.get("arena"),
         )
-        self.request["token"] = reply["token"]
+        self.rejoin = self.seat.credentials
+        if check is not None:
+            check(self.seat)  # raises before the seat is ours: nothing to undo
         keys = reply["keys"]
         session = self.session
+        self._presence = reply["liveliness"].rsplit("/", 1)[-1]
+        self._key = key
         self._publisher = session.declare_publisher(keys["action"], express=True)
-        self._entities += [
+        self._seat_entities = [
             self._publisher,
-            session.declare_subscriber(
-                keys["observation"], lambda sample: self._inbox.put((sample.payload.to_bytes(), sample.attachment))
-            ),
+            session.declare_subscriber(keys["observation"], self._on_observation),
             session.declare_subscriber(keys["error"], self._on_error),
         ]
-        self._token = session.liveliness().declare_token(reply["liveliness"])
+        # the server's action subscriber known to this session, else the first actions could be lost
+        matched = time.monotonic() + 2.0
+        while not self._publisher.matching_status.matching and time.monotonic() < matched:
+            time.sleep(0.001)
+        # last: the server counts the seat as ours from now on, and the subscribers are already there
+        self._seat_entities.append(session.liveliness().declare_token(reply["liveliness"]))
         return self.seat
 
+    def _on_observation(self, sample: zenoh.Sample) -> None:
+        """Runs on zenoh's thread: only messages signed with the seat key and newer than the last one
+        reach the inbox, so a forgery or a replay can neither be played nor push a real one aside."""
+        payload, attachment = sample.payload.to_bytes(), sample.attachment
+        header = verify(self._key, OBS, payload, None if attachment is None else attachment.to_bytes())
+        if header is None:
+            self.rejected["unsigned" if attachment is None else "bad_mac"] += 1
+            return
+        found = SEQ.search(header or payload, 0, 64)
+        seq = int(found.group(1)) if found else -1
+        if seq <= self._last_seq:
+            self.rejected["replayed"] += 1
+            return
+        self._last_seq = seq
+        self._inbox.put((payload, header))
+
     def _on_error(self, sample: zenoh.Sample) -> None:
+        payload, attachment = sample.payload.to_bytes(), sample.attachment
+        if verify(self._key, ERR, payload, None if attachment is None else attachment.to_bytes()) is None:
+            self.rejected["unsigned error" if attachment is None else "bad_mac error"] += 1
+            return
         try:
-            error = json.loads(sample.payload.to_bytes())
+            error = json.loads(payload)
         except ValueError:
             return
         self.errors.append(error)
         self.error_counts[error.get("error")] += 1
 
+    def leave(self) -> None:
+        """Leave the seat (the liveliness token goes first: the server sees the seat empty) and
+        keep the session, to join again."""
+        for entity in reversed(self._seat_entities):
+            try:
+                entity.undeclare()
+            except Exception:
+                pass
+        self._seat_entities = []
+        self.seat = None
+        self._inbox = queue.SimpleQueue()
+
     def close(self) -> None:
-        """Leave: the liveliness token goes, the server sees the seat empty. Closing is required."""
+        """Leave and close the session. Closing is required."""
         if self.session is None:
             return
-        token = getattr(self, "_token", None)
-        if token is not None:
-            token.undeclare()
+        self.leave()
         for entity in reversed(self._entities):
             try:
                 entity.undeclare()
@@ -246,12 +327,20 @@ class Client:
     # -- the exchange ---------------------------------------------------------------------------
     def receive(self, timeout: float | None = None) -> Message:
         """The next message for this seat; ``end`` with reason "timeout" if none came in time."""
-        try:
-            raw, attachment = self._inbox.get(timeout=timeout)
-        except queue.Empty:
-            return Message("end", reason="timeout")
-        if attachment is not None:  # an arena frame: the payload is its bytes, the JSON header rides beside it
-            data = json.loads(attachment.to_bytes())
+        while True:
+            try:
+                raw, header = self._inbox.get(timeout=timeout)
+            except queue.Empty:
+                return Message("end", reason="timeout")
+            if raw is None:
+                return Message("end", reason="server down")
+            if header or not raw.startswith(b'{"type": "end"'):
+                break
+            data = json.loads(raw)
+            if data.get("presence", self._presence) == self._presence:  # else: for another connection
+                return Message("end", reason=data.get("reason", ""))
+        if header:  # an arena frame: the payload is its bytes, the JSON header rides beside it
+            data = json.loads(header)
             frame = np.frombuffer(raw, dtype=np.uint8).reshape(self._frame_shape)
             return Message(
                 "obs",
@@ -264,8 +353,6 @@ class Client:
                 result=data.get("result"),
             )
         data = json.loads(raw)
-        if data.get("type") == "end":
-            return Message("end", reason=data.get("reason", ""))
         if "obs_f64" in data:  # exact float64 values, little-endian, base64
             observation = np.frombuffer(base64.b64decode(data["obs_f64"]), dtype="<f8").astype(np.float64)
         else:
@@ -277,9 +364,7 @@ class Client:
         does for local policies); something that is not an action at all goes as NOOP. In an arena
         an action is an int, sent as given: the server answers anything else with an error reply."""
         if self.seat.kind == "arena":
-            self._publisher.put(
-                json.dumps({"trial": trial, "cycle": cycle, "token": self.seat.token, "action": _arena_value(action)})
-            )
+            self.send_raw(json.dumps({"trial": trial, "cycle": cycle, "action": _arena_value(action)}).encode())
             return
         clean, reason = sanitize(action)
         if reason is None or "clipped" in reason:
@@ -289,7 +374,11 @@ class Client:
                 values = [int(NOOP.type), 0.0, 0.0]
         else:
             values = [int(NOOP.type), 0.0, 0.0]
-        self._publisher.put(json.dumps({"trial": trial, "cycle": cycle, "token": self.seat.token, "action": values}))
+        self.send_raw(json.dumps({"trial": trial, "cycle": cycle, "action": values}).encode())
+
+    def send_raw(self, payload: bytes) -> None:
+        """Put ``payload`` on the seat's action key, signed with the seat key."""
+        self._publisher.put(payload, attachment=sign(self.seat.key, ACT, payload))
 
     def play(
         self,

@@ -1,7 +1,9 @@
 """``touchline serve``: run an HFO or arena session whose remote seats are played by network agents.
 
-The config file has ``[hfo]`` (HFO's options), ``[server]`` (physics), ``[serve]`` (names, mode,
-deadlines, endpoints: ``sim.server.ServeOptions``) and ``[seats]``::
+The config file has ``[hfo]`` (HFO's options: ``sim.hfo.HFOConfig``), ``[server]`` (rcssserver's
+physical parameters: ``sim.params.ServerParams``, rcssserver 15's defaults), ``[serve]`` (names,
+mode, deadlines, limits, endpoints: ``sim.server.ServeOptions``) and ``[seats]``; docs/DEPLOY.md,
+"The server's config file", lists them::
 
     [seats]
     offense = ["remote"]          # one entry per offense player: "remote" or a policy name
@@ -46,7 +48,10 @@ from sim.server.arena_session import FAILURE, SUCCESS, TIMEOUT
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--config", required=True, help="TOML file with [hfo] (or [arena]), [server], [serve] and [seats]"
+        "--config",
+        required=True,
+        help="TOML file with [hfo] (or [arena]), [server] (physics: sim.params.ServerParams), [serve] and [seats] "
+        '(docs/DEPLOY.md, "The server\'s config file")',
     )
     parser.add_argument(
         "--listen",
@@ -166,10 +171,24 @@ def _open(server: MatchServer, options: ServeOptions) -> bool:
     return True
 
 
+def _marked(summary: dict, server: MatchServer) -> dict:
+    """A trial's results line: with ``agentless_seats`` when a remote seat's agent had no action
+    accepted in it (nobody came, or a client that could not play left): its play was the fallback's."""
+    seats = server.agentless.get(summary["trial"])
+    return {**summary, "agentless_seats": seats} if seats else summary
+
+
 def _report_errors(server: MatchServer) -> None:
     errors = {f"seat {s['seat']}": s["errors"] for s in server.status()["seats"] if s["errors"]}
     if errors:
         print(f"refused messages: {json.dumps(errors)}")
+    agentless = {trial: seats for trial, seats in server.agentless.items() if seats}
+    if agentless:
+        seats = sorted({seat for found in agentless.values() for seat in found})
+        print(
+            f"agentless trials: {len(agentless)} of {server.trials_played} had a remote seat without its agent "
+            f"(seats {', '.join(map(str, seats))}: played by the fallback; marked agentless_seats in --results)"
+        )
     if server.stop_reason:
         print(f"touchline serve: stopped early: {server.stop_reason}")
 
@@ -231,7 +250,7 @@ def run_arena(args: argparse.Namespace) -> int:
         totals["steps"] += record.steps
         totals["score"] += record.score or 0
         if results is not None:
-            results.write(json.dumps(record.summary()) + "\n")
+            results.write(json.dumps(_marked(record.summary(), server)) + "\n")
             results.flush()
 
     server = MatchServer(session, seats, options=options, fallback=fallback, on_trial=on_trial, keep_records=False)
@@ -293,7 +312,7 @@ def run(args: argparse.Namespace) -> int:
         counts[record.outcome.name] += 1
         totals["cycles"] += record.cycles
         if results is not None:
-            results.write(json.dumps(record.summary()) + "\n")
+            results.write(json.dumps(_marked(record.summary(), server)) + "\n")
             results.flush()
         if record.trajectory is not None:
             trajectories.update({f"trial{record.trial}/{key}": value for key, value in record.trajectory.items()})

@@ -201,12 +201,12 @@ class ArenaSession(Session):
             raise BadMessage("unknown_action", f"action {value} is out of range: {valid}")
         return value
 
-    def publish(self, seat, head: str, seed: int, observation) -> None:
-        # the frame's bytes are the payload; the JSON header travels beside it as the attachment
+    def encode(self, seat, head: str, seed: int, observation) -> tuple[bytes, bytes]:
+        # the frame's bytes are the payload; the JSON header travels beside it in the attachment
         header = f'{head}{seed},"reward":{self._reward!r}'
         if self._result is not None:
             header += f',"result":{json.dumps(self._result)}'
-        seat.publisher_obs.put(observation.tobytes(), attachment=header + "}")
+        return observation.tobytes(), (header + "}").encode()
 
     # -- the game --------------------------------------------------------------------------------
     def begin(self, trial: int) -> tuple[int, list]:

@@ -114,12 +114,11 @@ class HFOSession(Session):
         result = self.loop.step(actions)
         return result.observations, result.status.name, result.events
 
-    def publish(self, seat, head: str, seed: int, observation) -> None:
+    def encode(self, seat, head: str, seed: int, observation) -> tuple[bytes, bytes]:
         if seat.binary:  # ~1 us instead of ~60 us for json.dumps of 68 floats
             text = base64.b64encode(observation.astype("<f8", copy=False).tobytes()).decode("ascii")
-            seat.publisher_obs.put(f'{head}{seed + seat.index},"obs_f64":"{text}"}}')
-        else:
-            seat.publisher_obs.put(f'{head}{seed + seat.index},"obs":{json.dumps(observation.tolist())}}}')
+            return f'{head}{seed + seat.index},"obs_f64":"{text}"}}'.encode(), b""
+        return f'{head}{seed + seat.index},"obs":{json.dumps(observation.tolist())}}}'.encode(), b""
 
     def record(self, trial: int, seed: int) -> TrialRecord:
         if (trial, seed) != (self.loop.trial, self.loop.seed):

@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass
 import zenoh
 
 from sim.config import ConfigError, from_mapping
-from sim.server.protocol import DEFAULT_ENDPOINT
+from sim.server.protocol import DEFAULT_ENDPOINT, JOIN_GRACE_S
 
 MODES = ("sync", "realtime")
 
@@ -25,8 +25,9 @@ class ServeOptions:
     mode: str = "sync"  #: "sync": a cycle runs when every seat acted or the deadline passed; "realtime"
     deadline_ms: float = 1000.0  #: sync mode: the longest wait for an action
     cycle_ms: float = 100.0  #: realtime mode: the cycle length
-    max_message_bytes: int = 4096  #: larger action messages are refused unread
-    max_messages_per_cycle: int = 16  #: more messages on one seat's key in one cycle are a flood
+    max_message_bytes: int = 4096  #: larger action messages and join requests are refused unread
+    max_messages_per_cycle: int = 16  #: more signed messages on one seat's key in one cycle are a flood
+    join_grace_s: float = JOIN_GRACE_S  #: a join whose liveliness token has not appeared by then is void
     listen: tuple = (DEFAULT_ENDPOINT,)  #: zenoh endpoints to listen on
     connect: tuple = ()  #: zenoh endpoints (routers, peers) to connect to
     zenoh_config: str = ""  #: a zenoh JSON5 config file to start from (TLS, authentication, access control)
@@ -43,6 +44,8 @@ class ServeOptions:
             problems.append("deadline_ms and cycle_ms must be > 0")
         if self.max_message_bytes < 64 or self.max_messages_per_cycle < 1:
             problems.append("max_message_bytes must be >= 64 and max_messages_per_cycle >= 1")
+        if not 0 < self.join_grace_s <= 600:
+            problems.append(f"join_grace_s must be > 0 and <= 600, got {self.join_grace_s}")
         for name in ("listen", "connect"):
             value = getattr(self, name)
             if isinstance(value, str) or not all(isinstance(v, str) and "/" in v for v in value):

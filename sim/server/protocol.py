@@ -1,24 +1,57 @@
 """The wire protocol of the match server (docs/PROTOCOL.md): its version, keys, message fields and
-limits, the messages the server formats, and ``BadMessage`` with its machine-readable error codes.
-Nothing here holds state; the server (sim/server/server.py) and the sessions use it, and so does the
-Python client (agents/client/)."""
+limits, the messages the server formats, how messages are signed, and ``BadMessage`` with its
+machine-readable error codes. Nothing here holds state; the server (sim/server/server.py) and the
+sessions use it, and so does the Python client (agents/client/)."""
 
 from __future__ import annotations
 
+import hashlib
+import hmac
 import json
+import re
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7450"
 KEY_ROOT = "touchline"
-JOIN_GRACE_S = 10.0  #: a joined agent whose liveliness token has not appeared by then loses the seat
+#: a join whose agent's liveliness token has not appeared by then is void (its reservation expires)
+JOIN_GRACE_S = 3.0
+MAX_PENDING_JOINS = 64  #: reservations awaiting their liveliness token, all seats together (oldest void first)
 PLAYING = "IN_GAME"  #: the status of every cycle but a trial's (or round's) last, in every kind of session
 
-#: a join request's fields (besides ``protocol``) and what ``role`` may be
-JOIN_FIELDS = ("team", "role", "unum", "token")
+#: a join request's fields: ``protocol`` and ``join_id`` are required, the others optional
+JOIN_FIELDS = ("protocol", "join_id", "team", "role", "unum", "seat", "proof", "name", "observation_encoding")
 ROLES = (None, "player", "goalie", "any")
 NAME_CHARS = 64  #: characters of a join request's ``name`` the server keeps
+JOIN_ID = re.compile(r"[A-Za-z0-9_-]{8,64}")
 #: an action message has exactly these fields
-ACTION_FIELDS = {"trial", "cycle", "token", "action"}
+ACTION_FIELDS = {"trial", "cycle", "action"}
+
+# -- signing ----------------------------------------------------------------------------------------
+KEY_BYTES = 32  #: a seat key: 32 random bytes, given once, in the join reply (64 hex digits)
+MAC_BYTES = 32  #: HMAC-SHA256: the first bytes of every signed message's attachment
+ACT, OBS, ERR, REJOIN = b"act", b"obs", b"err", b"rejoin"  #: what a MAC is for: the first bytes it covers
+
+
+def sign(key: bytes, label: bytes, payload: bytes, header: bytes = b"") -> bytes:
+    """The MAC of a message: HMAC-SHA256 with the seat key over ``label + header + payload``
+    (``header``: an arena frame's JSON header, which rides in the attachment after the MAC)."""
+    return hmac.digest(key, label + header + payload, hashlib.sha256)
+
+
+def verify(key: bytes, label: bytes, payload: bytes, attachment: bytes | None) -> bytes | None:
+    """The header of a message whose attachment starts with the right MAC (``b""`` when there is
+    none), or None for a message that is not signed with ``key`` (compared in constant time)."""
+    if not key or attachment is None or len(attachment) < MAC_BYTES:
+        return None
+    header = attachment[MAC_BYTES:]
+    if not hmac.compare_digest(attachment[:MAC_BYTES], sign(key, label, payload, header)):
+        return None
+    return header
+
+
+def rejoin_proof(key: bytes, join_id: str) -> str:
+    """What a rejoin sends instead of its key: HMAC-SHA256(key, "rejoin" + join_id), in hex."""
+    return sign(key, REJOIN, join_id.encode()).hex()
 
 
 class Keys:
@@ -97,27 +130,59 @@ def integer_field(message: dict, name: str) -> int:
     return value
 
 
-def check_protocol(request) -> None:
-    """A join request is a JSON object that asks for this protocol version."""
+def check_join(request) -> dict:
+    """A join request, checked in this order (docs/PROTOCOL.md, "Joining"): a JSON object, this
+    protocol version, no unknown fields, a well-formed ``join_id``, a rejoin's ``seat`` and
+    ``proof`` together. Returns the request with every optional field present (None when absent)."""
     if not isinstance(request, dict):
         raise BadMessage("wrong_schema", "a join request is a JSON object")
     version = request.get("protocol")
     if version != PROTOCOL_VERSION:
-        raise BadMessage(
-            "protocol_version", f"this server speaks protocol {PROTOCOL_VERSION}, the join asked for {version!r}"
+        older = (
+            " (protocol 1 sent seat tokens in clear; protocol 2 signs every message with a per-seat key: "
+            "update the client, docs/PROTOCOL.md)"
+            if version == 1
+            else ""
         )
+        raise BadMessage(
+            "protocol_version",
+            f"this server speaks protocol {PROTOCOL_VERSION}, the join asked for {version!r:.20}{older}",
+        )
+    unknown = sorted(set(request) - set(JOIN_FIELDS))
+    if unknown:
+        raise BadMessage("wrong_schema", f"unknown join field(s) {unknown!r:.80}; known: {', '.join(JOIN_FIELDS)}")
+    join_id = request.get("join_id")
+    if not isinstance(join_id, str) or not JOIN_ID.fullmatch(join_id):
+        raise BadMessage(
+            "wrong_schema",
+            f"join_id must be 8-64 letters, digits, '-' or '_', chosen afresh for every join, got {join_id!r:.40}",
+        )
+    if (request.get("seat") is None) != (request.get("proof") is None):
+        raise BadMessage("wrong_schema", "a rejoin gives both 'seat' and 'proof'; a first join gives neither")
+    seat, proof = request.get("seat"), request.get("proof")
+    if seat is not None and (isinstance(seat, bool) or not isinstance(seat, int)):
+        raise BadMessage("wrong_type", f"seat must be an integer, got {seat!r:.40}")
+    if proof is not None and not isinstance(proof, str):
+        raise BadMessage("wrong_type", f"proof must be a hex string, got {proof!r:.40}")
+    return {name: request.get(name) for name in JOIN_FIELDS}
 
 
 # -- what the server sends --------------------------------------------------------------------------
-def observation_head(trial: int, cycle: int, status: str) -> str:
+def whole_ms(value: float) -> float | int:
+    """A duration as the join reply gives it: an integer when it is one."""
+    return int(value) if float(value).is_integer() else value
+
+
+def observation_head(seq: int, trial: int, cycle: int, status: str) -> str:
     """The start of an observation message (or an arena frame's header), up to ``"seed":``: the
     session adds the seed and the observation. Formatted by hand: this is the per-cycle hot path."""
-    return f'{{"type":"obs","trial":{trial},"cycle":{cycle},"status":"{status}","seed":'
+    return f'{{"type":"obs","seq":{seq},"trial":{trial},"cycle":{cycle},"status":"{status}","seed":'
 
 
-def error_reply(code: str, detail: str, seat: int, trial: int, cycle: int, count: int) -> str:
+def error_reply(code: str, detail: str, seat: int, trial: int, cycle: int, count: int) -> bytes:
     """An error reply on a seat's error key."""
-    return json.dumps({"error": code, "detail": detail, "seat": seat, "trial": trial, "cycle": cycle, "count": count})
+    message = {"error": code, "detail": detail, "seat": seat, "trial": trial, "cycle": cycle, "count": count}
+    return json.dumps(message).encode()
 
 
 def join_error(code: str, detail: str) -> str:
@@ -125,26 +190,39 @@ def join_error(code: str, detail: str) -> str:
     return json.dumps({"error": code, "detail": detail})
 
 
-def end_message(reason: str, trials: int) -> str:
-    """The last message on every seat's observation key."""
-    return json.dumps({"type": "end", "reason": reason, "trials": trials})
+def end_message(seq: int, reason: str, trials: int, presence: str | None = None) -> bytes:
+    """The last message on a seat's observation key; with ``presence``, for that connection only."""
+    message = {"type": "end", "seq": seq, "reason": reason, "trials": trials}
+    if presence is not None:
+        message["presence"] = presence
+    return json.dumps(message).encode()
 
 
 __all__ = [
+    "ACT",
     "ACTION_FIELDS",
     "DEFAULT_ENDPOINT",
+    "ERR",
     "JOIN_GRACE_S",
+    "KEY_BYTES",
     "KEY_ROOT",
+    "MAC_BYTES",
+    "MAX_PENDING_JOINS",
+    "OBS",
     "PLAYING",
     "PROTOCOL_VERSION",
     "ROLES",
     "BadMessage",
     "Keys",
-    "check_protocol",
+    "check_join",
     "decode_json",
     "end_message",
     "error_reply",
     "integer_field",
     "join_error",
     "observation_head",
+    "rejoin_proof",
+    "sign",
+    "verify",
+    "whole_ms",
 ]

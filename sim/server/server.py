@@ -8,6 +8,8 @@ docs/PROTOCOL.md.
 
 from __future__ import annotations
 
+import hashlib
+import hmac
 import json
 import logging
 import threading
@@ -25,7 +27,11 @@ from sim.policy import Policy
 from sim.server.hfo_session import HFOSession
 from sim.server.options import ServeOptions, zenoh_config
 from sim.server.protocol import (
+    ACT,
     ACTION_FIELDS,
+    ERR,
+    MAC_BYTES,
+    OBS,
     PLAYING,
     PROTOCOL_VERSION,
     BadMessage,
@@ -36,8 +42,10 @@ from sim.server.protocol import (
     integer_field,
     join_error,
     observation_head,
+    sign,
+    whole_ms,
 )
-from sim.server.seats import Seat, SeatTable
+from sim.server.seats import Reservation, Seat, SeatTable
 from sim.server.session import Session
 
 log = logging.getLogger("touchline.server")
@@ -83,7 +91,7 @@ class MatchServer:
         self.sink, self.on_trial, self.on_event = sink, on_trial, on_event
         self.keep_records, self.first_trial = keep_records, first_trial
         self._lock = threading.Lock()
-        self.seats = SeatTable(config.seats, seats, fallback, lock=self._lock)
+        self.seats = SeatTable(config.seats, seats, fallback, lock=self._lock, grace_s=self.options.join_grace_s)
         self.remote_seats = self.seats.remote
         self._session = session
         self._own_session = session is None
@@ -99,6 +107,10 @@ class MatchServer:
         self.cycle = 0
         self.trials_played = 0
         self.started = False
+        self._seq = 0  # the sequence number of the latest message on the observation keys
+        self._acted_this_trial: set[int] = set()
+        #: trial -> the remote seats that had no action of their agent accepted in it (agentless)
+        self.agentless: dict[int, list[int]] = {}
         #: with ``timing=True``: seconds from publishing an observation to each accepted action
         #: (bounded), and the main loop's seconds spent waiting for agents and stepping the game
         self.timing = {"action_rtt": deque(maxlen=200_000), "wait": 0.0, "step": 0.0, "cycles": 0} if timing else None
@@ -183,47 +195,75 @@ class MatchServer:
 
     def _on_join(self, query: zenoh.Query) -> None:
         try:
-            request = decode_json(query.payload.to_bytes() if query.payload is not None else b"{}")
-            reply = self._join(request)
+            payload = query.payload
+            size = 0 if payload is None else len(payload)
+            if size > self.options.max_message_bytes:  # refused unread, as a large action is
+                raise BadMessage(
+                    "too_large",
+                    f"join request of {size} bytes refused unread (limit {self.options.max_message_bytes} bytes)",
+                )
+            reply = self._join(decode_json(payload.to_bytes() if payload is not None else b"null"))
         except BadMessage as error:
             query.reply_err(join_error(error.code, error.detail))
             return
         except Exception as error:  # never let a join crash the queryable
             query.reply_err(join_error("internal", repr(error)))
             return
-        query.reply(self.keys.join, json.dumps(reply))
+        query.reply(self.keys.join, reply)
 
-    def _join(self, request) -> dict:
-        session, options = self.session, self.options
-        seat, rejoin, encoding = self.seats.join(request, session, self.started)
+    def _join(self, request) -> str:
+        """The join reply for a request: the same text for the same join id while its reservation waits."""
+        reservation = self.seats.join(request, self.session)
+        with self._lock:
+            if reservation.reply is None:
+                reservation.reply = json.dumps(self._join_reply(reservation))
+            return reservation.reply
+
+    def _join_reply(self, reservation: Reservation) -> dict:
+        session, options, seat = self.session, self.options, reservation.seat
         return {
             "protocol": PROTOCOL_VERSION,
             "kind": session.kind,
+            "join_id": reservation.join_id,
             "seat": seat.index,
             "team": seat.team,
             "side": "left" if seat.team == "offense" else "right",
             "unum": seat.unum,
             "goalie": seat.goalie,
-            "token": seat.token,
-            "rejoined": rejoin,
-            "liveliness": self.keys.agent_alive(seat.index, seat.presence),
+            **({} if reservation.rejoin else {"key": reservation.key.hex()}),
+            "rejoined": reservation.rejoin,
+            "liveliness": self.keys.agent_alive(seat.index, reservation.presence),
+            "join_grace_s": whole_ms(options.join_grace_s),
             "keys": self.keys.seat_keys(seat.index),
             **session.join_fields(seat.index),
             "mode": options.mode,
-            "deadline_ms": options.deadline_ms,
-            "cycle_ms": options.cycle_ms,
+            "deadline_ms": whole_ms(options.deadline_ms),
+            "cycle_ms": whole_ms(options.cycle_ms),
             "trials": session.trials,
             "max_message_bytes": options.max_message_bytes,
+            "max_messages_per_cycle": options.max_messages_per_cycle,
             "trial": self.trial,
             "cycle": self.cycle,
-            "observation_encoding": encoding,
+            "seq": self._seq,
+            "observation_encoding": reservation.encoding,
         }
 
     def _on_presence(self, sample: zenoh.Sample) -> None:
-        seat = self.seats.presence(str(sample.key_expr), sample.kind == zenoh.SampleKind.PUT, self.started)
-        if seat is None:
+        change = self.seats.presence(str(sample.key_expr), sample.kind == zenoh.SampleKind.PUT, self.started)
+        if change is None:
             return
-        if seat.connected:
+        what, seat, detail = change
+        if what == "void":  # told on the seat's key, signed with its own key: nobody else can read it as theirs
+            self._put_end(
+                seat,
+                detail.key,
+                "join void: its reservation expired or another agent took the seat first; join again",
+                presence=detail.presence,
+            )
+            return
+        if what == "connected":
+            if detail is not None:
+                self._put_end(seat, seat.key, "replaced by a rejoin of this seat", presence=detail)
             event = {
                 "event": "rejoined" if seat.rejoin else "joined",
                 "seat": seat.index,
@@ -242,6 +282,7 @@ class MatchServer:
                 "trial": self.trial,
                 "cycle": self.cycle,
                 "plays": "fallback policy" if seat.fallback is not None else self.session.idle_name,
+                "freed": not seat.taken,
             }
         self._emit(event)
         self.seats.changed.set()
@@ -288,68 +329,61 @@ class MatchServer:
 
     # -- actions from the network ----------------------------------------------------------------
     def _action_callback(self, seat: Seat) -> Callable[[zenoh.Sample], None]:
+        """The seat's action subscriber. Checks in this order, cheapest first: size, signature,
+        replay, flood (none of these decodes the message, and only a signed one is ever answered),
+        then the message itself (``_accept``)."""
+        limit, most = self.options.max_message_bytes, self.options.max_messages_per_cycle
+        digest, compare, sha256 = hmac.digest, hmac.compare_digest, hashlib.sha256
+        errors = seat.errors
+
         def on_action(sample: zenoh.Sample) -> None:
+            payload, attachment = sample.payload, sample.attachment
+            if len(payload) > limit:
+                errors["too_large"] = errors.get("too_large", 0) + 1
+                return
+            key = seat.key
+            if attachment is None or not key:
+                errors["unauthenticated"] = errors.get("unauthenticated", 0) + 1
+                return
+            data, mac = payload.to_bytes(), attachment.to_bytes()
+            if len(mac) != MAC_BYTES or not compare(mac, digest(key, ACT + data, sha256)):
+                errors["unauthenticated"] = errors.get("unauthenticated", 0) + 1
+                return
+            if mac in seat.accepted_set:  # an accepted action sent again: not the agent's doing
+                errors["replayed"] = errors.get("replayed", 0) + 1
+                return
+            seat.messages_this_cycle += 1
+            if seat.messages_this_cycle > most:
+                self._count(seat, "flood")
+                if not seat.flood_reported:
+                    seat.flood_reported = True
+                    self._send_error(
+                        seat,
+                        "flood",
+                        f"more than {most} signed messages on this seat's action key in one cycle: "
+                        "the rest of this cycle's are dropped unread and unanswered",
+                    )
+                return
             try:
-                self._accept(seat, sample)
+                self._accept(seat, data, mac)
             except BadMessage as error:
-                if seat.messages_this_cycle > self.options.max_messages_per_cycle:
-                    self._count(seat, error.code)  # flooding: counted, not answered
-                else:
-                    self._refuse(seat, error.code, error.detail)
+                self._refuse(seat, error.code, error.detail)
             except Exception as error:  # a bug must not kill the subscriber
                 self._refuse(seat, "internal", repr(error))
 
         return on_action
 
-    def _accept(self, seat: Seat, sample: zenoh.Sample) -> None:
-        # cheap checks first: a huge message or a flood costs no parsing
-        size = len(sample.payload)
-        if size > self.options.max_message_bytes:
-            raise BadMessage(
-                "too_large",
-                f"action message of {size} bytes refused unread (limit {self.options.max_message_bytes} bytes)",
-            )
-        payload = sample.payload.to_bytes()
-        seat.messages_this_cycle += 1
-        if seat.messages_this_cycle > self.options.max_messages_per_cycle:
-            self._count(seat, "flood")
-            if not seat.flood_reported:
-                seat.flood_reported = True
-                self._send_error(
-                    seat,
-                    "flood",
-                    f"more than {self.options.max_messages_per_cycle} messages on "
-                    "this seat's action key in one cycle: the rest of this cycle's are dropped unread "
-                    "and unanswered, except those that carry the seat's token",
-                )
-            # the seat's own action still gets through someone else's flood (a substring test, no parsing)
-            if not seat.token or seat.token.encode() not in payload:
-                return
+    def _accept(self, seat: Seat, payload: bytes, mac: bytes) -> None:
+        """A signed action message: decoded, checked and, for the open cycle, kept."""
         message = decode_json(payload)
         if not isinstance(message, dict):
             raise BadMessage("wrong_schema", f"an action message is a JSON object, got {type(message).__name__}")
-        missing = ACTION_FIELDS - message.keys()
-        if "token" in missing:
-            raise BadMessage("missing_token", "the action has no 'token': send the token the join reply gave")
-        token = message["token"]
-        if not seat.holds(token):
-            owner = self.seats.holder(token)
-            if owner is not None:
-                self._count(seat, "wrong_seat")
-                self._refuse(
-                    owner,
-                    "wrong_seat",
-                    f"seat {owner.index}'s token was sent on seat {seat.index}'s "
-                    f"action key: acting for another seat is refused",
-                )
-                return
-            raise BadMessage("bad_token", f"the token is not seat {seat.index}'s")
-        unknown = message.keys() - ACTION_FIELDS
+        missing, unknown = ACTION_FIELDS - message.keys(), message.keys() - ACTION_FIELDS
         if missing or unknown:
             raise BadMessage(
                 "wrong_schema",
-                "an action message has exactly the fields action, cycle, token, "
-                f"trial; missing: {sorted(missing) or 'none'}, unknown: {sorted(unknown) or 'none'}",
+                "an action message has exactly the fields action, cycle, trial; "
+                f"missing: {sorted(missing) or 'none'}, unknown: {sorted(unknown) or 'none'}",
             )
         when = (integer_field(message, "trial"), integer_field(message, "cycle"))
         action = self.session.parse_action(message["action"])
@@ -357,10 +391,11 @@ class MatchServer:
             current = self._open_cycle
             if current is None or when != current:
                 now = current or self._last_cycle
-                code = "past_cycle" if when < now else "future_cycle"
-                waiting = " (between cycles)" if current is None else ""
+                # between cycles the last cycle published is closed: an action for it is late
+                past = when < now if current is not None else when <= now
+                waiting = " (between cycles: that cycle is closed)" if current is None else ""
                 raise BadMessage(
-                    code,
+                    "past_cycle" if past else "future_cycle",
                     f"action for trial {when[0]} cycle {when[1]} refused: the server is at trial "
                     f"{now[0]} cycle {now[1]}{waiting}",
                 )
@@ -371,6 +406,9 @@ class MatchServer:
                     "command per cycle, the first one counts",
                 )
             self._actions[seat.index] = action
+            seat.remember(mac)
+            seat.acted = True
+            self._acted_this_trial.add(seat.index)
             if self.timing is not None:
                 self.timing["action_rtt"].append(time.perf_counter() - self._published_at)
             self._no_longer_awaited(seat.index)
@@ -386,8 +424,21 @@ class MatchServer:
         self._send_error(seat, code, detail)
 
     def _send_error(self, seat: Seat, code: str, detail: str) -> None:
+        """An error reply to the seat's holder, signed with its key (nobody holds it: no reply)."""
+        key = seat.key
+        if not key:
+            return
         trial, cycle = self._open_cycle or self._last_cycle
-        seat.publisher_error.put(error_reply(code, detail, seat.index, trial, cycle, seat.errors.get(code, 0)))
+        data = error_reply(code, detail, seat.index, trial, cycle, seat.errors.get(code, 0))
+        seat.publisher_error.put(data, attachment=sign(key, ERR, data))
+
+    def _put_end(self, seat: Seat, key: bytes, reason: str, presence: str | None = None) -> None:
+        """An ``end`` message on the seat's observation key, signed with ``key``."""
+        with self._lock:
+            self._seq += 1
+            seq = self._seq
+        data = end_message(seq, reason, self.trials_played, presence)
+        seat.publisher_obs.put(data, attachment=sign(key, OBS, data))
 
     # -- the match loop --------------------------------------------------------------------------
     def run(self, trials: int | None = None, *, end_match: bool = True) -> list:
@@ -411,6 +462,7 @@ class MatchServer:
                 if record is None:
                     break
                 self.trials_played += 1
+                self.agentless[trial] = [s.index for s in self.remote_seats if s.index not in self._acted_this_trial]
                 if self.keep_records:
                     records.append(record)
                 self._emit({"event": "trial_end", **record.summary()})
@@ -424,9 +476,9 @@ class MatchServer:
 
     def _end_match(self, reason: str) -> None:
         """Tell every agent (on its observation key) and watcher (events key) that the match ended."""
-        end = end_message(reason, self.trials_played)
         for seat in self.remote_seats:
-            seat.publisher_obs.put(end)
+            if seat.key:
+                self._put_end(seat, seat.key, reason)
         self._emit({"event": "match_end", "reason": reason, "trials": self.trials_played})
         self._wait_for_agents_to_leave(1.0)
 
@@ -441,6 +493,7 @@ class MatchServer:
         session, seats = self.session, self.seats.all
         self.trial, self.cycle = trial, 0
         seed, observations = session.begin(trial)
+        self._acted_this_trial = set()
         for seat in seats:
             for policy in (seat.policy, seat.fallback):
                 if policy is not None:
@@ -480,12 +533,14 @@ class MatchServer:
             for seat in self.remote_seats:
                 seat.messages_this_cycle = 0
                 seat.flood_reported = False
-        head = observation_head(trial, cycle, status)
-        publish = self.session.publish
+            self._seq += 1
+            head = observation_head(self._seq, trial, cycle, status)
+        encode = self.session.encode
         self._published_at = time.perf_counter()
         for seat in self.remote_seats:
             if seat.connected:
-                publish(seat, head, seed, observations[seat.index])
+                payload, header = encode(seat, head, seed, observations[seat.index])
+                seat.publisher_obs.put(payload, attachment=sign(seat.key, OBS, payload, header) + header)
 
     def _collect(self, observations) -> tuple[list | None, list[int]]:
         """This cycle's actions: local policies in-process while remote agents think, then the

@@ -23,7 +23,7 @@ class SeatInfo:
 
 
 class SeatChannel(Protocol):
-    """What a session sees of a remote seat when it publishes the seat's observation."""
+    """What a session sees of a remote seat when it encodes the seat's observation."""
 
     index: int  #: the seat's index
     binary: bool  #: the seat's observations go in the session's binary encoding
@@ -76,9 +76,11 @@ class Session(ABC):
         and the cycle's events (for the sink and the monitor)."""
 
     @abstractmethod
-    def publish(self, seat: SeatChannel, head: str, seed: int, observation) -> None:
-        """Put one observation message on ``seat.publisher_obs``. ``head`` is the message's start,
-        ``{"type":"obs","trial":T,"cycle":C,"status":"S","seed":`` (the seed is the session's to add)."""
+    def encode(self, seat: SeatChannel, head: str, seed: int, observation) -> tuple[bytes, bytes]:
+        """One observation message for ``seat``: its payload and its header (``b""`` when the whole
+        message is the payload; arena frames put their JSON header beside the bytes). ``head`` is the
+        message's start, ``{"type":"obs","seq":N,"trial":T,"cycle":C,"status":"S","seed":`` (the
+        seed is the session's to add). The server signs and publishes it."""
 
     @abstractmethod
     def record(self, trial: int, seed: int):
