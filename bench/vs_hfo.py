@@ -119,6 +119,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--policy", action="append", help="offense policies (default: teacher, offense, random)")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--no-npc", action="store_true", help="skip the runs against HFO's agent2d goalie npc")
+    parser.add_argument(
+        "--fullstate", action="store_true", help="HFO's --fullstate in both engines (no view cone, no noise in sight)"
+    )
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     try:
@@ -126,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
     except HFONotFound as error:
         print(f"bench/vs_hfo.py skipped: {error}")
         return 0
-    config = HFOConfig(trials=args.trials, seed=args.seed)
+    config = HFOConfig(trials=args.trials, seed=args.seed, fullstate=args.fullstate)
     rows, tests = [], []
     for name in args.policy or ["teacher", "offense", "random"]:
         reference = touchline_row(name, config)
@@ -138,9 +141,15 @@ def main(argv: list[str] | None = None) -> int:
         if not args.json:
             print(f"{name}: done", file=sys.stderr)
     if args.json:
-        print(json.dumps({"trials": args.trials, "seed": args.seed, "rows": rows, "tests": tests}, indent=1))
+        print(
+            json.dumps(
+                {"trials": args.trials, "seed": args.seed, "fullstate": args.fullstate, "rows": rows, "tests": tests},
+                indent=1,
+            )
+        )
         return 0
-    print(f"1v1, {args.trials} trials per row, seed {args.seed}, noise on; Touchline in-process vs the real HFO (sync)")
+    sight = "full state" if args.fullstate else "noise on"
+    print(f"1v1, {args.trials} trials per row, seed {args.seed}, {sight}; Touchline in-process vs the real HFO (sync)")
     print(format_rows(rows))
     print("\nEach HFO row against the Touchline row of the same policy (chi-square on the four outcomes,")
     print("two-proportion z on goals; p > 0.01: not shown different), and the speed ratio:")

@@ -52,6 +52,18 @@ PLAYER_SPEED_RANGE = (0.0, 0.75)
 OUT_OF_BOUNDS_X, OUT_OF_BOUNDS_Y = PITCH.edge_max_x, PITCH.edge_max_y
 
 
+#: agent2d's uniform numbers in the order HFO fills the teams (HFO ``bin/Teams.py``, ``bin/Trainer.py``)
+OFFENSE_ORDER = (11, 7, 8, 9, 10, 6, 3, 2, 4, 5)
+DEFENSE_ORDER = (1, 2, 3, 4, 5, 6, 7, 8, 11, 9, 10)
+
+
+def hfo_unums(offense: int, defense: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """The uniform numbers HFO's players wear, by Touchline seat, as the feature vectors give them
+    (``unum / 100``): a team of n takes the first n of its order, seated by number (the goalie, 1,
+    first), as HFO's trainer seats a team of agents."""
+    return tuple(sorted(OFFENSE_ORDER[:offense])), tuple(sorted(DEFENSE_ORDER[:defense]))
+
+
 def low_level_size(teammates: int, opponents: int) -> int:
     return FIXED_SIZE + 9 * teammates + 9 * opponents + 1
 

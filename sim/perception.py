@@ -62,7 +62,8 @@ class Perception:
         self.num_players = offense + defense
         self.fullstate = fullstate
         n, objects = self.num_players, self.num_players + 1
-        self.unums = np.concatenate([np.arange(1, offense + 1), np.arange(1, defense + 1)]).astype(np.float64)
+        # the feature vectors name players by HFO's uniform numbers (offense 7, 11, ...; defense 1, 2, ...)
+        self.unums = np.concatenate(F.hfo_unums(offense, defense)).astype(np.float64)
         self.memory_position = np.zeros((n, objects, 2))
         self.memory_velocity = np.zeros((n, objects, 2))
         self.memory_body = np.zeros((n, objects))
@@ -396,6 +397,35 @@ def _relative(out, index, x, y, cos_b, sin_b, max_distance):
 
 
 @njit(cache=True)
+def _opponent_controls_ball(i, opponents, position, memory_position, memory_age, frozen, kickable_area):
+    """librcsc's rule for a ball an opponent may kick (``WorldModel::updatePlayerStateCache``,
+    ``check_player_kickable``, then ``updateJustBeforeDecision``): the known opponent nearest the
+    ball, unless it is tackling or seen less recently than the ball (then the next one), has the
+    ball within its kickable area widened by the errors of both distances (2% of each distance from
+    self, at most 0.25 m each); a player who cannot kick the ball itself then takes the ball's
+    velocity as zero."""
+    sx, sy = position[i + 1, 0], position[i + 1, 1]
+    bx, by = memory_position[i, 0, 0], memory_position[i, 0, 1]
+    ball_error = min(0.25, math.sqrt((bx - sx) ** 2 + (by - sy) ** 2) * 0.02)
+    ball_age = memory_age[i, 0]
+    best, nearest = np.inf, -1
+    for k in range(opponents.shape[0]):
+        j = opponents[k]
+        if memory_age[i, j] >= _NEVER:
+            continue
+        gap = math.sqrt((memory_position[i, j, 0] - bx) ** 2 + (memory_position[i, j, 1] - by) ** 2)
+        if frozen[j - 1] > 0 or memory_age[i, j] > ball_age + 1:
+            continue
+        if gap < best:
+            best, nearest = gap, j
+    if nearest < 0:
+        return False
+    ox, oy = memory_position[i, nearest, 0], memory_position[i, nearest, 1]
+    opponent_error = min(0.25, math.sqrt((ox - sx) ** 2 + (oy - sy) ** 2) * 0.02)
+    return best < kickable_area + ball_error + opponent_error
+
+
+@njit(cache=True)
 def _low_level(
     block,
     players,
@@ -487,6 +517,16 @@ def _low_level(
             )
             out[F.BALL_VELOCITY_VALID] = 1.0
             bvx, bvy = sign * memory_velocity[i, 0, 0], sign * memory_velocity[i, 0, 1]
+            if out[F.KICKABLE] < 0.0 and _opponent_controls_ball(
+                i,
+                opponents[row],
+                position,
+                memory_position,
+                memory_age,
+                frozen,
+                player_size + ball_size + kickable_margin,
+            ):
+                bvx, bvy = 0.0, 0.0
             ball_speed = math.sqrt(bvx * bvx + bvy * bvy)
             out[F.BALL_SPEED] = _norm(ball_speed, F.BALL_SPEED_RANGE[0], F.BALL_SPEED_RANGE[1])
             if ball_speed > 1e-9:

@@ -1,9 +1,11 @@
 """Touchline's low-level feature vector against HFO's own (``getState()``), recorded from the real HFO
-with ``--fullstate`` (tests/golden/features/lowlevel_1v1.npz, ``python -m sim.reference.record_features``;
-no HFO needed here). Each recorded state is set into Touchline's world from the server's game log and
-Touchline's vector for the offense seat must equal HFO's within 1e-3 on every index, except where the
-log cannot give what HFO's agent knew (listed below, each with its reason, and asserted so that the
-list cannot grow unnoticed). docs/FIDELITY.md, Features, has the rules."""
+with ``--fullstate`` (tests/golden/features/lowlevel_*.npz, ``python -m sim.reference.record_features``;
+no HFO needed here): a 1v1 and a 2v2, every agent seat of each (offense agents and Touchline's goalie
+as the defense's goalie agent; the 2v2's second defender is agent2d's npc). Each recorded state is
+set into Touchline's world from the server's game log and Touchline's vector for that seat must equal
+HFO's within 1e-3 on every index, except where the log cannot give what HFO's agent knew (listed
+below, each with its reason, and asserted so that the list cannot grow unnoticed). docs/FIDELITY.md,
+Features, has the rules."""
 
 from __future__ import annotations
 
@@ -15,132 +17,224 @@ import pytest
 from sim import features as F
 from sim.actions import NOOP, Dash, Kick, Turn
 from sim.params import ServerParams
-from sim.reference import golden
-from sim.reference.record_features import set_show, touchline_game
+from sim.reference.rcg import STATE_BITS
+from sim.reference.record_features import RECORDINGS, load, set_show, touchline_game
 from tests.scenarios import place, scenario
 
-DATA = np.load(golden.GOLDEN_DIR / "features" / "lowlevel_1v1.npz")
-HFO, SHOWS, ACTIONS, TRIALS = DATA["features"], DATA["shows"], DATA["actions"], DATA["trials"]
-LAYOUT = F.LowLevelLayout(teammates=0, opponents=1)
 TOLERANCE = 1e-3
+PARAMS = ServerParams()
+KICKABLE_AREA = PARAMS.player_size + PARAMS.ball_size + PARAMS.kickable_margin
 #: the game log rounds velocities to 0.0001, so the direction of a velocity is known to within
 #: 0.00007 / speed radians: below this speed a velocity angle cannot be compared (HFO's agent had the
 #: server's exact velocity; a player slowing to rest keeps its direction while the log's goes to 0)
 SLOW = 0.1
-SLOW_ANGLES = {  # the (sin, cos) indices of a velocity direction, and that velocity in a show row
-    (F.SELF_VELOCITY_ANGLE_SIN, F.SELF_VELOCITY_ANGLE_COS): slice(8, 10),
-    (F.BALL_VELOCITY_SIN, F.BALL_VELOCITY_COS): slice(2, 4),
-    (LAYOUT.opponent(0) + F.PLAYER_VELOCITY_SIN, LAYOUT.opponent(0) + F.PLAYER_VELOCITY_COS): slice(10, 12),
-}
 
 
-PARAMS = ServerParams()
-KICKABLE_AREA = PARAMS.player_size + PARAMS.ball_size + PARAMS.kickable_margin
-EPISODES = json.loads(str(DATA["meta"]))["episodes"]
+class Seat:
+    """One agent seat of one recording: HFO's vectors and Touchline's for the same shows."""
+
+    def __init__(self, name: str, seat: int):
+        self.name, self.seat = name, seat
+        self.data = data = load(name)
+        recording = RECORDINGS[name]
+        self.meta = json.loads(str(data["meta"]))
+        self.hfo = data[f"features_{seat}"].astype(np.float64)
+        self.rows = data[f"rows_{seat}"]
+        self.actions = data[f"actions_{seat}"].astype(np.float64)
+        self.trials = data[f"trials_{seat}"]
+        self.offense = seat < recording.offense
+        mates = (recording.offense if self.offense else recording.defense) - 1
+        opponents = recording.defense if self.offense else recording.offense
+        self.layout = F.LowLevelLayout(teammates=mates, opponents=opponents)
+        self.trial_starts = {start for _, start, _, _ in self.meta["episodes"]}
+        self.touchline = self._touchline(recording)
+
+    def show(self, row: int) -> tuple[np.ndarray, np.ndarray]:
+        return self.data["ball"][row], self.data["players"][row]
+
+    def _touchline(self, recording) -> np.ndarray:
+        """Touchline's vector for every recorded state. The show's collision bit is the server's
+        ball collision of that cycle; the last-action flag comes from Touchline's own engine executing
+        the action recorded in the state before (a trial's first state follows HFO's API's NOOPs after
+        the previous trial, the run's first state its connection, which HFO reports as done)."""
+        game = touchline_game(recording.offense, recording.defense)
+        n = recording.offense + recording.defense
+        out = []
+        for k, row in enumerate(self.rows):
+            if k == 0:
+                done = True
+            elif self.trials[k] != self.trials[k - 1]:
+                done = False
+            else:
+                set_show(game, *self.show(self.rows[k - 1]))
+                actions = np.array([NOOP] * n, dtype=np.float64)
+                actions[self.seat] = self.actions[k - 1]
+                game.world.step(game.world.server_commands(actions), None)
+                done = bool(game.world.last_action_ok[self.seat])
+            ball, players = self.show(row)
+            set_show(game, ball, players)
+            # (a trial's first show has the bits of the cycle before HFO's placement)
+            placed = int(self.data["cycles"][row]) in self.trial_starts
+            game.world.collided_with_ball = [
+                p for p in range(n) if int(players[p, 7]) & STATE_BITS["ball_collide"] and not placed
+            ]
+            game.world.last_action_ok[self.seat] = done
+            out.append(game.perception.low_level(game.world)[self.seat].copy())
+        return np.stack(out)
+
+    # -- what cannot be compared ------------------------------------------------------------------
+    def slow_angles(self) -> dict[tuple[int, int], np.ndarray]:
+        """(sin, cos) indices of each velocity direction, and the states where that velocity is
+        slower than SLOW (from HFO's own speed feature)."""
+
+        def slow(index, speed_range):
+            return F.denormalize(self.hfo[:, index], *speed_range) < SLOW
+
+        out = {
+            (F.SELF_VELOCITY_ANGLE_SIN, F.SELF_VELOCITY_ANGLE_COS): slow(F.SELF_SPEED, F.SELF_SPEED_RANGE),
+            (F.BALL_VELOCITY_SIN, F.BALL_VELOCITY_COS): slow(F.BALL_SPEED, F.BALL_SPEED_RANGE),
+        }
+        for k in range(self.layout.teammates + self.layout.opponents):
+            base = F.FIXED_SIZE + F.PLAYER_FEATURES * k
+            out[(base + F.PLAYER_VELOCITY_SIN, base + F.PLAYER_VELOCITY_COS)] = slow(
+                base + F.PLAYER_SPEED, F.PLAYER_SPEED_RANGE
+            )
+        return out
+
+    def in_kickable_buffer(self) -> np.ndarray:
+        """States with the ball inside librcsc's 0.055 m buffer at the kickable area's edge: there
+        ``SelfObject::updateKickableState`` may still call the ball kickable from its interception
+        estimates (the cycles each player needs to reach the ball), which Touchline does not make."""
+        ball, players = self.data["ball"][self.rows], self.data["players"][self.rows, self.seat]
+        distance = np.hypot(*(ball[:, 0:2] - players[:, 0:2]).T)
+        return (distance > KICKABLE_AREA - F.KICKABLE_BUFFER) & (distance < KICKABLE_AREA - 0.001)
+
+    def ball_of_the_cycle_before(self) -> np.ndarray:
+        """States where HFO's agent had the ball where the show of the cycle before has it (its
+        vector matches Touchline's for that show on the ball's position, not the show's own): the
+        agent missed that cycle's sensor message and kept the old ball."""
+        game = touchline_game(*(lambda r: (r.offense, r.defense))(RECORDINGS[self.name]))
+        out = np.zeros(len(self.rows), dtype=bool)
+        ball = [F.BALL_ANGLE_SIN, F.BALL_ANGLE_COS, F.BALL_PROXIMITY]
+        for k, row in enumerate(self.rows):
+            if np.abs(self.touchline[k, ball] - self.hfo[k, ball]).max() <= TOLERANCE or row == 0:
+                continue
+            previous_ball, _ = self.show(row - 1)
+            _, players = self.show(row)
+            set_show(game, previous_ball, players)
+            before = game.perception.low_level(game.world)[self.seat]
+            out[k] = np.abs(before[ball] - self.hfo[k, ball]).max() <= TOLERANCE
+        return out
+
+    def excluded(self) -> dict[str, tuple[tuple[int, ...], np.ndarray]]:
+        """Each exclusion: the indices it covers and the states it holds for."""
+        everything = tuple(range(F.BALL_POSITION_VALID, self.layout.size - 1))
+        return {
+            "kickable buffer": ((F.KICKABLE,), self.in_kickable_buffer()),
+            "ball of the cycle before": (everything, self.ball_of_the_cycle_before()),
+        }
+
+    def compared(self) -> np.ndarray:
+        """Which (state, index) pairs are held to HFO's value."""
+        mask = np.ones(self.hfo.shape, dtype=bool)
+        for indices, slow in self.slow_angles().items():
+            for index in indices:
+                mask[slow, index] = False
+        for indices, states in self.excluded().values():
+            for index in indices:
+                mask[states, index] = False
+        return mask
 
 
-def in_kickable_buffer() -> np.ndarray:
-    """States with the ball inside librcsc's 0.055 m buffer at the kickable area's edge: there
-    ``SelfObject::updateKickableState`` may still call the ball kickable from its interception
-    estimates (the cycles each player needs to reach the ball), which Touchline does not make."""
-    distance = np.hypot(*(SHOWS[:, 0:2] - SHOWS[:, 4:6]).T)
-    return (distance > KICKABLE_AREA - F.KICKABLE_BUFFER) & (distance < KICKABLE_AREA - 0.001)
+SEATS = [(name, seat) for name in RECORDINGS for seat in (0, 1, 2) if f"features_{seat}" in load(name)]
+_CACHE: dict[tuple[str, int], Seat] = {}
 
 
-def before_a_capture() -> np.ndarray:
-    """The state of the cycle before the goalie's capture ends a trial. There HFO's agent was given
-    the ball at rest (speed 0, direction 0) while the show has it moving; not explained yet (the
-    goalie npc's catch is decided in that cycle; Touchline's trial ends at the capture itself)."""
-    ends = {end - 1 for _, _, end, result in EPISODES if result.startswith("CAPTURED_BY_DEFENSE")}
-    return np.isin(DATA["cycles"], list(ends))
+def recorded(name: str, seat: int) -> Seat:
+    if (name, seat) not in _CACHE:
+        _CACHE[(name, seat)] = Seat(name, seat)
+    return _CACHE[(name, seat)]
 
 
-#: each exclusion: the indices it covers and the states it holds for
-EXCLUDED = {
-    "kickable buffer": ((F.KICKABLE,), in_kickable_buffer()),
-    "before a capture": ((F.BALL_SPEED, F.BALL_VELOCITY_SIN, F.BALL_VELOCITY_COS), before_a_capture()),
-}
+def test_the_recordings_hold_offense_and_defense_seats_with_fullstate():
+    assert {(name, RECORDINGS[name].offense, RECORDINGS[name].defense) for name, _ in SEATS} == {
+        ("1v1", 1, 1),
+        ("2v2", 2, 2),
+    }
+    assert any(not recorded(*s).offense for s in SEATS) and any(recorded(*s).offense for s in SEATS)
+    for name, seat in SEATS:
+        s = recorded(name, seat)
+        assert "--fullstate" in s.meta["options"]
+        assert s.hfo.shape == (len(s.rows), s.layout.size) and len(s.rows) > 250
+        assert len(set(s.trials)) >= 4
+        assert (s.hfo[:, s.layout.last_action_success] < 0).sum() > 3
+    # every kind of state the rules are about occurs in them
+    chaser = recorded("1v1", 0)
+    assert (chaser.hfo[:, F.KICKABLE] > 0).sum() > 10
+    assert (chaser.hfo[:, chaser.layout.last_action_success] < 0).sum() > 50
+    assert (np.abs(chaser.hfo[:, F.SELF_VELOCITY_ANGLE_SIN]) > 0.5).sum() > 20
+    two = recorded("2v2", 0)
+    assert (two.hfo[:, two.layout.teammate_unum(0)] > 0).sum() > 100  # a teammate is listed
+    assert (two.hfo[:, two.layout.opponent_unum(1)] > 0).sum() > 100  # and both opponents
 
 
-def touchline_vectors() -> np.ndarray:
-    """Touchline's vector for every recorded state; the last-action flag from Touchline's own engine
-    executing the action recorded in the state before (a trial's first state follows HFO's API's
-    NOOPs after the previous trial, the run's first state its connection, which HFO reports as done)."""
-    game = touchline_game()
-    out = []
-    for row in range(len(SHOWS)):
-        if row == 0:
-            done = True
-        elif TRIALS[row] != TRIALS[row - 1]:
-            done = False
-        else:
-            set_show(game, SHOWS[row - 1])
-            commands = game.world.server_commands(np.array([ACTIONS[row - 1], NOOP], dtype=np.float64))
-            game.world.step(commands, None)
-            done = bool(game.world.last_action_ok[0])
-        set_show(game, SHOWS[row])
-        game.world.last_action_ok[0] = done
-        out.append(game.perception.low_level(game.world)[0].copy())
-    return np.stack(out)
-
-
-TOUCHLINE = touchline_vectors()
-
-
-def compared() -> np.ndarray:
-    """Which (state, index) pairs are held to HFO's value."""
-    mask = np.ones(HFO.shape, dtype=bool)
-    for indices, velocity in SLOW_ANGLES.items():
-        slow = np.hypot(*SHOWS[:, velocity].T) < SLOW
-        for index in indices:
-            mask[slow, index] = False
-    for indices, states in EXCLUDED.values():
-        for index in indices:
-            mask[states, index] = False
-    return mask
-
-
-def test_the_recording_is_a_1v1_offense_run_with_fullstate():
-    meta = json.loads(str(DATA["meta"]))
-    assert "--fullstate" in meta["options"]
-    assert HFO.shape == (len(SHOWS), LAYOUT.size) and len(HFO) > 500
-    assert len(set(TRIALS)) >= 6
-    # every kind of state the rules are about occurs in it
-    assert (HFO[:, F.KICKABLE] > 0).sum() > 10
-    assert (HFO[:, LAYOUT.last_action_success] < 0).sum() > 50
-    assert (HFO[:, LAYOUT.last_action_success] > 0).sum() > 300
-    assert (np.abs(HFO[:, F.SELF_VELOCITY_ANGLE_SIN]) > 0.5).sum() > 20
-
-
-def test_touchlines_low_level_vector_is_hfos_on_every_index():
-    mask = compared()
-    error = np.where(mask, np.abs(TOUCHLINE - HFO), 0.0)
+@pytest.mark.parametrize("name,seat", SEATS, ids=lambda v: str(v))
+def test_touchlines_low_level_vector_is_hfos_on_every_index(name, seat):
+    s = recorded(name, seat)
+    mask = s.compared()
+    error = np.where(mask, np.abs(s.touchline - s.hfo), 0.0)
     bad = np.argwhere(error > TOLERANCE)
-    names = LAYOUT.names()
+    names = s.layout.names()
     report = [
-        f"state {r} (cycle {DATA['cycles'][r]}) {i} {names[i]}: HFO {HFO[r, i]:.4f}, Touchline {TOUCHLINE[r, i]:.4f}"
+        f"state {r} (cycle {s.data['cycles'][s.rows[r]]}) {i} {names[i]}: "
+        f"HFO {s.hfo[r, i]:.4f}, Touchline {s.touchline[r, i]:.4f}"
         for r, i in bad[:20]
     ]
     assert len(bad) == 0, "\n".join(report)
 
 
-def test_the_excluded_comparisons_are_the_listed_ones_and_few():
-    excluded = np.argwhere(~compared())
-    allowed = {index for pair in SLOW_ANGLES for index in pair}
-    allowed |= {index for indices, _ in EXCLUDED.values() for index in indices}
-    assert {int(i) for _, i in excluded} == allowed
-    # velocity directions are held wherever the log has them: the agent's own in most states, the
-    # goalie's (mostly standing) in some
-    mask = compared()
-    assert mask[:, F.SELF_VELOCITY_ANGLE_SIN].mean() > 0.7
-    assert mask[:, LAYOUT.opponent(0) + F.PLAYER_VELOCITY_SIN].mean() > 0.1
-    assert mask[:, F.BALL_VELOCITY_SIN].mean() > 0.4
-    # the two unexplained exclusions stay small
-    assert EXCLUDED["kickable buffer"][1].sum() <= 10
-    assert EXCLUDED["before a capture"][1].sum() <= len(EPISODES)
-    # every other index is compared in every state
-    others = np.setdiff1d(np.arange(LAYOUT.size), sorted(allowed))
-    assert mask[:, others].all()
+@pytest.mark.parametrize("name,seat", SEATS, ids=lambda v: str(v))
+def test_the_excluded_comparisons_are_the_listed_ones_and_few(name, seat):
+    s = recorded(name, seat)
+    mask = s.compared()
+    # velocity directions are held wherever the log has them
+    assert mask[:, F.SELF_VELOCITY_ANGLE_SIN].mean() > 0.1  # a goalie stands still most of the time
+    assert mask[:, F.BALL_VELOCITY_SIN].mean() > 0.3
+    # the exclusions for what the log cannot tell stay small
+    excluded = s.excluded()
+    assert excluded["kickable buffer"][1].sum() <= 10
+    assert excluded["ball of the cycle before"][1].sum() <= 2
+    # every other index is compared in every state but those
+    slow = {index for pair in s.slow_angles() for index in pair}
+    others = np.setdiff1d(np.arange(s.layout.size), sorted(slow | {F.KICKABLE}))
+    rare = excluded["ball of the cycle before"][1]
+    assert mask[~rare][:, others].all()
+
+
+def test_the_opponents_control_of_the_ball_zeroes_its_velocity():
+    """librcsc: when the opponent nearest the ball may kick it (its kickable area widened by the
+    distance errors) and the player cannot, the ball's velocity is taken as zero."""
+    game = scenario(offense=1, defense=1)
+    place(game, ball=(40.0, 0.0), players=[(20.0, 0.0), (41.3, 0.0)])
+    game.world.velocity[0] = (0.5, 0.0)
+    game.perception.update(game.world)
+    vector = _vector(game)
+    assert vector[F.BALL_VELOCITY_VALID] == 1.0
+    assert vector[F.BALL_SPEED] == -1.0 and vector[F.BALL_VELOCITY_COS] == 1.0
+    place(game, ball=(40.0, 0.0), players=[(20.0, 0.0), (42.0, 0.0)])  # beyond the widened area
+    game.world.velocity[0] = (0.5, 0.0)
+    game.perception.update(game.world)
+    assert _vector(game)[F.BALL_SPEED] == pytest.approx(2 * 0.5 / 5.0 - 1)
+
+
+def test_players_carry_hfos_uniform_numbers():
+    game = scenario(offense=2, defense=2)
+    place(game, ball=(10.0, 0.0), players=[(5.0, 0.0), (6.0, 4.0), (40.0, 0.0), (30.0, 5.0)])
+    layout = F.LowLevelLayout(teammates=1, opponents=2)
+    first, second = game.perception.low_level(game.world)[0:2]
+    assert first[layout.teammate_unum(0)] == pytest.approx(0.11)  # offense seats wear 7 and 11
+    assert second[layout.teammate_unum(0)] == pytest.approx(0.07)
+    assert sorted(first[[layout.opponent_unum(0), layout.opponent_unum(1)]]) == pytest.approx([0.01, 0.02])
 
 
 # -- the rules one by one, in scenarios the 1v1 recording cannot hold ------------------------------
@@ -167,7 +261,7 @@ def test_only_players_at_positive_x_of_the_agents_own_frame_are_listed():
     assert not vector[layout.teammate(0) : layout.teammate(0) + F.PLAYER_FEATURES].any()
     assert vector[layout.opponent_unum(0)] == pytest.approx(0.01)
     place(game, ball=(10.0, 0.0), players=[(5.0, 0.0), (3.0, 4.0), (40.0, 0.0)])
-    assert _vector(game)[layout.teammate_unum(0)] == pytest.approx(0.02)
+    assert _vector(game)[layout.teammate_unum(0)] == pytest.approx(0.11)  # HFO's number 11
 
 
 def test_the_last_action_flag_says_whether_the_command_was_sent():

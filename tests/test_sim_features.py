@@ -123,8 +123,13 @@ def test_mirrored_situation_gives_the_same_observation_to_either_side(fullstate)
     a = observations((30.0, 5.0), 20.0, (45.0, -3.0), 170.0, (33.0, 2.0), (0.3, -0.2))
     # the same situation from the other team's side: positions rotated by 180 degrees, roles swapped
     b = observations((-45.0, 3.0), -10.0, (-30.0, -5.0), 200.0, (-33.0, -2.0), (-0.3, 0.2))
-    np.testing.assert_allclose(a[0], b[1], atol=1e-9)
-    np.testing.assert_allclose(a[1], b[0], atol=1e-9)
+    # everything but the opponent's uniform number, which is HFO's: the offense wears 11, the goalie 1
+    unum = F.LowLevelLayout(teammates=0, opponents=1).opponent_unum(0)
+    same = np.arange(len(a[0])) != unum
+    np.testing.assert_allclose(a[0][same], b[1][same], atol=1e-9)
+    np.testing.assert_allclose(a[1][same], b[0][same], atol=1e-9)
+    # (each sees the other only where it stands at x > 0 in its own frame)
+    assert (a[0][unum], a[1][unum], b[0][unum], b[1][unum]) == pytest.approx((0.01, -1.0, -1.0, 0.11))
 
 
 def test_high_level_features():

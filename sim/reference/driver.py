@@ -29,15 +29,13 @@ from pathlib import Path
 import numpy as np
 
 from sim.actions import sanitize
+from sim.features import DEFENSE_ORDER, OFFENSE_ORDER
 from sim.hfo import HFOConfig, Outcome, TrialRecord, trial_seed
 from sim.params import ConfigError
 from sim.policy import Policy, SeatSpec
 from sim.reference.launcher import HFOError, HFOOptions, HFOProcess
 from sim.reference.seat import IN_GAME, SERVER_DOWN, Seat
 
-#: agent2d's unum order for the offense and the defense (HFO ``bin/Teams.py``, ``bin/Trainer.py``)
-OFFENSE_ORDER = (11, 7, 8, 9, 10, 6, 3, 2, 4, 5)
-DEFENSE_ORDER = (1, 2, 3, 4, 5, 6, 7, 8, 11, 9, 10)
 RESULTS = {
     "GOAL": Outcome.GOAL,
     "CAPTURED_BY_DEFENSE": Outcome.CAPTURED_BY_DEFENSE,

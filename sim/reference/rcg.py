@@ -75,6 +75,7 @@ class PlayerTrack:
     velocity: np.ndarray  #: (T, 2)
     body: np.ndarray  #: (T,) degrees
     neck: np.ndarray  #: (T,) degrees, relative to the body
+    view_width: np.ndarray  #: (T,) degrees of the view cone (60 narrow, 120 normal, 180 wide with synch see)
     stamina: np.ndarray  #: (T, 4): stamina, effort, recovery, capacity (nan before version 4)
     counts: np.ndarray  #: (T, 11) command counters
 
@@ -173,7 +174,7 @@ def parse_rcg_text(text: str) -> GameLog:
             times.append(cycle)
             balls.append([float(v) for v in ball.groups()])
             for match in _PLAYER.finditer(line):
-                side, unum, type_id, state, motion, _width, stamina, counts = match.groups()
+                side, unum, type_id, state, motion, width, stamina, counts = match.groups()
                 values = [float(v) for v in motion.split()]
                 stamina_values = [float(v) for v in stamina.split()] + [np.nan] * 4
                 name = f"{side}{unum}"
@@ -183,7 +184,7 @@ def parse_rcg_text(text: str) -> GameLog:
                         row,
                         int(type_id),
                         int(state, 16),
-                        values[:6],
+                        values[:6] + [float(width)],
                         stamina_values[:4],
                         [int(v) for v in counts.split()][:11],
                     )
@@ -209,7 +210,7 @@ def parse_rcg_text(text: str) -> GameLog:
     for name, track in rows.items():
         state = np.zeros(count, dtype=np.int64)
         type_id = np.full(count, -1, dtype=np.int64)
-        motion = np.full((count, 6), np.nan)
+        motion = np.full((count, 7), np.nan)
         stamina = np.full((count, 4), np.nan)
         counts = np.zeros((count, 11), dtype=np.int64)
         for row, kind, bits, values, stamina_values, counters in track["rows"]:
@@ -224,6 +225,7 @@ def parse_rcg_text(text: str) -> GameLog:
             velocity=motion[:, 2:4],
             body=motion[:, 4],
             neck=motion[:, 5],
+            view_width=motion[:, 6],
             stamina=stamina,
             counts=counts,
         )

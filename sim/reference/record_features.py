@@ -1,21 +1,27 @@
 """Record HFO's low-level feature vectors with the server's state they were computed from.
 
-A short 1v1 run in the real HFO (``--fullstate --deterministic``): ``Chaser`` (below) plays the
-offense agent seat, HFO's agent2d goalie npc the defense. Every state the agent's ``getState()``
-gave is kept with the game log's show (``sim.reference.rcg``) of the cycle it describes, so that a
-test can put Touchline's world into that state and compare its own vector index by index
-(``tests/test_fidelity_features.py``). Regenerate with::
+A short run in the real HFO: ``Chaser`` (below) plays every offense agent seat, Touchline's goalie
+(``teachers.Goalie``) the defense's goalie seat when it is an agent, HFO's agent2d npcs the rest.
+Every state an agent's ``getState()`` gave is kept with the game log's show (``sim.reference.rcg``)
+of the cycle it describes, so that a test can put Touchline's world into that state and compare its
+own vector for that seat index by index (``tests/test_fidelity_features.py``). Regenerate the
+committed recordings with::
 
-    python -m sim.reference.record_features --hfo-dir DIR [--trials 6] [--out tests/golden/features/lowlevel_1v1.npz]
+    python -m sim.reference.record_features --hfo-dir DIR            # all of RECORDINGS
+    python -m sim.reference.record_features --hfo-dir DIR --only 2v2
 
 Alignment: a state names no cycle, so each one is matched to the first run of following shows whose
-self features (position and body: the landmark and edge indices 13..49) Touchline reproduces within
-1e-4, and of those (an agent standing still during the API's NOOPs after a trial matches several)
-to the one closest on the ball's and the opponent's positions; a state without a match is left out
-(the count is in ``meta``). The file holds ``features`` (HFO's vectors), ``shows`` (per state: ball
-x, y, vx, vy; offense x, y; goalie x, y; offense vx, vy; goalie vx, vy; both bodies; both staminas;
-both state bits), ``cycles``, ``trials``, ``playmodes``, ``actions`` (what the agent chose in the
-state) and ``meta`` (the options and the server's trial log). docs/FIDELITY.md, Features.
+self features (stamina and the landmark and edge indices: 7, 13..49) Touchline reproduces within
+1e-4 for that seat, and of those (an agent standing still during the API's NOOPs after a trial
+matches several) to the one closest on the features of the ball and the other players; a state
+without a match is left out (the count is in ``meta``). This needs ``--fullstate``, where the
+agent's own position is the server's.
+
+The file holds every show of the run: ``ball`` (T, 4: x, y, vx, vy), ``players`` (T, N, 9 in
+Touchline's seat order: x, y, vx, vy, body, neck, stamina, state bits, view width), ``cycles`` (T)
+and ``playmodes`` (T); for each agent seat s, ``features_s`` (HFO's vectors), ``rows_s`` (the show of
+each), ``actions_s`` (what the agent chose in the state) and ``trials_s``; and ``meta`` (the options,
+the seats and the server's trial log). docs/FIDELITY.md, Features.
 """
 
 from __future__ import annotations
@@ -23,21 +29,48 @@ from __future__ import annotations
 import argparse
 import json
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+import teachers
 from sim.actions import NOOP, Dash, Kick, Turn, sanitize
 from sim.hfo import HFOConfig, HFOGame
 from sim.policy import Policy, SeatSpec
-from sim.reference.driver import run_trials_in_hfo
+from sim.reference.driver import options_for, run_trials_in_hfo
+from sim.reference.golden import GOLDEN_DIR
 from sim.reference.rcg import parse_rcg
 
-DEFAULT_OUT = Path("tests/golden/features/lowlevel_1v1.npz")
-#: the indices that depend on the agent's own position and body only (landmarks, edges)
-SELF_INDICES = slice(13, 50)
-#: the other indices of positions (the ball's and the opponent's angle and proximity)
-POSITION_INDICES = np.array([51, 52, 53, 58, 59, 60])
+#: the indices that depend on the agent's own state only (stamina, landmarks, edges)
+SELF_INDICES = np.r_[7, 13:50]
+#: per player in a show row
+PLAYER_FIELDS = ("x", "y", "vx", "vy", "body", "neck", "stamina", "state", "view_width")
+
+
+@dataclass(frozen=True)
+class Recording:
+    """One committed recording: a game and which seats Touchline's policies play."""
+
+    name: str
+    offense: int
+    defense: int
+    goalie_agent: bool  #: Touchline's goalie plays the defense's goalie seat (else agent2d's)
+    trials: int
+    seed: int
+
+    @property
+    def path(self) -> Path:
+        return GOLDEN_DIR / "features" / f"lowlevel_{self.name}.npz"
+
+
+RECORDINGS = {
+    r.name: r
+    for r in (
+        Recording("1v1", 1, 1, goalie_agent=True, trials=6, seed=7),
+        Recording("2v2", 2, 2, goalie_agent=True, trials=5, seed=11),
+    )
+}
 
 
 class Chaser(Policy):
@@ -61,7 +94,7 @@ class Chaser(Policy):
         return Dash(100.0, float(ball))
 
 
-class Recording(Policy):
+class Keeping(Policy):
     """A policy that keeps every state it is given, then lets ``inner`` decide."""
 
     def __init__(self, inner: Policy):
@@ -83,98 +116,123 @@ class Recording(Policy):
         return action
 
 
-def touchline_game():
-    """The deterministic, full-state 1v1 game the recorded states are set into."""
-    game = HFOGame(HFOConfig(offense=1, defense=1, deterministic=True, fullstate=True))
+def touchline_game(offense: int = 1, defense: int = 1) -> HFOGame:
+    """The deterministic, full-state game the recorded states are set into."""
+    game = HFOGame(HFOConfig(offense=offense, defense=defense, deterministic=True, fullstate=True))
     game.reset(seed=0)
     return game
 
 
-def set_show(game: HFOGame, row: np.ndarray) -> None:
-    """Put ``game``'s world into the state of one row of ``shows`` (see ``record``) and look."""
+def set_show(game: HFOGame, ball: np.ndarray, players: np.ndarray) -> None:
+    """Put ``game``'s world into one show (``ball`` row, ``players`` rows in seat order) and look."""
     world = game.world
-    world.set_state(row[0:2], row[2:4], row[4:8].reshape(2, 2), row[12:14], row[8:12].reshape(2, 2))
-    world.stamina[:] = row[14:16]
+    ball, players = np.asarray(ball, dtype=np.float64), np.asarray(players, dtype=np.float64)
+    world.set_state(ball[0:2], ball[2:4], players[:, 0:2], players[:, 4], players[:, 2:4])
+    world.stamina[:] = players[:, 6]
     game.perception.reset()
     game.perception.update(world)
 
 
-def record(hfo_dir: str | None, trials: int, seed: int) -> dict[str, np.ndarray]:
-    config = HFOConfig(offense=1, defense=1, trials=trials, seed=seed, fullstate=True, deterministic=True)
-    agent = Recording(Chaser())
-    with tempfile.TemporaryDirectory() as scratch:
-        run = run_trials_in_hfo(config, [agent, None], hfo_dir=hfo_dir, log_dir=scratch, logging=True)
-        log = parse_rcg(sorted(Path(scratch).glob("*.rcg"))[-1])
-    offense, goalie = log.players["l11"], log.players["r1"]
-    shows = np.stack(
-        [
-            np.concatenate(
-                [
-                    log.ball[t],
-                    offense.position[t],
-                    goalie.position[t],
-                    offense.velocity[t],
-                    goalie.velocity[t],
-                    [offense.body[t], goalie.body[t], offense.stamina[t, 0], goalie.stamina[t, 0]],
-                    [offense.state[t], goalie.state[t]],
-                ]
-            )
-            for t in range(len(log.times))
-        ]
-    )
-    game = touchline_game()
-    show_vectors = []
-    for row in shows:
-        set_show(game, row)
-        show_vectors.append(game.perception.low_level(game.world)[0])
-    show_vectors = np.stack(show_vectors)
-    kept_states, kept_rows, kept_actions, kept_trials = [], [], [], []
-    cursor = 0
-    for state, action, trial in zip(agent.states, agent.actions, agent.trials, strict=True):
-        errors = np.abs(show_vectors[cursor:, SELF_INDICES] - state[SELF_INDICES]).max(axis=1)
+def seat_vectors(game: HFOGame, ball: np.ndarray, players: np.ndarray, seat: int) -> np.ndarray:
+    """Touchline's low-level vector of ``seat`` in every show."""
+    out = []
+    for t in range(len(ball)):
+        set_show(game, ball[t], players[t])
+        out.append(game.perception.low_level(game.world)[seat].copy())
+    return np.stack(out)
+
+
+def align(show_vectors: np.ndarray, states: list[np.ndarray]) -> tuple[list[int], list[int]]:
+    """For each state the show it describes (see the module's docstring): (kept states, show rows)."""
+    kept, rows = [], []
+    start = 0  # each state describes a later cycle than the one before it
+    for index, state in enumerate(states):
+        errors = np.abs(show_vectors[start:, SELF_INDICES] - state[SELF_INDICES]).max(axis=1)
         matches = np.flatnonzero(errors < 1e-4)
         if len(matches) == 0:
             continue
-        # an agent standing still matches several shows (the API's NOOPs after a trial's end):
-        # of the first run of matching shows, the one that agrees best on every other position index
         gaps = np.flatnonzero(np.diff(matches) > 1)
         first_run = matches[: gaps[0] + 1] if len(gaps) else matches
-        rest = np.abs(show_vectors[cursor + first_run][:, POSITION_INDICES] - state[POSITION_INDICES]).max(axis=1)
-        cursor += int(first_run[int(np.argmin(rest))])
-        kept_states.append(state)
-        kept_rows.append(cursor)
-        kept_actions.append(action)
-        kept_trials.append(trial)
-    rows = np.array(kept_rows, dtype=np.int64)
+        rest = np.abs(show_vectors[start + first_run][:, 50:-1] - state[50:-1]).sum(axis=1)
+        row = start + int(first_run[int(np.argmin(rest))])
+        kept.append(index)
+        rows.append(row)
+        start = row + 1
+    return kept, rows
+
+
+def record(recording: Recording, hfo_dir: str | None) -> dict[str, np.ndarray]:
+    r = recording
+    config = HFOConfig(
+        offense=r.offense, defense=r.defense, trials=r.trials, seed=r.seed, fullstate=True, deterministic=True
+    )
+    policies: list[Policy | None] = [Keeping(Chaser()) for _ in range(r.offense)]
+    policies += [Keeping(teachers.make("goalie")) if r.goalie_agent else None] + [None] * (r.defense - 1)
+    _, plans = options_for(config, policies)
+    with tempfile.TemporaryDirectory() as scratch:
+        run = run_trials_in_hfo(config, policies, hfo_dir=hfo_dir, log_dir=scratch, logging=True)
+        log = parse_rcg(sorted(Path(scratch).glob("*.rcg"))[-1])
+    tracks = [log.players[f"{plan.side}{plan.unum}"] for plan in plans]
+    players = np.stack(
+        [
+            np.column_stack(
+                [t.position, t.velocity, t.body, t.neck, t.stamina[:, 0], t.state.astype(float), t.view_width]
+            )
+            for t in tracks
+        ],
+        axis=1,
+    )
+    data = {
+        # float32 keeps the log's 0.0001 m (and 0.001 degree) exactly enough: the files stay small
+        "ball": log.ball.astype(np.float32),
+        "players": players.astype(np.float32),
+        "cycles": log.times.astype(np.int64),
+        "playmodes": np.array([log.playmode_at(int(cycle)) for cycle in log.times]),
+    }
+    game = touchline_game(r.offense, r.defense)
+    seats = {}
+    for seat, policy in enumerate(policies):
+        if policy is None:
+            continue
+        kept, rows = align(seat_vectors(game, data["ball"], players, seat), policy.states)
+        data[f"features_{seat}"] = np.stack([policy.states[k] for k in kept]).astype(np.float32)  # C floats: exact
+        data[f"rows_{seat}"] = np.array(rows, dtype=np.int64)
+        data[f"actions_{seat}"] = np.stack([policy.actions[k] for k in kept]).astype(np.float32)
+        data[f"trials_{seat}"] = np.array([policy.trials[k] for k in kept], dtype=np.int64)
+        seats[seat] = {"policy": policy.inner.name, "states_seen": len(policy.states), "kept": len(kept)}
     meta = {
-        "options": "1v1, --fullstate --deterministic, "
-        "offense agent (sim.reference.record_features.Chaser), agent2d goalie npc",
-        "seed": seed,
-        "trials": trials,
+        "options": f"{r.offense}v{r.defense}, --fullstate --deterministic, "
+        f"offense agents sim.reference.record_features.Chaser, "
+        f"goalie {'teachers.Goalie as agent' if r.goalie_agent else 'agent2d npc'}, other defenders agent2d npcs",
+        "recording": r.name,
+        "seed": r.seed,
+        "trials": r.trials,
+        "seats": seats,
+        "hfo_unums": [[plan.team, plan.unum] for plan in plans],
         "episodes": [(e.number, e.start, e.end, e.result) for e in run.episodes],
-        "states_seen": len(agent.states),
     }
-    return {
-        "features": np.stack(kept_states).astype(np.float32),  # HFO's features are C floats: exact
-        "cycles": log.times[rows].astype(np.int64),
-        "shows": shows[rows],
-        "actions": np.stack(kept_actions),
-        "trials": np.array(kept_trials, dtype=np.int64),
-        "playmodes": np.array([log.playmode_at(int(log.times[row])) for row in rows]),
-        "meta": np.array(json.dumps(meta)),
-    }
+    data["meta"] = np.array(json.dumps(meta))
+    return data
+
+
+def load(name: str) -> dict[str, np.ndarray]:
+    """A committed recording, by name (see ``RECORDINGS``)."""
+    with np.load(RECORDINGS[name].path) as data:
+        return {key: data[key] for key in data.files}
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--hfo-dir", default=None)
-    parser.add_argument("--trials", type=int, default=6)
-    parser.add_argument("--seed", type=int, default=7)
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT)
+    parser.add_argument("--only", choices=sorted(RECORDINGS), action="append")
     args = parser.parse_args(argv)
-    data = record(args.hfo_dir, args.trials, args.seed)
-    np.savez_compressed(args.out, **data)
-    print(f"{args.out}: {len(data['features'])} states of {json.loads(str(data['meta']))['states_seen']}")
+    for name in args.only or sorted(RECORDINGS):
+        recording = RECORDINGS[name]
+        data = record(recording, args.hfo_dir)
+        recording.path.parent.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(recording.path, **data)
+        seats = json.loads(str(data["meta"]))["seats"]
+        print(f"{recording.path}: {len(data['ball'])} shows; seats {seats}")
 
 
 if __name__ == "__main__":
