@@ -109,6 +109,28 @@ class World:
         self._radii = np.full(count, params.player_size)
         self._radii[0] = params.ball_size
         self._pairs = np.zeros((count * (count - 1) // 2, 2), dtype=np.int64)
+        self._make_buffers()
+        self._build_space()
+
+    def _make_buffers(self) -> None:
+        """The bulk-access buffers of pymunk.batch, made once per world and reused by every trial's
+        space: a ``pymunk.batch.Buffer`` allocates C arrays that nothing ever frees."""
+        self._io = np.zeros((self.num_players + 1, 4))  # x, y, vx, vy per pymunk body (velocities stay 0)
+        self._io_batch = pymunk.batch.Buffer()
+        self._io_batch.set_float_buf(self._io.ravel())
+        self._ids = pymunk.batch.Buffer()
+
+    #: what ``_build_space`` and ``_make_buffers`` make (pymunk's and cffi's objects, which do not pickle)
+    _UNPICKLED = ("space", "bodies", "_index_of_shape", "_contacts", "_io", "_io_batch", "_ids")
+
+    def __getstate__(self) -> dict:
+        """Everything but the pymunk space and its buffers, which hold no state between cycles
+        (``overlaps`` sets every body's position before it looks): a copy rebuilds them."""
+        return {key: value for key, value in self.__dict__.items() if key not in self._UNPICKLED}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._make_buffers()
         self._build_space()
 
     def _build_space(self) -> None:
@@ -133,14 +155,11 @@ class World:
         self._contacts: list[tuple[int, int]] = []
         self.space.on_collision(pre_solve=self._record_contact)
         # bulk access to pymunk's bodies (pymunk.batch), in pymunk's own order of bodies
-        ids = pymunk.batch.Buffer()
-        pymunk.batch.get_space_bodies(self.space, pymunk.batch.BodyFields.BODY_ID, ids)
-        native_ids = np.frombuffer(ids.int_buf(), dtype=np.int64)
+        self._ids.clear()
+        pymunk.batch.get_space_bodies(self.space, pymunk.batch.BodyFields.BODY_ID, self._ids)
+        native_ids = np.frombuffer(self._ids.int_buf(), dtype=np.int64)
         index_of = {body.id: index for index, body in enumerate(self.bodies)}
         self._native_order = np.array([index_of[int(i)] for i in native_ids], dtype=np.int64)
-        self._io = np.zeros((len(native_ids), 4))  # x, y, vx, vy per pymunk body (velocities stay 0)
-        self._io_batch = pymunk.batch.Buffer()
-        self._io_batch.set_float_buf(self._io.ravel())
 
     def _record_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data) -> None:
         a, b = arbiter.shapes
