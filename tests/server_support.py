@@ -122,3 +122,22 @@ def query_json(session: zenoh.Session, key: str, payload: str | bytes | None = N
                 return "ok", json.loads(reply.ok.payload.to_bytes())
             return "err", json.loads(reply.err.payload.to_bytes())
     raise AssertionError(f"nobody answered a query on {key}")
+
+
+def start_router(config: Path) -> Process:
+    """A zenoh router (examples/zenoh_router.py: a Python session in router mode) on ``config``."""
+    router = Process([sys.executable, str(ROOT / "examples" / "zenoh_router.py"), "--config", str(config)])
+    router.wait_for("router ready")
+    return router
+
+
+def client_config(path: Path, endpoint: str, user: str, password: str) -> Path:
+    """A zenoh client config that connects to ``endpoint`` as ``user``."""
+    config = {
+        "mode": "client",
+        "connect": {"endpoints": [endpoint]},
+        "scouting": {"multicast": {"enabled": False}},
+        "transport": {"auth": {"usrpwd": {"user": user, "password": password}}},
+    }
+    path.write_text(json.dumps(config))
+    return path

@@ -125,7 +125,7 @@ def test_bad_arena_actions_get_error_replies_and_the_round_goes_on(tmp_path):
     session = open_session(endpoint)
     try:
         with Client([endpoint]) as client:
-            seat = client.join()
+            client.join()
             message = client.receive(timeout=30)
             assert (message.trial, message.cycle, message.status) == (0, 0, "IN_GAME")
             # the client's publisher is matched: its first observation came through the same session

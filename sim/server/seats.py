@@ -265,6 +265,9 @@ class SeatTable:
     # -- status -------------------------------------------------------------------------------------
     def rows(self) -> list[dict]:
         """The status's ``seats``."""
+        with self.lock:
+            self._expire(time.monotonic())
+            waiting = [sum(r.seat is seat for r in self.pending.values()) for seat in self.all]
         return [
             {
                 "seat": s.index,
@@ -275,6 +278,7 @@ class SeatTable:
                 "taken": s.taken,
                 "connected": s.connected,
                 "name": s.name,
+                "waiting_joins": waiting[s.index],
                 "late": s.late,
                 "errors": dict(s.errors),
             }
