@@ -1,31 +1,38 @@
 """HFO as a single-agent Gymnasium env: one offense player against policies in the other seats.
 
-Registered as ``touchline/HFO-v0`` by ``import teachers`` (which supplies the built-in goalie and
-defenders; ``sim`` itself knows no policies, so they are injected here).
+Registered by ``import teachers`` (which supplies the built-in goalie and defenders; ``sim`` itself
+knows no policies, so they are injected here) as ``touchline/HFO-v0`` (the low-level ``Tuple``
+action set) and ``touchline/HFOBox-v0`` (the same set as a normalised ``Box``, for
+Stable-Baselines3). docs/ENVS.md shows both with SB3 and PettingZoo.
 
 ## Action space
-``Tuple(Discrete(6), Box([-100, -180], [100, 180]))`` as in ``sim.hfo_v0``: type (0 DASH, 1 TURN,
-2 TACKLE, 3 KICK, 4 CATCH, 5 NOOP) and ``(power, direction)``.
+``action_set="low"``: ``Tuple(Discrete(6), Box([-100, -180], [100, 180]))`` as in ``sim.hfo_v0``:
+type (0 DASH, 1 TURN, 2 TACKLE, 3 KICK, 4 CATCH, 5 NOOP) and ``(power, direction)``.
+``action_set="low_box"``: ``Box(-1, 1, (8,), float32)``, six type scores (the highest is played),
+then power / 100 and direction / 180.
 
 ## Observation space
 The controlled player's HFO low-level vector, ``Box(-1, 1, (58 + 9T + 9O + 1,), float32)``.
 
 ## Rewards
-``reward="none"`` (default, as HFO), ``"goal"`` (+1 GOAL, -1 CAPTURED_BY_DEFENSE) or ``"shaped"``
-(Hausknecht & Stone 2016), as documented in ``sim.hfo_v0``.
+``reward="shaped"`` (default; Hausknecht & Stone 2016), ``"goal"`` (+1 GOAL, -1
+CAPTURED_BY_DEFENSE) or ``"none"`` (all zeros, as HFO), as documented in ``sim.hfo_v0``.
 
 ## Episode end
-Terminated on GOAL, CAPTURED_BY_DEFENSE, OUT_OF_BOUNDS; truncated on OUT_OF_TIME; ``info["status"]``.
+Terminated on GOAL, CAPTURED_BY_DEFENSE, OUT_OF_BOUNDS; truncated on OUT_OF_TIME.
+``info["outcome"]`` names the outcome (``IN_GAME`` until the end) and ``info["is_success"]`` is
+True on the last step of a trial that ended in a GOAL (SB3 logs it as the success rate).
 
 ## Arguments
 ``others``: one policy per other seat (other offense players first, then the defense; the first
-defender is the goalie); any ``HFOConfig`` field; ``reward``. The other seats play under the trial
-rule of ``sim.trial`` (the env's ``TrialLoop``): each is reset with the trial's seed plus its seat
-index, acts on its float64 observation, and a policy that raises plays NOOP, counted as an invalid
-action, as in ``sim.hfo.run_trials``.
+defender is the goalie); ``action_set``; any ``HFOConfig`` field; ``reward``. The other seats play
+under the trial rule of ``sim.trial`` (the env's ``TrialLoop``): each is reset with the trial's
+seed plus its seat index, acts on its float64 observation, and a policy that raises plays NOOP,
+counted as an invalid action, as in ``sim.hfo.run_trials``.
 
 ## Version history
-- v0: first release.
+- v0: first release. Since then: ``action_set="low_box"``, the shaped reward by default (it was
+  none), ``info["outcome"]`` (it was ``"status"``) and ``info["is_success"]``.
 """
 
 from __future__ import annotations
@@ -47,11 +54,14 @@ class HFOSingleAgentEnv(gym.Env):
         *,
         offense_agents: int = 1,
         defense_agents: int = 1,
-        reward: str = "none",
+        action_set: str = "low",
+        reward: str = "shaped",
         render_mode: str | None = None,
         **config,
     ):
-        self.parallel = HFOParallelEnv(offense_agents, defense_agents, reward=reward, render_mode=render_mode, **config)
+        self.parallel = HFOParallelEnv(
+            offense_agents, defense_agents, action_set=action_set, reward=reward, render_mode=render_mode, **config
+        )
         if len(others) != len(self.parallel.possible_agents) - 1:
             raise ValueError(f"need {len(self.parallel.possible_agents) - 1} other policies, got {len(others)}")
         self.me = self.parallel.possible_agents[0]

@@ -1,7 +1,9 @@
 """The one place that registers Touchline's Gymnasium ids (``import teachers`` runs it).
 
 - ``touchline/HFO-v0``: one learning offense player (``sim.hfo_gym.HFOSingleAgentEnv``) against
-  this package's goalie and defenders (``sim`` knows no policies, so they are supplied here);
+  this package's goalie and defenders (``sim`` knows no policies, so they are supplied here), with
+  HFO's low-level actions as a ``Tuple``; ``touchline/HFOBox-v0``: the same with the actions as one
+  normalised ``Box`` (``action_set="low_box"``), which Stable-Baselines3 takes (docs/ENVS.md);
 - the navigation arenas of ``sim.arenas.ENV_IDS`` (``touchline/Grid-v0``, ``touchline/RoomFlag-v0``,
   ...), whose envs need no policy.
 
@@ -17,6 +19,8 @@ from sim.hfo_gym import HFOSingleAgentEnv
 from teachers.hfo import Defender, Goalie, StrongOffense
 
 ENV_ID = "touchline/HFO-v0"
+#: every HFO id and the arguments it adds to ``make_hfo_env``'s
+HFO_IDS = {ENV_ID: {}, "touchline/HFOBox-v0": {"action_set": "low_box"}}
 
 
 def make_hfo_env(offense_agents: int = 1, defense_agents: int = 1, **kwargs) -> HFOSingleAgentEnv:
@@ -29,8 +33,9 @@ def make_hfo_env(offense_agents: int = 1, defense_agents: int = 1, **kwargs) -> 
 
 def register() -> None:
     """Register every id (once; a second call changes nothing)."""
-    if ENV_ID not in gym.registry:
-        gym.register(ENV_ID, entry_point="teachers.envs:make_hfo_env", max_episode_steps=None)
+    for env_id, kwargs in HFO_IDS.items():
+        if env_id not in gym.registry:
+            gym.register(env_id, entry_point="teachers.envs:make_hfo_env", kwargs=kwargs, max_episode_steps=None)
     for env_id, (cls, kwargs) in ENV_IDS.items():
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=f"sim.arenas.envs:{cls}", kwargs=kwargs)

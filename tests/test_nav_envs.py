@@ -76,4 +76,4 @@ def test_one_module_registers_every_id():
         "print(before, after)"
     )
     output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert output.strip() == f"[] {sorted([*ENV_IDS, 'touchline/HFO-v0'])}"
+    assert output.strip() == f"[] {sorted([*ENV_IDS, *teachers.envs.HFO_IDS])}"

@@ -46,14 +46,17 @@ def test_env_plays_the_same_trials_as_the_fast_loop():
             }
             observations, _, _, _, infos = env.step(actions)
             cycles += 1
-        assert infos["offense_1"]["status"] == record.outcome.name
+        assert infos["offense_1"]["outcome"] == record.outcome.name
+        assert infos["offense_1"]["is_success"] == (record.outcome.name == "GOAL")
+        assert infos["defense_1"]["is_success"] == (record.outcome.name != "GOAL")
         assert cycles == record.cycles
 
 
-def test_rewards_are_zero_by_default_and_goal_reward_signs():
-    env = hfo_v0.parallel_env(offense_agents=1, defense_agents=1)
-    env.reset(seed=0)
-    _, rewards, _, _, _ = env.step({})
+def test_reward_none_is_zero_and_goal_reward_signs():
+    env = hfo_v0.parallel_env(offense_agents=1, defense_agents=1, reward="none")
+    observations, _ = env.reset(seed=3)
+    ball_angle = np.degrees(np.arctan2(observations["offense_1"][51], observations["offense_1"][52]))
+    _, rewards, _, _, _ = env.step({"offense_1": (0, np.array([100.0, ball_angle]))})
     assert set(rewards.values()) == {0.0}
     env = hfo_v0.parallel_env(offense_agents=1, defense_agents=0, reward="goal", deterministic=True)
     env.reset(seed=0)
@@ -61,15 +64,16 @@ def test_rewards_are_zero_by_default_and_goal_reward_signs():
     _, rewards, terminations, _, infos = env.step({})
     while not terminations["offense_1"]:
         _, rewards, terminations, _, infos = env.step({})
-    assert infos["offense_1"]["status"] == "GOAL" and rewards["offense_1"] == 1.0
+    assert infos["offense_1"]["outcome"] == "GOAL" and rewards["offense_1"] == 1.0
+    assert infos["offense_1"]["is_success"]
 
 
-def test_shaped_reward_rewards_approaching_the_ball():
-    env = hfo_v0.parallel_env(offense_agents=1, defense_agents=0, reward="shaped", deterministic=True)
+def test_the_default_shaped_reward_rewards_approaching_the_ball():
+    env = hfo_v0.parallel_env(offense_agents=1, defense_agents=1, deterministic=True)
     observations, _ = env.reset(seed=3)
     ball_angle = np.degrees(np.arctan2(observations["offense_1"][51], observations["offense_1"][52]))
     _, rewards, _, _, _ = env.step({"offense_1": (0, np.array([100.0, ball_angle]))})
-    assert rewards["offense_1"] > 0
+    assert rewards["offense_1"] > 0 and rewards["defense_1"] == -rewards["offense_1"]
 
 
 def test_rgb_render_draws_the_pitch():
@@ -96,14 +100,23 @@ def test_rgb_render_draws_the_pitch():
     assert at(10.0, 25.0) == at(50.0, 30.0) == at(53.0, 20.0) == render.GRASS
 
 
-def test_gymnasium_env_passes_check_env():
+def test_gymnasium_env_passes_check_env_and_rewards_by_default():
     env = gym.make("touchline/HFO-v0")
     check_env(env.unwrapped)
-    observation, _ = env.reset(seed=1)
-    assert observation.shape == (68,)
-    total = 0
+    observation, info = env.reset(seed=1)
+    assert observation.shape == (68,) and info["outcome"] == "IN_GAME" and not info["is_success"]
+    rewards = []
     terminated = truncated = False
     while not (terminated or truncated):
         observation, reward, terminated, truncated, info = env.step((0, np.array([100.0, 0.0], np.float32)))
-        total += 1
-    assert info["status"] in {"GOAL", "CAPTURED_BY_DEFENSE", "OUT_OF_BOUNDS", "OUT_OF_TIME"}
+        rewards.append(reward)
+    assert info["outcome"] in {"GOAL", "CAPTURED_BY_DEFENSE", "OUT_OF_BOUNDS", "OUT_OF_TIME"}
+    assert info["is_success"] == (info["outcome"] == "GOAL")
+    assert any(rewards)  # the shaped reward: a user of the README's example does not learn from zeros
+
+
+def test_unknown_action_set_and_reward_are_refused():
+    with pytest.raises(ValueError, match="action_set must be one of"):
+        hfo_v0.parallel_env(action_set="high_box")
+    with pytest.raises(ValueError, match="reward must be one of"):
+        gym.make("touchline/HFO-v0", reward="dense")

@@ -1,0 +1,65 @@
+"""Stable-Baselines3 on touchline/HFOBox-v0: its env checker accepts the env, the Box decodes to HFO's
+low-level actions, PPO trains on it, and SB3 reads the outcome as a success."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_checker import check_env
+from stable_baselines3.common.monitor import Monitor
+
+import teachers  # noqa: F401 - registers the Gymnasium ids
+from sim import hfo_v0
+from sim.actions import ActionType
+
+
+def test_sb3_check_env_accepts_the_box_env():
+    env = gym.make("touchline/HFOBox-v0")
+    assert env.action_space == gym.spaces.Box(-1.0, 1.0, (8,), np.float32)
+    check_env(env.unwrapped)
+
+
+def _box(kind: int, power: float, direction: float) -> np.ndarray:
+    action = np.full(8, -1.0, np.float32)
+    action[kind] = 0.5
+    action[6:] = power, direction
+    return action
+
+
+@pytest.mark.parametrize("kind", list(ActionType))
+def test_the_best_scored_type_is_played_with_scaled_parameters(kind):
+    box = hfo_v0.parallel_env(offense_agents=1, defense_agents=1, action_set="low_box", deterministic=True)
+    plain = hfo_v0.parallel_env(offense_agents=1, defense_agents=1, deterministic=True)
+    box.reset(seed=4)
+    plain.reset(seed=4)
+    for _ in range(3):
+        box.step({"offense_1": _box(kind, 0.5, -0.25)})
+        plain.step({"offense_1": (int(kind), np.array([50.0, -45.0]))})
+    np.testing.assert_array_equal(box.game.last_actions, plain.game.last_actions)
+    np.testing.assert_array_equal(box.game.world.position, plain.game.world.position)
+
+
+@pytest.mark.parametrize(
+    "action, reason",
+    [(np.full(8, np.nan, np.float32), "finite numbers"), (np.zeros(3, np.float32), "shape (3,)"), ("dash", "numbers")],
+)
+def test_an_unreadable_box_action_plays_noop_and_is_reported(action, reason):
+    env = hfo_v0.parallel_env(offense_agents=1, defense_agents=0, action_set="low_box")
+    env.reset(seed=0)
+    _, _, _, _, infos = env.step({"offense_1": action})
+    assert reason in infos["offense_1"]["invalid_action"]
+    assert env.game.last_actions[0][0] == ActionType.NOOP and env.game.invalid_actions == [1]
+
+
+def test_ppo_trains_on_the_box_env_and_logs_the_success_rate():
+    torch.set_num_threads(1)
+    env = Monitor(gym.make("touchline/HFOBox-v0", frames_per_trial=200), info_keywords=("outcome", "is_success"))
+    model = PPO("MlpPolicy", env, n_steps=512, batch_size=256, n_epochs=1, seed=0, device="cpu")
+    before = [p.detach().clone() for p in model.policy.parameters()]
+    model.learn(total_timesteps=2048)
+    assert model.num_timesteps >= 2048
+    assert any(not torch.equal(a, b) for a, b in zip(before, model.policy.parameters(), strict=True))
+    episodes = env.get_episode_rewards()
+    assert episodes and any(episodes)  # the default shaped reward reached the learner
+    assert len(model.ep_success_buffer) == len(env.get_episode_lengths())  # SB3 saw is_success every episode
