@@ -1,12 +1,17 @@
 """The ``touchline`` command. Each subcommand lives in its own module under ``league.commands``
 with ``add_arguments(parser)`` and ``run(args) -> int``; modules are imported only when used, so
-``touchline --help`` stays fast and a missing optional extra breaks only its own command."""
+``touchline --help`` stays fast and a missing optional extra breaks only its own command.
+
+Errors a user can fix (``ConfigError``) print one line and exit 2; output closed early (``touchline
+hfo --json | head``) ends the command quietly with 141 (128 + SIGPIPE), as Unix filters do."""
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+from importlib import metadata
 
 from sim.params import ConfigError
 
@@ -25,9 +30,17 @@ COMMANDS = {
 }
 
 
+def version() -> str:
+    try:
+        return metadata.version("touchline")
+    except metadata.PackageNotFoundError:
+        return "unknown (not installed)"
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = argparse.ArgumentParser(prog="touchline", description="Touchline: HFO soccer for imitation learning")
+    parser.add_argument("--version", action="version", version=f"touchline {version()}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     wanted = argv[0] if argv and not argv[0].startswith("-") else None
     for name, (module_name, help_text) in COMMANDS.items():
@@ -45,7 +58,13 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0 if args.command is None else 2
     try:
-        return int(args.handler(args) or 0)
+        status = int(args.handler(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        return status
+    except BrokenPipeError:
+        # nobody reads any more: send what is left to /dev/null so that the exit's flush is quiet
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except ConfigError as error:
         print(f"touchline {args.command}: {error}", file=sys.stderr)
         return 2

@@ -2,11 +2,13 @@
 
 The schema (version ``SCHEMA_VERSION``, kept in ``meta``) is documented in docs/LEAGUE.md. Every
 batch of trials is committed in one transaction, and a trial's key is (pairing, trial), so a run
-killed at any moment and resumed neither loses nor double-counts a trial.
+killed at any moment and resumed neither loses nor double-counts a trial. A damaged file (SQLite's
+``DatabaseError``, e.g. a corrupt page) is reported as a ``ConfigError`` naming the store.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import sqlite3
@@ -84,6 +86,28 @@ CREATE TABLE IF NOT EXISTS agent_statuses (
 STATUSES = ("TIMEOUT", "ERROR", "INVALID")
 
 
+def damaged(path: Path, error: sqlite3.DatabaseError) -> ConfigError:
+    return ConfigError(
+        f"{path}: the results store is damaged ({error}); restore a copy of it, or start again with a new store"
+    )
+
+
+def _guarded(method):
+    """``method`` of a ``Store`` with SQLite's errors on a damaged file turned into a ``ConfigError``
+    (constraint violations are programming errors and stay what they are)."""
+
+    @functools.wraps(method)
+    def guarded(self, *args, **kwargs):
+        try:
+            return method(self, *args, **kwargs)
+        except sqlite3.IntegrityError:
+            raise
+        except sqlite3.DatabaseError as error:
+            raise damaged(self.path, error) from error
+
+    return guarded
+
+
 def file_hash(path: str | Path) -> str:
     digest = hashlib.sha256()
     with open(path, "rb") as handle:
@@ -128,15 +152,17 @@ class Store:
         self.close()
 
     def transaction(self):
-        return _Transaction(self.db)
+        return _Transaction(self)
 
     # -- tournaments -------------------------------------------------------------------------------
+    @_guarded
     def tournament(self, name: str | None = None) -> sqlite3.Row | None:
         if name is None:
             rows = self.db.execute("SELECT * FROM tournaments ORDER BY id").fetchall()
             return rows[-1] if rows else None
         return self.db.execute("SELECT * FROM tournaments WHERE name = ?", (name,)).fetchone()
 
+    @_guarded
     def create_tournament(self, tournament, participant_hashes: dict[str, str | None], log_dir: str) -> int:
         with self.transaction():
             cursor = self.db.execute(
@@ -174,23 +200,28 @@ class Store:
                 )
         return tournament_id
 
+    @_guarded
     def finish_tournament(self, tournament_id: int) -> None:
         with self.transaction():
             self.db.execute("UPDATE tournaments SET finished_at = ? WHERE id = ?", (time.time(), tournament_id))
 
+    @_guarded
     def participants(self, tournament_id: int) -> list[sqlite3.Row]:
         return self.db.execute(
             "SELECT * FROM participants WHERE tournament_id = ? ORDER BY id", (tournament_id,)
         ).fetchall()
 
+    @_guarded
     def pairings(self, tournament_id: int) -> list[sqlite3.Row]:
         return self.db.execute(
             "SELECT * FROM pairings WHERE tournament_id = ? ORDER BY id", (tournament_id,)
         ).fetchall()
 
+    @_guarded
     def done_trials(self, pairing_id: int) -> set[int]:
         return {row[0] for row in self.db.execute("SELECT trial FROM trials WHERE pairing_id = ?", (pairing_id,))}
 
+    @_guarded
     def trials(self, tournament_id: int) -> list[sqlite3.Row]:
         return self.db.execute(
             "SELECT t.*, p.offense, p.defense FROM trials t JOIN pairings p ON p.id = t.pairing_id "
@@ -198,6 +229,7 @@ class Store:
             (tournament_id,),
         ).fetchall()
 
+    @_guarded
     def statuses(self, tournament_id: int) -> list[sqlite3.Row]:
         return self.db.execute(
             "SELECT s.*, p.offense, p.defense FROM agent_statuses s JOIN pairings p ON p.id = s.pairing_id "
@@ -206,6 +238,7 @@ class Store:
         ).fetchall()
 
     # -- writes (call inside a transaction) ---------------------------------------------------------
+    @_guarded
     def add_trials(self, pairing_id: int, rows: list[dict]) -> int:
         """Insert trial rows; a (pairing, trial) already stored is left as it is. Returns rows added."""
         added = 0
@@ -234,6 +267,7 @@ class Store:
             added += cursor.rowcount
         return added
 
+    @_guarded
     def add_status(
         self,
         pairing_id: int,
@@ -252,21 +286,28 @@ class Store:
             (pairing_id, participant, seat, trial, status, detail, time.time()),
         )
 
+    @_guarded
     def set_pairing_status(self, pairing_id: int, status: str, detail: str | None = None) -> None:
         self.db.execute("UPDATE pairings SET status = ?, detail = ? WHERE id = ?", (status, detail, pairing_id))
 
 
 class _Transaction:
-    def __init__(self, db: sqlite3.Connection):
-        self.db = db
+    def __init__(self, store: Store):
+        self.store, self.db = store, store.db
 
+    @_guarded
     def __enter__(self):
         self.db.execute("BEGIN IMMEDIATE")
         return self.db
 
+    @_guarded
     def __exit__(self, kind, value, traceback):
         self.db.execute("COMMIT" if kind is None else "ROLLBACK")
         return False
+
+    @property
+    def path(self) -> Path:
+        return self.store.path
 
 
 __all__ = ["SCHEMA", "SCHEMA_VERSION", "STATUSES", "Store", "file_hash"]

@@ -285,6 +285,10 @@ def load_toml(path: str | Path, *, tables: Iterable[str] | None = None) -> dict:
         raise ConfigError(f"{path}: a directory, not a TOML file") from error
     except tomllib.TOMLDecodeError as error:
         raise ConfigError(f"{path}: not valid TOML: {error}") from error
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"{path}: not valid TOML: not UTF-8 text (byte {error.start}: {error.reason})") from error
+    except PermissionError as error:
+        raise ConfigError(f"{path}: cannot read it ({error.strerror})") from error
     if tables is not None:
         check_tables(document, tables, str(path))
     return document

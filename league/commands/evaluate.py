@@ -15,6 +15,7 @@ from tqdm import tqdm
 
 from agents.hfo.evaluate import compare, evaluate, format_comparisons
 from agents.policies import SPEC_HELP, resolve_policy
+from league.commands import bounded, seed_number, trial_count
 from league.stats import format_table
 from sim.config import load_toml
 from sim.hfo import HFOConfig
@@ -28,12 +29,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         required=True,
         help=f"{SPEC_HELP}; repeat to compare (the first is the reference)",
     )
-    parser.add_argument("--trials", type=int, default=1000, help="exactly this many trials per policy")
-    parser.add_argument("--seed", type=int, default=1, help="HFO seed (trial i uses trial_seed(seed, i))")
+    parser.add_argument("--trials", type=trial_count, default=1000, help="exactly this many trials per policy")
+    parser.add_argument("--seed", type=seed_number, default=1, help="HFO seed (trial i uses trial_seed(seed, i))")
     parser.add_argument(
         "--defense", default="goalie", help="the goalie's policy (the same specs; npc: HFO's own, with --engine hfo)"
     )
-    parser.add_argument("--slots", type=int, default=500, help="trials played side by side (batched)")
+    parser.add_argument("--slots", type=bounded(1), default=500, help="trials played side by side (batched)")
     parser.add_argument("--config", help="TOML file with an [hfo] table (offense/defense stay 1v1)")
     parser.add_argument("--json", action="store_true", help="print the summaries and tests as JSON")
     parser.add_argument(

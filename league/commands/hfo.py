@@ -10,6 +10,7 @@ import time
 from tqdm import tqdm
 
 from agents.policies import SPEC_HELP, resolve_policy
+from league.commands import bounded, seed_number, trial_count
 from league.stats import format_table, outcome_summary
 from sim.config import load_toml
 from sim.hfo import HFOConfig, run_trials
@@ -35,10 +36,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="offense player count (default: the number of --offense names)",
     )
     parser.add_argument("--defense-players", type=int, default=None, help="defense player count")
-    parser.add_argument("--trials", type=int, default=1000)
-    parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--frames-per-trial", type=int, default=1000)
-    parser.add_argument("--untouched-time", type=int, default=100)
+    parser.add_argument("--trials", type=trial_count, default=1000)
+    parser.add_argument("--seed", type=seed_number, default=1)
+    parser.add_argument("--frames-per-trial", type=bounded(1), default=1000)
+    parser.add_argument("--untouched-time", type=bounded(1), default=100)
     parser.add_argument("--fullstate", action="store_true", help="perfect perception")
     parser.add_argument("--deterministic", action="store_true", help="no action noise")
     parser.add_argument("--config", help="TOML file with [hfo] and [server] tables (flags override [hfo])")

@@ -9,11 +9,13 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 
 from tqdm import tqdm
 
 from agents.hfo.rollout import collect
 from agents.policies import SPEC_HELP, resolve_policy
+from league.commands import seed_number
 from sim.config import ConfigError, load_toml
 from sim.hfo import HFOConfig
 
@@ -21,8 +23,11 @@ from sim.hfo import HFOConfig
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", default="teacher", help=f"the policy to record: {SPEC_HELP}")
     parser.add_argument("--samples", type=int, default=20000, help="exactly this many (observation, action) rows")
-    parser.add_argument("--seed", type=int, help="HFO seed of the recorded trials (default: [hfo] seed, else 1)")
+    parser.add_argument(
+        "--seed", type=seed_number, help="HFO seed of the recorded trials (default: [hfo] seed, else 1)"
+    )
     parser.add_argument("--out", required=True, help="output directory (meta.json + arrays.npz)")
+    parser.add_argument("--force", action="store_true", help="replace the demonstrations already in --out")
     parser.add_argument("--defense", default="goalie", help="the goalie's policy (in-process; the same specs)")
     parser.add_argument(
         "--config", help="TOML file with an [hfo] table (1v1: the policy against --defense; other sizes are refused)"
@@ -40,6 +45,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.samples < 1:
         raise ConfigError(f"--samples must be >= 1, got {args.samples}")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out}: a file, not a directory of demonstrations")
+    if out.exists() and not args.force and not (out.is_dir() and not any(out.iterdir())):
+        raise ConfigError(f"{out} exists and is not empty: pass --force to replace what it holds")
     policy = resolve_policy(args.policy)
     started = time.perf_counter()
     if args.connect:

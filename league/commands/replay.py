@@ -7,6 +7,8 @@ import re
 import sys
 from pathlib import Path
 
+from league.commands import bounded
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
@@ -15,8 +17,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "match log: LOG.npz or LOG.npz#TRIAL",
     )
     parser.add_argument("--pairing", help="offense line-up name, 'OFFENSE v DEFENSE' or the pairing id")
-    parser.add_argument("--trial", type=int, help="trial number within the pairing")
-    parser.add_argument("--limit", type=int, default=5, help="at most this many trials (0: all; default 5)")
+    parser.add_argument("--trial", type=bounded(0), help="trial number within the pairing")
+    parser.add_argument("--limit", type=bounded(0), default=5, help="at most this many trials (0: all; default 5)")
     parser.add_argument(
         "--save", help="write .rrd instead of opening the viewer: a file for one trial, otherwise a folder"
     )

@@ -18,6 +18,8 @@ import argparse
 import dataclasses
 import sys
 
+from league.commands import seed_number, trial_count
+
 EXPERIMENTS = {
     "hfo": "the thesis's HFO imitation experiment (docs/results/hfo_imitation.md)",
     "navigation": "the thesis's navigation experiments (docs/results/navigation.md)",
@@ -66,8 +68,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
             "settings; only the output paths come from the flags), running nothing",
         )
     baselines = experiments.add_parser("baselines", help=EXPERIMENTS["baselines"], description=EXPERIMENTS["baselines"])
-    baselines.add_argument("--trials", type=int, default=1000, help="trials per policy (default: 1000)")
-    baselines.add_argument("--seed", type=int, default=1, help="HFO seed (default: 1)")
+    baselines.add_argument("--trials", type=trial_count, default=1000, help="trials per policy (default: 1000)")
+    baselines.add_argument("--seed", type=seed_number, default=1, help="HFO seed (default: 1)")
     baselines.add_argument("--out", default="docs/results/hfo_baselines.md", help="the page to write")
 
 

@@ -13,7 +13,9 @@ import sys
 from pathlib import Path
 
 from league import tournament as tournament_file
+from league.commands import bounded
 from league.runner import run_tournament
+from sim.params import ConfigError
 
 DEFAULT_FILE = Path(__file__).resolve().parents[2] / "configs" / "tournaments" / "default.toml"
 
@@ -26,7 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"run the default tournament ({os.path.relpath(DEFAULT_FILE)}), resuming a stored run",
     )
     parser.add_argument("--resume", action="store_true", help="finish a run that was interrupted (same file)")
-    parser.add_argument("--workers", type=int, default=None, help="worker processes (overrides [execution])")
+    parser.add_argument(
+        "--workers", type=bounded(0), default=None, help="worker processes, 0: one per CPU core (overrides [execution])"
+    )
     parser.add_argument("--backend", choices=("process", "ray"), default=None, help="overrides [execution] backend")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--no-report", action="store_true", help="do not print the report table at the end")
@@ -38,6 +42,8 @@ def run(args: argparse.Namespace) -> int:
         return 2
     path = DEFAULT_FILE if args.default else args.file
     tournament = tournament_file.load(path)
+    if args.resume and not args.default:
+        _check_resumable(tournament)
     summary = run_tournament(
         tournament,
         resume=args.resume or args.default,
@@ -66,3 +72,26 @@ def run(args: argparse.Namespace) -> int:
             f"{tournament.pairings()[0].offense.name} --trial 0` (add --save FILE.rrd to write a file)"
         )
     return 0
+
+
+def _check_resumable(tournament) -> None:
+    """``--resume`` needs a store holding this tournament: a missing or empty one is refused (a
+    mistyped path would otherwise start afresh), one that holds it without any trial yet is said."""
+    from league.store import Store
+
+    store_path, name = tournament.store, tournament.name
+    start = "run without --resume to start the tournament"
+    if not store_path.exists():
+        raise ConfigError(f"--resume: {store_path} does not exist, nothing to resume ({start})")
+    if store_path.stat().st_size == 0:
+        raise ConfigError(f"--resume: {store_path} is empty, nothing to resume (remove it and {start})")
+    with Store(store_path) as store:
+        row = store.tournament(name)
+        if row is None:
+            raise ConfigError(f"--resume: {store_path} holds no tournament {name!r}, nothing to resume ({start})")
+        if not store.trials(row["id"]):
+            print(
+                f"touchline tournament: {store_path} holds tournament {name!r} but no trial yet: starting from "
+                "its first trial",
+                file=sys.stderr,
+            )

@@ -12,6 +12,7 @@ from agents.hfo import dagger
 from agents.hfo.data import load
 from agents.hfo.train import load_config, train
 from agents.policies import resolve_policy
+from league.commands import seed_number
 from sim.config import ConfigError
 
 
@@ -19,8 +20,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", required=True, help="training TOML file ([train], optional [dagger], [hfo])")
     parser.add_argument("--data", help="demonstrations directory (overrides train.data)")
     parser.add_argument("--out", help="checkpoint file (overrides train.out)")
-    parser.add_argument("--seed", type=int, help="training seed (overrides train.seed)")
+    parser.add_argument("--seed", type=seed_number, help="training seed (overrides train.seed)")
     parser.add_argument("--resume", action="store_true", help="continue from the checkpoint's training state")
+    parser.add_argument("--force", action="store_true", help="replace an existing checkpoint (without --resume)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -42,6 +44,11 @@ def run(args: argparse.Namespace) -> int:
     cfg = cfg.replace(**changes)
     if not cfg.data or not cfg.out:
         raise ConfigError(f"{args.config}: train.data and train.out are needed (or --data and --out)")
+    if Path(cfg.out).exists() and not (args.resume or args.force):
+        raise ConfigError(
+            f"{cfg.out} exists: pass --resume to continue its training or --force to replace it (training writes "
+            "the checkpoint after every epoch)"
+        )
     data = load(cfg.data)
     result = train(cfg, data, resume=args.resume, progress=not args.no_progress)
     print(
