@@ -22,9 +22,11 @@ from sim.arenas.rooms import polyline_distance
 from sim.arenas.tasks import AGENT_RADIUS, RoomAction, RoomArena
 from sim.policy import Policy
 
-#: a target within this bearing counts as straight ahead (half of MASH's 3 degree turn, so that
-#: turning always brings the bearing inside it and the teacher never oscillates)
-AIM_TOLERANCE = math.radians(1.5)
+#: a target within this bearing (degrees) counts as straight ahead: one of MASH's 3 degree turns, so
+#: a turn always brings the bearing inside it (the teacher never oscillates) and a learner that errs
+#: at its edge cannot fall into a left-right two-cycle; the band is 5 columns of a 60x45 frame
+#: (docs/results/navigation.md, "Why the CNN did not fit", measures the 1.5 degrees used before)
+AIM_TOLERANCE_DEG = 3.0
 DETOUR_TRIGGER = 1.0  #: the decoy this close to the straight path is avoided
 DETOUR_OFFSET = 1.1  #: the detour passes this far from the decoy
 VERTEX_REACHED = 0.1  #: a line corner this close is done
@@ -62,12 +64,12 @@ def bearing(arena: RoomArena, point) -> float:
     return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
-def steer(arena: RoomArena, point) -> int:
-    """Turn in place towards ``point`` until it is straight ahead, then go forward."""
+def steer(arena: RoomArena, point, tolerance: float = math.radians(AIM_TOLERANCE_DEG)) -> int:
+    """Turn in place towards ``point`` until it is within ``tolerance`` (radians), then go forward."""
     angle = bearing(arena, point)
-    if angle > AIM_TOLERANCE:
+    if angle > tolerance:
         return int(RoomAction.TURN_LEFT)
-    if angle < -AIM_TOLERANCE:
+    if angle < -tolerance:
         return int(RoomAction.TURN_RIGHT)
     return int(RoomAction.FORWARD)
 
@@ -78,12 +80,19 @@ def in_view(arena: RoomArena, point) -> bool:
 
 
 class RoomTeacher(Policy):
-    """The oracle for the arena's task; ``memoryless`` restricts it to what is in view."""
+    """The oracle for the arena's task; ``memoryless`` restricts it to what is in view;
+    ``aim_tolerance_deg``: the bearing within which it walks instead of turning."""
 
-    def __init__(self, arena, *, memoryless: bool = False) -> None:
+    def __init__(self, arena, *, memoryless: bool = False, aim_tolerance_deg: float = AIM_TOLERANCE_DEG) -> None:
+        if not (isinstance(aim_tolerance_deg, int | float) and 0.0 < aim_tolerance_deg < 90.0):
+            raise ValueError(f"aim_tolerance_deg must be a number in (0, 90) degrees, got {aim_tolerance_deg!r}")
         self.arena = arena
         self.memoryless = memoryless
+        self.tolerance = math.radians(aim_tolerance_deg)
         self.name = "room-teacher-memoryless" if memoryless else "room-teacher"
+
+    def steer(self, arena: RoomArena, point) -> int:
+        return steer(arena, point, self.tolerance)
 
     def act(self, observation=None) -> int:
         arena: RoomArena = _engine(self.arena, RoomArena)
@@ -95,15 +104,15 @@ class RoomTeacher(Policy):
     def _flag(self, arena: RoomArena) -> int:
         if self.memoryless and not in_view(arena, arena.flag):
             return self._search()
-        return steer(arena, arena.flag)
+        return self.steer(arena, arena.flag)
 
     def _object(self, arena: RoomArena) -> int:
         trophy, decoy = arena.trophy, arena.decoy
         if self.memoryless and not in_view(arena, trophy):
             return self._search()
         if self.memoryless and not in_view(arena, decoy):
-            return steer(arena, trophy)
-        return steer(arena, self._detour(arena, trophy, decoy))
+            return self.steer(arena, trophy)
+        return self.steer(arena, self._detour(arena, trophy, decoy))
 
     def _detour(self, arena: RoomArena, trophy, decoy):
         """The trophy, or a point beside the decoy when the decoy is on the way."""
@@ -137,7 +146,7 @@ class RoomTeacher(Policy):
         target = line[k + 1]
         if np.linalg.norm(target - arena.position) < VERTEX_REACHED and k + 2 < len(line):
             target = line[k + 2]
-        return steer(arena, target)
+        return self.steer(arena, target)
 
     def _disks(self, arena: RoomArena) -> int:
         disks = [d for d in arena.disks if not self.memoryless or in_view(arena, d)]
@@ -148,4 +157,4 @@ class RoomTeacher(Policy):
         def cost(d):
             return abs(bearing(arena, d)) / math.radians(3.0) + np.linalg.norm(d - arena.position) / 0.1
 
-        return steer(arena, min(disks, key=cost))
+        return self.steer(arena, min(disks, key=cost))

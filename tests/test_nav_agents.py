@@ -7,7 +7,8 @@ import pytest
 import torch
 
 from agents.navigation.active import QueryLog, entropy, play_with_queries
-from agents.navigation.cnn import CNNPolicy, collect_demonstrations, downsample_frames, train_classifier
+from agents.navigation.cnn import CNNPolicy, collect_demonstrations, downsample_frames, score, train_classifier
+from agents.navigation.diagnostics import OUT_OF_VIEW, flag_column, flag_column_bound
 from agents.navigation.dqn import DQNConfig, DQNPolicy, Learner, grid_test, train_grid
 from agents.navigation.networks import ThesisCNN, frames_tensor, room_frames
 from agents.navigation.shaping import CellPotential, fit_potential, shaping_term, teacher_trajectories
@@ -15,6 +16,7 @@ from sim.arenas.grid import MOVES, REWARD_OFF_GRID, REWARD_TARGET, GridWorld
 from sim.arenas.tasks import RoomAction, RoomArena
 from sim.params import ConfigError
 from sim.policy import Policy
+from teachers.navigation import RoomTeacher
 
 torch.set_num_threads(1)
 
@@ -33,12 +35,57 @@ def test_cnn_overfits_a_tiny_set():
     frames, labels = frames[::20], labels[::20]  # 12 frames from several rounds
     torch.manual_seed(0)
     model = ThesisCNN(45, 60)
-    losses = train_classifier(model, frames, labels, epochs=150, seed=0, batch_size=12, lr=1e-3)
-    assert losses[-1] < 0.1 < losses[0]
+    epochs = []
+    curve = train_classifier(model, frames, labels, epochs=150, seed=0, batch_size=12, lr=1e-3, progress=epochs.append)
+    assert curve.loss[-1] < 0.1 < curve.loss[0]
+    assert epochs == list(range(1, 151)) and len(curve.accuracy) == 150 and curve.held_out_loss == []
     predicted = model.probabilities(frames).argmax(axis=1)
     assert np.array_equal(predicted, labels)
+    # the held-out figures of the curve are the network's after each epoch on the frames given
+    curve = train_classifier(model, frames, labels, epochs=1, seed=0, batch_size=12, lr=0.0, held_out=(frames, labels))
+    assert curve.held_out_accuracy == [1.0] == [score(model, frames, labels)[1]]
+    assert curve.held_out_loss[0] == pytest.approx(score(model, frames, labels)[0])
     policy = CNNPolicy(model, downsample=1)
     assert isinstance(policy, Policy) and policy.act(frames[0]) == labels[0]
+
+
+@pytest.mark.parametrize("task", ["flag", "line"])
+def test_demonstration_frames_are_the_frames_the_teacher_acted_on(task):
+    # no lag between frame and label: replaying the labels from the same rounds, frame i is the picture
+    # rendered just before action i, and the teacher asked about that state answers label i
+    frames, actions = collect_demonstrations(task, 60, seed=3, downsample=1, memoryless=True)
+    arena = RoomArena(task)
+    teacher = RoomTeacher(arena, memoryless=True)
+    i, round_index = 0, 0
+    while i < len(actions):
+        arena.reset(np.random.default_rng([3, round_index]))
+        round_index += 1
+        while not arena.done and i < len(actions):
+            assert np.array_equal(arena.observation(), frames[i])
+            assert teacher.act(None) == actions[i]
+            arena.step(int(actions[i]))
+            i += 1
+
+
+def test_flag_column_places_the_flag_in_the_frame():
+    arena = RoomArena("flag")
+    arena.reset(np.random.default_rng(2))
+    d = arena.flag - arena.position
+    arena.heading = math.atan2(d[1], d[0])
+    assert flag_column(arena, 60) in (29, 30)  # straight ahead: the middle columns
+    arena.heading += math.radians(20)  # the flag now to the right
+    assert 30 < flag_column(arena, 60) < 60
+    arena.heading += math.pi
+    assert flag_column(arena, 60) == OUT_OF_VIEW
+
+
+def test_the_memoryless_teacher_within_one_turn_is_a_function_of_the_flags_column():
+    kwargs = {"downsample": 2, "rounds": 6, "seed": 0}
+    old = flag_column_bound(memoryless=False, aim_tolerance_deg=1.5, **kwargs)
+    new = flag_column_bound(memoryless=True, aim_tolerance_deg=3.0, **kwargs)
+    assert new["bound"] > 0.95 > 0.9 > old["bound"]
+    assert new["mixed"] < 0.1 < 0.4 < old["mixed"]
+    assert sum(new["actions"]) == new["frames"]
 
 
 def test_downsample_averages_blocks():
@@ -238,3 +285,27 @@ def test_dqn_policy_plays_grid_and_room_frames_through_the_policy_interface():
         action = policy.act(observation)
         assert isinstance(action, int) and 0 <= action < 3
         env.step(action)
+
+
+def test_a_rerun_resumes_from_the_parts_already_done(tmp_path):
+    from agents.navigation.reproduce import Config, Parts
+
+    calls = []
+
+    def work():
+        calls.append(1)
+        (tmp_path / "net.pt").write_bytes(b"x")
+        return {"value": np.float64(0.5), "list": (1, 2)}
+
+    cfg = Config(work_dir=str(tmp_path / "work"), demo_frames=10)
+    first = Parts(cfg, total=1).run("imitation flag, old teacher", work)
+    again = Parts(cfg, total=1)
+    assert again.run("imitation flag, old teacher", work) == first == {"value": 0.5, "list": [1, 2]}
+    assert len(calls) == 1 and "imitation flag, old teacher" in again.sections
+    # other settings, or a file the part must leave missing: the part runs again
+    Parts(Config(work_dir=str(tmp_path / "work"), demo_frames=11), total=1).run("imitation flag, old teacher", work)
+    assert len(calls) == 2
+    Parts(cfg, total=1).run("imitation flag, old teacher", work, files=(".pt",))
+    assert len(calls) == 3
+    with pytest.raises(ValueError, match="demo_teacher must be one of memoryless, oracle"):
+        Config(demo_teacher="human")

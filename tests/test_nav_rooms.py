@@ -179,6 +179,18 @@ def test_disk_teacher_eats_disks():
     assert arena.disks_eaten >= 4
 
 
+def test_teacher_walks_within_its_aim_tolerance_and_refuses_a_bad_one():
+    arena = RoomArena("flag")
+    arena.reset(np.random.default_rng(11))
+    d = arena.flag - arena.position
+    arena.heading = math.atan2(d[1], d[0]) - math.radians(2.0)  # the flag 2 degrees to the left
+    assert RoomTeacher(arena).act(None) == RoomAction.FORWARD  # within the default 3 degrees (one turn)
+    assert RoomTeacher(arena, aim_tolerance_deg=1.5).act(None) == RoomAction.TURN_LEFT
+    for bad in (0, -1.0, float("nan"), 90, "3"):
+        with pytest.raises(ValueError, match="aim_tolerance_deg must be a number in"):
+            RoomTeacher(arena, aim_tolerance_deg=bad)
+
+
 def test_memoryless_teacher_searches_when_the_flag_is_behind():
     arena = RoomArena("flag")
     arena.reset(np.random.default_rng(11))

@@ -1,6 +1,8 @@
 """Direct imitation of a room teacher with the thesis's CNN (``networks.ThesisCNN``), and evaluation.
 
-The network is trained with RMSprop on cross-entropy against teacher actions.
+The network is trained with RMSprop on cross-entropy against teacher actions; ``train_classifier``
+returns its learning curve (loss and accuracy per epoch, on the training set and on held-out
+frames of other rounds).
 
 ``downsample`` averages 2x2 (or kxk) pixel blocks before the network; 1 keeps the 120x90 frame.
 """
@@ -9,6 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -18,7 +21,7 @@ from torch import nn
 from agents.navigation.networks import ThesisCNN, frames_tensor
 from sim.arenas.tasks import Outcome, RoomArena
 from sim.policy import Policy
-from teachers.navigation import RoomTeacher
+from teachers.navigation import AIM_TOLERANCE_DEG, RoomTeacher
 
 
 def downsample_frames(frames: np.ndarray, factor: int) -> np.ndarray:
@@ -32,11 +35,18 @@ def downsample_frames(frames: np.ndarray, factor: int) -> np.ndarray:
 
 
 def collect_demonstrations(
-    task: str, frames: int, *, seed: int, downsample: int = 2, memoryless: bool = False
+    task: str,
+    frames: int,
+    *,
+    seed: int,
+    downsample: int = 2,
+    memoryless: bool = False,
+    aim_tolerance_deg: float = AIM_TOLERANCE_DEG,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``frames`` (observation, teacher action) pairs from whole teacher rounds."""
+    """``frames`` (observation, teacher action) pairs from whole teacher rounds: each frame is the
+    one the teacher saw when it chose the action beside it (rendered before the step)."""
     arena = RoomArena(task)
-    teacher = RoomTeacher(arena, memoryless=memoryless)
+    teacher = RoomTeacher(arena, memoryless=memoryless, aim_tolerance_deg=aim_tolerance_deg)
     observations, actions = [], []
     round_index = 0
     while len(actions) < frames:
@@ -50,6 +60,28 @@ def collect_demonstrations(
     return downsample_frames(np.stack(observations), downsample), np.array(actions, dtype=np.int64)
 
 
+@dataclass
+class TrainingCurve:
+    """Per epoch: mean cross-entropy and accuracy over the epoch's batches (training set), and
+    cross-entropy and accuracy of the network after the epoch on held-out frames (if given)."""
+
+    loss: list[float] = field(default_factory=list)
+    accuracy: list[float] = field(default_factory=list)
+    held_out_loss: list[float] = field(default_factory=list)
+    held_out_accuracy: list[float] = field(default_factory=list)
+
+
+@torch.no_grad()
+def score(model: nn.Module, frames: np.ndarray, actions: np.ndarray, batch: int = 500) -> tuple[float, float]:
+    """Cross-entropy and accuracy of ``model`` on (frames, actions)."""
+    was_training = model.training
+    model.eval()
+    x, y = frames_tensor(frames), torch.from_numpy(actions)
+    logits = torch.cat([model(x[i : i + batch]) for i in range(0, len(y), batch)])
+    model.train(was_training)
+    return float(F.cross_entropy(logits, y)), float((logits.argmax(1) == y).float().mean())
+
+
 def train_classifier(
     model: nn.Module,
     frames: np.ndarray,
@@ -59,26 +91,37 @@ def train_classifier(
     seed: int,
     batch_size: int = 64,
     lr: float = 1e-4,
-) -> list[float]:
-    """RMSprop on cross-entropy; returns the mean loss of each epoch."""
+    held_out: tuple[np.ndarray, np.ndarray] | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> TrainingCurve:
+    """RMSprop on cross-entropy; returns the learning curve. ``progress(epoch)`` after each epoch."""
     generator = torch.Generator().manual_seed(seed)
     optimizer = torch.optim.RMSprop(model.parameters(), lr=lr)
     x_all, y_all = frames_tensor(frames), torch.from_numpy(actions)
-    losses = []
+    curve = TrainingCurve()
     model.train()
-    for _ in range(epochs):
+    for epoch in range(epochs):
         order = torch.randperm(len(y_all), generator=generator)
-        total = 0.0
+        total = correct = 0.0
         for start in range(0, len(order), batch_size):
             index = order[start : start + batch_size]
-            loss = F.cross_entropy(model(x_all[index]), y_all[index])
+            logits = model(x_all[index])
+            loss = F.cross_entropy(logits, y_all[index])
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
             total += loss.item() * len(index)
-        losses.append(total / len(order))
+            correct += float((logits.argmax(1) == y_all[index]).sum())
+        curve.loss.append(total / len(order))
+        curve.accuracy.append(correct / len(order))
+        if held_out is not None:
+            loss, accuracy = score(model, *held_out)
+            curve.held_out_loss.append(loss)
+            curve.held_out_accuracy.append(accuracy)
+        if progress is not None:
+            progress(epoch + 1)
     model.eval()
-    return losses
+    return curve
 
 
 class CNNPolicy(Policy):
@@ -154,9 +197,11 @@ def evaluate_rooms(
     }
 
 
-def evaluate_teacher(task: str, *, rounds: int, seed: int, memoryless: bool = False) -> dict:
+def evaluate_teacher(
+    task: str, *, rounds: int, seed: int, memoryless: bool = False, aim_tolerance_deg: float = AIM_TOLERANCE_DEG
+) -> dict:
     arena = RoomArena(task)
-    teacher = RoomTeacher(arena, memoryless=memoryless)
+    teacher = RoomTeacher(arena, memoryless=memoryless, aim_tolerance_deg=aim_tolerance_deg)
     outcomes: dict[str, int] = {}
     disks = 0
     for r in range(rounds):

@@ -32,8 +32,34 @@ def from_results(path, out: str | None = None) -> Path:
     page = Path(cfg.out)
     (page.parent / "navigation").mkdir(parents=True, exist_ok=True)
     plots(page.parent / "navigation", raw["imitation"], raw["active"], raw["room_dqn"], grids, cfg)
-    write_page(page, cfg, raw["imitation"], raw["active"], raw["room_dqn"], grids, raw["seconds"], raw["cpu_seconds"])
+    curve_plot(page.parent / "navigation", raw["imitation"], raw.get("old_teacher"))
+    write_page(page, cfg, raw, grids)
     return page
+
+
+def curve_plot(out_dir: Path, imit: dict, old: dict | None) -> None:
+    """Train and held-out accuracy per epoch of every CNN (and of the old flag teacher's)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs = {TASK_TITLES[t]: imit[t]["curve"] for t in ROOM_TASKS}
+    if old is not None:
+        runs["reach the flag, old teacher"] = old["curve"]
+    fig, ax = plt.subplots(figsize=(7, 3.8))
+    for i, (label, curve) in enumerate(runs.items()):
+        epochs = np.arange(1, len(curve["accuracy"]) + 1)
+        ax.plot(epochs, curve["accuracy"], "-", color=f"C{i}", label=f"{label}: train")
+        if curve["held_out_accuracy"]:
+            ax.plot(epochs, curve["held_out_accuracy"], "--", color=f"C{i}", label=f"{label}: held out")
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("accuracy against the teacher")
+    ax.set_ylim(0.3, 1.0)
+    ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(out_dir / "curves.png", dpi=110)
+    plt.close(fig)
 
 
 def plots(out_dir: Path, imit: dict, active: dict, dqn: dict, grids: dict, cfg: Config) -> None:
@@ -105,20 +131,122 @@ def percent(x: float) -> str:
     return f"{100 * x:.1f}%"
 
 
-def write_page(
-    path: Path, cfg: Config, imit: dict, active: dict, dqn: dict, grids: dict, seconds: dict, cpu_seconds: dict
-) -> None:
+def command(cfg: Config) -> str:
+    """The command line that reruns ``cfg`` (the flags that differ from the defaults)."""
+    flags = []
+    for f in dataclasses.fields(Config):
+        value = getattr(cfg, f.name)
+        if f.name in ("out", "work_dir") or value == f.default:
+            continue
+        flag = "--" + f.name.replace("_", "-")
+        if isinstance(value, bool):
+            flags.append(flag if value else "--no-" + f.name.replace("_", "-"))
+        elif isinstance(value, tuple):
+            flags.append(f"{flag} {' '.join(str(v) for v in value)}")
+        else:
+            flags.append(f"{flag} {value}")
+    return " ".join(["touchline reproduce navigation", *flags])
+
+
+def teacher_label(settings: dict) -> str:
+    kind = "memoryless (acts on what is in view)" if settings["memoryless"] else "oracle (knows where targets are)"
+    return f"{kind}, walks within {settings['aim_tolerance_deg']:g} degrees"
+
+
+def balance(counts: list[int]) -> str:
+    return " / ".join(f"{100 * c / sum(counts):.0f}%" for c in counts)
+
+
+def why_section(cfg: Config, raw: dict, rel: Path) -> list[str]:
+    """Why the CNN did not fit its teacher in the first runs, measured."""
+    imit, old = raw["imitation"], raw.get("old_teacher")
+    L = ["## Why the CNN did not fit its teacher\n"]
+    L.append(
+        "The first runs trained on the oracle teacher walking within 1.5 degrees of its aim and reached a "
+        "training cross-entropy of 0.53-0.82 (ln 3 = 1.10 is chance). The causes, measured:\n"
+    )
+    L.append(
+        "- *A lag between frame and label*: none. Each stored frame is rendered before the step whose teacher "
+        "action it is paired with (tests/test_nav_agents.py, `test_demonstration_frames_are_the_frames_the_"
+        "teacher_acted_on`, replays the actions and compares the frames).\n"
+        "- *Input scaling*: frames enter the CNN as grey levels / 255, in [0, 1]; the same scaling fits well "
+        "once the labels are a function of the frame (below), so it is not the cause.\n"
+        "- *Class balance* of the demonstrations (forward / left / right): "
+        + "; ".join(f"{TASK_TITLES[t]} {balance(imit[t]['class_balance'])}" for t in ROOM_TASKS)
+        + ": no class is rare.\n"
+    )
+    rows = raw.get("aliasing", {}).get("rows", [])
+    if rows:
+        L.append(
+            "- *Aliased frames: the teacher's action is not a function of the picture.* On reach the flag the "
+            "teacher's action depends only on the flag's bearing (and, out of view, on where the flag is). The "
+            f"table plays the flag teacher for {cfg.aliasing_rounds} rounds and groups its frames by the flag's "
+            "column in the CNN's input (or 'not in view'): the best accuracy any classifier can reach from the "
+            "column, the share of frames in columns where no action has 90% of the column, and the share with "
+            "the flag out of view.\n"
+        )
+        L.append("| teacher | input | frames | best accuracy from the column | frames in mixed columns | out of view |")
+        L.append("|---|---|---|---|---|---|")
+        for r in rows:
+            L.append(
+                f"| {teacher_label(r)} | {120 // r['downsample']}x{90 // r['downsample']} | {r['frames']} | "
+                f"{percent(r['bound'])} | {percent(r['mixed'])} | {percent(r['out_of_view'])} |"
+            )
+        L.append(
+            "\nTwo defects of the old teacher show. (1) Walking within 1.5 degrees, half a turn, it zig-zags along "
+            "the edge of its band (a few steps forward, one turn, and again), so a large share of its frames sit "
+            "in the two columns at the band's edges with forward and turn about equally often: a 60-pixel column "
+            "is 1.17 degrees, and the picture cannot tell them apart. A network that errs there falls into a "
+            "two-cycle: a left turn carries the flag from the left edge of the band past the right edge, where it "
+            "turns right. (2) With the flag out of view the oracle turns the short way, which the frame does not "
+            "show (about 60/40 left/right). The thesis's teachers of reach the flag and reach object also used "
+            "memory (active imitation did not help there, it says, because of that). The fix: the teacher walks "
+            "within one turn (3 degrees: a turn always lands inside the band, and an error at its edge cannot "
+            "cycle), and the demonstrations come from the memoryless teacher, which turns left while its aim is "
+            "out of view: its action is a function of the frame except at the band's edges.\n"
+        )
+    if old is not None:
+        L.append(
+            f"Both teachers on reach the flag, with the same frames per task ({cfg.demo_frames}), epochs, seeds and "
+            f"evaluation rounds ({cfg.eval_rounds}):\n"
+        )
+        L.append(
+            "| teacher | training cross-entropy | training accuracy | held-out cross-entropy | held-out accuracy "
+            "| CNN success |"
+        )
+        L.append("|---|---|---|---|---|---|")
+        for run in (old, imit["flag"]):
+            c = run["curve"]
+            L.append(
+                f"| {teacher_label(run['teacher_settings'])} | {c['loss'][-1]:.2f} | {percent(c['accuracy'][-1])} | "
+                f"{c['held_out_loss'][-1]:.2f} | {percent(c['held_out_accuracy'][-1])} | "
+                f"{percent(run['agent']['success'])} |"
+            )
+        L.append("")
+    L.append(
+        f"![learning curves]({rel.name}/curves.png)\n\nTraining accuracy (over each epoch's batches) and held-out "
+        f"accuracy (after each epoch, on {cfg.held_out_frames} teacher frames of other rounds) of every CNN of "
+        "this run.\n"
+    )
+    return L
+
+
+def write_page(path: Path, cfg: Config, raw: dict, grids: dict) -> None:
+    imit, active, dqn = raw["imitation"], raw["active"], raw["room_dqn"]
+    seconds, cpu_seconds = raw["seconds"], raw["cpu_seconds"]
     total = sum(seconds.values())
     rel = path.parent / "navigation"
     L = []
     L.append("# Navigation: the thesis's pixel agents on Touchline's arenas\n")
     L.append(
-        "Generated by `touchline reproduce navigation` (every number below comes from that run; "
+        f"Generated by `{command(cfg)}` (every number below comes from that run; "
         "the thesis's figures are quoted beside ours). Arenas: docs/NAVIGATION.md.\n"
     )
     L.append("## Budget\n")
     L.append("| quantity | thesis | this run |\n|---|---|---|")
     L.append(f"| teacher frames per room task | 20,000 | {cfg.demo_frames} |")
+    demo = {"memoryless": cfg.demo_teacher == "memoryless", "aim_tolerance_deg": cfg.aim_tolerance_deg}
+    L.append(f"| teacher of the demonstrations | uses memory on reach the flag and object | {teacher_label(demo)} |")
     L.append(f"| CNN epochs | not stated | {cfg.cnn_epochs} (RMSprop, lr {cfg.cnn_lr}) |")
     L.append(
         f"| CNN input | 120x90 | {120 // cfg.downsample}x{90 // cfg.downsample} "
@@ -137,6 +265,7 @@ def write_page(
         "(one torch thread, on a 2-core machine shared with other work) |\n"
     )
     L.append("CPU seconds per part: " + ", ".join(f"{k} {v:.0f}" for k, v in cpu_seconds.items()) + ".\n")
+    L.extend(why_section(cfg, raw, rel))
 
     L.append("## Direct imitation on the rooms\n")
     L.append(f"![rooms]({rel.name}/rooms.png)\n")
@@ -160,12 +289,11 @@ def write_page(
     L.append("")
     outcomes = "; ".join(f"{TASK_TITLES[t]}: {imit[t]['agent']['outcomes']}" for t in ROOM_TASKS)
     L.append(f"Outcomes of the CNN's rounds: {outcomes}.\n")
-    final_losses = ", ".join(f"{TASK_TITLES[t]} {imit[t]['losses'][-1]:.2f}" for t in ROOM_TASKS)
-    L.append(
-        f"Training cross-entropy after the last epoch: {final_losses} (ln 3 = 1.10 is chance): the networks are "
-        "far from fitting the teacher's actions at this budget; whether the thesis's 20,000 frames and more epochs "
-        "close the gap is not tested here.\n"
+    final = ", ".join(
+        f"{TASK_TITLES[t]} {imit[t]['curve']['loss'][-1]:.2f} / {imit[t]['curve']['held_out_loss'][-1]:.2f}"
+        for t in ROOM_TASKS
     )
+    L.append(f"Cross-entropy after the last epoch, training / held out: {final} (ln 3 = 1.10 is chance).\n")
 
     L.append("## Active imitation on follow the line\n")
     L.append(f"![active]({rel.name}/active.png)\n")
