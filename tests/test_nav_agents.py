@@ -309,3 +309,14 @@ def test_a_rerun_resumes_from_the_parts_already_done(tmp_path):
     assert len(calls) == 3
     with pytest.raises(ValueError, match="demo_teacher must be one of memoryless, oracle"):
         Config(demo_teacher="human")
+
+
+def test_line_in_picture_sees_the_floor_from_the_renderers_nearest_row():
+    from agents.navigation.diagnostics import line_in_picture, nearest_visible_floor
+
+    arena = RoomArena("line")
+    arena.reset(np.random.default_rng(0))
+    assert nearest_visible_floor(arena) == pytest.approx(float(arena.renderer.floor_depths[-1, 0]))
+    assert line_in_picture(arena)  # at the start, looking along the first segment
+    arena.heading += math.pi
+    assert not line_in_picture(arena)  # facing away from it, standing on it

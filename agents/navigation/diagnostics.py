@@ -59,3 +59,45 @@ def flag_column_bound(*, memoryless: bool, aim_tolerance_deg: float, downsample:
         "mixed": mixed / len(actions),
         "actions": np.bincount(actions, minlength=3).tolist(),
     }
+
+
+def nearest_visible_floor(arena: RoomArena) -> float:
+    """Forward distance (m) of the nearest floor the camera sees: the centre of its lowest row."""
+    cam = arena.camera
+    focal_y = (cam.height / 2) / math.tan(math.radians(cam.vertical_fov_deg) / 2)
+    return cam.eye_height * focal_y / (cam.height / 2 - 0.5)
+
+
+def line_in_picture(arena: RoomArena, spacing: float = 0.02) -> bool:
+    """Whether any point of the line lies on the floor the camera sees (a convex room hides no floor)."""
+    points = []
+    for a, b in zip(arena.line[:-1], arena.line[1:], strict=True):
+        n = max(2, int(np.linalg.norm(b - a) / spacing))
+        points.append(a + np.linspace(0.0, 1.0, n)[:, None] * (b - a))
+    rel = np.concatenate(points) - arena.position
+    c, s = math.cos(arena.heading), math.sin(arena.heading)
+    forward, lateral = rel[:, 0] * c + rel[:, 1] * s, -rel[:, 0] * s + rel[:, 1] * c
+    half = math.tan(math.radians(arena.camera.horizontal_fov_deg) / 2)
+    return bool(((forward >= nearest_visible_floor(arena)) & (np.abs(lateral) <= forward * half)).any())
+
+
+def line_blind_frames(*, rounds: int, seed: int, aim_tolerance_deg: float) -> dict:
+    """The line teacher's frames that show no line at all, and its actions in them: the picture cannot
+    say whether, or which way, it turns there."""
+    arena = RoomArena("line")
+    teacher = RoomTeacher(arena, aim_tolerance_deg=aim_tolerance_deg)
+    blind, actions = [], []
+    for r in range(rounds):
+        arena.reset(np.random.default_rng([seed, r]))
+        while not arena.done:
+            action = teacher.act(None)
+            blind.append(not line_in_picture(arena))
+            actions.append(action)
+            arena.step(action)
+    blind, actions = np.array(blind), np.array(actions)
+    return {
+        "frames": len(actions),
+        "blind": float(blind.mean()),
+        "blind_actions": np.bincount(actions[blind], minlength=3).tolist(),
+        "nearest_floor": nearest_visible_floor(arena),
+    }

@@ -205,6 +205,19 @@ def why_section(cfg: Config, raw: dict, rel: Path) -> list[str]:
             "cycle), and the demonstrations come from the memoryless teacher, which turns left while its aim is "
             "out of view: its action is a function of the frame except at the band's edges.\n"
         )
+    blind = raw.get("line_blind")
+    if blind is not None:
+        L.append(
+            "- *Follow the line: frames that show no line.* The camera looks level from 0.5 m, so the nearest "
+            f"floor it sees is {blind['nearest_floor']:.2f} m ahead; the agent stands on a line 0.3 m wide and "
+            "fails 0.3 m from it. Of the line teacher's "
+            f"{blind['frames']} frames ({max(1, cfg.aliasing_rounds // 10)} rounds), {percent(blind['blind'])} show "
+            f"no line at all (the last metres before a corner, and turning at a corner towards a segment out of "
+            f"view), and there the teacher goes forward / left / right {balance(blind['blind_actions'])}: whether "
+            "and which way to turn is not in the picture. No network deciding from the current frame can learn "
+            "those frames; memory of the last frames (a frame stack reaching back past the 0.9 m of blind walk) "
+            "would be needed, and is not tried here. This is the remaining gap on follow the line.\n"
+        )
     if old is not None:
         L.append(
             f"Both teachers on reach the flag, with the same frames per task ({cfg.demo_frames}), epochs, seeds and "

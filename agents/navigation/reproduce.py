@@ -1,6 +1,6 @@
 """The thesis's navigation experiments on Touchline's arenas: the pipeline.
 
-Runs, in order: the aliasing measurement of the flag teacher (``diagnostics``), direct imitation
+Runs, in order: the aliasing measurements of the flag and line teachers (``diagnostics``), direct imitation
 with the thesis CNN on the four room tasks (and the teachers on the same rounds), the same on reach
 the flag with the teacher used before (oracle, 1.5 degrees) for comparison, active imitation on
 follow the line, DQN on the rooms, and DQN on the 5/15/30 grids with fixed and adaptive target
@@ -37,7 +37,7 @@ from agents.navigation.cnn import (
     evaluate_teacher,
     train_classifier,
 )
-from agents.navigation.diagnostics import flag_column_bound
+from agents.navigation.diagnostics import flag_column_bound, line_blind_frames
 from agents.navigation.dqn import DQNConfig, room_decider, train_grid, train_room
 from agents.navigation.networks import ThesisCNN
 from agents.navigation.shaping import CellPotential, fit_potential, teacher_trajectories
@@ -342,8 +342,14 @@ def run(cfg: Config) -> dict:
     """Every experiment (resuming from ``work_dir``); returns the results (JSON types only) and
     writes them to ``results_path(cfg)``."""
     torch.set_num_threads(1)
-    parts = Parts(cfg, total=3 + len(ROOM_TASKS) + cfg.compare_old_teacher + len(cfg.grid_sizes))
+    parts = Parts(cfg, total=4 + len(ROOM_TASKS) + cfg.compare_old_teacher + len(cfg.grid_sizes))
     alias = parts.run("aliasing", lambda: aliasing(cfg))
+    line_blind = parts.run(
+        "aliasing line",
+        lambda: line_blind_frames(
+            rounds=max(1, cfg.aliasing_rounds // 10), seed=cfg.seed + 501, aim_tolerance_deg=cfg.aim_tolerance_deg
+        ),
+    )
     imit = imitation(cfg, parts)
     old = old_teacher(cfg, parts) if cfg.compare_old_teacher else None
     active = parts.run("active imitation", lambda: active_imitation(cfg, parts, imit["line"]))
@@ -356,6 +362,7 @@ def run(cfg: Config) -> dict:
     raw = {
         "config": dataclasses.asdict(cfg),
         "aliasing": alias,
+        "line_blind": line_blind,
         "imitation": imit,
         "old_teacher": old,
         "active": active,
