@@ -1,5 +1,6 @@
 """Navigation agents: the thesis CNN, active imitation's query rule, DQN target updates, shaping."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -298,14 +299,15 @@ def test_a_rerun_resumes_from_the_parts_already_done(tmp_path):
         return {"value": np.float64(0.5), "list": (1, 2)}
 
     cfg = Config(work_dir=str(tmp_path / "work"), demo_frames=10)
-    first = Parts(cfg, total=1).run("imitation flag, old teacher", work)
-    again = Parts(cfg, total=1)
-    assert again.run("imitation flag, old teacher", work) == first == {"value": 0.5, "list": [1, 2]}
-    assert len(calls) == 1 and "imitation flag, old teacher" in again.sections
-    # other settings, or a file the part must leave missing: the part runs again
-    Parts(Config(work_dir=str(tmp_path / "work"), demo_frames=11), total=1).run("imitation flag, old teacher", work)
+    name, fields = "imitation flag, old teacher", ("demo_frames", "grid_sizes")
+    first = Parts(cfg, total=1).run(name, work, fields=fields)
+    again = Parts(dataclasses.replace(cfg, eval_rounds=7), total=1)  # a setting the part does not depend on
+    assert again.run(name, work, fields=fields) == first == {"value": 0.5, "list": [1, 2]}
+    assert len(calls) == 1 and name in again.sections
+    # a setting it depends on changed, or a file the part must leave missing: the part runs again
+    Parts(dataclasses.replace(cfg, demo_frames=11), total=1).run(name, work, fields=fields)
     assert len(calls) == 2
-    Parts(cfg, total=1).run("imitation flag, old teacher", work, files=(".pt",))
+    Parts(cfg, total=1).run(name, work, fields=fields, files=(".pt",))
     assert len(calls) == 3
     with pytest.raises(ValueError, match="demo_teacher must be one of memoryless, oracle"):
         Config(demo_teacher="human")

@@ -7,8 +7,8 @@ follow the line, DQN on the rooms, and DQN on the 5/15/30 grids with fixed and a
 updates and with and without reward shaping.
 
 Each part is kept under ``work_dir`` when it ends (its results, and the networks later parts
-start from), with the settings it ran with: an interrupted run started again with the same
-settings skips the parts already done. A progress bar on stderr counts the parts and the epochs.
+start from), with the settings it depends on: an interrupted run started again skips the parts
+already done with the same values of those settings. A progress bar on stderr counts the parts and the epochs.
 ``run`` keeps every number in ``docs/results/navigation/results.json``, from which
 ``agents.navigation.page`` writes docs/results/navigation.md and its plots;
 ``touchline reproduce navigation`` does both.
@@ -48,6 +48,14 @@ from teachers.navigation import AIM_TOLERANCE_DEG, RoomTeacher
 ROOM_TASKS = ("flag", "object", "line", "disks")
 DEMO_TEACHERS = ("memoryless", "oracle")
 OLD_TEACHER = {"memoryless": False, "aim_tolerance_deg": 1.5}  #: the flag teacher of the first runs
+#: the settings each part depends on (a part is rerun only when one of them changes)
+CNN_FIELDS = ("seed", "demo_frames", "held_out_frames", "downsample", "cnn_epochs", "cnn_lr", "eval_rounds")
+IMITATION_FIELDS = (*CNN_FIELDS, "demo_teacher", "aim_tolerance_deg")
+ACTIVE_FIELDS = (*IMITATION_FIELDS, "active_iterations", "active_rounds", "active_threshold", "active_epochs")
+ALIASING_FIELDS = ("seed", "aliasing_rounds", "aim_tolerance_deg", "downsample")
+ROOM_DQN_FIELDS = ("seed", "room_dqn_steps", "room_dqn_eval_rounds")
+GRID_FIELDS = ("seed", "grid_sizes", "grid_steps", "grid_epoch_steps", "grid_periods", "shaping_trajectories")
+GRID_FIELDS = (*GRID_FIELDS, "shaping_updates")
 
 
 @dataclass(frozen=True)
@@ -113,21 +121,22 @@ class Parts:
     def path(self, name: str, suffix: str = ".json") -> Path:
         return self.directory / (name.replace(" ", "_").replace(",", "").replace(".", "_") + suffix)
 
-    def run(self, name: str, work: Callable[[], dict], *, files: tuple[str, ...] = ()) -> dict:
-        """``work()``'s results (JSON types), from the cache when the part ran with these settings and
-        left its ``files`` (suffixes of ``path(name)``, written by ``work``)."""
+    def run(self, name: str, work: Callable[[], dict], *, fields: tuple[str, ...], files: tuple[str, ...] = ()) -> dict:
+        """``work()``'s results (JSON types), from the cache when the part ran with the same values of
+        the settings ``fields`` and left its ``files`` (suffixes of ``path(name)``, written by ``work``)."""
         path = self.path(name)
         self.bar.set_description(name)
+        settings = json.loads(json.dumps({f: self.settings[f] for f in fields}))
         if path.exists() and all(self.path(name, f).exists() for f in files):
             stored = json.loads(path.read_text())
-            if stored["settings"] == json.loads(json.dumps(self.settings)):
+            if all(f in stored["settings"] and stored["settings"][f] == v for f, v in settings.items()):
                 self._done(name, stored["seconds"], stored["cpu_seconds"], cached=True)
                 return stored["results"]
         start, cpu = time.perf_counter(), time.process_time()
         results = json.loads(json.dumps(work(), default=float))
         seconds, cpu_seconds = time.perf_counter() - start, time.process_time() - cpu
         self.directory.mkdir(parents=True, exist_ok=True)
-        stored = {"settings": self.settings, "seconds": seconds, "cpu_seconds": cpu_seconds, "results": results}
+        stored = {"settings": settings, "seconds": seconds, "cpu_seconds": cpu_seconds, "results": results}
         path.write_text(json.dumps(stored))
         self._done(name, seconds, cpu_seconds, cached=False)
         return results
@@ -162,7 +171,17 @@ def aliasing(cfg: Config) -> dict:
     return {"rows": rows}
 
 
-def imitate(cfg: Config, parts: Parts, task: str, index: int, *, memoryless: bool, tolerance: float, name: str):
+def imitate(
+    cfg: Config,
+    parts: Parts,
+    task: str,
+    index: int,
+    *,
+    memoryless: bool,
+    tolerance: float,
+    name: str,
+    fields: tuple[str, ...] = IMITATION_FIELDS,
+):
     """Direct imitation of one task: teacher frames, the CNN and its curve, CNN and teacher rounds."""
     teacher = {"memoryless": memoryless, "aim_tolerance_deg": tolerance}
 
@@ -201,7 +220,7 @@ def imitate(cfg: Config, parts: Parts, task: str, index: int, *, memoryless: boo
             "class_balance": np.bincount(actions, minlength=3).tolist(),
         }
 
-    return parts.run(name, work, files=(".pt",))
+    return parts.run(name, work, fields=fields, files=(".pt",))
 
 
 def imitation(cfg: Config, parts: Parts) -> dict:
@@ -224,6 +243,7 @@ def old_teacher(cfg: Config, parts: Parts) -> dict:
         memoryless=OLD_TEACHER["memoryless"],
         tolerance=OLD_TEACHER["aim_tolerance_deg"],
         name="imitation flag, old teacher",
+        fields=CNN_FIELDS,
     )
 
 
@@ -343,19 +363,22 @@ def run(cfg: Config) -> dict:
     writes them to ``results_path(cfg)``."""
     torch.set_num_threads(1)
     parts = Parts(cfg, total=4 + len(ROOM_TASKS) + cfg.compare_old_teacher + len(cfg.grid_sizes))
-    alias = parts.run("aliasing", lambda: aliasing(cfg))
+    alias = parts.run("aliasing", lambda: aliasing(cfg), fields=ALIASING_FIELDS)
     line_blind = parts.run(
         "aliasing line",
         lambda: line_blind_frames(
             rounds=max(1, cfg.aliasing_rounds // 10), seed=cfg.seed + 501, aim_tolerance_deg=cfg.aim_tolerance_deg
         ),
+        fields=ALIASING_FIELDS,
     )
     imit = imitation(cfg, parts)
     old = old_teacher(cfg, parts) if cfg.compare_old_teacher else None
-    active = parts.run("active imitation", lambda: active_imitation(cfg, parts, imit["line"]))
-    dqn = parts.run("room dqn", lambda: room_dqn(cfg))
+    active = parts.run("active imitation", lambda: active_imitation(cfg, parts, imit["line"]), fields=ACTIVE_FIELDS)
+    dqn = parts.run("room dqn", lambda: room_dqn(cfg), fields=ROOM_DQN_FIELDS)
     grids = {
-        str(size): parts.run(f"grid {size}", lambda size=size, steps=steps: grid_experiment(cfg, size, steps))
+        str(size): parts.run(
+            f"grid {size}", lambda size=size, steps=steps: grid_experiment(cfg, size, steps), fields=GRID_FIELDS
+        )
         for size, steps in zip(cfg.grid_sizes, cfg.grid_steps, strict=True)
     }
     parts.bar.close()
