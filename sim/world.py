@@ -138,6 +138,8 @@ class World:
         the end of a cycle (its contacts are recorded, never solved: the rule is rcssserver's).
         Nothing survives from one trial into the next, so a trial depends on its seed alone."""
         params, num_players = self.params, self.num_players
+        if "space" in self.__dict__:
+            self._release_space()
         self.space = pymunk.Space()
         self.bodies: list[pymunk.Body] = []
         self._index_of_shape: dict[pymunk.Shape, int] = {}
@@ -160,6 +162,15 @@ class World:
         native_ids = np.frombuffer(self._ids.int_buf(), dtype=np.int64)
         index_of = {body.id: index for index, body in enumerate(self.bodies)}
         self._native_order = np.array([index_of[int(i)] for i in native_ids], dtype=np.int64)
+
+    def _release_space(self) -> None:
+        """Unlink the space from its collision handler, which refer to each other (pymunk's
+        ``Space._handlers`` and ``CollisionHandler._space``): a replaced space is then freed at once,
+        with its C memory, instead of waiting for a full garbage collection, which a process with
+        many long-lived objects runs seldom (its RSS climbed by about 0.6 KB a trial until then)."""
+        for handler in self.space._handlers.values():
+            handler._space = None
+        self.space._handlers.clear()
 
     def _record_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data) -> None:
         a, b = arbiter.shapes
