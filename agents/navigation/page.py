@@ -131,6 +131,18 @@ def percent(x: float) -> str:
     return f"{100 * x:.1f}%"
 
 
+def wilson(rate: float, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The 95% Wilson score interval of a success rate over ``n`` rounds."""
+    centre = (rate + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * ((rate * (1 - rate) / n + z * z / (4 * n * n)) ** 0.5) / (1 + z * z / n)
+    return centre - half, centre + half
+
+
+def with_interval(rate: float, n: int) -> str:
+    low, high = wilson(rate, n)
+    return f"{percent(rate)} ({100 * low:.0f}-{100 * high:.0f})"
+
+
 def command(cfg: Config) -> str:
     """The command line that reruns ``cfg`` (the flags that differ from the defaults)."""
     flags = []
@@ -274,8 +286,8 @@ def write_page(path: Path, cfg: Config, raw: dict, grids: dict) -> None:
     )
     cpu = sum(cpu_seconds.values())
     L.append(
-        f"| time of this run | | {cpu / 60:.1f} min CPU, {total / 60:.1f} min wall "
-        "(one torch thread, on a 2-core machine shared with other work) |\n"
+        f"| time of this run | | {cpu / 60:.1f} min CPU, {total / 60:.1f} min wall summed over the parts "
+        "(one torch thread each, on a 2-core machine shared with other work) |\n"
     )
     L.append("CPU seconds per part: " + ", ".join(f"{k} {v:.0f}" for k, v in cpu_seconds.items()) + ".\n")
     L.extend(why_section(cfg, raw, rel))
@@ -296,12 +308,15 @@ def write_page(path: Path, cfg: Config, raw: dict, grids: dict) -> None:
         else:
             L.append(
                 f"| {TASK_TITLES[t]} | {percent(imit[t]['teacher']['success'])} | "
-                f"{percent(imit[t]['agent']['success'])} | "
+                f"{with_interval(imit[t]['agent']['success'], cfg.eval_rounds)} | "
                 f"{percent(THESIS_IMITATION[t])} | {percent(dqn[t]['success'])} | {percent(THESIS_DQN[t])} |"
             )
     L.append("")
     outcomes = "; ".join(f"{TASK_TITLES[t]}: {imit[t]['agent']['outcomes']}" for t in ROOM_TASKS)
-    L.append(f"Outcomes of the CNN's rounds: {outcomes}.\n")
+    L.append(
+        f"In brackets: 95% Wilson intervals over the {cfg.eval_rounds} rounds. "
+        f"Outcomes of the CNN's rounds: {outcomes}.\n"
+    )
     final = ", ".join(
         f"{TASK_TITLES[t]} {imit[t]['curve']['loss'][-1]:.2f} / {imit[t]['curve']['held_out_loss'][-1]:.2f}"
         for t in ROOM_TASKS
