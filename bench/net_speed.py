@@ -4,7 +4,9 @@ its own process (``touchline play``), against the same trials played in-process 
     python bench/net_speed.py [--trials 30] [--repeats 3] [--rounds 5000]
 
 Prints ``name value`` lines: net_1v1_cycles_per_s, inprocess_1v1_cycles_per_s (same run, same
-trials and seed, so both play exactly the same cycles), their ratio, action_rtt_p50_us and
+trials and seed, so both play exactly the same cycles), their ratio, net_1v1_inline_cycles_per_s
+(the agents run with ``--inline``: they decide in zenoh's receiving thread) and its ratio to the
+default, action_rtt_p50_us and
 action_rtt_p99_us (from the server publishing an observation to the agent's action arriving; it
 includes the agent's decision time), and the server's own per-cycle overhead (everything in the
 main loop but waiting for agents and stepping the game). Figures are medians over the repeats.
@@ -17,12 +19,32 @@ message the size of an action from inside its subscriber callback):
 zenoh_pingpong_rtt_p50_us / _p99_us with one ponging process, and zenoh_pingpong_2peers_rounds_per_s
 with two (every round waits for both, as a 1v1 cycle waits for both agents). The networked match
 cannot beat that round rate: what it adds per cycle is the game step and the Python on both ends.
+
+    python bench/net_speed.py --attacks [--repeats 3]
+
+measures the victim's side of docs/PROTOCOL.md's safety: the same 1v1 match (both agents remote,
+each a ``touchline play`` process) while an attacker process, a stranger on the same zenoh network,
+runs one attack; the figure is the match's cycles/s during the attack over its cycles/s in the
+quiet second before it, in the same run (so a busy spell of the machine hits both), median over
+the repeats, the attacks interleaved: ``attack_<name>_rate_ratio`` for
+
+- ``flood_victim``: 20,000 unsigned or wrongly signed actions on seat 0's action key, as fast as
+  the attacker can send them; ``flood_unused``: the same on a key nobody subscribes to (what the
+  attacker's own traffic costs the machine);
+- ``huge_joins``: five 10 MB join requests;
+- ``forged_per_cycle``: for every observation of seat 0, a forged action and a fake observation;
+- ``replay``: every action of seat 0 sent again, signature and all;
+- ``squat``: a join every 10 ms, never followed by a liveliness token.
+
+The goal is 0.9 for each; on a 2-core machine the attacker's own process takes CPU from the match,
+which ``flood_unused`` shows.
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
+import json
 import os
 import socket
 import statistics
@@ -37,7 +59,7 @@ import zenoh
 
 import teachers
 from sim.hfo import HFOConfig, run_trials
-from sim.server import MatchServer, ServeOptions, zenoh_config
+from sim.server import PROTOCOL_VERSION, Keys, MatchServer, ServeOptions, zenoh_config
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -54,7 +76,7 @@ def in_process(config: HFOConfig) -> tuple[float, int]:
     return sum(r.cycles for r in records) / (time.perf_counter() - started), sum(r.cycles for r in records)
 
 
-def networked(config: HFOConfig) -> dict:
+def networked(config: HFOConfig, agent_args: tuple[str, ...] = ()) -> dict:
     endpoint = free_endpoint()
     options = ServeOptions(listen=(endpoint,), deadline_ms=10_000)
     agents = []
@@ -73,6 +95,7 @@ def networked(config: HFOConfig) -> dict:
                         team,
                         "--connect",
                         endpoint,
+                        *agent_args,
                     ],
                     cwd=ROOT,
                     stdout=subprocess.DEVNULL,
@@ -189,6 +212,124 @@ def pingpong(peers: int, rounds: int) -> dict:
     }
 
 
+# -- attacks ---------------------------------------------------------------------------------------
+ATTACKS = ("flood_victim", "flood_unused", "huge_joins", "forged_per_cycle", "replay", "squat")
+ATTACK_S = 2.0  # how long the sustained attacks last
+
+
+def attack(kind: str, endpoint: str) -> None:
+    """An attacker process: prints ``start T`` and ``end T`` (``time.monotonic``, one clock for the
+    whole machine) around one attack on seat 0 of the default match."""
+    keys = Keys("touchline", "match")
+    with zenoh.open(zenoh_config(connect=[endpoint])) as session:
+        block = {"congestion_control": zenoh.CongestionControl.BLOCK}
+        victim = session.declare_publisher(keys.action(0), **block)
+        unused = session.declare_publisher(f"{keys.base}/seat/99/act", **block)
+        fake_obs = session.declare_publisher(keys.observation(0))
+        junk = json.dumps({"trial": 0, "cycle": 0, "action": [3, 100.0, 0.0]}).encode()
+        time.sleep(0.5)  # declarations known to the server
+        print(f"start {time.monotonic()}", flush=True)
+        if kind in ("flood_victim", "flood_unused"):
+            publisher = victim if kind == "flood_victim" else unused
+            for count in range(20_000):
+                publisher.put(junk, attachment=b"x" * 32 if count % 2 else None)
+        elif kind == "huge_joins":
+            huge = json.dumps({"protocol": PROTOCOL_VERSION, "join_id": "huge-join-1", "name": "x" * 10_000_000})
+            for _ in range(5):
+                list(session.get(keys.join, payload=huge, timeout=10.0))
+        elif kind in ("forged_per_cycle", "replay"):
+            key = keys.observation(0) if kind == "forged_per_cycle" else keys.action(0)
+
+            replayed: set[bytes] = set()
+
+            def on_sample(sample: zenoh.Sample) -> None:
+                # the session's own puts come back to its subscriber: answer the server's and the agent's only
+                mac = sample.attachment.to_bytes() if sample.attachment is not None else b"x" * 32
+                if mac == b"x" * 32 or mac in replayed:
+                    return
+                try:
+                    if kind == "replay":
+                        replayed.add(mac)
+                        victim.put(sample.payload.to_bytes(), attachment=mac)
+                    else:
+                        victim.put(junk, attachment=b"x" * 32)
+                        fake_obs.put(b'{"type":"obs","seq":999999999,"trial":0,"cycle":0,"status":"IN_GAME"}')
+                except zenoh.ZError:  # the session closing under a late sample
+                    pass
+
+            subscriber = session.declare_subscriber(key, on_sample)
+            time.sleep(ATTACK_S)
+            subscriber.undeclare()
+        elif kind == "squat":
+            end = time.monotonic() + ATTACK_S
+            count = 0
+            while time.monotonic() < end:
+                request = {"protocol": PROTOCOL_VERSION, "join_id": f"squat-{count:08d}"}
+                list(session.get(keys.join, payload=json.dumps(request), timeout=2.0))
+                count += 1
+                time.sleep(0.01)
+        print(f"end {time.monotonic()}", flush=True)
+
+
+def _play(endpoint: str, policy: str, team: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "league.cli", "play", "--policy", policy, "--team", team, "--connect", endpoint],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        env=dict(os.environ, PYTHONUNBUFFERED="1"),
+    )
+
+
+def attacked(kind: str) -> float:
+    """One run: the victim's cycles/s during ``kind`` over its cycles/s in the quiet second before."""
+    endpoint = free_endpoint()
+    config = HFOConfig(trials=1_000_000, seed=3, frames_per_trial=500)
+    times: list[float] = []
+    options = ServeOptions(listen=(endpoint,), deadline_ms=10_000)
+    with MatchServer(
+        config, [None, None], options=options, sink=lambda record: times.append(time.monotonic())
+    ) as server:
+        agents = [_play(endpoint, "teacher", "offense"), _play(endpoint, "goalie", "defense")]
+        runner = threading.Thread(target=server.run, daemon=True)
+        try:
+            if not server.wait_for_seats(timeout=60):
+                raise RuntimeError("the agents did not join")
+            runner.start()
+            while len(times) < 500:  # warm: the agents' first decisions are behind them
+                time.sleep(0.05)
+            attacker = subprocess.Popen(
+                [sys.executable, __file__, "--attack", kind, endpoint], cwd=ROOT, stdout=subprocess.PIPE, text=True
+            )
+            started = float(attacker.stdout.readline().split()[1])
+            ended = float(attacker.stdout.readline().split()[1])
+            attacker.wait(30)
+            ended = max(ended, started + 0.25)  # a burst sent faster than that: the quarter second it lands in
+            time.sleep(max(0.0, ended - time.monotonic()) + 0.05)
+        finally:
+            server.stop("benchmark over")
+            runner.join(30)
+            for agent in agents:
+                agent.wait(30)
+
+    def rate(low: float, high: float) -> float:
+        return sum(low <= t < high for t in times) / (high - low)
+
+    return rate(started, ended) / rate(started - 1.0, started)
+
+
+def attacks(repeats: int) -> None:
+    ratios: dict[str, list[float]] = {kind: [] for kind in ATTACKS}
+    for _ in range(repeats):
+        for kind in ATTACKS:  # interleaved: a busy spell of the machine hits every attack
+            ratios[kind].append(attacked(kind))
+    print(f"# HFO 1v1 teacher v goalie, both remote; {repeats} repeats, {os.cpu_count()} CPUs")
+    for kind, values in ratios.items():
+        print(f"attack_{kind}_rate_ratio {statistics.median(values):.2f}")
+    for kind, values in ratios.items():
+        print(f"# {kind} per repeat: {' '.join(f'{v:.2f}' for v in values)}")
+    print(f"# load average during the run: {os.getloadavg()[0]:.1f} (other work on the machine skews all figures)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=30)
@@ -196,19 +337,28 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--rounds", type=int, default=5000, help="ping-pong rounds per repeat")
     parser.add_argument("--pong", nargs=2, metavar=("ENDPOINT", "INDEX"), help=argparse.SUPPRESS)
+    parser.add_argument("--attacks", action="store_true", help="the victim's cycles/s under each attack")
+    parser.add_argument("--attack", nargs=2, metavar=("KIND", "ENDPOINT"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.pong:
         pong(args.pong[0], int(args.pong[1]))
+        return
+    if args.attack:
+        attack(*args.attack)
+        return
+    if args.attacks:
+        attacks(args.repeats)
         return
     config = HFOConfig(trials=args.trials, seed=args.seed)
     run_trials(config.replace(trials=2), [teachers.make("teacher"), teachers.make("goalie")])  # compile, warm caches
     gc.collect()
     gc.freeze()  # as `touchline serve` and `touchline play` do; the in-process runs get it too
-    net, local, bare, bare2 = [], [], [], []
+    net, inline, local, bare, bare2 = [], [], [], [], []
     for _ in range(args.repeats):  # interleaved, so that a busy spell of the machine hits all of them
         local.append(in_process(config))
         net.append(networked(config))
-        assert net[-1]["cycles"] == local[-1][1], "the network run played different cycles"
+        inline.append(networked(config, ("--inline",)))
+        assert net[-1]["cycles"] == local[-1][1] == inline[-1]["cycles"], "the network run played different cycles"
         bare.append(pingpong(1, args.rounds))
         bare2.append(pingpong(2, args.rounds))
     median = statistics.median
@@ -220,6 +370,9 @@ def main() -> None:
     print(f"net_1v1_cycles_per_s {net_rate:.0f}")
     print(f"inprocess_1v1_cycles_per_s {local_rate:.0f}")
     print(f"net_to_inprocess_ratio {net_rate / local_rate:.2f}")
+    inline_rate = median(n["rate"] for n in inline)
+    print(f"net_1v1_inline_cycles_per_s {inline_rate:.0f}")
+    print(f"inline_to_queued_ratio {inline_rate / net_rate:.2f}")
     print(f"action_rtt_p50_us {median(n['rtt_p50'] for n in net):.0f}")
     print(f"action_rtt_p99_us {median(n['rtt_p99'] for n in net):.0f}")
     print(f"server_overhead_per_cycle_us {median(n['overhead_us'] for n in net):.0f}")
@@ -230,8 +383,10 @@ def main() -> None:
     print(f"zenoh_pingpong_2peers_rounds_per_s {median(b['rate'] for b in bare2):.0f}")
     print(f"net_to_pingpong_2peers_ratio {net_rate / median(b['rate'] for b in bare2):.2f}")
     print(
-        "# per repeat net/inprocess cycles/s: "
-        + ", ".join(f"{n['rate']:.0f}/{rate:.0f}" for n, (rate, _) in zip(net, local, strict=True))
+        "# per repeat net/inline/inprocess cycles/s: "
+        + ", ".join(
+            f"{n['rate']:.0f}/{i['rate']:.0f}/{rate:.0f}" for n, i, (rate, _) in zip(net, inline, local, strict=True)
+        )
     )
     print(
         "# per repeat ping-pong rounds/s, 1 peer/2 peers: "

@@ -55,7 +55,7 @@ class Match:
         self.entities = [self.session.declare_subscriber(KEYS.error(seat), self._collector(seat)) for seat in (0, 1)]
         self.publishers = {seat: self.session.declare_publisher(KEYS.action(seat)) for seat in (0, 1)}
         self.entities += list(self.publishers.values())
-        self.wait_for_play(10)
+        self.wait_for_play(10, timeout=60)  # a loaded machine may take a while for the first cycles
 
     def _collector(self, seat):
         return lambda sample: self.errors[seat].append(json.loads(sample.payload.to_bytes()))
@@ -203,15 +203,27 @@ def test_huge_message(match):
 
 
 def test_flood(match):
-    """The holder's own flood of signed messages: dropped unread after the limit, answered once a cycle."""
+    """The holder's own flood of distinct signed messages: dropped unread after the limit and
+    answered once a cycle (its own action of that cycle is among the dropped: a seat that floods
+    itself may play NOOP)."""
     match.begin()
-    junk = json.dumps(match.action(trial=-5))
-    for _ in range(3000):
-        match.send(junk)
+    for cycle in range(3000):
+        match.send(match.action(trial=-5, cycle=cycle))
     assert "signed messages on this seat's action key in one cycle" in match.expect("flood")["detail"]
-    match.assert_not_delayed("flood")
-    # answers are rate limited: far fewer error replies than messages
-    assert len(match.errors[0]) - match.mark[0] < 1500
+    match.wait_for_play(30, since=match.started)
+    assert len(match.errors[0]) - match.mark[0] < 1500  # answers are rate limited
+
+
+def test_copies_of_a_captured_message_are_dropped_and_delay_nobody(match):
+    """Someone who captured one signed message of the seat (refused: it never was played) and sends
+    it again and again: one decoding, one answer, and the seat's own action still gets through."""
+    match.begin()
+    captured = json.dumps(match.action(trial=-7))
+    for _ in range(3000):
+        match.send(captured)
+    match.expect("past_cycle")
+    match.assert_not_delayed("replayed")
+    assert len([e for e in match.errors[0][match.mark[0] :] if e["error"] == "past_cycle"]) < 100
 
 
 def test_unsigned_and_forged_messages_are_counted_never_answered(match):
@@ -231,9 +243,6 @@ def test_unsigned_and_forged_messages_are_counted_never_answered(match):
 def test_past_and_future_cycles(match):
     match.begin()
     match.send(match.action(trial=-1, cycle=0))
-    assert "trial -1 cycle 0 refused" in match.expect("past_cycle")["detail"]
-    match.begin()
-    match.send(match.action(trial=-1, cycle=0))  # a refused message sent again is refused again, not a replay
     assert "trial -1 cycle 0 refused" in match.expect("past_cycle")["detail"]
     match.begin()
     match.send(match.action(trial=10**9, cycle=5))

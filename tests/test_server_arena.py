@@ -167,7 +167,8 @@ def test_bad_arena_actions_get_error_replies_and_the_round_goes_on(tmp_path):
             # the server is still there and plays a good action (by name, as the join reply lists them)
             client.send_raw((head + '"RIGHT"}').encode())
             following = client.receive(timeout=10)
-            while following.cycle == 0:  # a repeat of cycle 0 sent before the action arrived
+            while following.cycle == 0:  # cycle 0 again: the action came while the server was sending it again
+                client.send_raw((head + '"RIGHT"}').encode())
                 following = client.receive(timeout=10)
             assert (following.trial, following.cycle, following.status) == (0, 1, "IN_GAME")
             assert not np.array_equal(following.observation, message.observation)  # now on cell 2

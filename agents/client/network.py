@@ -155,6 +155,8 @@ class Client:
         self._last_seq = -1
         self._key = b""
         self._presence = ""
+        self._handler: Callable[[Message], None] | None = None  # play(inline=True)'s
+        self._lock_inbox = threading.Lock()
 
     def __enter__(self) -> Client:
         return self
@@ -184,7 +186,7 @@ class Client:
             return
         self._server_up.clear()
         if self.seat is not None:
-            self._inbox.put((None, None))  # the server is gone: ``receive`` says "server down"
+            self._deliver(None, b"")  # the server is gone: "server down"
 
     def join(self, check: Callable[[Seat], None] | None = None) -> Seat:
         """Join (or, with ``rejoin``, rejoin) a seat; waits up to ``wait_s`` for the server to come
@@ -284,7 +286,20 @@ class Client:
             self.rejected["replayed"] += 1
             return
         self._last_seq = seq
-        self._inbox.put((payload, header))
+        self._deliver(payload, header)
+
+    def _deliver(self, payload: bytes | None, header: bytes) -> None:
+        """A verified message to the inbox, or straight to the player of ``play(inline=True)``."""
+        handler = self._handler
+        if handler is None:
+            with self._lock_inbox:
+                handler = self._handler
+                if handler is None:
+                    self._inbox.put((payload, header))
+                    return
+        message = self._decode(payload, header)
+        if message is not None:
+            handler(message)
 
     def _on_error(self, sample: zenoh.Sample) -> None:
         payload, attachment = sample.payload.to_bytes(), sample.attachment
@@ -332,13 +347,14 @@ class Client:
                 raw, header = self._inbox.get(timeout=timeout)
             except queue.Empty:
                 return Message("end", reason="timeout")
-            if raw is None:
-                return Message("end", reason="server down")
-            if header or not raw.startswith(b'{"type": "end"'):
-                break
-            data = json.loads(raw)
-            if data.get("presence", self._presence) == self._presence:  # else: for another connection
-                return Message("end", reason=data.get("reason", ""))
+            message = self._decode(raw, header)
+            if message is not None:
+                return message
+
+    def _decode(self, raw: bytes | None, header: bytes) -> Message | None:
+        """A verified message as a ``Message`` (None: an ``end`` for another connection of the seat)."""
+        if raw is None:
+            return Message("end", reason="server down")
         if header:  # an arena frame: the payload is its bytes, the JSON header rides beside it
             data = json.loads(header)
             frame = np.frombuffer(raw, dtype=np.uint8).reshape(self._frame_shape)
@@ -353,6 +369,10 @@ class Client:
                 result=data.get("result"),
             )
         data = json.loads(raw)
+        if data.get("type") == "end":
+            if data.get("presence", self._presence) != self._presence:
+                return None
+            return Message("end", reason=data.get("reason", ""))
         if "obs_f64" in data:  # exact float64 values, little-endian, base64
             observation = np.frombuffer(base64.b64decode(data["obs_f64"]), dtype="<f8").astype(np.float64)
         else:
@@ -387,42 +407,92 @@ class Client:
         trials: int | None = None,
         timeout: float | None = None,
         mirror: Follower | None = None,
+        inline: bool = False,
     ) -> list[dict]:
         """Play with ``policy`` until the match ends (or ``trials`` trials ended here). Returns one
         ``{"trial", "status", "cycles"}`` per trial that ended while connected (arenas add
-        ``result``). With ``mirror`` (arena seats), the mirror follows the served arena."""
+        ``result``). With ``mirror`` (arena seats), the mirror follows the served arena.
+
+        ``inline=True`` decides and sends from zenoh's own thread, in the callback that received
+        the observation: one thread hand-off fewer per cycle (bench/net_speed.py measures it), but
+        zenoh delivers nothing else to this client while the policy thinks, so a policy slower than
+        a cycle lags behind in realtime mode instead of skipping to the newest observation."""
         if self.seat is None:
             self.join()
-        results: list[dict] = []
-        current = None
-        while trials is None or len(results) < trials:
-            message = self.receive(timeout)
-            if message.kind == "end":
-                self.end_reason = message.reason
-                break
-            if message.trial != current:
-                current = message.trial
-                if mirror is not None:
-                    mirror.reset(message.seed)
-                policy.reset(self.seat.spec, seed=message.seed)
+        player = _Player(self, policy, trials, mirror)
+        if not inline:
+            while not player.done.is_set():
+                player.handle(self.receive(timeout))
+            return player.results
+        with self._lock_inbox:
+            self._handler = player.handle
+            pending, self._inbox = self._inbox, queue.SimpleQueue()
+        try:
+            while not player.done.is_set():
+                try:
+                    raw, header = pending.get_nowait()
+                except queue.Empty:
+                    break
+                message = self._decode(raw, header)
+                if message is not None:
+                    player.handle(message)
+            while not player.done.wait(timeout):
+                if player.idle_since(timeout):
+                    player.handle(Message("end", reason="timeout"))
+        finally:
+            with self._lock_inbox:
+                self._handler = None
+        return player.results
+
+
+class _Player:
+    """``Client.play``'s loop body: one message at a time, from the main thread or zenoh's."""
+
+    def __init__(self, client: Client, policy: Policy, trials: int | None, mirror: Follower | None):
+        self.client, self.policy, self.trials, self.mirror = client, policy, trials, mirror
+        self.results: list[dict] = []
+        self.current = None
+        self.done = threading.Event()
+        self.last = time.monotonic()
+        if trials is not None and trials <= 0:
+            self.done.set()
+
+    def idle_since(self, timeout: float | None) -> bool:
+        return timeout is not None and time.monotonic() - self.last >= timeout
+
+    def handle(self, message: Message) -> None:
+        if self.done.is_set():
+            return
+        self.last = time.monotonic()
+        client, policy, mirror = self.client, self.policy, self.mirror
+        if message.kind == "end":
+            client.end_reason = message.reason
+            self.done.set()
+            return
+        if message.trial != self.current:
+            self.current = message.trial
             if mirror is not None:
-                mirror.follow(message)
-            if message.status != "IN_GAME":
-                result = {"trial": message.trial, "status": message.status, "cycles": message.cycle}
-                if message.result is not None:
-                    result["result"] = message.result
-                results.append(result)
-                continue
-            if not self._inbox.empty():
-                continue  # we fell behind: act on the newest observation only
-            try:
-                action = policy.act(message.observation)
-            except Exception as error:  # a broken policy plays NOOP, as a local seat would
-                action = ("policy error", str(error))
-            if mirror is not None:
-                mirror.played(message.cycle, action)
-            self.send(message.trial, message.cycle, action)
-        return results
+                mirror.reset(message.seed)
+            policy.reset(client.seat.spec, seed=message.seed)
+        if mirror is not None:
+            mirror.follow(message)
+        if message.status != "IN_GAME":
+            result = {"trial": message.trial, "status": message.status, "cycles": message.cycle}
+            if message.result is not None:
+                result["result"] = message.result
+            self.results.append(result)
+            if self.trials is not None and len(self.results) >= self.trials:
+                self.done.set()
+            return
+        if not client._inbox.empty():
+            return  # we fell behind: act on the newest observation only
+        try:
+            action = policy.act(message.observation)
+        except Exception as error:  # a broken policy plays NOOP, as a local seat would
+            action = ("policy error", str(error))
+        if mirror is not None:
+            mirror.played(message.cycle, action)
+        client.send(message.trial, message.cycle, action)
 
 
 def _arena_value(action):

@@ -54,6 +54,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="when the server is lost or shut down, wait up to --wait seconds for it to come back and join again",
     )
+    parser.add_argument(
+        "--inline",
+        action="store_true",
+        help="decide in zenoh's receiving thread: one thread hand-off fewer per cycle (sync mode; a policy slower "
+        "than a realtime cycle then lags instead of skipping to the newest observation)",
+    )
     parser.epilog = (
         f"exit codes: 0 the match is over (or the server was shut down); {LOST} the server was lost "
         "(its liveliness token went without an end, or it did not come back within --wait with --reconnect) "
@@ -190,7 +196,7 @@ def _play_once(args, kind, policy, client: Client, token_path: Path | None) -> i
             f"{seat.spec.features}-level features",
             flush=True,
         )
-    results = client.play(policy, mirror=mirror)
+    results = client.play(policy, mirror=mirror, inline=args.inline)
     counts: dict[str, int] = {}
     for result in results:
         counts[result["status"]] = counts.get(result["status"], 0) + 1

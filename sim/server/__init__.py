@@ -10,11 +10,11 @@ Both share one join handshake, liveliness, deadline and error path. The wire pro
 messages, frames as bytes, the join handshake, errors, deadlines) is documented in docs/PROTOCOL.md;
 this docstring documents the Python API. The modules:
 
-- ``protocol``: the protocol version, keys, message fields and limits, ``BadMessage`` and its codes;
+- ``protocol``: the protocol version, keys, message fields and limits, signing, ``BadMessage`` and its codes;
 - ``session``: the ``Session`` interface a kind of session implements, and ``SeatInfo``;
 - ``hfo_session``, ``arena_session``: the two kinds (``HFOSession``, ``ArenaSession``);
 - ``options``: ``ServeOptions`` (the ``[serve]`` table) and ``zenoh_config``;
-- ``seats``: ``SeatTable``, the seats and who holds them (joins, tokens, liveliness);
+- ``seats``: ``SeatTable``, the seats and who holds them (reservations, seat keys, liveliness);
 - ``server``: ``MatchServer``, the cycle loop, input checking and error replies.
 
 Python API (for the league and for tests)::
@@ -53,8 +53,9 @@ Python API (for the league and for tests)::
   called from any thread or a signal handler: the current trial is abandoned, agents are told.
 - ``status()`` returns seats, connection state, per-seat error counts and the current cycle.
 
-Threads: zenoh delivers actions on its own threads; they are validated there (bad input is answered
-on the seat's error key and never reaches the game) and the main thread is woken once a cycle when
+Threads: zenoh delivers actions on its own threads; they are validated there (unsigned or forged
+input is counted only, signed bad input is answered on the seat's error key, and neither reaches the
+game) and the main thread is woken once a cycle when
 every connected remote seat has acted. Nothing is queried per cycle; publishers are declared once.
 """
 

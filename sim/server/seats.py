@@ -62,6 +62,7 @@ class Seat:
     binary: bool = False  #: the session sends this seat's observations in its binary encoding
     accepted: deque = field(default_factory=lambda: deque(maxlen=REPLAY_MEMORY))
     accepted_set: set = field(default_factory=set)
+    seen_this_cycle: set = field(default_factory=set)  #: MACs of the signed messages of this cycle
 
     @property
     def remote(self) -> bool:

@@ -329,29 +329,32 @@ class MatchServer:
 
     # -- actions from the network ----------------------------------------------------------------
     def _action_callback(self, seat: Seat) -> Callable[[zenoh.Sample], None]:
-        """The seat's action subscriber. Checks in this order, cheapest first: size, signature,
-        replay, flood (none of these decodes the message, and only a signed one is ever answered),
-        then the message itself (``_accept``)."""
+        """The seat's action subscriber. Checks in this order, cheapest first: the signature's
+        presence, size, the signature, replay, flood (none of these decodes the message, and only a
+        signed one is ever answered), then the message itself (``_accept``)."""
         limit, most = self.options.max_message_bytes, self.options.max_messages_per_cycle
         digest, compare, sha256 = hmac.digest, hmac.compare_digest, hashlib.sha256
         errors = seat.errors
 
         def on_action(sample: zenoh.Sample) -> None:
-            payload, attachment = sample.payload, sample.attachment
+            # a flood's cost is this function's: what can be refused without a copy is refused first
+            attachment, key = sample.attachment, seat.key
+            if attachment is None or not key or len(attachment) != MAC_BYTES:
+                errors["unauthenticated"] = errors.get("unauthenticated", 0) + 1
+                return
+            payload = sample.payload
             if len(payload) > limit:
                 errors["too_large"] = errors.get("too_large", 0) + 1
                 return
-            key = seat.key
-            if attachment is None or not key:
-                errors["unauthenticated"] = errors.get("unauthenticated", 0) + 1
-                return
             data, mac = payload.to_bytes(), attachment.to_bytes()
-            if len(mac) != MAC_BYTES or not compare(mac, digest(key, ACT + data, sha256)):
+            if not compare(mac, digest(key, ACT + data, sha256)):
                 errors["unauthenticated"] = errors.get("unauthenticated", 0) + 1
                 return
-            if mac in seat.accepted_set:  # an accepted action sent again: not the agent's doing
+            seen = seat.seen_this_cycle
+            if mac in seat.accepted_set or mac in seen:  # a message sent again: not the agent's doing
                 errors["replayed"] = errors.get("replayed", 0) + 1
                 return
+            seen.add(mac)
             seat.messages_this_cycle += 1
             if seat.messages_this_cycle > most:
                 self._count(seat, "flood")
@@ -533,6 +536,7 @@ class MatchServer:
             for seat in self.remote_seats:
                 seat.messages_this_cycle = 0
                 seat.flood_reported = False
+                seat.seen_this_cycle = set()
             self._seq += 1
             head = observation_head(self._seq, trial, cycle, status)
         encode = self.session.encode
@@ -567,6 +571,8 @@ class MatchServer:
         with self._lock:
             received = self._actions
             self._open_cycle = None
+        if self._stop_reason is not None:  # stopped while waiting: nobody was late, the cycle is not played
+            return None, []
         late = []
         missing = False
         for seat in self.remote_seats:
