@@ -49,6 +49,7 @@ class Outcome(IntEnum):
 
 OUTCOMES = (Outcome.GOAL, Outcome.CAPTURED_BY_DEFENSE, Outcome.OUT_OF_BOUNDS, Outcome.OUT_OF_TIME)
 FEATURE_SETS = ("low", "high")
+BODY_ANGLES = ("kickoff", "uniform")
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,12 @@ class HFOConfig:
     fullstate: bool = False  #: perfect perception: no view cone, no quantisation
     deterministic: bool = False  #: no action noise (perception quantisation still applies)
     features: str = "low"  #: "low" (58 + 9T + 9O + 1) or "high" (10 + 6T + 3O + 2)
+    #: players' body angles at a trial's start: "kickoff" (both teams facing the other's goal, as
+    #: HFO's first trial has them) or "uniform" (docs/FIDELITY.md, "Placement")
+    body_angles: str = "kickoff"
+    #: cycles at a trial's start in which every seat plays NOOP, as HFO's Python API does after its
+    #: first trial (``HFOEnvironment::step``); 0 for none
+    start_noops: int = 2
 
     def __post_init__(self):
         problems = []
@@ -88,6 +95,10 @@ class HFOConfig:
             problems.append("need 0 <= ball_x_min <= ball_x_max <= 1")
         if not (-1.0 <= self.ball_y_min <= self.ball_y_max <= 1.0):
             problems.append("need -1 <= ball_y_min <= ball_y_max <= 1")
+        if self.body_angles not in BODY_ANGLES:
+            problems.append(f"body_angles must be one of {BODY_ANGLES}, got {self.body_angles!r}")
+        if not 0 <= self.start_noops <= 10:
+            problems.append(f"start_noops must be 0..10, got {self.start_noops}")
         if self.features not in FEATURE_SETS:
             problems.append(f"features must be one of {FEATURE_SETS}, got {self.features!r}")
         if problems:
@@ -290,6 +301,7 @@ class HFOGame:
         goalies = tuple(spec.goalie for spec in self.specs)
         self.world = World(self.params, config.num_players, goalies)
         self.perception = Perception(self.params, config.offense, config.defense, fullstate=config.fullstate)
+        self._noops = np.array([sanitize(NOOP)[0]] * config.num_players, dtype=np.float64)
         self.referee = Referee(config, self.params)
         self.rng = np.random.default_rng(0)
         self.cycle = 0
@@ -312,9 +324,11 @@ class HFOGame:
         on each axis, clipped to the placement area (the on-ball player uses up its cell index too);
         the goalie on the goal line's centre; other defenders uniform in the area in front of the
         goal. Velocities are zero and stamina full (``Player::place``, ``Player::recoverAll``).
-        Body angles are uniform: the server keeps each player's angle from the end of the previous
-        trial, but a Touchline trial draws everything from its own seed (``sim.trial``), so the
-        angle it would inherit is not known (docs/FIDELITY.md, "Placement")."""
+        Body angles face the other team's goal (``body_angles="kickoff"``: HFO's first trial; the
+        server keeps each player's angle from the end of the previous trial, but a Touchline trial
+        draws everything from its own seed, ``sim.trial``, so the angle it would inherit is not known:
+        docs/FIDELITY.md, "Placement"). In the trial's first ``start_noops`` cycles ``step`` executes
+        NOOP for every seat, whatever the policies chose, as HFO's Python API does after a trial's end."""
         c, g = self.config, PITCH
         self.rng = np.random.default_rng(seed)
         rng = self.rng
@@ -342,7 +356,10 @@ class HFOGame:
                 players[c.offense] = g.half_length, 0.0
             else:
                 players[c.offense + k] = rng.uniform(g.defense_x_min, g.half_length), rng.uniform(-y_limit, y_limit)
-        angles = rng.uniform(-180.0, 180.0, c.num_players)
+        if c.body_angles == "uniform":
+            angles = rng.uniform(-180.0, 180.0, c.num_players)
+        else:  # facing the other team's goal, as rcssserver seats teams for the kick-off
+            angles = np.array([0.0] * c.offense + [180.0] * c.defense)
         self.world.set_state(ball, (0.0, 0.0), players, angles)
         self.referee.start(ball)
         self.cycle = 0
@@ -350,7 +367,7 @@ class HFOGame:
         self.last_touch = None
         self.invalid_actions = [0] * c.num_players
         self.last_invalid = [None] * c.num_players
-        self.perception.reset()
+        self.perception.reset(seed)
         self.perception.update(self.world)
         return self.observations()
 
@@ -375,6 +392,8 @@ class HFOGame:
                 self.invalid_actions[index] += 1
             chosen[index] = clean
         self.last_actions = chosen
+        if self.cycle < self.config.start_noops:  # HFO's API plays NOOP for every agent
+            chosen = self._noops
         # HFO's actions become the server commands its API would send (sim.actions.server_commands)
         return self.step_commands(server_commands(chosen, self.world))
 

@@ -96,8 +96,8 @@ class ServerParams:
     effort_min: float = ranged(0.6, "[0, 1]")
     # sensing
     visible_distance: float = ranged(3.0, ">= 0")
-    #: view cone in degrees: 60 narrow, 120 normal, 180 wide (synch-see mode)
-    view_width: float = ranged(120.0, "(0, 360]")
+    #: rcssserver's visible_angle: the normal view's width in degrees (narrow is half, wide twice)
+    view_width: float = ranged(90.0, "(0, 360]")
     quantize_step: float = ranged(0.1, "> 0")  #: for moving objects
     quantize_step_l: float = ranged(0.01, "> 0")  #: for landmarks
     #: cycles an unseen object stays in a player's memory (agent2d's world model: ~30 cycles)

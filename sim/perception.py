@@ -68,7 +68,21 @@ class Perception:
         self.memory_velocity = np.zeros((n, objects, 2))
         self.memory_body = np.zeros((n, objects))
         self.memory_age = np.full((n, objects), _NEVER, dtype=np.int64)
+        self.velocity_age = np.full((n, objects), _NEVER, dtype=np.int64)
+        self.identified = np.zeros((n, objects), dtype=np.bool_)
         self.visible = np.zeros((n, objects), dtype=np.bool_)
+        # the view of HFO's agents: neck angle (relative to the body), view mode (0 narrow, 1 normal,
+        # 2 wide) and rcssserver's counter of cycles since the last see message
+        self.neck = np.zeros(n)
+        self.view_mode = np.zeros(n, dtype=np.int64)
+        self.see_count = np.zeros(n, dtype=np.int64)
+        self.cycles = 0  #: cycles since the reset (the visual sender's ticks follow them)
+        self.last_face = np.zeros(n)  #: the direction (degrees) each player last looked in
+        self.goalie = np.zeros(n, dtype=np.bool_)
+        if defense:
+            self.goalie[offense] = True
+        self.team = np.array([0] * offense + [1] * defense, dtype=np.int64)
+        self.rng = np.random.default_rng(0)
         self._ball_contact = np.zeros(n, dtype=np.bool_)
         # for each team: its players' seat indices, and the object indices of teammates and opponents
         offense_ids = np.arange(offense, dtype=np.int64) + 1
@@ -95,12 +109,32 @@ class Perception:
                 float(params.memory_cycles),
             ]
         )
+        self._no_draws = np.zeros((n, objects))
+        self._kicked = np.zeros(n, dtype=np.bool_)
 
-    def reset(self) -> None:
+    def reset(self, seed: int = 0) -> None:
+        """Forget everything (a new trial); ``seed`` seeds the draws of what a look reports."""
         self.memory_age[:] = _NEVER
+        self.velocity_age[:] = _NEVER
+        self.identified[:] = False
+        # a trial's first look: ahead, wide (nothing known: View_Tactical's wide view), at once
+        self.neck[:] = 0.0
+        self.view_mode[:] = 2
+        self.see_count[:] = 8
+        self.last_face[:] = np.nan  # nothing looked at yet
+        self.cycles = 0
+        self.rng = np.random.default_rng((seed, 1))  # a stream apart from the game's noise
 
     def update(self, world) -> None:
-        """Look once: refresh memories of what each player sees, age the rest."""
+        """One cycle: memories drift on, each player turns its neck, looks when rcssserver sends it a
+        see message, then chooses its view for the next look."""
+        draws = self._no_draws if self.fullstate else self.rng.random((self.num_players, self.num_players + 1))
+        kicked = self._kicked
+        kicked[:] = False
+        kicked[world.kicked_by] = True
+        # the visual sender's ticks in this cycle: 8 every 3 cycles (100 ms cycles, 37.5 ms ticks)
+        ticks = (8 * (self.cycles + 1)) // 3 - (8 * self.cycles) // 3
+        self.cycles += 1
         _look(
             world.position,
             world.velocity,
@@ -109,7 +143,18 @@ class Perception:
             self.memory_velocity,
             self.memory_body,
             self.memory_age,
+            self.velocity_age,
+            self.identified,
             self.visible,
+            self.neck,
+            self.view_mode,
+            self.see_count,
+            self.last_face,
+            self.goalie,
+            self.team,
+            draws,
+            ticks,
+            kicked,
             self._scalars,
             self.fullstate,
         )
@@ -177,6 +222,8 @@ class Perception:
                 self.memory_velocity,
                 self.memory_body,
                 self.memory_age,
+                self.velocity_age,
+                self.identified,
                 self.unums,
                 _LANDMARKS,
                 world.posts,
@@ -201,7 +248,7 @@ class Perception:
                     F.normalize(me[1], -_HALF_WIDTH, _HALF_WIDTH),
                     ((world.body_angle[player] + flip + 180.0) % 360.0 - 180.0) / 180.0,
                 ]
-                if self.memory_age[player, 0] < p.memory_cycles:
+                if self.memory_age[player, 0] < BALL_POS_VALID:
                     ball = sign * self.memory_position[player, 0]
                     values += [F.normalize(ball[0], 0.0, _HALF_LENGTH), F.normalize(ball[1], -_HALF_WIDTH, _HALF_WIDTH)]
                 else:
@@ -213,7 +260,7 @@ class Perception:
                 known_opponents = [
                     sign * self.memory_position[player, j]
                     for j in opponents[row]
-                    if self.memory_age[player, j] < p.memory_cycles
+                    if self.memory_age[player, j] < p.memory_cycles and self.identified[player, j]
                 ]
                 values.append(open_goal_angle(me, known_opponents, p) / 180.0)
                 if known_opponents:
@@ -222,7 +269,7 @@ class Perception:
                     values.append(-2.0)
                 mate_rows = []
                 for j in mates[row]:
-                    if self.memory_age[player, j] >= p.memory_cycles:
+                    if self.memory_age[player, j] >= p.memory_cycles or not self.identified[player, j]:
                         mate_rows.append(([-2.0] * 6, np.inf))
                         continue
                     mate = sign * self.memory_position[player, j]
@@ -249,7 +296,7 @@ class Perception:
                     values += fields[3:]
                 opponent_rows = []
                 for j in opponents[row]:
-                    if self.memory_age[player, j] >= p.memory_cycles:
+                    if self.memory_age[player, j] >= p.memory_cycles or not self.identified[player, j]:
                         opponent_rows.append(([-2.0, -2.0, -2.0], np.inf))
                         continue
                     other = sign * self.memory_position[player, j]
@@ -320,6 +367,17 @@ def _largest_gap(low: float, high: float, blocked: list[tuple[float, float]]) ->
 # ball_size, kickable_margin, goal_post_radius, stamina_max, memory_cycles
 
 
+# librcsc's validity windows (``PlayerConfig``: the counts below which an estimate is used)
+BALL_RPOS_VALID = 5  #: cycles the ball's position relative to self stays valid (the low-level set)
+BALL_POS_VALID = 10  #: ... its global position (the high-level set, the agent's view and neck)
+BALL_VEL_VALID = 10  #: ... its velocity
+PLAYER_VEL_VALID = 5  #: ... a player's velocity (its position: ``ServerParams.memory_cycles``, 30)
+MAX_NECK = 90.0  #: rcssserver's max_neck_angle
+#: rcssserver's unum_far_length and unum_too_far_length: beyond the first a player's number and an
+#: object's velocity come with falling probability, beyond the second never
+UNUM_FAR, UNUM_TOO_FAR = 20.0, 40.0
+
+
 @njit(cache=True)
 def _look(
     position,
@@ -329,47 +387,176 @@ def _look(
     memory_velocity,
     memory_body,
     memory_age,
+    velocity_age,
+    identified,
     visible,
+    neck,
+    view_mode,
+    see_count,
+    last_face,
+    goalie,
+    team,
+    draws,
+    ticks,
+    kicked,
     scalars,
     fullstate,
 ):
+    """One cycle of every player's sight, as HFO's agents have it (see ``Perception``)."""
     n = body_angle.shape[0]
-    visible_distance, half_view, step = scalars[0], scalars[1], scalars[2]
+    visible_distance, normal_half, step = scalars[0], scalars[1], scalars[2]
+    kickable_area = scalars[5] + scalars[6] + scalars[7]
+    player_memory = scalars[10]
     for i in range(n):
         ox, oy = position[i + 1, 0], position[i + 1, 1]
-        for j in range(n + 1):
-            if j == i + 1:
-                visible[i, j] = False
-                continue
-            body_j = body_angle[j - 1] if j > 0 else 0.0
-            if fullstate:
+        if fullstate:
+            for j in range(n + 1):
+                if j == i + 1:
+                    visible[i, j] = False
+                    continue
                 memory_position[i, j, 0], memory_position[i, j, 1] = position[j, 0], position[j, 1]
                 memory_velocity[i, j, 0], memory_velocity[i, j, 1] = velocity[j, 0], velocity[j, 1]
-                memory_body[i, j] = body_j
-                memory_age[i, j] = 0
+                memory_body[i, j] = body_angle[j - 1] if j > 0 else 0.0
+                memory_age[i, j], velocity_age[i, j] = 0, 0
+                identified[i, j] = True
                 visible[i, j] = True
+            continue
+        body = body_angle[i]
+        # what it knew moves on one cycle (librcsc's BallObject/PlayerObject::update)
+        for j in range(n + 1):
+            visible[i, j] = False
+            if j == i + 1 or memory_age[i, j] >= _NEVER:
                 continue
-            dx, dy = position[j, 0] - ox, position[j, 1] - oy
-            distance = math.sqrt(dx * dx + dy * dy)
-            relative = normalize_angle(math.degrees(math.atan2(dy, dx)) - body_angle[i])
-            seen = distance <= visible_distance or abs(relative) <= half_view
-            visible[i, j] = seen
-            if seen:
+            decay = scalars[3] if j == 0 else scalars[4]
+            memory_position[i, j, 0] += memory_velocity[i, j, 0]
+            memory_position[i, j, 1] += memory_velocity[i, j, 1]
+            memory_velocity[i, j, 0] *= decay
+            memory_velocity[i, j, 1] *= decay
+            memory_age[i, j] += 1
+            velocity_age[i, j] = min(velocity_age[i, j] + 1, _NEVER)
+        if kicked[i] and memory_age[i, 0] < _NEVER:
+            # a player that kicked the ball knows where its kick sent it (librcsc's BallObject::update
+            # with the kick it queued; the server's kick noise aside)
+            memory_position[i, 0, 0], memory_position[i, 0, 1] = position[0, 0], position[0, 1]
+            memory_velocity[i, 0, 0], memory_velocity[i, 0, 1] = velocity[0, 0], velocity[0, 1]
+            velocity_age[i, 0] = 0
+        half = normal_half * (0.5 if view_mode[i] == 0 else (1.0 if view_mode[i] == 1 else 2.0))
+        # the neck, as HFO's agent turns it each cycle (Agent::actionImpl): while the ball is known
+        # (Neck_TurnToBallOrScan), to the ball, unless it was seen in the last look or no turn of
+        # the neck brings it into view: then to the player seen longest ago (Neck_ScanPlayers);
+        # without the ball (Neck_ScanField), and with nobody to look for, it sweeps: the face to
+        # the other side after each look
+        ball_age = memory_age[i, 0]
+        sweep = ball_age >= BALL_POS_VALID
+        if not sweep:
+            to_ball = normalize_angle(
+                math.degrees(math.atan2(memory_position[i, 0, 1] - oy, memory_position[i, 0, 0] - ox)) - body
+            )
+            if ball_age > 1 and abs(to_ball) <= MAX_NECK + half + 2.0:
+                neck[i] = min(max(to_ball, -MAX_NECK), MAX_NECK)
+            else:
+                oldest, target = -1, 0.0
+                for j in range(1, n + 1):
+                    if j == i + 1 or memory_age[i, j] >= _NEVER or memory_age[i, j] <= oldest:
+                        continue
+                    relative = normalize_angle(
+                        math.degrees(math.atan2(memory_position[i, j, 1] - oy, memory_position[i, j, 0] - ox)) - body
+                    )
+                    if abs(relative) <= MAX_NECK + half:
+                        oldest, target = memory_age[i, j], relative
+                if oldest >= 0:
+                    neck[i] = min(max(target, -MAX_NECK), MAX_NECK)
+                else:
+                    sweep = True
+        if sweep:  # the face to the opposite of the last look's direction (Neck_ScanField's least
+            # recently seen area; in absolute terms, so that a turning body does not cancel it)
+            if math.isnan(last_face[i]):  # nothing looked at yet: ahead
+                neck[i] = 0.0
+            else:
+                neck[i] = min(max(normalize_angle(last_face[i] + 180.0 - body), -MAX_NECK), MAX_NECK)
+        # the look: rcssserver's visual sender ticks every quarter send_step (37.5 ms: 2 or 3 ticks a
+        # cycle, SyncTimer::run) and sends a see message every 2, 4 or 8 ticks for a narrow (45),
+        # normal (90) or wide (180 degree) view (Player::change_view, VisualSenderPlayerV1::
+        # sendVisual; HFO's agents do not ask for synch_see); inside the cone objects come with
+        # distance and direction, and velocity and number up to unum_far_length, with falling
+        # probability up to unum_too_far_length (sendHighBall, sendHighPlayer); within
+        # visible_distance outside the cone, with distance and direction only
+        interval = 2 if view_mode[i] == 0 else (4 if view_mode[i] == 1 else 8)
+        looks = False
+        for _ in range(ticks):
+            see_count[i] += 1
+            if see_count[i] >= interval:
+                see_count[i] = 0
+                looks = True
+        if looks:
+            face = body + neck[i]
+            last_face[i] = face
+            for j in range(n + 1):
+                if j == i + 1:
+                    continue
+                dx, dy = position[j, 0] - ox, position[j, 1] - oy
+                distance = math.sqrt(dx * dx + dy * dy)
+                relative = normalize_angle(math.degrees(math.atan2(dy, dx)) - face)
+                in_cone = abs(relative) < half
+                if not in_cone and distance > visible_distance:
+                    continue
+                visible[i, j] = True
                 # rcssserver: d' = q(exp(q(ln d, step)), 0.1); directions in whole degrees
                 quantized = np.round(math.exp(np.round(math.log(max(distance, 1e-6)) / step) * step) / 0.1) * 0.1
-                heading = math.radians(np.round(relative) + body_angle[i])
+                heading = math.radians(np.round(relative) + face)
                 memory_position[i, j, 0] = ox + quantized * math.cos(heading)
                 memory_position[i, j, 1] = oy + quantized * math.sin(heading)
-                memory_velocity[i, j, 0], memory_velocity[i, j, 1] = velocity[j, 0], velocity[j, 1]
-                memory_body[i, j] = body_j
+                if memory_age[i, j] >= _NEVER:  # first sight: no velocity known yet
+                    memory_velocity[i, j, 0], memory_velocity[i, j, 1] = 0.0, 0.0
                 memory_age[i, j] = 0
-            else:  # unseen objects drift on in memory
-                decay = scalars[3] if j == 0 else scalars[4]
-                memory_position[i, j, 0] += memory_velocity[i, j, 0]
-                memory_position[i, j, 1] += memory_velocity[i, j, 1]
-                memory_velocity[i, j, 0] *= decay
-                memory_velocity[i, j, 1] *= decay
-                memory_age[i, j] += 1
+                far = min(max((quantized - UNUM_FAR) / (UNUM_TOO_FAR - UNUM_FAR), 0.0), 1.0)
+                if in_cone and draws[i, j] >= far:
+                    memory_velocity[i, j, 0], memory_velocity[i, j, 1] = velocity[j, 0], velocity[j, 1]
+                    velocity_age[i, j] = 0
+                    if j > 0:
+                        memory_body[i, j] = body_angle[j - 1]
+                        identified[i, j] = True
+        # the view for the next look (HFO's View_Tactical::doDefault, from what the player knows)
+        ball_age = memory_age[i, 0]
+        if ball_age >= BALL_POS_VALID:
+            view_mode[i] = 2
+            continue
+        bx, by = memory_position[i, 0, 0], memory_position[i, 0, 1]
+        ball_distance = math.sqrt((bx - ox) ** 2 + (by - oy) ** 2)
+        to_ball = abs(normalize_angle(math.degrees(math.atan2(by - oy, bx - ox)) - body))
+        if goalie[i] and ball_distance > kickable_area:
+            goal_x = _HALF_LENGTH  # the defense's goal
+            if ball_distance > 10.0 or bx < goal_x - 16.5 or math.sqrt((bx - goal_x) ** 2 + by * by) > 20.0:
+                beyond = to_ball - MAX_NECK
+                if beyond > normal_half - 3.0:
+                    view_mode[i] = 2
+                    continue
+                if beyond > normal_half * 0.5 - 3.0:
+                    view_mode[i] = 1
+                    continue
+        if ball_distance > 40.0:
+            view_mode[i] = 2
+            continue
+        if ball_distance > 20.0:
+            view_mode[i] = 1
+            continue
+        if ball_distance > 10.0 and to_ball > 120.0:
+            view_mode[i] = 2
+            continue
+        if not goalie[i] and ball_distance > 10.0:
+            mate, other = 1000.0, 1000.0
+            for j in range(1, n + 1):
+                if j == i + 1 or memory_age[i, j] >= player_memory:
+                    continue
+                gap = math.sqrt((memory_position[i, j, 0] - bx) ** 2 + (memory_position[i, j, 1] - by) ** 2)
+                if team[j - 1] == team[i]:
+                    mate = min(mate, gap)
+                else:
+                    other = min(other, gap)
+            if mate > 5.0 and other > 5.0:
+                view_mode[i] = 1
+                continue
+        view_mode[i] = 0  # View_Synch: narrow, a look every cycle
 
 
 @njit(cache=True)
@@ -443,6 +630,8 @@ def _low_level(
     memory_velocity,
     memory_body,
     memory_age,
+    velocity_age,
+    identified,
     unums,
     landmarks,
     posts,
@@ -503,8 +692,9 @@ def _low_level(
         out[edges + 1] = _proximity(max(_HALF_LENGTH - px, 0.0), F.OUT_OF_BOUNDS_X)
         out[edges + 2] = _proximity(max(_HALF_WIDTH + py, 0.0), F.OUT_OF_BOUNDS_Y)
         out[edges + 3] = _proximity(max(_HALF_WIDTH - py, 0.0), F.OUT_OF_BOUNDS_Y)
-        # the ball, from memory
-        if memory_age[i, 0] < memory_cycles:
+        # the ball, from memory: its position while librcsc's relative position is valid, its
+        # velocity while its velocity is (HFO: rposValid, velValid; 0, 0, 0 when not)
+        if memory_age[i, 0] < BALL_RPOS_VALID:
             out[F.BALL_POSITION_VALID] = 1.0
             _relative(
                 out,
@@ -515,6 +705,9 @@ def _low_level(
                 sin_b,
                 max_distance,
             )
+        else:
+            out[F.BALL_POSITION_VALID] = -1.0
+        if velocity_age[i, 0] < BALL_VEL_VALID:
             out[F.BALL_VELOCITY_VALID] = 1.0
             bvx, bvy = sign * memory_velocity[i, 0, 0], sign * memory_velocity[i, 0, 1]
             if out[F.KICKABLE] < 0.0 and _opponent_controls_ball(
@@ -534,7 +727,7 @@ def _low_level(
             else:
                 out[F.BALL_VELOCITY_SIN], out[F.BALL_VELOCITY_COS] = 0.0, 1.0
         else:
-            out[F.BALL_POSITION_VALID], out[F.BALL_VELOCITY_VALID] = -1.0, -1.0
+            out[F.BALL_VELOCITY_VALID] = -1.0
         # other players, closest first; unknown ones last, as zeros with unum -1
         start = F.FIXED_SIZE
         unum_start = F.FIXED_SIZE + F.PLAYER_FEATURES * (teammates + others)
@@ -545,7 +738,8 @@ def _low_level(
             for k in range(count):
                 j = group[k]
                 # HFO lists only the players of x > 0 in the agent's own frame (ExtractFeatures)
-                if memory_age[i, j] < memory_cycles and sign * memory_position[i, j, 0] > 0.0:
+                # (and only players whose number it knows: unum() > 0)
+                if memory_age[i, j] < memory_cycles and identified[i, j] and sign * memory_position[i, j, 0] > 0.0:
                     dx = sign * memory_position[i, j, 0] - px
                     dy = sign * memory_position[i, j, 1] - py
                     distances[k] = math.sqrt(dx * dx + dy * dy)
@@ -571,6 +765,9 @@ def _low_level(
                 other_body = math.radians(memory_body[i, j] + flip)
                 out[base + F.PLAYER_BODY_SIN] = math.sin(other_body)
                 out[base + F.PLAYER_BODY_COS] = math.cos(other_body)
+                if velocity_age[i, j] >= PLAYER_VEL_VALID:  # HFO: 0, 0, 0 without a valid velocity
+                    out[unum_start + slot] = unums[j - 1] / 100.0
+                    continue
                 ovx, ovy = sign * memory_velocity[i, j, 0], sign * memory_velocity[i, j, 1]
                 other_speed = math.sqrt(ovx * ovx + ovy * ovy)
                 out[base + F.PLAYER_SPEED] = _norm(other_speed, F.PLAYER_SPEED_RANGE[0], F.PLAYER_SPEED_RANGE[1])

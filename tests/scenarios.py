@@ -10,6 +10,7 @@ from sim.hfo import HFOConfig, HFOGame
 
 def scenario(offense: int = 1, defense: int = 0, **config) -> HFOGame:
     """A deterministic game whose state the test then sets exactly."""
+    config = {"start_noops": 0, **config}  # a state set by hand, not the start of an HFO trial
     game = HFOGame(HFOConfig(offense=offense, defense=defense, deterministic=True, fullstate=True, **config))
     game.reset(seed=0)
     return game

@@ -16,9 +16,10 @@ import pytest
 
 from sim import features as F
 from sim.actions import NOOP, Dash, Kick, Turn
+from sim.hfo import HFOConfig, HFOGame
 from sim.params import ServerParams
 from sim.reference.rcg import STATE_BITS
-from sim.reference.record_features import RECORDINGS, load, set_show, touchline_game
+from sim.reference.record_features import RECORDINGS, load, seat_vectors, self_mismatch, set_show, touchline_game
 from tests.scenarios import place, scenario
 
 TOLERANCE = 1e-3
@@ -146,7 +147,13 @@ class Seat:
         return mask
 
 
-SEATS = [(name, seat) for name in RECORDINGS for seat in (0, 1, 2) if f"features_{seat}" in load(name)]
+SEATS = [
+    (name, seat)
+    for name, recording in RECORDINGS.items()
+    if recording.fullstate
+    for seat in (0, 1, 2)
+    if f"features_{seat}" in load(name)
+]
 _CACHE: dict[tuple[str, int], Seat] = {}
 
 
@@ -176,6 +183,16 @@ def test_the_recordings_hold_offense_and_defense_seats_with_fullstate():
     two = recorded("2v2", 0)
     assert (two.hfo[:, two.layout.teammate_unum(0)] > 0).sum() > 100  # a teammate is listed
     assert (two.hfo[:, two.layout.opponent_unum(1)] > 0).sum() > 100  # and both opponents
+
+
+@pytest.mark.parametrize("name,seat", SEATS, ids=lambda v: str(v))
+def test_each_state_describes_the_cycle_counted_from_its_trials_start(name, seat):
+    """The alignment (``state_cycles``): every state's self features are those of the show it names."""
+    s = recorded(name, seat)
+    assert len(s.rows) == s.meta["seats"][str(seat)]["states"]  # every state kept
+    game = touchline_game(RECORDINGS[name].offense, RECORDINGS[name].defense)
+    shows = seat_vectors(game, s.data["ball"][s.rows], s.data["players"][s.rows], seat)
+    assert self_mismatch(shows, s.hfo).max() < TOLERANCE
 
 
 @pytest.mark.parametrize("name,seat", SEATS, ids=lambda v: str(v))
@@ -289,3 +306,71 @@ def test_colliding_with_the_ball_is_the_servers_collision_not_a_distance():
     observation = game.step([Dash(100.0, 0.0)]).observations[0]  # runs into the ball
     assert game.world.collided_with_ball == [0]
     assert observation[F.COLLIDING_BALL] == 1.0
+
+
+# -- with noise: the distribution of every index over the recorded states ---------------------------
+#: the indices whose distribution differs between HFO's vectors and Touchline's for the same states,
+#: by reason (docs/FIDELITY.md, "The noisy setting"); asserted, so the list cannot grow unnoticed
+NOISY_DEPARTURES = {
+    "self-localisation: librcsc estimates its own position and body from the flags it sees, with "
+    "their noise; Touchline takes them exact": set(range(2, 7)) | set(range(13, 50)),
+    "the ball's position: librcsc blends each sight with its prediction, within the sight's error "
+    "range; Touchline keeps the quantised sight": {51, 52, 53},
+    "the ball's velocity: librcsc estimates it from the server's rounded distance and direction "
+    "changes and from successive positions; Touchline takes the server's velocity when the ball is "
+    "seen with it": {55, 56, 57},
+    "the other player: librcsc's estimate of its position, body and velocity (blended sights, "
+    "matched identities); Touchline keeps the quantised sight": set(range(58, 67)),
+}
+
+
+def noisy_replay(name: str, seat: int) -> tuple[np.ndarray, np.ndarray]:
+    """HFO's noisy vectors of ``seat`` and Touchline's for the same states: the recorded shows
+    played through Touchline's perception in order, each trial from its placement, so that
+    Touchline's memory, neck and view evolve as its agents' would along HFO's trajectory."""
+    data, recording = load(name), RECORDINGS[name]
+    meta = json.loads(str(data["meta"]))
+    game = HFOGame(HFOConfig(offense=recording.offense, defense=recording.defense, deterministic=True))
+    game.reset(0)
+    world, perception = game.world, game.perception
+    vectors = {}
+    for number, start, end, _ in meta["episodes"]:
+        for cycle in range(start, end):
+            rows = np.flatnonzero(data["cycles"] == cycle)
+            if not len(rows):
+                continue
+            ball, players = (a.astype(np.float64) for a in (data["ball"][rows[-1]], data["players"][rows[-1]]))
+            world.set_state(ball[0:2], ball[2:4], players[:, 0:2], players[:, 4], players[:, 2:4])
+            world.stamina[:] = players[:, 6]
+            if cycle == start:
+                perception.reset(1000 + number)
+            perception.update(world)
+            vectors[rows[-1]] = perception.low_level(world)[seat].copy()
+    rows = data[f"rows_{seat}"]
+    keep = [k for k, row in enumerate(rows) if row in vectors]
+    return data[f"features_{seat}"][keep].astype(np.float64), np.stack([vectors[rows[k]] for k in keep])
+
+
+@pytest.mark.parametrize("seat", [0, 1], ids=["teacher", "goalie"])
+def test_with_noise_each_index_is_distributed_as_in_hfo_but_the_documented_ones(seat):
+    from scipy import stats
+
+    assert not RECORDINGS["1v1_noisy"].fullstate
+    hfo, touchline = noisy_replay("1v1_noisy", seat)
+    assert len(hfo) > 700
+    layout = F.LowLevelLayout(teammates=0, opponents=1)
+    departures = set().union(*NOISY_DEPARTURES.values())
+    differ = []
+    for index in range(layout.size - 1):  # the last-action flag follows the policy, not the sight
+        if (
+            np.array_equal(np.unique(hfo[:, index]), np.unique(touchline[:, index]))
+            and len(np.unique(hfo[:, index])) == 1
+        ):
+            continue
+        if stats.ks_2samp(hfo[:, index], touchline[:, index]).pvalue <= 0.01:
+            differ.append(index)
+    names = layout.names()
+    unexplained = [f"{i} {names[i]}" for i in differ if i not in departures]
+    assert not unexplained, unexplained
+    # what the neck, the view and the memory decide agrees: whether the ball is known, its velocity
+    assert F.BALL_POSITION_VALID not in differ and F.BALL_VELOCITY_VALID not in differ

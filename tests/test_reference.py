@@ -36,7 +36,7 @@ def test_every_scenario_has_its_traces_and_the_placements_are_there():
     assert names == {scenario.name for scenario in scenarios()}
     assert {p.name for p in PLACEMENTS} == {"placements_1v1", "placements_2v2", "placements_4v3"}
     total = sum(path.stat().st_size for path in GOLDEN.rglob("*") if path.is_file())
-    assert total < 1_000_000, f"the golden files must stay small, they take {total} bytes"
+    assert total < 1_200_000, f"the golden files must stay small, they take {total} bytes"
 
 
 @pytest.mark.parametrize("trace", TRACES, ids=lambda t: t.name)

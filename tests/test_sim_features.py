@@ -70,17 +70,21 @@ def test_unseen_ball_behind_is_invalid_but_near_ball_is_felt():
     assert observe(game)[0][F.BALL_POSITION_VALID] == 1
 
 
-def test_memory_keeps_the_ball_valid_for_a_while():
+def test_memory_keeps_the_ball_valid_for_librcscs_windows():
+    """librcsc's counts: the ball's relative position is valid for 5 cycles after its last sight,
+    its velocity for 10 (HFO's rposValid, velValid)."""
+    from sim.perception import BALL_RPOS_VALID, BALL_VEL_VALID
+
     game = HFOGame(HFOConfig(offense=1, defense=0, deterministic=True))
     game.reset(0)
-    place(game, ball=(40.0, 0.0), players=[(30.0, 0.0)], angles=[0.0])
+    place(game, ball=(40.0, 0.0), players=[(30.0, 0.0)], angles=[0.0], ball_velocity=(0.5, 0.0))
     observe(game)
-    game.world.body_angle[0] = 180.0  # look away
-    for cycle in range(game.params.memory_cycles - 1):
+    game.world.body_angle[0] = 180.0  # turn away: no turn of the neck brings the ball into view
+    for cycle in range(1, BALL_VEL_VALID + 1):
         game.perception.update(game.world)
-        assert game.observations()[0][F.BALL_POSITION_VALID] == 1, cycle
-    game.perception.update(game.world)
-    assert game.observations()[0][F.BALL_POSITION_VALID] == -1
+        o = game.observations()[0]
+        assert o[F.BALL_POSITION_VALID] == (1 if cycle < BALL_RPOS_VALID else -1), cycle
+        assert o[F.BALL_VELOCITY_VALID] == (1 if cycle < BALL_VEL_VALID else -1), cycle
 
 
 def test_distances_are_quantised_as_rcssserver_does():

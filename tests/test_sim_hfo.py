@@ -229,9 +229,15 @@ def test_the_offense_player_on_the_ball_starts_just_behind_it(on_ball):
     assert chosen == ({1, 2, 3} if on_ball == -1 else {on_ball})
 
 
-def test_placement_body_angles_come_from_the_trial_seed_and_cover_the_circle():
-    """HFO keeps the previous trial's angles; Touchline draws them (docs/FIDELITY.md, Placement)."""
+def test_players_start_facing_the_other_goal_or_at_uniform_angles():
+    """HFO keeps the previous trial's angles, which for players that attack and defend are close to
+    facing the other team's goal: Touchline starts there (its trials draw from their own seeds
+    alone), or draws them uniformly on request (docs/FIDELITY.md, Placement)."""
     game = HFOGame(HFOConfig(offense=2, defense=2))
+    for seed in range(5):
+        game.reset(seed)
+        assert game.world.body_angle.tolist() == [0.0, 0.0, 180.0, 180.0]
+    game = HFOGame(HFOConfig(offense=2, defense=2, body_angles="uniform"))
     angles = []
     for seed in range(200):
         game.reset(seed)
@@ -241,6 +247,24 @@ def test_placement_body_angles_come_from_the_trial_seed_and_cover_the_circle():
     assert np.array_equal(game.world.body_angle, angles[7])
     assert np.all(np.abs(angles) <= 180.0)
     assert np.histogram(angles, bins=8, range=(-180, 180))[0].min() > 60
+    with pytest.raises(ConfigError, match="body_angles"):
+        HFOConfig(body_angles="random")
+
+
+def test_the_first_cycles_of_a_trial_are_noops_as_hfos_api_plays_them():
+    game = HFOGame(HFOConfig(deterministic=True, start_noops=2))
+    game.reset(3)
+    start = game.world.position.copy()
+    for _ in range(2):
+        game.step([Dash(100.0, 0.0), NOOP])
+        assert game.last_actions[0][0] == Dash(100.0, 0.0).type  # what the policy chose is kept
+        assert game.last_commands[0][0] == game.last_commands[1][0]  # but NOOP was executed
+    assert np.allclose(game.world.position, start)
+    game.step([Dash(100.0, 0.0), NOOP])
+    assert not np.allclose(game.world.position[1], start[1])
+    assert game.invalid_actions == [0, 0]
+    with pytest.raises(ConfigError, match="start_noops"):
+        HFOConfig(start_noops=-1)
 
 
 def test_bad_actions_never_raise_and_are_counted():

@@ -31,16 +31,10 @@ def test_thesis_teacher_never_turns_or_tackles():
     assert set(used) <= {ActionType.DASH, ActionType.KICK} and used[ActionType.KICK] > 0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="calibrated under the former placement (everybody facing the ball, offense within 10.5 m): "
-    "under HFO's (docs/FIDELITY.md, Placement) the teacher, which never turns, runs out of time in 65% "
-    "of these trials (the thesis's teacher: 0%) and scores 23%; the goalie and the teachers are to be "
-    "re-tuned on the faithful engine with held-out seeds (issue 11)",
-)
 def test_goalie_is_calibrated_for_the_thesis_teacher():
-    """The thesis's teacher scored 44.37% against HFO's goalie (docs/REFERENCES.md): Touchline's
-    goalie should let the same teacher score about as often, 30% to 60%."""
+    """The thesis's teacher scored 44.37% against HFO's goalie (docs/REFERENCES.md); against
+    Touchline's goalie in the real HFO it scores about 40% (bench/vs_hfo.py, docs/FIDELITY.md): in
+    Touchline the same pairing must score 30% to 60%."""
     goals, trials = goal_rate("teacher", 400, seed=101)
     low, high = wilson_interval(goals, trials)
     assert 0.30 <= low and high <= 0.60, (goals, trials)

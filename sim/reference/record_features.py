@@ -10,12 +10,12 @@ committed recordings with::
     python -m sim.reference.record_features --hfo-dir DIR            # all of RECORDINGS
     python -m sim.reference.record_features --hfo-dir DIR --only 2v2
 
-Alignment: a state names no cycle, so each one is matched to the first run of following shows whose
-self features (stamina and the landmark and edge indices: 7, 13..49) Touchline reproduces within
-1e-4 for that seat, and of those (an agent standing still during the API's NOOPs after a trial
-matches several) to the one closest on the features of the ball and the other players; a state
-without a match is left out (the count is in ``meta``). This needs ``--fullstate``, where the
-agent's own position is the server's.
+Alignment: a state names no cycle, but in sync mode each ``getState()`` is one server cycle, so
+``state_cycles`` counts them from each trial's start in the server's trial log (the run's first
+trial from its second cycle, later ones from their third: HFO's API plays the first cycles itself).
+Under ``--fullstate`` the count is checked: Touchline reproduces every state's self features from
+the show it names (``self_mismatch``, tests/test_fidelity_features.py). The noisy recording
+(``1v1_noisy``) is aligned the same way; its vectors come from the agents' own sight and world model.
 
 The file holds every show of the run: ``ball`` (T, 4: x, y, vx, vy), ``players`` (T, N, 9 in
 Touchline's seat order: x, y, vx, vy, body, neck, stamina, state bits, view width), ``cycles`` (T)
@@ -58,6 +58,8 @@ class Recording:
     goalie_agent: bool  #: Touchline's goalie plays the defense's goalie seat (else agent2d's)
     trials: int
     seed: int
+    fullstate: bool = True  #: with --deterministic; else noise on and the agents' own sight
+    offense_policy: str = "chaser"  #: ``Chaser`` or a name of ``teachers.make``
 
     @property
     def path(self) -> Path:
@@ -69,6 +71,7 @@ RECORDINGS = {
     for r in (
         Recording("1v1", 1, 1, goalie_agent=True, trials=6, seed=7),
         Recording("2v2", 2, 2, goalie_agent=True, trials=5, seed=11),
+        Recording("1v1_noisy", 1, 1, goalie_agent=True, trials=8, seed=13, fullstate=False, offense_policy="teacher"),
     )
 }
 
@@ -142,31 +145,45 @@ def seat_vectors(game: HFOGame, ball: np.ndarray, players: np.ndarray, seat: int
     return np.stack(out)
 
 
-def align(show_vectors: np.ndarray, states: list[np.ndarray]) -> tuple[list[int], list[int]]:
-    """For each state the show it describes (see the module's docstring): (kept states, show rows)."""
-    kept, rows = [], []
-    start = 0  # each state describes a later cycle than the one before it
-    for index, state in enumerate(states):
-        errors = np.abs(show_vectors[start:, SELF_INDICES] - state[SELF_INDICES]).max(axis=1)
-        matches = np.flatnonzero(errors < 1e-4)
-        if len(matches) == 0:
-            continue
-        gaps = np.flatnonzero(np.diff(matches) > 1)
-        first_run = matches[: gaps[0] + 1] if len(gaps) else matches
-        rest = np.abs(show_vectors[start + first_run][:, 50:-1] - state[50:-1]).sum(axis=1)
-        row = start + int(first_run[int(np.argmin(rest))])
-        kept.append(index)
-        rows.append(row)
-        start = row + 1
-    return kept, rows
+def state_cycles(trials: list[int], episodes) -> np.ndarray:
+    """The server cycle each state describes (-1: the run's first state, given at the connection,
+    before any trial). In sync mode each ``getState()`` is one cycle: the run's first trial from its
+    second cycle, every later trial from its third (HFO's API spends the first on NOOPs of its own),
+    each to the cycle before its outcome."""
+    trials = np.asarray(trials)
+    cycles = np.empty(len(trials), dtype=np.int64)
+    for trial in np.unique(trials):
+        where = np.flatnonzero(trials == trial)
+        if trial == 0:
+            cycles[where[0]] = -1
+            where = where[1:]
+        first = episodes[trial].start + (1 if trial == 0 else 2)
+        cycles[where] = first + np.arange(len(where))
+    return cycles
+
+
+def self_mismatch(show_vectors: np.ndarray, states: np.ndarray) -> np.ndarray:
+    """Per state, the largest difference on the self features between HFO's vector and
+    Touchline's for the show it was aligned to (about 0 under ``--fullstate``: the check of the
+    alignment)."""
+    return np.abs(show_vectors[:, SELF_INDICES] - states[:, SELF_INDICES]).max(axis=1)
 
 
 def record(recording: Recording, hfo_dir: str | None) -> dict[str, np.ndarray]:
     r = recording
     config = HFOConfig(
-        offense=r.offense, defense=r.defense, trials=r.trials, seed=r.seed, fullstate=True, deterministic=True
+        offense=r.offense,
+        defense=r.defense,
+        trials=r.trials,
+        seed=r.seed,
+        fullstate=r.fullstate,
+        deterministic=r.fullstate,
     )
-    policies: list[Policy | None] = [Keeping(Chaser()) for _ in range(r.offense)]
+
+    def offense() -> Policy:
+        return Chaser() if r.offense_policy == "chaser" else teachers.make(r.offense_policy)
+
+    policies: list[Policy | None] = [Keeping(offense()) for _ in range(r.offense)]
     policies += [Keeping(teachers.make("goalie")) if r.goalie_agent else None] + [None] * (r.defense - 1)
     _, plans = options_for(config, policies)
     with tempfile.TemporaryDirectory() as scratch:
@@ -189,20 +206,20 @@ def record(recording: Recording, hfo_dir: str | None) -> dict[str, np.ndarray]:
         "cycles": log.times.astype(np.int64),
         "playmodes": np.array([log.playmode_at(int(cycle)) for cycle in log.times]),
     }
-    game = touchline_game(r.offense, r.defense)
     seats = {}
     for seat, policy in enumerate(policies):
         if policy is None:
             continue
-        kept, rows = align(seat_vectors(game, data["ball"], players, seat), policy.states)
-        data[f"features_{seat}"] = np.stack([policy.states[k] for k in kept]).astype(np.float32)  # C floats: exact
-        data[f"rows_{seat}"] = np.array(rows, dtype=np.int64)
-        data[f"actions_{seat}"] = np.stack([policy.actions[k] for k in kept]).astype(np.float32)
-        data[f"trials_{seat}"] = np.array([policy.trials[k] for k in kept], dtype=np.int64)
-        seats[seat] = {"policy": policy.inner.name, "states_seen": len(policy.states), "kept": len(kept)}
+        cycles = state_cycles(policy.trials, run.episodes)
+        kept = np.flatnonzero(cycles >= 0)
+        data[f"features_{seat}"] = np.stack(policy.states)[kept].astype(np.float32)  # HFO's C floats: exact
+        data[f"rows_{seat}"] = np.array([log.index(int(cycles[k])) for k in kept], dtype=np.int64)
+        data[f"actions_{seat}"] = np.stack(policy.actions)[kept].astype(np.float32)
+        data[f"trials_{seat}"] = np.array(policy.trials, dtype=np.int64)[kept]
+        seats[seat] = {"policy": policy.inner.name, "states": len(kept)}
     meta = {
-        "options": f"{r.offense}v{r.defense}, --fullstate --deterministic, "
-        f"offense agents sim.reference.record_features.Chaser, "
+        "options": f"{r.offense}v{r.defense}, {'--fullstate --deterministic' if r.fullstate else 'noise on'}, "
+        f"offense agents {'Chaser' if r.offense_policy == 'chaser' else r.offense_policy}, "
         f"goalie {'teachers.Goalie as agent' if r.goalie_agent else 'agent2d npc'}, other defenders agent2d npcs",
         "recording": r.name,
         "seed": r.seed,
