@@ -164,12 +164,15 @@ class World:
         self._native_order = np.array([index_of[int(i)] for i in native_ids], dtype=np.int64)
 
     def _release_space(self) -> None:
-        """Unlink the space from its collision handler, which refer to each other (pymunk's
-        ``Space._handlers`` and ``CollisionHandler._space``): a replaced space is then freed at once,
-        with its C memory, instead of waiting for a full garbage collection, which a process with
-        many long-lived objects runs seldom (its RSS climbed by about 0.6 KB a trial until then)."""
+        """Unlink the space from its collision handler: they refer to each other (pymunk's
+        ``Space._handlers`` and ``CollisionHandler._space``), and the handler to itself through the
+        cffi handle its C struct carries (``_userData``). Unlinked, a replaced space and its handler
+        are freed at once, with their C memory, instead of waiting for a full garbage collection,
+        which a process with many long-lived objects runs seldom (its RSS climbed by about 0.6 KB a
+        trial until then). The space is never stepped again, so no callback needs the handle."""
         for handler in self.space._handlers.values():
             handler._space = None
+            handler._userData = None
         self.space._handlers.clear()
 
     def _record_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data) -> None:
