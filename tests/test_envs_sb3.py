@@ -7,7 +7,7 @@ import pytest
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_checker import check_env
-from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.env_util import make_vec_env
 
 import teachers  # noqa: F401 - registers the Gymnasium ids
 from sim import hfo_v0
@@ -54,12 +54,12 @@ def test_an_unreadable_box_action_plays_noop_and_is_reported(action, reason):
 
 def test_ppo_trains_on_the_box_env_and_logs_the_success_rate():
     torch.set_num_threads(1)
-    env = Monitor(gym.make("touchline/HFOBox-v0", frames_per_trial=200), info_keywords=("outcome", "is_success"))
-    model = PPO("MlpPolicy", env, n_steps=512, batch_size=256, n_epochs=1, seed=0, device="cpu")
+    env = make_vec_env("touchline/HFOBox-v0", n_envs=4, seed=0, env_kwargs={"frames_per_trial": 200})
+    model = PPO("MlpPolicy", env, n_steps=256, batch_size=256, n_epochs=1, seed=0, device="cpu")
     before = [p.detach().clone() for p in model.policy.parameters()]
     model.learn(total_timesteps=2048)
     assert model.num_timesteps >= 2048
     assert any(not torch.equal(a, b) for a, b in zip(before, model.policy.parameters(), strict=True))
-    episodes = env.get_episode_rewards()
+    episodes = [info["r"] for info in model.ep_info_buffer]
     assert episodes and any(episodes)  # the default shaped reward reached the learner
-    assert len(model.ep_success_buffer) == len(env.get_episode_lengths())  # SB3 saw is_success every episode
+    assert len(model.ep_success_buffer) == len(episodes)  # SB3 read is_success at every episode's end

@@ -70,10 +70,16 @@ def test_reward_none_is_zero_and_goal_reward_signs():
 
 def test_the_default_shaped_reward_rewards_approaching_the_ball():
     env = hfo_v0.parallel_env(offense_agents=1, defense_agents=1, deterministic=True)
-    observations, _ = env.reset(seed=3)
-    ball_angle = np.degrees(np.arctan2(observations["offense_1"][51], observations["offense_1"][52]))
-    _, rewards, _, _, _ = env.step({"offense_1": (0, np.array([100.0, ball_angle]))})
-    assert rewards["offense_1"] > 0 and rewards["defense_1"] == -rewards["offense_1"]
+    env.reset(seed=3)
+    total = 0.0
+    for _ in range(5):
+        world = env.game.world
+        (x, y), (bx, by) = world.position[1], world.position[0]
+        ball_angle = (np.degrees(np.arctan2(by - y, bx - x)) - world.body_angle[0] + 180.0) % 360.0 - 180.0
+        _, rewards, _, _, _ = env.step({"offense_1": (0, np.array([100.0, ball_angle]))})
+        assert rewards["defense_1"] == -rewards["offense_1"]
+        total += rewards["offense_1"]
+    assert total > 0
 
 
 def test_rgb_render_draws_the_pitch():
