@@ -25,7 +25,7 @@ cannot beat that round rate: what it adds per cycle is the game step and the Pyt
 measures the victim's side of docs/PROTOCOL.md's safety: the same 1v1 match (both agents remote,
 each a ``touchline play`` process) while an attacker process, a stranger on the same zenoh network,
 runs one attack; the figure is the match's cycles/s during the attack over its cycles/s in the
-quiet second before it, in the same run (so a busy spell of the machine hits both), median over
+quiet second before the attacker started, in the same run (so a busy spell of the machine hits both), median over
 the repeats, the attacks interleaved: ``attack_<name>_rate_ratio`` for
 
 - ``flood_victim``: 20,000 unsigned or wrongly signed actions on seat 0's action key, as fast as
@@ -297,6 +297,7 @@ def attacked(kind: str) -> float:
             runner.start()
             while len(times) < 500:  # warm: the agents' first decisions are behind them
                 time.sleep(0.05)
+            launched = time.monotonic()
             attacker = subprocess.Popen(
                 [sys.executable, __file__, "--attack", kind, endpoint], cwd=ROOT, stdout=subprocess.PIPE, text=True
             )
@@ -314,7 +315,8 @@ def attacked(kind: str) -> float:
     def rate(low: float, high: float) -> float:
         return sum(low <= t < high for t in times) / (high - low)
 
-    return rate(started, ended) / rate(started - 1.0, started)
+    quiet = rate(launched - 1.0, launched)  # the second before the attacker process existed
+    return rate(started, ended) / quiet if quiet else float("nan")
 
 
 def attacks(repeats: int) -> None:
@@ -324,7 +326,8 @@ def attacks(repeats: int) -> None:
             ratios[kind].append(attacked(kind))
     print(f"# HFO 1v1 teacher v goalie, both remote; {repeats} repeats, {os.cpu_count()} CPUs")
     for kind, values in ratios.items():
-        print(f"attack_{kind}_rate_ratio {statistics.median(values):.2f}")
+        measured = [v for v in values if v == v] or [float("nan")]  # nan: the match stood still before it
+        print(f"attack_{kind}_rate_ratio {statistics.median(measured):.2f}")
     for kind, values in ratios.items():
         print(f"# {kind} per repeat: {' '.join(f'{v:.2f}' for v in values)}")
     print(f"# load average during the run: {os.getloadavg()[0]:.1f} (other work on the machine skews all figures)")

@@ -111,7 +111,7 @@ def test_room_frames_over_the_network_equal_the_in_process_frames(tmp_path):
 def _wait(predicate, timeout=15.0, what="condition"):
     end = time.monotonic() + timeout
     while not predicate():
-        assert time.monotonic() < end, f"timed out waiting for {what}"
+        assert time.monotonic() < end, f"timed out waiting for {what() if callable(what) else what}"
         time.sleep(0.01)
 
 
@@ -145,7 +145,10 @@ def test_bad_arena_actions_get_error_replies_and_the_round_goes_on(tmp_path):
                 client.send_raw((head + text + "}").encode())
             _wait(
                 lambda: len([e for e in client.errors if e["error"] != "late"]) >= len(cases),
-                what="an error reply per bad action",
+                what=lambda: (
+                    f"an error reply per bad action; got {list(client.errors)}, "
+                    f"dropped {dict(client.rejected)}, server counts {query_json(session, keys.status)[1]['seats']}"
+                ),
             )
             replies = [e for e in client.errors if e["error"] != "late"]
             for (text, code, words), reply in zip(cases, replies, strict=True):

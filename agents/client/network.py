@@ -265,7 +265,7 @@ class Client:
             session.declare_subscriber(keys["error"], self._on_error),
         ]
         # the server's action subscriber known to this session, else the first actions could be lost
-        matched = time.monotonic() + 2.0
+        matched = time.monotonic() + min(10.0, max(2.0, deadline - time.monotonic()))
         while not self._publisher.matching_status.matching and time.monotonic() < matched:
             time.sleep(0.001)
         # last: the server counts the seat as ours from now on, and the subscribers are already there
