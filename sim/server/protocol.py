@@ -5,7 +5,6 @@ sessions use it, and so does the Python client (agents/client/)."""
 
 from __future__ import annotations
 
-import hashlib
 import hmac
 import json
 import re
@@ -35,7 +34,7 @@ ACT, OBS, ERR, REJOIN = b"act", b"obs", b"err", b"rejoin"  #: what a MAC is for:
 def sign(key: bytes, label: bytes, payload: bytes, header: bytes = b"") -> bytes:
     """The MAC of a message: HMAC-SHA256 with the seat key over ``label + header + payload``
     (``header``: an arena frame's JSON header, which rides in the attachment after the MAC)."""
-    return hmac.digest(key, label + header + payload, hashlib.sha256)
+    return hmac.digest(key, label + header + payload, "sha256")  # by name: the one-shot OpenSSL path
 
 
 def verify(key: bytes, label: bytes, payload: bytes, attachment: bytes | None) -> bytes | None:

@@ -8,7 +8,6 @@ docs/PROTOCOL.md.
 
 from __future__ import annotations
 
-import hashlib
 import hmac
 import json
 import logging
@@ -333,7 +332,7 @@ class MatchServer:
         presence, size, the signature, replay, flood (none of these decodes the message, and only a
         signed one is ever answered), then the message itself (``_accept``)."""
         limit, most = self.options.max_message_bytes, self.options.max_messages_per_cycle
-        digest, compare, sha256 = hmac.digest, hmac.compare_digest, hashlib.sha256
+        digest, compare = hmac.digest, hmac.compare_digest
         errors = seat.errors
 
         def on_action(sample: zenoh.Sample) -> None:
@@ -347,7 +346,7 @@ class MatchServer:
                 errors["too_large"] = errors.get("too_large", 0) + 1
                 return
             data, mac = payload.to_bytes(), attachment.to_bytes()
-            if not compare(mac, digest(key, ACT + data, sha256)):
+            if not compare(mac, digest(key, ACT + data, "sha256")):
                 errors["unauthenticated"] = errors.get("unauthenticated", 0) + 1
                 return
             seen = seat.seen_this_cycle
