@@ -1,17 +1,26 @@
 """What each player perceives, and the HFO feature vectors computed from it.
 
-Sensing model (rcssserver's, simplified where it makes no difference to a feature vector):
+Sensing model: what HFO's agents see, rcssserver's visual sender and librcsc's world model rewritten
+(docs/FIDELITY.md, "Features" and "The noisy setting", names each rule's source):
 
-- A player sees the ball and other players inside its view cone (``view_width`` degrees around its
-  body direction) and anything within ``visible_distance`` all round.
-- Distances are quantised as rcssserver does: ``d' = q(exp(q(ln d, 0.1)), 0.1)``; directions are
-  rounded to whole degrees. Velocities of seen objects are taken as seen (rcssserver's distance and
-  direction changes determine them for near objects).
-- What it does not see it remembers, as agent2d's world model does: the last seen position moves on
-  with the last seen velocity, decaying, and the memory is *valid* for ``memory_cycles`` cycles.
-- Self-localisation is taken as exact: agent2d localises from dozens of flags to within
-  centimetres, so the player's own position, velocity, body angle and stamina are not perturbed.
-- ``fullstate=True`` removes the cone, the quantisation and the memory: everything is seen exactly.
+- Each cycle a player's memories move on (position += velocity, velocity decayed), then it turns its
+  neck as HFO's agent does (to the ball unless the ball was seen in the last look or out of the
+  neck's reach, then to the player seen longest ago; without the ball, a sweep to the other side),
+  then looks if rcssserver sends it a see message this cycle: every 2, 4 or 8 ticks of the visual
+  sender (37.5 ms, 2 or 3 a cycle) for a narrow (45 degree), normal (90) or wide (180) view, chosen
+  after each cycle by HFO's View_Tactical rules from what the player knows.
+- A look shows the ball and the players inside the cone around body + neck, and anything within
+  ``visible_distance`` all round (position only). Distances are quantised as rcssserver does
+  (``d' = q(exp(q(ln d, 0.1)), 0.1)``), directions rounded to whole degrees. Inside the cone the
+  velocity (and a player's number and body) come with the sight up to ``unum_far_length`` (20 m),
+  with falling probability up to ``unum_too_far_length`` (40 m).
+- librcsc's validity windows: the ball's relative position is valid for 5 cycles after a sight (the
+  low-level set), its position for 10 (the high-level set, the view and the neck), its velocity for
+  10; a player's position for ``memory_cycles`` (30), its velocity for 5; players whose number was
+  never seen are not listed. A player that kicked the ball knows where its kick sent it.
+- Self-localisation is taken as exact (librcsc localises from the flags to within centimetres; its
+  noise is a documented departure).
+- ``fullstate=True`` is HFO's ``--fullstate``: everything is seen exactly every cycle.
 
 Every team sees the pitch as if it attacked the goal at x = +52.5 (the defense's coordinates are
 rotated by 180 degrees), so the same situation seen by either team gives the same vector.
@@ -67,22 +76,23 @@ class Perception:
         self.memory_position = np.zeros((n, objects, 2))
         self.memory_velocity = np.zeros((n, objects, 2))
         self.memory_body = np.zeros((n, objects))
-        self.memory_age = np.full((n, objects), _NEVER, dtype=np.int64)
-        self.velocity_age = np.full((n, objects), _NEVER, dtype=np.int64)
+        # cycles since each object's position and velocity were last seen (one array: the compiled
+        # kernels' calls cost per argument)
+        self.ages = np.full((2, n, objects), _NEVER, dtype=np.int64)
+        self.memory_age, self.velocity_age = self.ages[0], self.ages[1]
         self.identified = np.zeros((n, objects), dtype=np.bool_)
         self.visible = np.zeros((n, objects), dtype=np.bool_)
         # the view of HFO's agents: neck angle (relative to the body), view mode (0 narrow, 1 normal,
         # 2 wide) and rcssserver's counter of cycles since the last see message
-        self.neck = np.zeros(n)
-        self.view_mode = np.zeros(n, dtype=np.int64)
-        self.see_count = np.zeros(n, dtype=np.int64)
+        self.view = np.zeros((4, n))
+        self.neck, self.last_face, self.view_mode, self.see_count = self.view
         self.cycles = 0  #: cycles since the reset (the visual sender's ticks follow them)
-        self.last_face = np.zeros(n)  #: the direction (degrees) each player last looked in
-        self.goalie = np.zeros(n, dtype=np.bool_)
+        # (last_face: the direction, in degrees, each player last looked in)
+        self.roles = np.zeros((2, n), dtype=np.int64)  #: whether each is the goalie, and its team
         if defense:
-            self.goalie[offense] = True
-        self.team = np.array([0] * offense + [1] * defense, dtype=np.int64)
-        self.rng = np.random.default_rng(0)
+            self.roles[0, offense] = 1
+        self.roles[1, offense:] = 1
+        self._key = 0
         self._ball_contact = np.zeros(n, dtype=np.bool_)
         # for each team: its players' seat indices, and the object indices of teammates and opponents
         offense_ids = np.arange(offense, dtype=np.int64) + 1
@@ -109,13 +119,11 @@ class Perception:
                 float(params.memory_cycles),
             ]
         )
-        self._no_draws = np.zeros((n, objects))
         self._kicked = np.zeros(n, dtype=np.bool_)
 
     def reset(self, seed: int = 0) -> None:
         """Forget everything (a new trial); ``seed`` seeds the draws of what a look reports."""
-        self.memory_age[:] = _NEVER
-        self.velocity_age[:] = _NEVER
+        self.ages[:] = _NEVER
         self.identified[:] = False
         # a trial's first look: ahead, wide (nothing known: View_Tactical's wide view), at once
         self.neck[:] = 0.0
@@ -123,18 +131,20 @@ class Perception:
         self.see_count[:] = 8
         self.last_face[:] = np.nan  # nothing looked at yet
         self.cycles = 0
-        self.rng = np.random.default_rng((seed, 1))  # a stream apart from the game's noise
+        # the draws of what a look reports: a hash of (this key, cycle, viewer, object), so that
+        # a trial's sights depend on its seed alone
+        self._key = int(np.random.SeedSequence((seed, 1)).generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
 
     def update(self, world) -> None:
         """One cycle: memories drift on, each player turns its neck, looks when rcssserver sends it a
         see message, then chooses its view for the next look."""
-        draws = self._no_draws if self.fullstate else self.rng.random((self.num_players, self.num_players + 1))
         kicked = self._kicked
-        kicked[:] = False
-        kicked[world.kicked_by] = True
+        if world.kicked_by or kicked.any():
+            kicked[:] = False
+            kicked[world.kicked_by] = True
         # the visual sender's ticks in this cycle: 8 every 3 cycles (100 ms cycles, 37.5 ms ticks)
         ticks = (8 * (self.cycles + 1)) // 3 - (8 * self.cycles) // 3
-        self.cycles += 1
+        self.cycles += 1  # (after the call: the kernel draws from this cycle's number)
         _look(
             world.position,
             world.velocity,
@@ -142,17 +152,13 @@ class Perception:
             self.memory_position,
             self.memory_velocity,
             self.memory_body,
-            self.memory_age,
-            self.velocity_age,
+            self.ages,
             self.identified,
             self.visible,
-            self.neck,
-            self.view_mode,
-            self.see_count,
-            self.last_face,
-            self.goalie,
-            self.team,
-            draws,
+            self.view,
+            self.roles,
+            self._key,
+            self.cycles,
             ticks,
             kicked,
             self._scalars,
@@ -221,8 +227,7 @@ class Perception:
                 self.memory_position,
                 self.memory_velocity,
                 self.memory_body,
-                self.memory_age,
-                self.velocity_age,
+                self.ages,
                 self.identified,
                 self.unums,
                 _LANDMARKS,
@@ -386,23 +391,22 @@ def _look(
     memory_position,
     memory_velocity,
     memory_body,
-    memory_age,
-    velocity_age,
+    ages,
     identified,
     visible,
-    neck,
-    view_mode,
-    see_count,
-    last_face,
-    goalie,
-    team,
-    draws,
+    view,
+    roles,
+    key,
+    cycle,
     ticks,
     kicked,
     scalars,
     fullstate,
 ):
     """One cycle of every player's sight, as HFO's agents have it (see ``Perception``)."""
+    memory_age, velocity_age = ages[0], ages[1]
+    neck, last_face, view_mode, see_count = view[0], view[1], view[2], view[3]
+    goalie, team = roles[0], roles[1]
     n = body_angle.shape[0]
     visible_distance, normal_half, step = scalars[0], scalars[1], scalars[2]
     kickable_area = scalars[5] + scalars[6] + scalars[7]
@@ -510,7 +514,7 @@ def _look(
                     memory_velocity[i, j, 0], memory_velocity[i, j, 1] = 0.0, 0.0
                 memory_age[i, j] = 0
                 far = min(max((quantized - UNUM_FAR) / (UNUM_TOO_FAR - UNUM_FAR), 0.0), 1.0)
-                if in_cone and draws[i, j] >= far:
+                if in_cone and (far == 0.0 or _uniform(key, cycle, i, j) >= far):
                     memory_velocity[i, j, 0], memory_velocity[i, j, 1] = velocity[j, 0], velocity[j, 1]
                     velocity_age[i, j] = 0
                     if j > 0:
@@ -557,6 +561,17 @@ def _look(
                 view_mode[i] = 1
                 continue
         view_mode[i] = 0  # View_Synch: narrow, a look every cycle
+
+
+@njit(cache=True)
+def _uniform(key, cycle, i, j):
+    """A uniform draw in [0, 1) from (key, cycle, i, j): splitmix64's finaliser over their mix."""
+    z = np.uint64(key) ^ (np.uint64(cycle) << np.uint64(16)) ^ (np.uint64(i) << np.uint64(8)) ^ np.uint64(j)
+    z = z + np.uint64(0x9E3779B97F4A7C15)
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    z = z ^ (z >> np.uint64(31))
+    return float(z >> np.uint64(11)) / 9007199254740992.0
 
 
 @njit(cache=True)
@@ -629,14 +644,14 @@ def _low_level(
     memory_position,
     memory_velocity,
     memory_body,
-    memory_age,
-    velocity_age,
+    ages,
     identified,
     unums,
     landmarks,
     posts,
     scalars,
 ):
+    memory_age, velocity_age = ages[0], ages[1]
     player_size, ball_size, kickable_margin, post_radius = scalars[5], scalars[6], scalars[7], scalars[8]
     stamina_max, memory_cycles = scalars[9], scalars[10]
     max_distance = F.MAX_DISTANCE
