@@ -20,7 +20,7 @@ zenoh_pingpong_rtt_p50_us / _p99_us with one ponging process, and zenoh_pingpong
 with two (every round waits for both, as a 1v1 cycle waits for both agents). The networked match
 cannot beat that round rate: what it adds per cycle is the game step and the Python on both ends.
 
-    python bench/net_speed.py --attacks [--repeats 3]
+    python bench/net_speed.py --attacks [KIND,...] [--repeats 3]
 
 measures the victim's side of docs/PROTOCOL.md's safety: the same 1v1 match (both agents remote,
 each a ``touchline play`` process) while an attacker process, a stranger on the same zenoh network,
@@ -33,6 +33,8 @@ the repeats, the attacks interleaved: ``attack_<name>_rate_ratio`` for
   attacker's own traffic costs the machine);
 - ``huge_joins``: five 10 MB join requests;
 - ``forged_per_cycle``: for every observation of seat 0, a forged action and a fake observation;
+  ``per_cycle_unused``: the same two messages on a key nobody subscribes to (the attacker woken
+  every cycle: what that alone costs on the machine);
 - ``replay``: every action of seat 0 sent again, signature and all;
 - ``squat``: a join every 10 ms, never followed by a liveliness token.
 
@@ -213,7 +215,7 @@ def pingpong(peers: int, rounds: int) -> dict:
 
 
 # -- attacks ---------------------------------------------------------------------------------------
-ATTACKS = ("flood_victim", "flood_unused", "huge_joins", "forged_per_cycle", "replay", "squat")
+ATTACKS = ("flood_victim", "flood_unused", "huge_joins", "forged_per_cycle", "per_cycle_unused", "replay", "squat")
 ATTACK_S = 2.0  # how long the sustained attacks last
 
 
@@ -237,8 +239,8 @@ def attack(kind: str, endpoint: str) -> None:
             huge = json.dumps({"protocol": PROTOCOL_VERSION, "join_id": "huge-join-1", "name": "x" * 10_000_000})
             for _ in range(5):
                 list(session.get(keys.join, payload=huge, timeout=10.0))
-        elif kind in ("forged_per_cycle", "replay"):
-            key = keys.observation(0) if kind == "forged_per_cycle" else keys.action(0)
+        elif kind in ("forged_per_cycle", "per_cycle_unused", "replay"):
+            key = keys.action(0) if kind == "replay" else keys.observation(0)
 
             replayed: set[bytes] = set()
 
@@ -251,6 +253,9 @@ def attack(kind: str, endpoint: str) -> None:
                     if kind == "replay":
                         replayed.add(mac)
                         victim.put(sample.payload.to_bytes(), attachment=mac)
+                    elif kind == "per_cycle_unused":
+                        unused.put(junk, attachment=b"x" * 32)
+                        unused.put(b'{"type":"obs","seq":999999999,"trial":0,"cycle":0,"status":"IN_GAME"}')
                     else:
                         victim.put(junk, attachment=b"x" * 32)
                         fake_obs.put(b'{"type":"obs","seq":999999999,"trial":0,"cycle":0,"status":"IN_GAME"}')
@@ -319,10 +324,10 @@ def attacked(kind: str) -> float:
     return rate(started, ended) / quiet if quiet else float("nan")
 
 
-def attacks(repeats: int) -> None:
-    ratios: dict[str, list[float]] = {kind: [] for kind in ATTACKS}
+def attacks(repeats: int, kinds: tuple[str, ...] = ATTACKS) -> None:
+    ratios: dict[str, list[float]] = {kind: [] for kind in kinds}
     for _ in range(repeats):
-        for kind in ATTACKS:  # interleaved: a busy spell of the machine hits every attack
+        for kind in kinds:  # interleaved: a busy spell of the machine hits every attack
             ratios[kind].append(attacked(kind))
     print(f"# HFO 1v1 teacher v goalie, both remote; {repeats} repeats, {os.cpu_count()} CPUs")
     for kind, values in ratios.items():
@@ -340,7 +345,13 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--rounds", type=int, default=5000, help="ping-pong rounds per repeat")
     parser.add_argument("--pong", nargs=2, metavar=("ENDPOINT", "INDEX"), help=argparse.SUPPRESS)
-    parser.add_argument("--attacks", action="store_true", help="the victim's cycles/s under each attack")
+    parser.add_argument(
+        "--attacks",
+        nargs="?",
+        const=",".join(ATTACKS),
+        metavar="KIND,...",
+        help=f"the victim's cycles/s under each attack (default all: {', '.join(ATTACKS)})",
+    )
     parser.add_argument("--attack", nargs=2, metavar=("KIND", "ENDPOINT"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.pong:
@@ -350,7 +361,11 @@ def main() -> None:
         attack(*args.attack)
         return
     if args.attacks:
-        attacks(args.repeats)
+        kinds = tuple(args.attacks.split(","))
+        unknown = set(kinds) - set(ATTACKS)
+        if unknown:
+            parser.error(f"unknown attack(s) {sorted(unknown)}; known: {', '.join(ATTACKS)}")
+        attacks(args.repeats, kinds)
         return
     config = HFOConfig(trials=args.trials, seed=args.seed)
     run_trials(config.replace(trials=2), [teachers.make("teacher"), teachers.make("goalie")])  # compile, warm caches
