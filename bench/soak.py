@@ -9,8 +9,10 @@ Two runs, each after a warm-up (imports, compiled kernels, caches) that is not c
 Each prints the RSS after the warm-up and at the end, the growth in percent, the least-squares slope
 in bytes per trial over the samples, and the growth that slope gives over ``--target`` trials
 (100,000 by default), so that a shorter run is extrapolated plainly. The served run also prints the
-client's RSS. Short trials (``--frames-per-trial``) play more trials a second: the per-trial work
-(placement, a fresh pymunk space, policy resets) is what a leak would come from.
+client's RSS. ``--collect`` runs a full garbage collection before each sample, which separates what
+the process holds from garbage waiting for the collector. Short trials (``--frames-per-trial``)
+play more trials a second: the per-trial work (placement, a fresh pymunk space, policy resets) is
+what a leak would come from.
 
     python bench/soak.py --trials 100000 --frames-per-trial 20 --served-trials 2000
     python bench/soak.py --served-trials 0            # in-process only
@@ -46,8 +48,8 @@ def rss(process: psutil.Process) -> int:
 class Sampler:
     """RSS samples every ``every`` trials after ``warmup`` trials."""
 
-    def __init__(self, warmup: int, every: int, process: psutil.Process):
-        self.warmup, self.every, self.process = warmup, every, process
+    def __init__(self, warmup: int, every: int, process: psutil.Process, collect: bool = False):
+        self.warmup, self.every, self.process, self.collect = warmup, every, process, collect
         self.trials, self.samples = 0, []
         self.started = time.perf_counter()
 
@@ -58,6 +60,8 @@ class Sampler:
             gc.collect()
             self.started = time.perf_counter()
         if counted >= 0 and counted % self.every == 0:
+            if self.collect:
+                gc.collect()
             self.samples.append((counted, rss(self.process)))
 
     def report(self, name: str, target: int, limit: float) -> bool:
@@ -84,7 +88,7 @@ def in_process(args) -> bool:
     loop = TrialLoop(HFOGame(config))
     policies = [teachers.make("teacher"), teachers.make("goalie")]
     loop.check_policies(policies)
-    sampler = Sampler(args.warmup, args.every, psutil.Process())
+    sampler = Sampler(args.warmup, args.every, psutil.Process(), args.collect)
     for trial in range(args.warmup + args.trials):
         loop.play(trial, policies)
         sampler.trial_done()
@@ -100,7 +104,7 @@ def served(args) -> bool:
     endpoint = free_endpoint()
     total = args.served_warmup + args.served_trials
     config = HFOConfig(seed=args.seed, frames_per_trial=args.frames_per_trial, trials=total)
-    sampler = Sampler(args.served_warmup, args.served_every, psutil.Process())
+    sampler = Sampler(args.served_warmup, args.served_every, psutil.Process(), args.collect)
     agent: list = []  # the client's process and its RSS after the warm-up and at the end
 
     def on_trial(_record) -> None:
@@ -141,6 +145,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--target", type=int, default=100_000, help="trials to extrapolate the growth to")
     parser.add_argument("--limit", type=float, default=1.0, help="percent growth that fails the run")
+    parser.add_argument(
+        "--collect", action="store_true", help="a full garbage collection before each sample (held, not pending)"
+    )
     args = parser.parse_args(argv)
     for name in ("trials", "warmup", "served_trials", "served_warmup", "target"):
         if getattr(args, name) < 0:

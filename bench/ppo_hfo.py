@@ -1,0 +1,94 @@
+"""Stable-Baselines3 PPO on ``touchline/HFOBox-v0`` (HFO's low-level actions as a normalised Box, one
+offense player against the goalie, the default shaped reward) for a wall-clock budget, then the
+learned policy (deterministic) and the uniform random policy on the same evaluation trials.
+
+    python bench/ppo_hfo.py --minutes 5 --episodes 200 [--cpu]
+
+Prints the training steps and CPU seconds it got, and for each policy the goal rate, the other
+outcomes and the mean shaped return per trial (docs/ENVS.md quotes a run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections import Counter
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
+
+import teachers  # noqa: F401 - registers the Gymnasium ids
+from sim.hfo import OUTCOMES
+
+ENV_ID = "touchline/HFOBox-v0"
+
+
+class Budget(BaseCallback):
+    """Stops training when the budget is spent: wall-clock seconds, or this process's CPU seconds
+    (a fair measure on a shared machine)."""
+
+    def __init__(self, seconds: float, cpu: bool):
+        super().__init__()
+        self.clock = time.process_time if cpu else time.monotonic
+        self.seconds, self.started = seconds, self.clock()
+
+    def _on_step(self) -> bool:
+        return self.clock() - self.started < self.seconds
+
+
+def evaluate(act, episodes: int, seed: int) -> tuple[Counter, float]:
+    env = gym.make(ENV_ID)
+    outcomes, returns = Counter(), []
+    for episode in range(episodes):
+        observation, _ = env.reset(seed=seed) if episode == 0 else env.reset()
+        total, done = 0.0, False
+        while not done:
+            observation, reward, terminated, truncated, info = env.step(act(observation))
+            total += reward
+            done = terminated or truncated
+        outcomes[info["outcome"]] += 1
+        returns.append(total)
+    return outcomes, float(np.mean(returns))
+
+
+def line(name: str, outcomes: Counter, mean_return: float, episodes: int) -> str:
+    rates = ", ".join(f"{o.name} {100.0 * outcomes[o.name] / episodes:.1f}%" for o in OUTCOMES)
+    return f"{name:>7}: {rates}; mean shaped return {mean_return:+.2f}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--minutes", type=float, default=5.0, help="training budget")
+    parser.add_argument("--cpu", action="store_true", help="count the budget in CPU time, not wall-clock time")
+    parser.add_argument("--episodes", type=int, default=200, help="evaluation trials per policy")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--threads", type=int, default=1, help="torch threads")
+    args = parser.parse_args(argv)
+    if args.minutes <= 0 or args.episodes < 1 or args.threads < 1:
+        parser.error("--minutes must be > 0, --episodes and --threads >= 1")
+    torch.set_num_threads(args.threads)
+    env = gym.make(ENV_ID)
+    env.reset(seed=args.seed)
+    model = PPO("MlpPolicy", env, seed=args.seed, device="cpu", verbose=0)
+    cpu, wall = time.process_time(), time.monotonic()
+    model.learn(total_timesteps=10**9, callback=Budget(60.0 * args.minutes, args.cpu))
+    print(
+        f"PPO on {ENV_ID}: {model.num_timesteps} steps in {time.monotonic() - wall:.0f} s wall, "
+        f"{time.process_time() - cpu:.0f} s CPU (pid {os.getpid()}, {args.threads} torch thread(s))"
+    )
+    space = env.action_space
+    space.seed(args.seed)
+    evaluation_seed = args.seed + 10_000  # trials the learner never saw
+    learned = evaluate(lambda o: model.predict(o, deterministic=True)[0], args.episodes, evaluation_seed)
+    random = evaluate(lambda o: space.sample(), args.episodes, evaluation_seed)
+    print(line("PPO", *learned, args.episodes))
+    print(line("random", *random, args.episodes))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
