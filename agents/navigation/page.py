@@ -74,7 +74,8 @@ def plots(out_dir: Path, imit: dict, active: dict, dqn: dict, grids: dict, cfg: 
     ax.bar(x - 0.3, [imit[t]["teacher"]["success"] for t in tasks], 0.2, label="teacher (ours)")
     ax.bar(x - 0.1, [imit[t]["agent"]["success"] for t in tasks], 0.2, label="CNN imitation (ours)")
     ax.bar(x + 0.1, [THESIS_IMITATION[t] for t in tasks], 0.2, label="CNN imitation (thesis)")
-    ax.bar(x + 0.3, [dqn[t]["success"] for t in tasks], 0.2, label="DQN (ours)")
+    if dqn is not None:
+        ax.bar(x + 0.3, [dqn[t]["success"] for t in tasks], 0.2, label="DQN (ours)")
     ax.set_xticks(x, [TASK_TITLES[t] for t in tasks])
     ax.set_ylabel("success rate")
     ax.set_ylim(0, 1.05)
@@ -98,6 +99,8 @@ def plots(out_dir: Path, imit: dict, active: dict, dqn: dict, grids: dict, cfg: 
     plt.close(fig)
 
     sizes = list(grids)
+    if not sizes:
+        return
     fig, axes = plt.subplots(1, len(sizes), figsize=(4 * len(sizes), 3.3), squeeze=False)
     for ax, size in zip(axes[0], sizes, strict=True):
         for label, run in grids[size]["runs"].items():
@@ -278,12 +281,15 @@ def write_page(path: Path, cfg: Config, raw: dict, grids: dict) -> None:
         f"({cfg.downsample}x{cfg.downsample} block average of the 120x90 frame) |"
     )
     L.append(f"| evaluation rounds per room task | 1000 | {cfg.eval_rounds} (DQN: {cfg.room_dqn_eval_rounds}) |")
-    L.append(f"| DQN training on rooms | 100 epochs | {cfg.room_dqn_steps} steps per task |")
-    L.append(
-        "| DQN training on grids | 1000 epochs x 2500 steps | "
-        + ", ".join(f"{s}x{s}: {n} steps" for s, n in zip(cfg.grid_sizes, cfg.grid_steps, strict=True))
-        + f"; a greedy test round every {cfg.grid_epoch_steps} steps |"
-    )
+    if cfg.dqn:
+        L.append(f"| DQN training on rooms | 100 epochs | {cfg.room_dqn_steps} steps per task |")
+        L.append(
+            "| DQN training on grids | 1000 epochs x 2500 steps | "
+            + ", ".join(f"{s}x{s}: {n} steps" for s, n in zip(cfg.grid_sizes, cfg.grid_steps, strict=True))
+            + f"; a greedy test round every {cfg.grid_epoch_steps} steps |"
+        )
+    else:
+        L.append("| DQN training | rooms: 100 epochs; grids: 1000 epochs x 2500 steps | not run (`--no-dqn`) |")
     cpu = sum(cpu_seconds.values())
     L.append(
         f"| time of this run | | {cpu / 60:.1f} min CPU, {total / 60:.1f} min wall summed over the parts "
@@ -302,14 +308,16 @@ def write_page(path: Path, cfg: Config, raw: dict, grids: dict) -> None:
             L.append(
                 f"| {TASK_TITLES[t]} (disks eaten in {per} rounds) | {imit[t]['teacher']['disks']} | "
                 f"{imit[t]['agent']['disks']} | "
-                f"{THESIS_IMITATION[t]} in 1000 rounds (teacher {THESIS_TEACHER_DISKS}) | {dqn[t]['disks']} in "
-                f"{cfg.room_dqn_eval_rounds} | {THESIS_DQN[t]} in 1000 |"
+                f"{THESIS_IMITATION[t]} in 1000 rounds (teacher {THESIS_TEACHER_DISKS}) | "
+                + (f"{dqn[t]['disks']} in {cfg.room_dqn_eval_rounds}" if dqn else "not run")
+                + f" | {THESIS_DQN[t]} in 1000 |"
             )
         else:
             L.append(
                 f"| {TASK_TITLES[t]} | {percent(imit[t]['teacher']['success'])} | "
                 f"{with_interval(imit[t]['agent']['success'], cfg.eval_rounds)} | "
-                f"{percent(THESIS_IMITATION[t])} | {percent(dqn[t]['success'])} | {percent(THESIS_DQN[t])} |"
+                f"{percent(THESIS_IMITATION[t])} | {percent(dqn[t]['success']) if dqn else 'not run'} | "
+                f"{percent(THESIS_DQN[t])} |"
             )
     L.append("")
     outcomes = "; ".join(f"{TASK_TITLES[t]}: {imit[t]['agent']['outcomes']}" for t in ROOM_TASKS)
@@ -338,21 +346,28 @@ def write_page(path: Path, cfg: Config, raw: dict, grids: dict) -> None:
     )
 
     L.append("## DQN on the grids\n")
-    L.append(f"![target update]({rel.name}/grid_target_update.png)\n")
-    L.append(f"![shaping]({rel.name}/grid_shaping.png)\n")
-    L.append("Final score (successful greedy test rounds) of each run:\n")
-    L.append("| grid | run | final score | test rounds | target copies |\n|---|---|---|---|---|")
-    for size, g in grids.items():
-        for label, run in {**g["runs"], **{k: v for k, v in g["shaping"].items() if "plain, epsilon 1.0" != k}}.items():
-            L.append(
-                f"| {size}x{size} | {label} | {run['scores'][-1]} | {len(run['scores'])} | {run['target_updates']} |"
-            )
-    L.append(
-        f"\nShaping runs use the fixed period {min(cfg.grid_periods)}; "
-        f"`plain, epsilon 1.0` is the `fixed {min(cfg.grid_periods)}` run. "
-        f"The potential network was fitted on {cfg.shaping_trajectories} teacher trajectories "
-        "from random start cells.\n"
-    )
+    if not grids:
+        L.append("Not run (`--no-dqn`).\n")
+    else:
+        L.append(f"![target update]({rel.name}/grid_target_update.png)\n")
+        L.append(f"![shaping]({rel.name}/grid_shaping.png)\n")
+        L.append("Final score (successful greedy test rounds) of each run:\n")
+        L.append("| grid | run | final score | test rounds | target copies |\n|---|---|---|---|---|")
+        for size, g in grids.items():
+            for label, run in {
+                **g["runs"],
+                **{k: v for k, v in g["shaping"].items() if "plain, epsilon 1.0" != k},
+            }.items():
+                L.append(
+                    f"| {size}x{size} | {label} | {run['scores'][-1]} | {len(run['scores'])} | "
+                    f"{run['target_updates']} |"
+                )
+        L.append(
+            f"\nShaping runs use the fixed period {min(cfg.grid_periods)}; "
+            f"`plain, epsilon 1.0` is the `fixed {min(cfg.grid_periods)}` run. "
+            f"The potential network was fitted on {cfg.shaping_trajectories} teacher trajectories "
+            "from random start cells.\n"
+        )
 
     L.append("## Which claims of the thesis hold here\n")
     L.extend(claims(cfg, imit, active, dqn, grids))
@@ -384,6 +399,16 @@ def claims(cfg: Config, imit: dict, active: dict, dqn: dict, grids: dict) -> lis
         f"vs {imit['disks']['teacher']['disks']} ({100 * ratio:.0f}%); "
         + ("holds." if ratio >= 0.9 else "does not hold at our budget.")
     )
+    h = active["history"]
+    gain = h[-1]["success"] - h[0]["success"]
+    out.append(
+        f"- *Active imitation improves follow the line markedly with few samples*: from {percent(h[0]['success'])} to "
+        f"{percent(h[-1]['success'])} with {h[-1]['queries']} queries (direct imitation with {cfg.demo_frames} frames: "
+        f"{percent(imit['line']['agent']['success'])}); "
+        + ("holds." if gain >= 0.1 else "not shown by our run (the gain is under 10 points).")
+    )
+    if dqn is None or not grids:
+        return out
     better = all(imit[t]["agent"]["success"] >= dqn[t]["success"] for t in ("flag", "object", "line")) and (
         imit["disks"]["agent"]["disks"] / cfg.eval_rounds >= dqn["disks"]["disks"] / cfg.room_dqn_eval_rounds
     )
@@ -392,14 +417,6 @@ def claims(cfg: Config, imit: dict, active: dict, dqn: dict, grids: dict) -> lis
         + ("holds on every task" if better else "does not hold on every task")
         + f" (DQN: {', '.join(percent(dqn[t]['success']) for t in ('flag', 'object', 'line'))}; our DQN had "
         f"{cfg.room_dqn_steps} steps per task, far less than the thesis's 100 epochs)."
-    )
-    h = active["history"]
-    gain = h[-1]["success"] - h[0]["success"]
-    out.append(
-        f"- *Active imitation improves follow the line markedly with few samples*: from {percent(h[0]['success'])} to "
-        f"{percent(h[-1]['success'])} with {h[-1]['queries']} queries (direct imitation with {cfg.demo_frames} frames: "
-        f"{percent(imit['line']['agent']['success'])}); "
-        + ("holds." if gain >= 0.1 else "not shown by our run (the gain is under 10 points).")
     )
     adaptive_wins, shaping_wins, shaping_low_eps = [], [], []
     for size, g in grids.items():

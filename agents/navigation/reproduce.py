@@ -81,6 +81,7 @@ class Config:
         default=True, metadata={"help": "also train reach the flag on the first runs' teacher (oracle, 1.5 deg)"}
     )
     aliasing_rounds: int = field(default=200, metadata={"help": "teacher rounds of the aliasing measurement"})
+    dqn: bool = field(default=True, metadata={"help": "also run DQN on the rooms and the grids"})
     cnn_epochs: int = field(default=5, metadata={"help": "training epochs of the CNN"})
     cnn_lr: float = field(default=2e-4, metadata={"help": "RMSprop learning rate of the CNN"})
     downsample: int = field(default=2, metadata={"help": "frames are averaged in k x k blocks before the CNN"})
@@ -362,7 +363,7 @@ def run(cfg: Config) -> dict:
     """Every experiment (resuming from ``work_dir``); returns the results (JSON types only) and
     writes them to ``results_path(cfg)``."""
     torch.set_num_threads(1)
-    parts = Parts(cfg, total=4 + len(ROOM_TASKS) + cfg.compare_old_teacher + len(cfg.grid_sizes))
+    parts = Parts(cfg, total=3 + len(ROOM_TASKS) + cfg.compare_old_teacher + cfg.dqn * (1 + len(cfg.grid_sizes)))
     alias = parts.run("aliasing", lambda: aliasing(cfg), fields=ALIASING_FIELDS)
     line_blind = parts.run(
         "aliasing line",
@@ -374,12 +375,13 @@ def run(cfg: Config) -> dict:
     imit = imitation(cfg, parts)
     old = old_teacher(cfg, parts) if cfg.compare_old_teacher else None
     active = parts.run("active imitation", lambda: active_imitation(cfg, parts, imit["line"]), fields=ACTIVE_FIELDS)
-    dqn = parts.run("room dqn", lambda: room_dqn(cfg), fields=ROOM_DQN_FIELDS)
+    dqn = parts.run("room dqn", lambda: room_dqn(cfg), fields=ROOM_DQN_FIELDS) if cfg.dqn else None
     grids = {
         str(size): parts.run(
             f"grid {size}", lambda size=size, steps=steps: grid_experiment(cfg, size, steps), fields=GRID_FIELDS
         )
         for size, steps in zip(cfg.grid_sizes, cfg.grid_steps, strict=True)
+        if cfg.dqn
     }
     parts.bar.close()
     raw = {
