@@ -188,7 +188,8 @@ def why_section(cfg: Config, raw: dict, rel: Path) -> list[str]:
         "once the labels are a function of the frame (below), so it is not the cause.\n"
         "- *Class balance* of the demonstrations (forward / left / right): "
         + "; ".join(f"{TASK_TITLES[t]} {balance(imit[t]['class_balance'])}" for t in ROOM_TASKS)
-        + ": no class is rare.\n"
+        + ". A rare class here is a turn the teacher seldom needs (the memoryless teacher searches turning left, "
+        "and after a turn its aim lies inside the band), not a defect of the data; class weights were not tried.\n"
     )
     rows = raw.get("aliasing", {}).get("rows", [])
     if rows:
