@@ -121,6 +121,17 @@ class Perception:
         )
         self._kicked = np.zeros(n, dtype=np.bool_)
 
+    #: views of ``ages`` and ``view``: a copy (pickle, deepcopy) rebuilds them, so they stay views
+    _VIEWS = ("memory_age", "velocity_age", "neck", "last_face", "view_mode", "see_count")
+
+    def __getstate__(self) -> dict:
+        return {key: value for key, value in self.__dict__.items() if key not in self._VIEWS}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.memory_age, self.velocity_age = self.ages
+        self.neck, self.last_face, self.view_mode, self.see_count = self.view
+
     def reset(self, seed: int = 0) -> None:
         """Forget everything (a new trial); ``seed`` seeds the draws of what a look reports."""
         self.ages[:] = _NEVER
