@@ -1,6 +1,7 @@
 """``touchline reproduce {hfo,navigation,baselines}``: one command for the results pages; a page
 rewritten from its results.json is byte for byte the committed one."""
 
+import re
 from pathlib import Path
 
 import pytest
@@ -15,12 +16,10 @@ def test_navigation_page_from_its_results_is_the_committed_page(tmp_path, capsys
     argv = ["reproduce", "navigation", "--from-results", str(RESULTS / "navigation" / "results.json")]
     assert cli.main(argv + ["--out", str(out)]) == 0
     assert out.read_bytes() == (RESULTS / "navigation.md").read_bytes()
-    assert sorted(p.name for p in (tmp_path / "navigation").glob("*.png")) == [
-        "active.png",
-        "grid_shaping.png",
-        "grid_target_update.png",
-        "rooms.png",
-    ]
+    # the plots written are the ones the page shows
+    linked = re.findall(r"\]\(navigation/([\w.]+\.png)\)", out.read_text())
+    assert "rooms.png" in linked and "curves.png" in linked
+    assert sorted(p.name for p in (tmp_path / "navigation").glob("*.png")) == sorted(linked)
 
 
 def test_baselines_page_names_its_command_and_the_settings(tmp_path, capsys):
