@@ -59,12 +59,12 @@ def write_baselines(trials: int = 1000, seed: int = 1, out="docs/results/hfo_bas
         "shoots at the corner the goalie leaves open).",
         "- `random`: uniformly random dash, turn and kick commands.",
         "",
-        "The goalie (`teachers.hfo.Goalie`) was tuned on the engine before HFO's placement and physics "
-        "(docs/FIDELITY.md), where it let the thesis teacher score 30-60%. On the faithful engine the "
-        "teacher, which never turns and whose dashes the server rounds to 45 degrees, mostly runs out of "
-        "time; in the real HFO against agent2d's goalie it scores 7-8% (`python bench/vs_hfo.py`). The "
-        "goalie and the teachers are still to be re-tuned on the faithful game; `tests/test_teachers.py` "
-        "keeps the 30-60% check as a strict expected failure until then.",
+        "The goalie (`teachers.hfo.Goalie`) plays the same in the real HFO as here: with it as HFO's "
+        "goalie agent the teacher and `offense` score within a few points of these rates there "
+        '(`python bench/vs_hfo.py`, docs/FIDELITY.md, "Same policies, both engines"). It is weaker '
+        "than agent2d's goalie, against which, in the real HFO, the teacher scores 8-9% and `offense` "
+        "about 18% with noise on; re-tuning it to stand in for agent2d's is still to do "
+        "(`python bench/goalie_sweep.py` measures variants).",
         "",
     ]
     out = Path(out)
