@@ -24,7 +24,7 @@ KEYS = Keys("touchline", "match")
 
 def test_a_misfit_policy_never_takes_the_seat_and_an_agent_that_never_acts_frees_it(tmp_path):
     torch.set_num_threads(1)
-    data = collect(HFOConfig(seed=4), [teachers.make("teacher"), teachers.make("goalie")], 120, slots=1)
+    data = collect(HFOConfig(seed=4), [teachers.make("teacher"), teachers.make("goalie")], 400, slots=1)
     checkpoint = tmp_path / "one_v_one.pt"
     train(TrainConfig(name="mlp", max_epochs=1), data, out=checkpoint, progress=False)
     # 1v2: the offense observes 77 features, the checkpoint was trained on 68

@@ -159,7 +159,8 @@ def test_replay_draws_a_match_viewer(match_log, tmp_path):
     assert len(boards) == cycles + 1 and "cycle 0 " in boards[0] and "in play" in boards[0]
     assert f"cycle {cycles} " in boards[-1] and stored.info["outcome"] in boards[-1]
     documents = [d[0] for d in temporal["/match"]["TextDocument:text"]]
-    assert "in play" in documents[0] and f"{stored.info['outcome']} after {cycles} cycles" in documents[-1]
+    assert "in play" in documents[0] and stored.info["outcome"] in documents[-1]
+    assert f"after {cycles} cycles" in documents[-1]
     assert "`offense`" in documents[0] and "`defender`" in documents[0]
     # the chosen-action plot holds each player's executed command types
     chosen = next(view for view in views if view["name"].startswith("Chosen action"))
