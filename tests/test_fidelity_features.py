@@ -37,7 +37,8 @@ class Seat:
     def __init__(self, name: str, seat: int):
         self.name, self.seat = name, seat
         self.data = data = load(name)
-        recording = RECORDINGS[name]
+        self.recording = recording = RECORDINGS[name]
+        self.game = touchline_game(recording.offense, recording.defense)
         self.meta = json.loads(str(data["meta"]))
         self.hfo = data[f"features_{seat}"].astype(np.float64)
         self.rows = data[f"rows_{seat}"]
@@ -49,6 +50,7 @@ class Seat:
         self.layout = F.LowLevelLayout(teammates=mates, opponents=opponents)
         self.trial_starts = {start for _, start, _, _ in self.meta["episodes"]}
         self.touchline = self._touchline(recording)
+        self.exclusions = self._excluded()
 
     def show(self, row: int) -> tuple[np.ndarray, np.ndarray]:
         return self.data["ball"][row], self.data["players"][row]
@@ -58,7 +60,7 @@ class Seat:
         ball collision of that cycle; the last-action flag comes from Touchline's own engine executing
         the action recorded in the state before (a trial's first state follows HFO's API's NOOPs after
         the previous trial, the run's first state its connection, which HFO reports as done)."""
-        game = touchline_game(recording.offense, recording.defense)
+        game = self.game
         n = recording.offense + recording.defense
         out = []
         for k, row in enumerate(self.rows):
@@ -114,7 +116,7 @@ class Seat:
         """States where HFO's agent had the ball where the show of the cycle before has it (its
         vector matches Touchline's for that show on the ball's position, not the show's own): the
         agent missed that cycle's sensor message and kept the old ball."""
-        game = touchline_game(*(lambda r: (r.offense, r.defense))(RECORDINGS[self.name]))
+        game = self.game
         out = np.zeros(len(self.rows), dtype=bool)
         ball = [F.BALL_ANGLE_SIN, F.BALL_ANGLE_COS, F.BALL_PROXIMITY]
         for k, row in enumerate(self.rows):
@@ -127,7 +129,7 @@ class Seat:
             out[k] = np.abs(before[ball] - self.hfo[k, ball]).max() <= TOLERANCE
         return out
 
-    def excluded(self) -> dict[str, tuple[tuple[int, ...], np.ndarray]]:
+    def _excluded(self) -> dict[str, tuple[tuple[int, ...], np.ndarray]]:
         """Each exclusion: the indices it covers and the states it holds for."""
         everything = tuple(range(F.BALL_POSITION_VALID, self.layout.size - 1))
         return {
@@ -141,7 +143,7 @@ class Seat:
         for indices, slow in self.slow_angles().items():
             for index in indices:
                 mask[slow, index] = False
-        for indices, states in self.excluded().values():
+        for indices, states in self.exclusions.values():
             for index in indices:
                 mask[states, index] = False
         return mask
@@ -218,7 +220,7 @@ def test_the_excluded_comparisons_are_the_listed_ones_and_few(name, seat):
     assert mask[:, F.SELF_VELOCITY_ANGLE_SIN].mean() > 0.1  # a goalie stands still most of the time
     assert mask[:, F.BALL_VELOCITY_SIN].mean() > 0.3
     # the exclusions for what the log cannot tell stay small
-    excluded = s.excluded()
+    excluded = s.exclusions
     assert excluded["kickable buffer"][1].sum() <= 10
     assert excluded["ball of the cycle before"][1].sum() <= 2
     # every other index is compared in every state but those
@@ -362,11 +364,8 @@ def test_with_noise_each_index_is_distributed_as_in_hfo_but_the_documented_ones(
     departures = set().union(*NOISY_DEPARTURES.values())
     differ = []
     for index in range(layout.size - 1):  # the last-action flag follows the policy, not the sight
-        if (
-            np.array_equal(np.unique(hfo[:, index]), np.unique(touchline[:, index]))
-            and len(np.unique(hfo[:, index])) == 1
-        ):
-            continue
+        if np.ptp(hfo[:, index]) == 0 and np.ptp(touchline[:, index]) == 0 and hfo[0, index] == touchline[0, index]:
+            continue  # one and the same constant in both
         if stats.ks_2samp(hfo[:, index], touchline[:, index]).pvalue <= 0.01:
             differ.append(index)
     names = layout.names()

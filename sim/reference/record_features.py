@@ -44,8 +44,6 @@ from sim.reference.rcg import parse_rcg
 
 #: the indices that depend on the agent's own state only (stamina, landmarks, edges)
 SELF_INDICES = np.r_[7, 13:50]
-#: per player in a show row
-PLAYER_FIELDS = ("x", "y", "vx", "vy", "body", "neck", "stamina", "state", "view_width")
 
 
 @dataclass(frozen=True)
