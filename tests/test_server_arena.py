@@ -141,15 +141,15 @@ def test_bad_arena_actions_get_error_replies_and_the_round_goes_on(tmp_path):
                 ("[0, 50.0, 0.0]", "wrong_type", "list"),
                 ("null", "wrong_type", "NoneType"),
             ]
-            for text, _, _ in cases:
+            for sent, (text, _, _) in enumerate(cases, start=1):  # one at a time: each is answered
                 client.send_raw((head + text + "}").encode())
-            _wait(
-                lambda: len([e for e in client.errors if e["error"] != "late"]) >= len(cases),
-                what=lambda: (
-                    f"an error reply per bad action; got {list(client.errors)}, "
-                    f"dropped {dict(client.rejected)}, server counts {query_json(session, keys.status)[1]['seats']}"
-                ),
-            )
+                _wait(
+                    lambda sent=sent: len([e for e in client.errors if e["error"] != "late"]) >= sent,
+                    what=lambda text=text: (
+                        f"an error reply to {text}; got {list(client.errors)}, dropped {dict(client.rejected)}, "
+                        f"server counts {query_json(session, keys.status)[1]['seats']}"
+                    ),
+                )
             replies = [e for e in client.errors if e["error"] != "late"]
             for (text, code, words), reply in zip(cases, replies, strict=True):
                 assert reply["error"] == code, (text, reply)

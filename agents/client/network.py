@@ -258,7 +258,11 @@ class Client:
         session = self.session
         self._presence = reply["liveliness"].rsplit("/", 1)[-1]
         self._key = key
-        self._publisher = session.declare_publisher(keys["action"], express=True)
+        # BLOCK: under load zenoh's default (DROP) loses a burst of puts before they leave this process,
+        # and a lost action costs the seat a cycle
+        self._publisher = session.declare_publisher(
+            keys["action"], express=True, congestion_control=zenoh.CongestionControl.BLOCK
+        )
         self._seat_entities = [
             self._publisher,
             session.declare_subscriber(keys["observation"], self._on_observation),
