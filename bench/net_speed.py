@@ -78,12 +78,14 @@ def in_process(config: HFOConfig) -> tuple[float, int]:
     return sum(r.cycles for r in records) / (time.perf_counter() - started), sum(r.cycles for r in records)
 
 
-def networked(config: HFOConfig, agent_args: tuple[str, ...] = ()) -> dict:
+def networked(config: HFOConfig, agent_args: tuple[str, ...] = (), offense: str = "teacher") -> dict:
+    """The trials of ``config`` served, ``offense`` (a policy spec or checkpoint) and the goalie each a
+    ``touchline play`` process. Returns the rate, the per-cycle timings and the trial records."""
     endpoint = free_endpoint()
     options = ServeOptions(listen=(endpoint,), deadline_ms=10_000)
     agents = []
     with MatchServer(config, [None, None], options=options, timing=True) as server:
-        for policy, team in (("teacher", "offense"), ("goalie", "defense")):
+        for policy, team in ((offense, "offense"), ("goalie", "defense")):
             agents.append(
                 subprocess.Popen(
                     [
@@ -124,6 +126,7 @@ def networked(config: HFOConfig, agent_args: tuple[str, ...] = ()) -> dict:
         "rtt_p99": float(np.percentile(rtt, 99)),
         "overhead_us": overhead * 1e6,
         "step_us": timing["step"] / max(1, timing["cycles"]) * 1e6,
+        "records": records,
     }
 
 

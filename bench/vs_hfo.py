@@ -1,8 +1,11 @@
 """The same policies in Touchline and in the real HFO: outcomes, tests between them, and speed.
 
-For each offense policy (``teacher``, ``offense``, ``random`` by default) in 1v1, N trials each:
+For each offense policy (``teacher``, ``offense``, ``random`` by default; any spec ``touchline
+evaluate`` takes, a checkpoint file included) in 1v1, N trials each:
 
 - Touchline in-process (``sim.hfo.run_trials``) against Touchline's goalie;
+- Touchline over zenoh: the same trials served by ``MatchServer``, each agent a ``touchline play``
+  process (``--net-trials``; they must end exactly as in-process, which the bench checks);
 - the real HFO with Touchline's goalie as HFO's defense agent (``--agent-play-goalie``): the same
   policies on both sides, so outcome differences are the engines';
 - the real HFO against HFO's own agent2d goalie npc (the setting researchers report on).
@@ -10,9 +13,10 @@ For each offense policy (``teacher``, ``offense``, ``random`` by default) in 1v1
 Noise on, HFO's default placement and limits in both. Each HFO row is tested against the Touchline
 row: a chi-square test on the four outcome counts and a two-proportion z-test on the goal rate.
 Speed: HFO's sync-mode cycles per second (server cycles over the trial loop's wall time, all 22
-player processes running) against Touchline's in-process cycles per second, as a ratio.
+player processes running) against Touchline's in-process and networked cycles per second, as ratios.
 
-    python bench/vs_hfo.py --hfo-dir DIR [--trials 100] [--policy teacher --policy offense] [--json]
+    python bench/vs_hfo.py --hfo-dir DIR [--trials 100] [--policy teacher --policy runs/agents/models/mlp.pt]
+                           [--net-trials 100] [--fullstate] [--no-npc] [--json]
 
 Without HFO (no ``--hfo-dir`` and no ``TOUCHLINE_HFO_DIR``) it prints why and exits 0. One HFO
 instance runs at a time.
@@ -27,25 +31,38 @@ import time
 
 import teachers
 from agents.hfo.evaluate import outcome_test
+from agents.policies import resolve_policy
 from sim.hfo import OUTCOMES, HFOConfig, run_trials
 from sim.reference.driver import run_trials_in_hfo
 from sim.reference.locate import HFONotFound, find_hfo
 from sim.stats import outcome_summary, two_proportion_test
 
 
-def touchline_row(policy_name: str, config: HFOConfig) -> dict:
+def touchline_row(policy_name: str, config: HFOConfig) -> tuple[dict, list]:
     run_trials(
-        config.replace(trials=3, seed=config.seed + 10_000), [teachers.make(policy_name), teachers.make("goalie")]
+        config.replace(trials=3, seed=config.seed + 10_000), [resolve_policy(policy_name), teachers.make("goalie")]
     )
     started = time.perf_counter()  # after the warm-up above: numba compiles the kernels on first use
-    records = run_trials(config, [teachers.make(policy_name), teachers.make("goalie")])
+    records = run_trials(config, [resolve_policy(policy_name), teachers.make("goalie")])
     seconds = time.perf_counter() - started
-    return _row(policy_name, "touchline goalie", "touchline", records, sum(r.cycles for r in records), seconds)
+    return _row(policy_name, "touchline goalie", "touchline", records, sum(r.cycles for r in records), seconds), records
+
+
+def network_row(policy_name: str, config: HFOConfig, in_process: list) -> dict:
+    """The first ``config.trials`` trials served over zenoh; they must end as they did in-process."""
+    from net_speed import networked  # bench/ is the script's directory, on sys.path
+
+    run = networked(config, offense=policy_name)
+    records, seconds = run["records"], run["cycles"] / run["rate"]
+    same = [(r.outcome, r.cycles) for r in records] == [(r.outcome, r.cycles) for r in in_process[: len(records)]]
+    if not same:
+        raise SystemExit(f"bench/vs_hfo.py: {policy_name} over zenoh did not play the in-process trials")
+    return _row(policy_name, "touchline goalie", "tl (zenoh)", records, run["cycles"], seconds)
 
 
 def hfo_row(policy_name: str, config: HFOConfig, hfo_dir, goalie: str) -> dict:
     defense = teachers.make("goalie") if goalie == "agent" else None
-    run = run_trials_in_hfo(config, [teachers.make(policy_name), defense], hfo_dir=hfo_dir)
+    run = run_trials_in_hfo(config, [resolve_policy(policy_name), defense], hfo_dir=hfo_dir)
     label = "touchline goalie" if goalie == "agent" else "agent2d goalie npc"
     return _row(policy_name, label, f"hfo ({goalie})", run.records, run.cycles, run.seconds)
 
@@ -99,13 +116,14 @@ def format_rows(rows: list[dict]) -> str:
 def format_tests(tests: list[dict]) -> str:
     header = (
         f"{'policy':<8} {'HFO row':<11} {'goal HFO-T':>10} {'chi2':>7} {'p (outc.)':>10} {'p (goal)':>9}"
-        f" {'Touchline/HFO speed':>20}"
+        f" {'speed T/HFO':>12} {'zenoh/HFO':>10}"
     )
     lines = [header, "-" * len(header)]
     for t in tests:
         lines.append(
             f"{t['policy']:<8} {t['engine']:<11} {100 * t['goal_difference']:+9.1f}% {t['chi2']:7.2f} "
-            f"{t['p_outcomes']:10.3g} {t['p_goal']:9.3g} {t['speed_ratio']:19.1f}x"
+            f"{t['p_outcomes']:10.3g} {t['p_goal']:9.3g} {t['speed_ratio']:11.1f}x "
+            + (f"{t['net_speed_ratio']:9.2f}x" if "net_speed_ratio" in t else f"{'-':>10}")
         )
     return "\n".join(lines)
 
@@ -122,6 +140,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--fullstate", action="store_true", help="HFO's --fullstate in both engines (no view cone, no noise in sight)"
     )
+    parser.add_argument(
+        "--net-trials",
+        type=int,
+        default=100,
+        help="the first N trials also over zenoh, each agent a `touchline play` process (0: not measured)",
+    )
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     try:
@@ -132,12 +156,19 @@ def main(argv: list[str] | None = None) -> int:
     config = HFOConfig(trials=args.trials, seed=args.seed, fullstate=args.fullstate)
     rows, tests = [], []
     for name in args.policy or ["teacher", "offense", "random"]:
-        reference = touchline_row(name, config)
+        reference, records = touchline_row(name, config)
         rows.append(reference)
+        served = None
+        if args.net_trials > 0:
+            served = network_row(name, config.replace(trials=min(args.net_trials, args.trials)), records)
+            rows.append(served)
         for goalie in ("agent",) if args.no_npc else ("agent", "npc"):
             row = hfo_row(name, config, hfo_dir, goalie)
             rows.append(row)
-            tests.append({"policy": name, "engine": row["engine"], **compare_rows(reference, row)})
+            test = {"policy": name, "engine": row["engine"], **compare_rows(reference, row)}
+            if served is not None and row["cycles_per_second"]:
+                test["net_speed_ratio"] = served["cycles_per_second"] / row["cycles_per_second"]
+            tests.append(test)
         if not args.json:
             print(f"{name}: done", file=sys.stderr)
     if args.json:
@@ -152,7 +183,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"1v1, {args.trials} trials per row, seed {args.seed}, {sight}; Touchline in-process vs the real HFO (sync)")
     print(format_rows(rows))
     print("\nEach HFO row against the Touchline row of the same policy (chi-square on the four outcomes,")
-    print("two-proportion z on goals; p > 0.01: not shown different), and the speed ratio:")
+    print("two-proportion z on goals; p > 0.01: not shown different), and the speed ratios (Touchline in-process")
+    print("and over zenoh, both agents remote, over HFO's sync mode):")
     print(format_tests(tests))
     return 0
 
