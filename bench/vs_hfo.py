@@ -28,6 +28,7 @@ import argparse
 import json
 import sys
 import time
+from pathlib import Path
 
 import teachers
 from agents.hfo.evaluate import outcome_test
@@ -67,10 +68,15 @@ def hfo_row(policy_name: str, config: HFOConfig, hfo_dir, goalie: str) -> dict:
     return _row(policy_name, label, f"hfo ({goalie})", run.records, run.cycles, run.seconds)
 
 
+def _label(spec: str) -> str:
+    """A policy's name in the tables: a checkpoint by its file name without the suffix."""
+    return Path(spec).stem if spec.endswith(".pt") else spec
+
+
 def _row(policy, goalie, engine, records, cycles, seconds) -> dict:
     summary = outcome_summary(records)
     return {
-        "policy": policy,
+        "policy": _label(policy),
         "goalie": goalie,
         "engine": engine,
         "summary": summary,
@@ -98,7 +104,7 @@ def compare_rows(reference: dict, other: dict) -> dict:
 def format_rows(rows: list[dict]) -> str:
     names = [o.name for o in OUTCOMES]
     header = (
-        f"{'policy':<8} {'goalie':<19} {'engine':<11} {'trials':>6} "
+        f"{'policy':<14} {'goalie':<19} {'engine':<11} {'trials':>6} "
         + " ".join(f"{n[:9]:>9}" for n in names)
         + f" {'mean cyc':>8} {'cycles/s':>9}"
     )
@@ -107,7 +113,7 @@ def format_rows(rows: list[dict]) -> str:
         s = row["summary"]
         cells = " ".join(f"{100 * s['outcomes'][n]['rate']:8.1f}%" for n in names)
         lines.append(
-            f"{row['policy']:<8} {row['goalie']:<19} {row['engine']:<11} {s['trials']:>6} {cells} "
+            f"{row['policy']:<14} {row['goalie']:<19} {row['engine']:<11} {s['trials']:>6} {cells} "
             f"{s['mean_cycles']:8.1f} {row['cycles_per_second']:9.0f}"
         )
     return "\n".join(lines)
@@ -115,13 +121,13 @@ def format_rows(rows: list[dict]) -> str:
 
 def format_tests(tests: list[dict]) -> str:
     header = (
-        f"{'policy':<8} {'HFO row':<11} {'goal HFO-T':>10} {'chi2':>7} {'p (outc.)':>10} {'p (goal)':>9}"
+        f"{'policy':<14} {'HFO row':<11} {'goal HFO-T':>10} {'chi2':>7} {'p (outc.)':>10} {'p (goal)':>9}"
         f" {'speed T/HFO':>12} {'zenoh/HFO':>10}"
     )
     lines = [header, "-" * len(header)]
     for t in tests:
         lines.append(
-            f"{t['policy']:<8} {t['engine']:<11} {100 * t['goal_difference']:+9.1f}% {t['chi2']:7.2f} "
+            f"{t['policy']:<14} {t['engine']:<11} {100 * t['goal_difference']:+9.1f}% {t['chi2']:7.2f} "
             f"{t['p_outcomes']:10.3g} {t['p_goal']:9.3g} {t['speed_ratio']:11.1f}x "
             + (f"{t['net_speed_ratio']:9.2f}x" if "net_speed_ratio" in t else f"{'-':>10}")
         )
@@ -165,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
         for goalie in ("agent",) if args.no_npc else ("agent", "npc"):
             row = hfo_row(name, config, hfo_dir, goalie)
             rows.append(row)
-            test = {"policy": name, "engine": row["engine"], **compare_rows(reference, row)}
+            test = {"policy": _label(name), "engine": row["engine"], **compare_rows(reference, row)}
             if served is not None and row["cycles_per_second"]:
                 test["net_speed_ratio"] = served["cycles_per_second"] / row["cycles_per_second"]
             tests.append(test)
