@@ -18,8 +18,13 @@ Sensing model: what HFO's agents see, rcssserver's visual sender and librcsc's w
   low-level set), its position for 10 (the high-level set, the view and the neck), its velocity for
   10; a player's position for ``memory_cycles`` (30), its velocity for 5; players whose number was
   never seen are not listed. A player that kicked the ball knows where its kick sent it.
-- Self-localisation is taken as exact (librcsc localises from the flags to within centimetres; its
-  noise is a documented departure).
+- Self-localisation as librcsc's (``_localise``): at each look the face from the nearest line the
+  line of sight crosses, the position from the sectors of the flags in the cone (their distances
+  quantised with ``quantize_step_l``), blended with the prediction when it saw itself the cycle
+  before; between looks its own move; its velocity from sense_body (speed to 0.01, direction
+  truncated to whole degrees, turned by the face it believes); its neck turned by whole degrees,
+  believed from sense_body's truncated neck. Everything it remembers is placed from where it
+  believes it stands, and its vectors describe that belief.
 - ``fullstate=True`` is HFO's ``--fullstate``: everything is seen exactly every cycle.
 
 Every team sees the pitch as if it attacked the goal at x = +52.5 (the defense's coordinates are
@@ -88,10 +93,18 @@ class Perception:
         self.neck, self.last_face, self.view_mode, self.see_count = self.view
         self.cycles = 0  #: cycles since the reset (the visual sender's ticks follow them)
         # (last_face: the direction, in degrees, each player last looked in)
-        self.roles = np.zeros((2, n), dtype=np.int64)  #: whether each is the goalie, and its team
+        #: whether each is the goalie, its team and its seat in the team
+        self.roles = np.zeros((3, n), dtype=np.int64)
         if defense:
             self.roles[0, offense] = 1
         self.roles[1, offense:] = 1
+        self.roles[2] = np.concatenate([np.arange(offense), np.arange(defense)])
+        #: what each believes of itself with noise on (librcsc's SelfObject): position, velocity, body
+        self.estimate = np.zeros((n, 5))
+        #: its position error, cycles since its position was seen, last cycle's true position and body,
+        #: the neck it believes (degrees) and its true neck (radians, as rcssserver keeps it)
+        self.localisation = np.zeros((n, 8))
+        self.localisation[:, _POS_COUNT] = -1.0
         self._key = 0
         self._ball_contact = np.zeros(n, dtype=np.bool_)
         # for each team: its players' seat indices, and the object indices of teammates and opponents
@@ -117,6 +130,7 @@ class Perception:
                 params.goal_post_radius,
                 params.stamina_max,
                 float(params.memory_cycles),
+                params.player_rand,
             ]
         )
         self._kicked = np.zeros(n, dtype=np.bool_)
@@ -136,6 +150,9 @@ class Perception:
         """Forget everything (a new trial); ``seed`` seeds the draws of what a look reports."""
         self.ages[:] = _NEVER
         self.identified[:] = False
+        self.localisation[:, _POS_COUNT] = -1.0  # placed: it knows where (until its first look)
+        self.localisation[:, _NECK_BELIEF] = 0.0
+        self.localisation[:, _NECK_RADIANS] = 0.0
         # a trial's first look: ahead, wide (nothing known: View_Tactical's wide view), at once
         self.neck[:] = 0.0
         self.view_mode[:] = 2
@@ -168,6 +185,8 @@ class Perception:
             self.visible,
             self.view,
             self.roles,
+            self.estimate,
+            self.localisation,
             self._key,
             self.cycles,
             ticks,
@@ -244,6 +263,8 @@ class Perception:
                 _LANDMARKS,
                 world.posts,
                 self._scalars,
+                self.estimate,
+                self.fullstate,
             )
             for row, player in enumerate(players):
                 out[player] = block[row]
@@ -258,11 +279,17 @@ class Perception:
         for sign, players, mates, opponents in self._teams:
             flip = 0.0 if sign > 0 else 180.0
             for row, player in enumerate(players):
-                me = sign * world.position[player + 1]
+                # with noise on, what the player believes of itself
+                position, body = (
+                    (world.position[player + 1], world.body_angle[player])
+                    if self.fullstate
+                    else (self.estimate[player, 0:2], self.estimate[player, 4])
+                )
+                me = sign * position
                 values = [
                     F.normalize(me[0], 0.0, _HALF_LENGTH),
                     F.normalize(me[1], -_HALF_WIDTH, _HALF_WIDTH),
-                    ((world.body_angle[player] + flip + 180.0) % 360.0 - 180.0) / 180.0,
+                    ((body + flip + 180.0) % 360.0 - 180.0) / 180.0,
                 ]
                 if self.memory_age[player, 0] < BALL_POS_VALID:
                     ball = sign * self.memory_position[player, 0]
@@ -380,7 +407,7 @@ def _largest_gap(low: float, high: float, blocked: list[tuple[float, float]]) ->
 
 # -- compiled kernels --------------------------------------------------------------------------------
 # _scalars: visible_distance, half view width, quantize_step, ball_decay, player_decay, player_size,
-# ball_size, kickable_margin, goal_post_radius, stamina_max, memory_cycles
+# ball_size, kickable_margin, goal_post_radius, stamina_max, memory_cycles, player_rand
 
 
 # librcsc's validity windows (``PlayerConfig``: the counts below which an estimate is used)
@@ -407,6 +434,8 @@ def _look(
     visible,
     view,
     roles,
+    estimate,
+    localisation,
     key,
     cycle,
     ticks,
@@ -417,11 +446,12 @@ def _look(
     """One cycle of every player's sight, as HFO's agents have it (see ``Perception``)."""
     memory_age, velocity_age = ages[0], ages[1]
     neck, last_face, view_mode, see_count = view[0], view[1], view[2], view[3]
-    goalie, team = roles[0], roles[1]
+    goalie, team, slot = roles[0], roles[1], roles[2]
     n = body_angle.shape[0]
     visible_distance, normal_half, step = scalars[0], scalars[1], scalars[2]
     kickable_area = scalars[5] + scalars[6] + scalars[7]
-    player_memory = scalars[10]
+    player_memory, player_rand = scalars[10], scalars[11]
+    points, seen, found = np.empty((512, 2)), np.empty((_MARKERS.shape[0], 3)), np.empty(5)
     for i in range(n):
         ox, oy = position[i + 1, 0], position[i + 1, 1]
         if fullstate:
@@ -436,7 +466,27 @@ def _look(
                 identified[i, j] = True
                 visible[i, j] = True
             continue
-        body = body_angle[i]
+        # where it believes it is: placed, it knows; then librcsc's SelfObject::update moves it on
+        # by its own move (Touchline: the move the server made, noise included) and adds
+        # player_rand x the move to the position's error
+        loc = localisation[i]
+        if loc[_POS_COUNT] < 0.0:
+            estimate[i, 0], estimate[i, 1] = ox, oy
+            estimate[i, 2], estimate[i, 3] = velocity[i + 1, 0], velocity[i + 1, 1]
+            estimate[i, 4] = body_angle[i]
+            loc[_ERR_X], loc[_ERR_Y], loc[_POS_COUNT] = 0.0, 0.0, 1000.0
+        else:
+            dx, dy = ox - loc[_PREV_X], oy - loc[_PREV_Y]
+            estimate[i, 0] += dx
+            estimate[i, 1] += dy
+            estimate[i, 4] = normalize_angle(estimate[i, 4] + normalize_angle(body_angle[i] - loc[_PREV_BODY]))
+            moved = player_rand * math.sqrt(dx * dx + dy * dy)
+            loc[_ERR_X] += moved
+            loc[_ERR_Y] += moved
+            loc[_POS_COUNT] = min(loc[_POS_COUNT] + 1.0, 1000.0)
+        loc[_PREV_X], loc[_PREV_Y], loc[_PREV_BODY] = ox, oy, body_angle[i]
+        true_x, true_y = ox, oy
+        ox, oy, body = estimate[i, 0], estimate[i, 1], estimate[i, 4]
         # what it knew moves on one cycle (librcsc's BallObject/PlayerObject::update)
         for j in range(n + 1):
             visible[i, j] = False
@@ -452,7 +502,8 @@ def _look(
         if kicked[i] and memory_age[i, 0] < _NEVER:
             # a player that kicked the ball knows where its kick sent it (librcsc's BallObject::update
             # with the kick it queued; the server's kick noise aside)
-            memory_position[i, 0, 0], memory_position[i, 0, 1] = position[0, 0], position[0, 1]
+            memory_position[i, 0, 0] = ox + position[0, 0] - true_x
+            memory_position[i, 0, 1] = oy + position[0, 1] - true_y
             memory_velocity[i, 0, 0], memory_velocity[i, 0, 1] = velocity[0, 0], velocity[0, 1]
             velocity_age[i, 0] = 0
         half = normal_half * (0.5 if view_mode[i] == 0 else (1.0 if view_mode[i] == 1 else 2.0))
@@ -463,12 +514,13 @@ def _look(
         # the other side after each look
         ball_age = memory_age[i, 0]
         sweep = ball_age >= BALL_POS_VALID
+        wanted = 0.0
         if not sweep:
             to_ball = normalize_angle(
                 math.degrees(math.atan2(memory_position[i, 0, 1] - oy, memory_position[i, 0, 0] - ox)) - body
             )
             if ball_age > 1 and abs(to_ball) <= MAX_NECK + half + 2.0:
-                neck[i] = min(max(to_ball, -MAX_NECK), MAX_NECK)
+                wanted = to_ball
             else:
                 oldest, target = -1, 0.0
                 for j in range(1, n + 1):
@@ -480,15 +532,33 @@ def _look(
                     if abs(relative) <= MAX_NECK + half:
                         oldest, target = memory_age[i, j], relative
                 if oldest >= 0:
-                    neck[i] = min(max(target, -MAX_NECK), MAX_NECK)
+                    wanted = target
                 else:
                     sweep = True
         if sweep:  # the face to the opposite of the last look's direction (Neck_ScanField's least
             # recently seen area; in absolute terms, so that a turning body does not cancel it)
             if math.isnan(last_face[i]):  # nothing looked at yet: ahead
-                neck[i] = 0.0
+                wanted = 0.0
             else:
-                neck[i] = min(max(normalize_angle(last_face[i] + 180.0 - body), -MAX_NECK), MAX_NECK)
+                wanted = normalize_angle(last_face[i] + 180.0 - body)
+        # the turn: librcsc (ActionEffector::setTurnNeck) sends a whole-degree moment that keeps the
+        # neck it believes within +-max_neck; rcssserver (Player::turn_neck) turns the neck, in
+        # radians, within its range; librcsc moves its belief by the moment (SelfObject::update) and
+        # takes sense_body's neck, truncated to whole degrees (BodySenderPlayerV5), when the two
+        # differ by more than half a degree (SelfObject::updateAfterSenseBody): so it may believe
+        # its neck one degree off, which its body then takes from its face
+        believed = loc[_NECK_BELIEF]
+        moment = np.rint(min(max(wanted, -MAX_NECK), MAX_NECK) - believed)
+        if believed + moment > MAX_NECK:
+            moment = np.rint(MAX_NECK - believed)
+        elif believed + moment < -MAX_NECK:
+            moment = np.rint(-MAX_NECK - believed)
+        limit = MAX_NECK * (math.pi / 180.0)
+        loc[_NECK_RADIANS] = min(max(loc[_NECK_RADIANS] + moment * (math.pi / 180.0), -limit), limit)
+        believed = min(max(believed + moment, -MAX_NECK), MAX_NECK)
+        sensed = float(int(loc[_NECK_RADIANS] * (180.0 / math.pi)))
+        loc[_NECK_BELIEF] = sensed if abs(believed - sensed) > 0.5 else believed
+        neck[i] = loc[_NECK_RADIANS] * (180.0 / math.pi)
         # the look: rcssserver's visual sender ticks every quarter send_step (37.5 ms: 2 or 3 ticks a
         # cycle, SyncTimer::run) and sends a see message every 2, 4 or 8 ticks for a narrow (45),
         # normal (90) or wide (180 degree) view (Player::change_view, VisualSenderPlayerV1::
@@ -503,15 +573,49 @@ def _look(
             if see_count[i] >= interval:
                 see_count[i] = 0
                 looks = True
+        true_face = body_angle[i] + neck[i]
         if looks:
-            face = body + neck[i]
+            # where it is and faces, from the landmarks of this look (librcsc's localizeSelf, in its
+            # team's frame), its position blended with the last one's prediction if it saw itself
+            # the cycle before (SelfObject::updatePosBySee)
+            sign, flip = (1.0, 0.0) if team[i] == 0 else (-1.0, 180.0)
+            found_what = _localise(
+                sign * true_x,
+                sign * true_y,
+                normalize_angle(true_face + flip),
+                half,
+                visible_distance,
+                _MARKERS,
+                _LANDMARK_TABLE,
+                points,
+                seen,
+                key,
+                cycle,
+                slot[i],
+                found,
+            )
+            if found_what >= 1:
+                estimate[i, 4] = normalize_angle(found[0] - flip - loc[_NECK_BELIEF])
+            if found_what == 2:
+                x, y, error_x, error_y = sign * found[1], sign * found[2], found[3], found[4]
+                if loc[_POS_COUNT] == 1.0:
+                    if loc[_ERR_X] < error_x:
+                        x += (estimate[i, 0] - x) * (error_x / (loc[_ERR_X] + error_x))
+                        error_x = (loc[_ERR_X] + error_x) * 0.5
+                    if loc[_ERR_Y] < error_y:
+                        y += (estimate[i, 1] - y) * (error_y / (loc[_ERR_Y] + error_y))
+                        error_y = (loc[_ERR_Y] + error_y) * 0.5
+                estimate[i, 0], estimate[i, 1] = x, y
+                loc[_ERR_X], loc[_ERR_Y], loc[_POS_COUNT] = error_x, error_y, 0.0
+            ox, oy, body = estimate[i, 0], estimate[i, 1], estimate[i, 4]
+            face = body + loc[_NECK_BELIEF]
             last_face[i] = face
             for j in range(n + 1):
                 if j == i + 1:
                     continue
-                dx, dy = position[j, 0] - ox, position[j, 1] - oy
+                dx, dy = position[j, 0] - true_x, position[j, 1] - true_y
                 distance = math.sqrt(dx * dx + dy * dy)
-                relative = normalize_angle(math.degrees(math.atan2(dy, dx)) - face)
+                relative = normalize_angle(math.degrees(math.atan2(dy, dx)) - true_face)
                 in_cone = abs(relative) < half
                 if not in_cone and distance > visible_distance:
                     continue
@@ -531,6 +635,16 @@ def _look(
                     if j > 0:
                         memory_body[i, j] = body_angle[j - 1]
                         identified[i, j] = True
+        # its velocity, from sense_body (rcssserver BodySenderPlayerV6::sendVelocity: the speed to
+        # 0.01, its direction from the face truncated to whole degrees; librcsc's SelfObject::
+        # updateAfterSenseBody and updateVelDirAfterSee: half a degree added away from 0, turned
+        # by the face it believes)
+        vx, vy = velocity[i + 1, 0], velocity[i + 1, 1]
+        speed = np.rint(math.sqrt(vx * vx + vy * vy) / 0.01) * 0.01
+        sensed = float(int(normalize_angle(math.degrees(math.atan2(vy, vx)) - true_face)))
+        sensed += 0.5 if sensed > 0.0 else (-0.5 if sensed < 0.0 else 0.0)
+        heading = math.radians(body + loc[_NECK_BELIEF] + sensed)
+        estimate[i, 2], estimate[i, 3] = speed * math.cos(heading), speed * math.sin(heading)
         # the view for the next look (HFO's View_Tactical::doDefault, from what the player knows)
         ball_age = memory_age[i, 0]
         if ball_age >= BALL_POS_VALID:
@@ -610,14 +724,13 @@ def _relative(out, index, x, y, cos_b, sin_b, max_distance):
 
 
 @njit(cache=True)
-def _opponent_controls_ball(i, opponents, position, memory_position, memory_age, frozen, kickable_area):
+def _opponent_controls_ball(sx, sy, opponents, memory_position, memory_age, frozen, kickable_area, i):
     """librcsc's rule for a ball an opponent may kick (``WorldModel::updatePlayerStateCache``,
     ``check_player_kickable``, then ``updateJustBeforeDecision``): the known opponent nearest the
     ball, unless it is tackling or seen less recently than the ball (then the next one), has the
     ball within its kickable area widened by the errors of both distances (2% of each distance from
     self, at most 0.25 m each); a player who cannot kick the ball itself then takes the ball's
     velocity as zero."""
-    sx, sy = position[i + 1, 0], position[i + 1, 1]
     bx, by = memory_position[i, 0, 0], memory_position[i, 0, 1]
     ball_error = min(0.25, math.sqrt((bx - sx) ** 2 + (by - sy) ** 2) * 0.02)
     ball_age = memory_age[i, 0]
@@ -661,6 +774,8 @@ def _low_level(
     landmarks,
     posts,
     scalars,
+    estimate,
+    fullstate,
 ):
     memory_age, velocity_age = ages[0], ages[1]
     player_size, ball_size, kickable_margin, post_radius = scalars[5], scalars[6], scalars[7], scalars[8]
@@ -675,9 +790,20 @@ def _low_level(
         out = block[row]
         out[:] = 0.0
         i = players[row]
-        px, py = sign * position[i + 1, 0], sign * position[i + 1, 1]
-        vx, vy = sign * velocity[i + 1, 0], sign * velocity[i + 1, 1]
-        body = math.radians(body_angle[i] + flip)
+        # itself: exact with fullstate, else what it believes (its localisation)
+        if fullstate:
+            sx, sy, svx, svy, sbody = (
+                position[i + 1, 0],
+                position[i + 1, 1],
+                velocity[i + 1, 0],
+                velocity[i + 1, 1],
+                body_angle[i],
+            )
+        else:
+            sx, sy, svx, svy, sbody = estimate[i, 0], estimate[i, 1], estimate[i, 2], estimate[i, 3], estimate[i, 4]
+        px, py = sign * sx, sign * sy
+        vx, vy = sign * svx, sign * svy
+        body = math.radians(sbody + flip)
         cos_b, sin_b = math.cos(body), math.sin(body)
         out[F.SELF_POSITION_VALID], out[F.SELF_VELOCITY_VALID] = 1.0, 1.0
         speed = _relative(scratch, 0, vx, vy, cos_b, sin_b, max_distance)
@@ -737,13 +863,14 @@ def _low_level(
             out[F.BALL_VELOCITY_VALID] = 1.0
             bvx, bvy = sign * memory_velocity[i, 0, 0], sign * memory_velocity[i, 0, 1]
             if out[F.KICKABLE] < 0.0 and _opponent_controls_ball(
-                i,
+                sx,
+                sy,
                 opponents[row],
-                position,
                 memory_position,
                 memory_age,
                 frozen,
                 player_size + ball_size + kickable_margin,
+                i,
             ):
                 bvx, bvy = 0.0, 0.0
             ball_speed = math.sqrt(bvx * bvx + bvy * bvy)
@@ -806,3 +933,302 @@ def _low_level(
             start += F.PLAYER_FEATURES * count
             unum_start += count
         out[block.shape[1] - 1] = 1.0 if last_action_ok[i] else -1.0
+
+
+# -- self-localisation (noisy setting) ---------------------------------------------------------------
+def _marker_positions() -> np.ndarray:
+    """rcssserver's landmarks, as librcsc's ``ObjectTable::createLandmarkMap`` places them: the two
+    goals (first), the centre flags, the corners, the penalty boxes' corners and centres, the goal
+    posts' flags and the flags 5 m outside the pitch every 10 m."""
+    hl, hw, gw = PITCH.half_length, PITCH.half_width, PITCH.goal_half_width
+    px, pw = PITCH.penalty_box_x, PITCH.penalty_box_half_width
+    out = [(-hl, 0.0), (hl, 0.0), (0.0, 0.0), (0.0, -hw), (0.0, hw)]
+    out += [(sx * hl, sy * hw) for sx in (-1, 1) for sy in (-1, 1)]
+    out += [(sx * px, y) for sx in (-1, 1) for y in (-pw, 0.0, pw)]
+    out += [(sx * hl, sy * gw) for sx in (-1, 1) for sy in (-1, 1)]
+    out += [(x, sy * (hw + 5.0)) for x in range(-50, 51, 10) for sy in (-1, 1)]
+    out += [(sx * (hl + 5.0), y) for y in range(-30, 31, 10) for sx in (-1, 1)]
+    return np.array(out, dtype=np.float64)
+
+
+def _landmark_distance_table(step: float) -> np.ndarray:
+    """For each distance rcssserver can show a landmark at (in tenths of a metre: ``q(exp(q(ln d,
+    step)), 0.1)``), the middle and the half-width of the true distances that show it: librcsc's
+    ``ObjectTable`` static table (``createTable``), computed from the server's quantisation."""
+    bins = np.arange(math.floor(math.log(1e-3) / step), math.ceil(math.log(200.0) / step) + 1)
+    shown = np.rint(np.exp(bins * step) / 0.1).astype(np.int64)
+    low = np.full(shown.max() + 1, np.inf)
+    high = np.zeros(shown.max() + 1)
+    np.minimum.at(low, shown, np.exp((bins - 0.5) * step))
+    np.maximum.at(high, shown, np.exp((bins + 0.5) * step))
+    low[0] = 0.0
+    table = np.stack([(low + high) / 2, (high - low) / 2])
+    table[:, ~np.isfinite(low)] = 0.0
+    return table
+
+
+_MARKERS = _marker_positions()
+_GOALS = 2  #: the first markers are the goals (a goal seen from behind shows as one)
+_LANDMARK_TABLE = _landmark_distance_table(ServerParams().quantize_step_l)
+POINTS_KEPT = 50  #: librcsc's ``resamplePoints``: candidate points topped up to 50
+FILTER_MARKERS = 30  #: ... and at most 30 markers after the nearest filter them
+# the per-player estimate of itself (``Perception.localisation`` columns): position error (x, y),
+# cycles since the position was seen, the true position and body of the last cycle (for the dead
+# reckoning between sights), the neck it believes and the server's neck in radians
+_ERR_X, _ERR_Y, _POS_COUNT, _PREV_X, _PREV_Y, _PREV_BODY, _NECK_BELIEF, _NECK_RADIANS = range(8)
+
+
+@njit(cache=True)
+def _draw(key, cycle, slot, count):
+    """A uniform draw in [0, 1) from (key, cycle, seat in its team, count), for the localisation's
+    resampling (splitmix64's finaliser, as ``_uniform``; by seat in the team, so that mirrored
+    situations draw alike)."""
+    z = np.uint64(key) ^ (np.uint64(cycle) << np.uint64(32)) ^ (np.uint64(slot) << np.uint64(24)) ^ np.uint64(count)
+    z = z + np.uint64(0xD1B54A32D192ED03)
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    z = z ^ (z >> np.uint64(31))
+    return float(z >> np.uint64(11)) / 9007199254740992.0
+
+
+@njit(cache=True)
+def _shown_landmark(distance):
+    """rcssserver's landmark distance in tenths of a metre (quantize_step_l 0.01)."""
+    return int(np.rint(math.exp(np.rint(math.log(distance + 1e-10) / 0.01) * 0.01) / 0.1))
+
+
+@njit(cache=True)
+def _filter(points, count, mx, my, distance, error, direction, direction_error):
+    """librcsc's ``updatePointsBy``: keep the points inside the sector around marker (mx, my) from
+    which it shows at ``distance`` +- ``error`` and whose direction from the marker is ``direction``
+    +- ``direction_error`` (degrees)."""
+    low, high = max(distance - error, 0.0), distance + error
+    cx, cy = math.cos(math.radians(direction)), math.sin(math.radians(direction))
+    cos_error = math.cos(math.radians(direction_error))
+    kept = 0
+    for k in range(count):
+        rx, ry = points[k, 0] - mx, points[k, 1] - my
+        r = math.sqrt(rx * rx + ry * ry)
+        if low <= r <= high and rx * cx + ry * cy >= r * cos_error:
+            points[kept, 0], points[kept, 1] = points[k, 0], points[k, 1]
+            kept += 1
+    return kept
+
+
+@njit(cache=True)
+def _generate(points, mx, my, distance, error, direction, direction_error):
+    """librcsc's ``generatePoints``: a grid over the sector of the nearest marker, up to 16
+    distances by 32 directions."""
+    dist_range = 2.0 * error
+    dist_loop = min(max(int(math.ceil(dist_range / max(0.01, error / 16.0))), 2), 16)
+    dist_inc = dist_range / (dist_loop - 1)
+    dir_range = 2.0 * direction_error
+    circum = 2.0 * distance * math.pi * (dir_range / 360.0)
+    dir_loop = min(max(int(math.ceil(circum / max(0.01, circum / 32.0))), 2), 32)
+    dir_inc = dir_range / (dir_loop - 1)
+    count = 0
+    for a in range(dir_loop):
+        angle = math.radians(direction - direction_error + a * dir_inc)
+        ux, uy = math.cos(angle), math.sin(angle)
+        for d in range(dist_loop):
+            r = distance - error + d * dist_inc
+            points[count, 0], points[count, 1] = mx + ux * r, my + uy * r
+            count += 1
+    return count
+
+
+@njit(cache=True)
+def _resample(points, count, key, cycle, slot, draws):
+    """librcsc's ``resamplePoints`` with at least one point left: top the points up to 50 with
+    copies of random ones, each moved by up to 0.01 m on each axis."""
+    if count == 0 or count >= POINTS_KEPT:
+        return count, draws
+    for k in range(count, POINTS_KEPT):
+        source = 0 if count == 1 else min(int(_draw(key, cycle, slot, draws) * count), count - 1)
+        draws += 1
+        points[k, 0] = points[source, 0] + 0.02 * _draw(key, cycle, slot, draws) - 0.01
+        points[k, 1] = points[source, 1] + 0.02 * _draw(key, cycle, slot, draws + 1) - 0.01
+        draws += 2
+    return POINTS_KEPT, draws
+
+
+@njit(cache=True)
+def _localise(px, py, face, half, visible_distance, markers, table, points, seen, key, cycle, slot, out):
+    """What librcsc's ``LocalizationDefault`` makes of one see message, in the player's team frame:
+    ``out`` = (face, x, y, error x, error y). Returns 0 if it cannot tell its face, 1 if only its
+    face, 2 if its face and position.
+
+    The message (rcssserver ``VisualSenderPlayerV1``): ``sendLines``, inside the pitch the first of
+    the left, right, top and bottom lines the line of sight crosses (up to two outside), with its
+    direction in whole degrees and its distance along the line of sight; ``sendHighFlag``, every
+    landmark inside the cone with its distance (quantize_step_l) and direction, and within
+    visible_distance outside it the same without its name. librcsc: the face from the nearest line
+    (``getFaceDirByLines``; from the nearest and the farthest markers without a line,
+    ``getFaceDirByMarkers``), error 0.5 degrees; the position from the markers sorted by distance
+    (``localizeSelf``): a grid over the nearest one's sector, filtered by the others' sectors and
+    topped up after each (``updatePointsByMarkers``), then by the nearest unnamed one matched to the
+    landmark within 3 m (``updatePointsByBehindMarker``), averaged (``averagePoints``)."""
+    hl, hw = _HALF_LENGTH, _HALF_WIDTH
+    face_rad = math.radians(face)
+    inside = abs(px) < hl and abs(py) < hw
+    lines, best_line, best_distance, best_dir = 0, -1, np.inf, 0.0
+    for line in range(4):
+        if lines >= (1 if inside else 2):
+            break
+        if line < 2:  # left, right: vertical
+            at = -hl if line == 0 else hl
+            normal = (0.0 if px < at else math.pi) if line == 0 else (math.pi if px > at else 0.0)
+            to_line = at - px
+        else:  # top, bottom
+            at = -hw if line == 2 else hw
+            normal = (
+                (0.5 * math.pi if py < at else -0.5 * math.pi)
+                if line == 2
+                else (-0.5 * math.pi if py > at else 0.5 * math.pi)
+            )
+            to_line = at - py
+        sight = math.radians(normalize_angle(math.degrees(normal - face_rad)))
+        if abs(sight) >= 0.5 * math.pi:
+            continue
+        cross = to_line * math.tan(sight)
+        cross = py - cross if line < 2 else px + cross
+        if cross < (-hw if line < 2 else -hl) or cross > (hw if line < 2 else hl):
+            continue
+        lines += 1
+        shown = _shown_landmark(abs(to_line / math.cos(sight)))
+        if shown < best_distance:
+            best_distance, best_line = shown, line
+            best_dir = np.rint(math.degrees(sight - 0.5 * math.pi if sight > 0 else sight + 0.5 * math.pi))
+    # the markers: inside the cone sorted by shown distance (stable), and the nearest unnamed one
+    count, behind, behind_distance, behind_dir, behind_goal = 0, -1, np.inf, 0.0, False
+    for k in range(markers.shape[0]):
+        dx, dy = markers[k, 0] - px, markers[k, 1] - py
+        distance = math.sqrt(dx * dx + dy * dy)
+        relative = normalize_angle(math.degrees(math.atan2(dy, dx)) - face)
+        shown = _shown_landmark(distance)
+        if abs(relative) < half:
+            position = count
+            while position > 0 and seen[position - 1, 0] > shown:
+                seen[position] = seen[position - 1]
+                position -= 1
+            seen[position, 0], seen[position, 1], seen[position, 2] = shown, np.rint(relative), k
+            count += 1
+        elif distance <= visible_distance and shown < behind_distance:
+            behind, behind_distance = k, shown
+            behind_dir, behind_goal = np.rint(relative), k < _GOALS
+    if best_line >= 0:
+        angle = best_dir + 90.0 if best_dir < 0.0 else best_dir - 90.0
+        base = (180.0, 0.0, -90.0, 90.0)[best_line]
+        estimate = base - angle + (180.0 if lines >= 2 else 0.0)
+    elif count >= 2:
+        first, last = int(seen[0, 2]), int(seen[count - 1, 2])
+        d1, d2 = table[0, int(seen[0, 0])], table[0, int(seen[count - 1, 0])]
+        a1, a2 = math.radians(seen[0, 1]), math.radians(seen[count - 1, 1])
+        gap_seen = math.atan2(d1 * math.sin(a1) - d2 * math.sin(a2), d1 * math.cos(a1) - d2 * math.cos(a2))
+        gap = math.atan2(markers[first, 1] - markers[last, 1], markers[first, 0] - markers[last, 0])
+        estimate = math.degrees(gap - gap_seen)
+    else:
+        return 0
+    estimate = normalize_angle(estimate)
+    out[0] = estimate
+    if count == 0:
+        return 1
+    direction_error = 1.0  # the direction's 0.5 degrees and the face's (getDirRange)
+    nearest = int(seen[0, 2])
+    shown = int(seen[0, 0])
+    n = _generate(
+        points,
+        markers[nearest, 0],
+        markers[nearest, 1],
+        table[0, shown],
+        table[1, shown],
+        seen[0, 1] + estimate + 180.0,
+        direction_error,
+    )
+    draws = 0
+    for m in range(1, min(count, FILTER_MARKERS + 1)):
+        k, shown = int(seen[m, 2]), int(seen[m, 0])
+        n = _filter(
+            points,
+            n,
+            markers[k, 0],
+            markers[k, 1],
+            table[0, shown],
+            table[1, shown],
+            seen[m, 1] + estimate + 180.0,
+            direction_error,
+        )
+        if n == 0:
+            shown = int(seen[0, 0])
+            n = _generate(
+                points,
+                markers[nearest, 0],
+                markers[nearest, 1],
+                table[0, shown],
+                table[1, shown],
+                seen[0, 1] + estimate + 180.0,
+                direction_error,
+            )
+        else:
+            n, draws = _resample(points, n, key, cycle, slot, draws)
+    _average(points, n, out)
+    if behind >= 0:
+        # the unnamed marker is taken as the landmark nearest the estimate within 3 m (a goal: the
+        # goal on the estimate's side)
+        if behind_goal:
+            match = 0 if out[1] < 0.0 else 1
+        else:
+            match, closest = -1, 9.0
+            for k in range(markers.shape[0]):
+                gap = (markers[k, 0] - out[1]) ** 2 + (markers[k, 1] - out[2]) ** 2
+                if gap < closest:
+                    match, closest = k, gap
+        if match >= 0:
+            shown = int(behind_distance)
+            mx, my, distance, error = markers[match, 0], markers[match, 1], table[0, shown], table[1, shown]
+            kept = _filter(points, n, mx, my, distance, error, behind_dir + estimate + 180.0, direction_error)
+            if kept == 0:
+                n = _generate(points, mx, my, distance, error, behind_dir + estimate + 180.0, direction_error)
+                for m in range(min(count, 20)):
+                    k, shown = int(seen[m, 2]), int(seen[m, 0])
+                    n = _filter(
+                        points,
+                        n,
+                        markers[k, 0],
+                        markers[k, 1],
+                        table[0, shown],
+                        table[1, shown],
+                        seen[m, 1] + estimate + 180.0,
+                        direction_error,
+                    )
+                    if n == 0:
+                        shown = int(seen[0, 0])
+                        n = _generate(
+                            points,
+                            markers[nearest, 0],
+                            markers[nearest, 1],
+                            table[0, shown],
+                            table[1, shown],
+                            seen[0, 1] + estimate + 180.0,
+                            direction_error,
+                        )
+                    else:
+                        n, draws = _resample(points, n, key, cycle, slot, draws)
+            else:
+                n = kept
+            _average(points, n, out)
+    return 2
+
+
+@njit(cache=True)
+def _average(points, count, out):
+    """librcsc's ``averagePoints``: the mean of the points, and half their range on each axis."""
+    sx, sy = 0.0, 0.0
+    low_x, high_x, low_y, high_y = np.inf, -np.inf, np.inf, -np.inf
+    for k in range(count):
+        x, y = points[k, 0], points[k, 1]
+        sx += x
+        sy += y
+        low_x, high_x, low_y, high_y = min(low_x, x), max(high_x, x), min(low_y, y), max(high_y, y)
+    out[1], out[2] = sx / count, sy / count
+    out[3], out[4] = (high_x - low_x) / 2, (high_y - low_y) / 2

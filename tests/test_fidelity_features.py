@@ -314,8 +314,13 @@ def test_colliding_with_the_ball_is_the_servers_collision_not_a_distance():
 #: the indices whose distribution differs between HFO's vectors and Touchline's for the same states,
 #: by reason (docs/FIDELITY.md, "The noisy setting"); asserted, so the list cannot grow unnoticed
 NOISY_DEPARTURES = {
-    "self-localisation: librcsc estimates its own position and body from the flags it sees, with "
-    "their noise; Touchline takes them exact": set(range(2, 7)) | set(range(13, 50)),
+    "self-localisation, what is left of it: Touchline localises as librcsc does (the face from the "
+    "nearest line, the position from the flags' sectors, sense_body's velocity, the neck believed "
+    "from sense_body's truncated one), but its agents turn their necks by Touchline's rule, not "
+    "HFO's, so the share of looks whose believed neck is a degree off differs (the teacher's body: "
+    "30% against HFO's 14%), and a goalie standing still puts every landmark's direction on that "
+    "one degree; a near-still goalie's velocity direction is the log's, rounded to 0.0001": {2, 3, 5, 6}
+    | set(range(13, 50)),
     "the ball's position: librcsc blends each sight with its prediction, within the sight's error "
     "range; Touchline keeps the quantised sight": {51, 52, 53},
     "the ball's velocity: librcsc estimates it from the server's rounded distance and direction "
@@ -350,7 +355,11 @@ def noisy_replay(name: str, seat: int) -> tuple[np.ndarray, np.ndarray]:
             vectors[rows[-1]] = perception.low_level(world)[seat].copy()
     rows = data[f"rows_{seat}"]
     keep = [k for k, row in enumerate(rows) if row in vectors]
-    return data[f"features_{seat}"][keep].astype(np.float64), np.stack([vectors[rows[k]] for k in keep])
+    # HFO's vectors are float32 (``getState()``), computed in its own order: both are compared to
+    # 1e-5, so that values both give exactly (a speed quantised to 0.01, a whole-degree body) tie
+    # instead of differing in their last bits
+    hfo = data[f"features_{seat}"][keep].astype(np.float64)
+    return np.round(hfo, 5), np.round(np.stack([vectors[rows[k]] for k in keep]), 5)
 
 
 @pytest.mark.parametrize("seat", [0, 1], ids=["teacher", "goalie"])

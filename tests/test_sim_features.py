@@ -96,8 +96,9 @@ def test_distances_are_quantised_as_rcssserver_does():
     assert seen["object"] == "ball"
     assert seen["distance"] == pytest.approx(float(quantize_distance(np.array(17.3), 0.1)))
     assert seen["distance"] != pytest.approx(17.3, abs=1e-3) and abs(seen["distance"] - 17.3) < 0.06 * 17.3
-    remembered = game.perception.memory_position[0, 0]
-    assert np.hypot(*(remembered - (30.0, 0.0))) == pytest.approx(seen["distance"])
+    # remembered where the sight puts it from where the player believes it stands (its localisation)
+    remembered = game.perception.memory_position[0, 0] - game.perception.estimate[0, 0:2]
+    assert np.hypot(*remembered) == pytest.approx(seen["distance"])
 
 
 def test_percept_reports_distance_and_direction_changes():
