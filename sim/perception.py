@@ -574,6 +574,7 @@ def _look(
                 see_count[i] = 0
                 looks = True
         true_face = body_angle[i] + neck[i]
+        _sense_velocity(estimate, velocity, i, true_face, estimate[i, 4] + loc[_NECK_BELIEF])
         if looks:
             # where it is and faces, from the landmarks of this look (librcsc's localizeSelf, in its
             # team's frame), its position blended with the last one's prediction if it saw itself
@@ -610,6 +611,7 @@ def _look(
             ox, oy, body = estimate[i, 0], estimate[i, 1], estimate[i, 4]
             face = body + loc[_NECK_BELIEF]
             last_face[i] = face
+            _sense_velocity(estimate, velocity, i, true_face, face)  # librcsc's updateVelDirAfterSee
             for j in range(n + 1):
                 if j == i + 1:
                     continue
@@ -620,31 +622,48 @@ def _look(
                 if not in_cone and distance > visible_distance:
                     continue
                 visible[i, j] = True
-                # rcssserver: d' = q(exp(q(ln d, step)), 0.1); directions in whole degrees
-                quantized = np.round(math.exp(np.round(math.log(max(distance, 1e-6)) / step) * step) / 0.1) * 0.1
+                # rcssserver: d' = q(exp(q(ln d, step)), 0.1); directions in whole degrees; librcsc
+                # (localizeBallRelative, localizePlayer) places the object at the middle of the
+                # distances that show d' (ObjectTable's movable table), from where it believes it
+                # stands and faces
+                shown = int(np.rint(math.exp(np.rint(math.log(distance + 1e-10) / step) * step) / 0.1))
+                quantized = shown * 0.1
+                middle = _MOVABLE_TABLE[0, shown]
                 heading = math.radians(np.round(relative) + face)
-                memory_position[i, j, 0] = ox + quantized * math.cos(heading)
-                memory_position[i, j, 1] = oy + quantized * math.sin(heading)
+                cos_h, sin_h = math.cos(heading), math.sin(heading)
+                memory_position[i, j, 0] = ox + middle * cos_h
+                memory_position[i, j, 1] = oy + middle * sin_h
                 if memory_age[i, j] >= _NEVER:  # first sight: no velocity known yet
                     memory_velocity[i, j, 0], memory_velocity[i, j, 1] = 0.0, 0.0
                 memory_age[i, j] = 0
                 far = min(max((quantized - UNUM_FAR) / (UNUM_TOO_FAR - UNUM_FAR), 0.0), 1.0)
                 if in_cone and (far == 0.0 or _uniform(key, cycle, i, j) >= far):
-                    memory_velocity[i, j, 0], memory_velocity[i, j, 1] = velocity[j, 0], velocity[j, 1]
+                    # the velocity from the distance and direction changes (rcssserver calcVel:
+                    # the change of distance over the distance to 0.02, the direction's to 0.1
+                    # degree); librcsc adds its own velocity to the relative one, for the ball
+                    # the mean over the ends of both changes' and the direction's ranges
+                    # (localizeBallRelative), for a player the changes as sent (localizePlayer)
+                    change_x = velocity[j, 0] - velocity[i + 1, 0]
+                    change_y = velocity[j, 1] - velocity[i + 1, 1]
+                    along = (change_x * dx + change_y * dy) / distance if distance > 0.0 else 0.0
+                    turn = (
+                        math.degrees((change_y * dx - change_x * dy) / distance / distance) if distance > 0.0 else 0.0
+                    )
+                    turn = 0.0 if turn == 0.0 else np.rint(turn / 0.1) * 0.1
+                    ratio = np.rint(along / distance / 0.02) * 0.02 if distance > 0.0 else 0.0
+                    if j == 0:
+                        radial = ratio * middle * _CORNERS_COS
+                        lateral = math.radians(turn) * middle * _CORNERS_COS
+                    else:
+                        radial, lateral = quantized * ratio, math.radians(turn) * middle
+                    memory_velocity[i, j, 0] = estimate[i, 2] + radial * cos_h - lateral * sin_h
+                    memory_velocity[i, j, 1] = estimate[i, 3] + radial * sin_h + lateral * cos_h
                     velocity_age[i, j] = 0
-                    if j > 0:
-                        memory_body[i, j] = body_angle[j - 1]
+                    if j > 0:  # its body, in whole degrees from the face (rcssserver serializePlayer)
+                        memory_body[i, j] = normalize_angle(
+                            np.rint(normalize_angle(body_angle[j - 1] - true_face)) + face
+                        )
                         identified[i, j] = True
-        # its velocity, from sense_body (rcssserver BodySenderPlayerV6::sendVelocity: the speed to
-        # 0.01, its direction from the face truncated to whole degrees; librcsc's SelfObject::
-        # updateAfterSenseBody and updateVelDirAfterSee: half a degree added away from 0, turned
-        # by the face it believes)
-        vx, vy = velocity[i + 1, 0], velocity[i + 1, 1]
-        speed = np.rint(math.sqrt(vx * vx + vy * vy) / 0.01) * 0.01
-        sensed = float(int(normalize_angle(math.degrees(math.atan2(vy, vx)) - true_face)))
-        sensed += 0.5 if sensed > 0.0 else (-0.5 if sensed < 0.0 else 0.0)
-        heading = math.radians(body + loc[_NECK_BELIEF] + sensed)
-        estimate[i, 2], estimate[i, 3] = speed * math.cos(heading), speed * math.sin(heading)
         # the view for the next look (HFO's View_Tactical::doDefault, from what the player knows)
         ball_age = memory_age[i, 0]
         if ball_age >= BALL_POS_VALID:
@@ -686,6 +705,20 @@ def _look(
                 view_mode[i] = 1
                 continue
         view_mode[i] = 0  # View_Synch: narrow, a look every cycle
+
+
+@njit(cache=True)
+def _sense_velocity(estimate, velocity, i, true_face, face):
+    """Player ``i``'s velocity from sense_body (rcssserver BodySenderPlayerV6::sendVelocity: the
+    speed to 0.01, its direction from the face truncated to whole degrees; librcsc's SelfObject::
+    updateAfterSenseBody, updateVelDirAfterSee: half a degree added away from 0, turned by the
+    face it believes, ``face``)."""
+    vx, vy = velocity[i + 1, 0], velocity[i + 1, 1]
+    speed = np.rint(math.sqrt(vx * vx + vy * vy) / 0.01) * 0.01
+    sensed = float(int(normalize_angle(math.degrees(math.atan2(vy, vx)) - true_face)))
+    sensed += 0.5 if sensed > 0.0 else (-0.5 if sensed < 0.0 else 0.0)
+    heading = math.radians(face + sensed)
+    estimate[i, 2], estimate[i, 3] = speed * math.cos(heading), speed * math.sin(heading)
 
 
 @njit(cache=True)
@@ -951,10 +984,11 @@ def _marker_positions() -> np.ndarray:
     return np.array(out, dtype=np.float64)
 
 
-def _landmark_distance_table(step: float) -> np.ndarray:
-    """For each distance rcssserver can show a landmark at (in tenths of a metre: ``q(exp(q(ln d,
+def _distance_table(step: float) -> np.ndarray:
+    """For each distance rcssserver can show an object at (in tenths of a metre: ``q(exp(q(ln d,
     step)), 0.1)``), the middle and the half-width of the true distances that show it: librcsc's
-    ``ObjectTable`` static table (``createTable``), computed from the server's quantisation."""
+    ``ObjectTable`` tables (``createTable``; static for landmarks, movable for the ball and the
+    players), computed from the server's quantisation."""
     bins = np.arange(math.floor(math.log(1e-3) / step), math.ceil(math.log(200.0) / step) + 1)
     shown = np.rint(np.exp(bins * step) / 0.1).astype(np.int64)
     low = np.full(shown.max() + 1, np.inf)
@@ -969,7 +1003,11 @@ def _landmark_distance_table(step: float) -> np.ndarray:
 
 _MARKERS = _marker_positions()
 _GOALS = 2  #: the first markers are the goals (a goal seen from behind shows as one)
-_LANDMARK_TABLE = _landmark_distance_table(ServerParams().quantize_step_l)
+_LANDMARK_TABLE = _distance_table(ServerParams().quantize_step_l)
+_MOVABLE_TABLE = _distance_table(ServerParams().quantize_step)
+#: librcsc's ball velocity is the mean over its range's corners, each direction 1 degree (the sight's
+#: 0.5 and the face's) either side: cos(1 degree) of the middle one
+_CORNERS_COS = math.cos(math.radians(1.0))
 POINTS_KEPT = 50  #: librcsc's ``resamplePoints``: candidate points topped up to 50
 FILTER_MARKERS = 30  #: ... and at most 30 markers after the nearest filter them
 # the per-player estimate of itself (``Perception.localisation`` columns): position error (x, y),

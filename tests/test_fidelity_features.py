@@ -321,13 +321,14 @@ NOISY_DEPARTURES = {
     "30% against HFO's 14%), and a goalie standing still puts every landmark's direction on that "
     "one degree; a near-still goalie's velocity direction is the log's, rounded to 0.0001": {2, 3, 5, 6}
     | set(range(13, 50)),
-    "the ball's position: librcsc blends each sight with its prediction, within the sight's error "
-    "range; Touchline keeps the quantised sight": {51, 52, 53},
-    "the ball's velocity: librcsc estimates it from the server's rounded distance and direction "
-    "changes and from successive positions; Touchline takes the server's velocity when the ball is "
-    "seen with it": {55, 56, 57},
-    "the other player: librcsc's estimate of its position, body and velocity (blended sights, "
-    "matched identities); Touchline keeps the quantised sight": set(range(58, 67)),
+    "the ball's direction and distance: Touchline places a sight as librcsc does (the middle of the "
+    "distances the server shows alike, from where the agent believes it stands), but between sights "
+    "librcsc estimates the ball's velocity from successive positions when a sight brings none "
+    "(WorldModel::estimateBallVelByPosDiff), where Touchline keeps the last; and its agents look by "
+    "Touchline's neck rule": {51, 52, 53},
+    "the other player: librcsc matches each sight, named or not, to a player it remembers "
+    "(WorldModel::localizePlayers, checkTeamPlayer), where Touchline keeps the named sights alone; "
+    "a sight's position, body and velocity are as librcsc computes them": set(range(58, 67)),
 }
 
 

@@ -96,9 +96,12 @@ def test_distances_are_quantised_as_rcssserver_does():
     assert seen["object"] == "ball"
     assert seen["distance"] == pytest.approx(float(quantize_distance(np.array(17.3), 0.1)))
     assert seen["distance"] != pytest.approx(17.3, abs=1e-3) and abs(seen["distance"] - 17.3) < 0.06 * 17.3
-    # remembered where the sight puts it from where the player believes it stands (its localisation)
+    # remembered where librcsc puts it: at the middle of the distances the server shows as 17.3 (its
+    # ObjectTable), from where the player believes it stands (its localisation)
     remembered = game.perception.memory_position[0, 0] - game.perception.estimate[0, 0:2]
-    assert np.hypot(*remembered) == pytest.approx(seen["distance"])
+    distances = np.linspace(15.0, 20.0, 500_001)
+    shown_alike = distances[np.isclose(quantize_distance(distances, 0.1), seen["distance"])]
+    assert np.hypot(*remembered) == pytest.approx((shown_alike.min() + shown_alike.max()) / 2, abs=1e-4)
 
 
 def test_percept_reports_distance_and_direction_changes():
