@@ -92,7 +92,11 @@ class ThesisTeacher(Policy):
     It never turns or tackles."""
 
     name = "teacher"
-    shoot_proximity = 0.5  #: goal-centre proximity above which it shoots (about 21.5 m)
+    #: goal-centre proximity above which it shoots (about 17.2 m). The thesis's text says 0.5, which
+    #: in HFO's feature encoding is 21.5 m and scores 17.5% against HFO's goalie npc in the real HFO,
+    #: not the thesis's 44.4%; 0.6 is the threshold closest to the thesis's four outcome rates on
+    #: tuning seeds (bench/teacher_sweep.py; docs/FIDELITY.md, "The thesis teacher").
+    shoot_proximity = 0.6
 
     def act(self, observation):
         o = observation

@@ -87,3 +87,18 @@ def test_missing_or_corrupt_files(tmp_path):
     (directory / "meta.json").unlink()
     with pytest.raises(DatasetError, match="missing meta.json"):
         load(directory)
+
+
+def test_cached_demonstrations_are_recorded_again_when_the_teacher_changes(tmp_path):
+    from agents.hfo.reproduce import ReproduceConfig, demonstrations
+
+    rc = ReproduceConfig(work_dir=str(tmp_path), samples=150, demo_seed=5)
+    said = []
+    first, _ = demonstrations(rc, teachers.make("teacher"), teachers.make("goalie"), said.append)
+    again, _ = demonstrations(rc, teachers.make("teacher"), teachers.make("goalie"), said.append)
+    assert len(said) == 1 and np.array_equal(first.actions, again.actions)  # the cache was read
+    changed = teachers.make("teacher")
+    changed.shoot_proximity = 0.3  # shoots from much further away: other actions in the same states
+    other, _ = demonstrations(rc, changed, teachers.make("goalie"), said.append)
+    assert "changed" in said[1] and len(said) == 3
+    assert other.meta["teacher"].endswith("('shoot_proximity', 0.3)]")

@@ -107,18 +107,35 @@ def _digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()[:16]
 
 
+_SETTINGS = (bool, int, float, str, tuple)
+
+
+def policy_signature(policy) -> str:
+    """A policy's class and its settings (public attributes of plain types, the class's and the
+    instance's): cached demonstrations are reused only while teacher and goalie are the same."""
+    cls, settings = type(policy), {}
+    for scope in [*(vars(c) for c in reversed(cls.__mro__)), vars(policy)]:
+        settings.update({k: v for k, v in scope.items() if not k.startswith("_") and isinstance(v, _SETTINGS)})
+    return f"{cls.__module__}.{cls.__qualname__}{sorted(settings.items())}"
+
+
 def demonstrations(rc: ReproduceConfig, teacher, goalie, log=print) -> tuple[Demonstrations, float]:
     directory = Path(rc.work_dir) / "data" / "teacher"
     hfo = HFOConfig(offense=1, defense=1, seed=rc.demo_seed)
+    players = {"teacher": policy_signature(teacher), "goalie": policy_signature(goalie)}
     try:
         data = load(directory)
-        if len(data) == rc.samples and data.meta.get("seed") == rc.demo_seed:
+        same = all(data.meta.get(role) == signature for role, signature in players.items())
+        if len(data) == rc.samples and data.meta.get("seed") == rc.demo_seed and same:
             return data, float(data.meta.get("seconds", 0.0))
+        if len(data) == rc.samples and not same:
+            log(f"the teacher or goalie changed since {directory} was recorded: recording again")
     except ConfigError:
         pass
     started = time.perf_counter()
     data = collect(hfo, [teacher, goalie], rc.samples)
     seconds = time.perf_counter() - started
+    data.meta.update(players)
     data.meta["seconds"] = round(seconds, 2)
     data.save(directory)
     log(f"recorded {len(data)} teacher samples ({data.num_trials} trials) in {seconds:.1f} s")
