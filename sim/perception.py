@@ -1139,9 +1139,13 @@ def _localise(px, py, face, half, visible_distance, markers, table, points, seen
             best_dir = np.rint(math.degrees(sight - 0.5 * math.pi if sight > 0 else sight + 0.5 * math.pi))
     # the markers: inside the cone sorted by shown distance (stable), and the nearest unnamed one
     count, behind, behind_distance, behind_dir, behind_goal = 0, -1, np.inf, 0.0, False
+    ahead_x, ahead_y, cos_half = math.cos(face_rad), math.sin(face_rad), math.cos(math.radians(half))
     for k in range(markers.shape[0]):
         dx, dy = markers[k, 0] - px, markers[k, 1] - py
         distance = math.sqrt(dx * dx + dy * dy)
+        # (the cone, |direction| < half, tested first without the angle: most markers are outside)
+        if dx * ahead_x + dy * ahead_y <= distance * cos_half - 1e-9 and distance > visible_distance:
+            continue
         relative = normalize_angle(math.degrees(math.atan2(dy, dx)) - face)
         shown = _shown_landmark(distance)
         if abs(relative) < half:
