@@ -2,14 +2,17 @@
 
 Registered by ``import teachers`` (which supplies the built-in goalie and defenders; ``sim`` itself
 knows no policies, so they are injected here) as ``touchline/HFO-v0`` (the low-level ``Tuple``
-action set) and ``touchline/HFOBox-v0`` (the same set as a normalised ``Box``, for
-Stable-Baselines3). docs/ENVS.md shows both with SB3 and PettingZoo.
+action set), ``touchline/HFOBox-v0`` (the same set as a normalised ``Box``, for Stable-Baselines3)
+and ``touchline/HFOHigh-v0`` (HFO's high-level set as a ``Discrete``). docs/ENVS.md shows them with
+SB3 and PettingZoo.
 
 ## Action space
 ``action_set="low"``: ``Tuple(Discrete(6), Box([-100, -180], [100, 180]))`` as in ``sim.hfo_v0``:
 type (0 DASH, 1 TURN, 2 TACKLE, 3 KICK, 4 CATCH, 5 NOOP) and ``(power, direction)``.
 ``action_set="low_box"``: ``Box(-1, 1, (8,), float32)``, six type scores (the highest is played),
 then power / 100 and direction / 180.
+``action_set="high"``: ``Discrete(4 + T)``: 0 MOVE, 1 SHOOT, 2 DRIBBLE, 3 NOOP, then PASS to each
+teammate (``sim.highlevel``; each played as one low-level command per cycle, from the player's view).
 
 ## Observation space
 The controlled player's HFO low-level vector, ``Box(-1, 1, (58 + 9T + 9O + 1,), float32)``.
@@ -31,7 +34,7 @@ seed plus its seat index, acts on its float64 observation, and a policy that rai
 counted as an invalid action, as in ``sim.hfo.run_trials``.
 
 ## Version history
-- v0: first release. Since then: ``action_set="low_box"``, the shaped reward by default (it was
+- v0: first release. Since then: ``action_set="low_box"`` and ``"high"``, the shaped reward by default (it was
   none), ``info["outcome"]`` (it was ``"status"``) and ``info["is_success"]``.
 """
 

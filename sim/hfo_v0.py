@@ -20,6 +20,14 @@ direction)`` triple is accepted too.
 Stable-Baselines3 takes: ``a[0:6]`` score the six types (the highest is played, as in Hausknecht &
 Stone 2016), ``power = 100 a[6]``, ``direction = 180 a[7]``.
 
+``action_set="high"``, HFO's high-level set (``sim.highlevel``): ``Discrete(k)`` per agent, the
+indices of ``high_level_actions[agent]`` (``sim.highlevel.discrete_actions``). Offense: 0 MOVE, 1
+SHOOT, 2 DRIBBLE, 3 NOOP, then PASS to each teammate by uniform number (``k = 4 + T``); defense: 0
+MOVE, 1 REDUCE_ANGLE_TO_GOAL, 2 DEFEND_GOAL, 3 GO_TO_BALL, 4 REORIENT, 5 CATCH, 6 NOOP, then
+MARK_PLAYER of each opponent (``k = 7 + O``). Each cycle the agent's ``sim.highlevel.Controller``
+plays its choice as one low-level command, decided from the agent's own low-level features. A
+``HighLevelAction`` of the agent's set is accepted too.
+
 Out-of-range values are clipped; unreadable actions (a non-finite value, a wrong shape) become
 NOOP and are reported in ``infos[agent]["invalid_action"]``.
 
@@ -49,7 +57,7 @@ OUT_OF_TIME. ``infos[agent]["outcome"]`` names the outcome (``IN_GAME`` until th
 offense, any other outcome for the defense. ``reset`` starts the next trial.
 
 ## Arguments
-``offense_agents``, ``defense_agents``, ``action_set`` ("low"/"low_box"), ``features``
+``offense_agents``, ``defense_agents``, ``action_set`` ("low"/"low_box"/"high"), ``features``
 ("low"/"high"), ``fullstate``, ``deterministic``, ``frames_per_trial``, ``untouched_time``,
 ``offense_on_ball``, ball ranges (any ``HFOConfig`` field), ``reward``, ``render_mode`` (None or
 "rgb_array"), ``params`` (``ServerParams``).
@@ -69,7 +77,7 @@ copy ``i`` with ``s + i``).
 
 ## Version history
 - v0: first release. Since then: ``env()`` is the AEC env (it was the parallel one), ``raw_env``,
-  ``state()``, ``action_set="low_box"``, the shaped reward by default (it was none), the outcome in
+  ``state()``, ``action_set="low_box"`` and ``"high"``, the shaped reward by default (it was none), the outcome in
   ``infos[agent]["outcome"]`` (it was ``"status"``) and ``is_success``.
 """
 
@@ -86,11 +94,12 @@ from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 from sim.actions import NUM_ACTION_TYPES, InvalidAction
 from sim.geometry import PITCH
 from sim.hfo import HFOConfig, HFOGame, Outcome
+from sim.highlevel import Controller, HighLevelAction, believed_players, discrete_actions
 from sim.params import ServerParams
 from sim.trial import TrialLoop
 
 REWARDS = ("shaped", "goal", "none")
-ACTION_SETS = ("low", "low_box")
+ACTION_SETS = ("low", "low_box", "high")
 #: the scales of ``state()``: metres of x and y
 STATE_SCALE = (60.0, 40.0)
 
@@ -128,7 +137,15 @@ class HFOParallelEnv(ParallelEnv):
             agent: spaces.Box(low, 1.0, (spec.observation_size,), dtype=np.float32)
             for agent, spec in zip(self.possible_agents, self.game.specs, strict=True)
         }
-        self.action_spaces = {agent: _action_space(action_set) for agent in self.possible_agents}
+        #: with ``action_set="high"``: each agent's high-level actions (its ``Discrete`` space's
+        #: meanings) and the controllers that play them
+        self.high_level_actions = {
+            agent: discrete_actions(spec) for agent, spec in zip(self.possible_agents, self.game.specs, strict=True)
+        }
+        self._controllers = [Controller(spec, self.game.params) for spec in self.game.specs]
+        self.action_spaces = {
+            agent: _action_space(action_set, len(self.high_level_actions[agent])) for agent in self.possible_agents
+        }
         self.state_space = spaces.Box(-1.0, 1.0, (4 + 7 * self.config.num_players,), dtype=np.float32)
         self._seed: int | None = None  # drawn at the first reset without a seed
         self._trial = 0
@@ -149,6 +166,8 @@ class HFOParallelEnv(ParallelEnv):
         self.agents = list(self.possible_agents)
         self._touched = [False] * self.config.num_players
         self._shaping_state = self._distances()
+        for controller, spec in zip(self._controllers, self.game.specs, strict=True):
+            controller.reset(spec)
         infos = {
             agent: {"outcome": Outcome.IN_GAME.name, "is_success": False, "trial_seed": self.current_seed}
             for agent in self.agents
@@ -158,11 +177,14 @@ class HFOParallelEnv(ParallelEnv):
     def step(self, actions: dict):
         if not self.agents:
             raise RuntimeError("the trial is over: call reset()")
-        decode = _from_box if self.action_set == "low_box" else _from_tuple
-        commands = [
-            (NUM_ACTION_TYPES - 1, 0.0, 0.0) if actions.get(agent) is None else decode(actions[agent])
-            for agent in self.possible_agents
-        ]
+        if self.action_set == "high":
+            commands = self._from_high(actions)
+        else:
+            decode = _from_box if self.action_set == "low_box" else _from_tuple
+            commands = [
+                (NUM_ACTION_TYPES - 1, 0.0, 0.0) if actions.get(agent) is None else decode(actions[agent])
+                for agent in self.possible_agents
+            ]
         result = self.loop.step(commands)  # an InvalidAction command plays NOOP and counts as invalid
         refused = [str(command) if isinstance(command, InvalidAction) else None for command in commands]
         status = result.status
@@ -213,6 +235,36 @@ class HFOParallelEnv(ParallelEnv):
         pass
 
     # -- helpers ---------------------------------------------------------------------------------------
+    def _from_high(self, actions: dict) -> list:
+        """Each agent's ``Discrete`` index (or a ``HighLevelAction`` of its set) as this cycle's
+        low-level command, decided by its controller from its low-level features (computed for the
+        purpose when the env observes the high-level set) and what it believes of the other players
+        (``sim.highlevel.believed_players``)."""
+        game = self.game
+        views = self.loop.observations if self.config.features == "low" else game.perception.low_level(game.world)
+        commands = []
+        for index, agent in enumerate(self.possible_agents):
+            action = actions.get(agent)
+            if action is None:
+                commands.append((NUM_ACTION_TYPES - 1, 0.0, 0.0))
+                continue
+            choices = self.high_level_actions[agent]
+            if not isinstance(action, HighLevelAction):
+                try:
+                    number = int(np.asarray(action).item())
+                    if number != np.asarray(action).item() or not 0 <= number < len(choices):
+                        raise ValueError
+                except (TypeError, ValueError, OverflowError):
+                    commands.append(InvalidAction(f"a high action is an index 0..{len(choices) - 1}, got {action!r}"))
+                    continue
+                action = choices[number]
+            try:
+                believed = believed_players(game.perception, index)
+                commands.append(self._controllers[index].command(action, views[index], believed))
+            except ValueError as error:
+                commands.append(InvalidAction(str(error)))
+        return commands
+
     def _wrap(self, observations):
         return {
             agent: observation.astype(np.float32)
@@ -248,7 +300,9 @@ class HFOParallelEnv(ParallelEnv):
         return {agent: float(values[index]) for index, agent in enumerate(self.possible_agents) if agent in self.agents}
 
 
-def _action_space(action_set: str) -> spaces.Space:
+def _action_space(action_set: str, high_level_size: int) -> spaces.Space:
+    if action_set == "high":
+        return spaces.Discrete(high_level_size)
     if action_set == "low_box":
         return spaces.Box(-1.0, 1.0, (NUM_ACTION_TYPES + 2,), dtype=np.float32)
     return spaces.Tuple(

@@ -4,6 +4,8 @@
   this package's goalie and defenders (``sim`` knows no policies, so they are supplied here), with
   HFO's low-level actions as a ``Tuple``; ``touchline/HFOBox-v0``: the same with the actions as one
   normalised ``Box`` (``action_set="low_box"``), which Stable-Baselines3 takes (docs/ENVS.md);
+  ``touchline/HFOHigh-v0``: HFO's high-level actions as a ``Discrete`` (``action_set="high"``: MOVE,
+  SHOOT, DRIBBLE, NOOP, then PASS to each teammate);
 - the navigation arenas of ``sim.arenas.ENV_IDS`` (``touchline/Grid-v0``, ``touchline/RoomFlag-v0``,
   ...), whose envs need no policy.
 
@@ -20,7 +22,11 @@ from teachers.hfo import Defender, Goalie, StrongOffense
 
 ENV_ID = "touchline/HFO-v0"
 #: every HFO id and the arguments it adds to ``make_hfo_env``'s
-HFO_IDS = {ENV_ID: {}, "touchline/HFOBox-v0": {"action_set": "low_box"}}
+HFO_IDS = {
+    ENV_ID: {},
+    "touchline/HFOBox-v0": {"action_set": "low_box"},
+    "touchline/HFOHigh-v0": {"action_set": "high"},
+}
 
 
 def make_hfo_env(offense_agents: int = 1, defense_agents: int = 1, **kwargs) -> HFOSingleAgentEnv:

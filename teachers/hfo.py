@@ -2,7 +2,8 @@
 state), so any of them can label whatever state a learner reaches.
 
 Angles in a feature vector are (sin, cos) pairs relative to the body; positions are recovered from
-landmark directions and proximities (self-localisation is exact, see sim.perception).
+landmark directions and proximities (self-localisation is exact, see sim.perception), by
+``sim.highlevel.View``, which HFO's high-level actions read too.
 """
 
 from __future__ import annotations
@@ -14,72 +15,12 @@ import numpy as np
 from sim import features as F
 from sim.actions import Catch, Dash, Kick, Turn
 from sim.geometry import PITCH
-from sim.policy import Policy, SeatSpec
+from sim.highlevel import View
+from sim.highlevel import face_then_dash as _face_then_dash
+from sim.policy import Policy
 from sim.world import normalize_angle
 
 GOAL_X, POST_Y = PITCH.half_length, PITCH.goal_half_width
-
-
-class View:
-    """Readable accessors over one low-level vector (team frame: attacking x = +52.5). Positions
-    are numpy pairs; everything is computed from the vector alone."""
-
-    def __init__(self, observation: np.ndarray, spec: SeatSpec):
-        self.o = o = observation
-        self.layout = F.LowLevelLayout(spec.teammates, spec.opponents)
-        self.body = math.degrees(math.atan2(o[F.SELF_BODY_SIN], o[F.SELF_BODY_COS]))
-        # own position, from the direction and distance of the pitch centre
-        heading = math.radians(self.body) + math.atan2(o[F.PITCH_CENTRE], o[F.PITCH_CENTRE + 1])
-        d = F.distance_from_proximity(o[F.PITCH_CENTRE + 2])
-        self.position = np.array([-d * math.cos(heading), -d * math.sin(heading)])
-
-    def angle(self, index: int) -> float:
-        """Relative direction (degrees) of the (sin, cos) pair at ``index``."""
-        return math.degrees(math.atan2(self.o[index], self.o[index + 1]))
-
-    @property
-    def kickable(self) -> bool:
-        return self.o[F.KICKABLE] > 0
-
-    @property
-    def ball_known(self) -> bool:
-        return self.o[F.BALL_POSITION_VALID] > 0
-
-    def where(self, angle_index: int, proximity_index: int) -> np.ndarray:
-        """Team-frame position of an object seen at the given angle pair and proximity."""
-        heading = math.radians(self.body) + math.atan2(self.o[angle_index], self.o[angle_index + 1])
-        d = F.distance_from_proximity(self.o[proximity_index])
-        return self.position + (d * math.cos(heading), d * math.sin(heading))
-
-    @property
-    def ball(self) -> np.ndarray:
-        return self.where(F.BALL_ANGLE_SIN, F.BALL_PROXIMITY)
-
-    @property
-    def ball_velocity(self) -> np.ndarray:
-        o = self.o
-        if o[F.BALL_VELOCITY_VALID] <= 0:
-            return np.zeros(2)
-        speed = F.denormalize(o[F.BALL_SPEED], *F.BALL_SPEED_RANGE)
-        return np.array([speed * o[F.BALL_VELOCITY_COS], speed * o[F.BALL_VELOCITY_SIN]])
-
-    def players(self, group: str) -> list[np.ndarray]:
-        """Known positions of teammates or opponents, closest first."""
-        count = self.layout.teammates if group == "teammates" else self.layout.opponents
-        start = self.layout.teammate if group == "teammates" else self.layout.opponent
-        found = []
-        for k in range(count):
-            base = start(k)
-            if not self.o[base : base + 3].any():
-                continue
-            found.append(self.where(base, base + 2))
-        return found
-
-    def direction_to(self, point) -> float:
-        """Relative direction (degrees) from the body to a team-frame point."""
-        return normalize_angle(
-            math.degrees(math.atan2(point[1] - self.position[1], point[0] - self.position[0])) - self.body
-        )
 
 
 def _length(vector) -> float:
@@ -107,13 +48,6 @@ class ThesisTeacher(Policy):
         if o[F.BALL_POSITION_VALID] > 0:
             return Dash(100.0, F.angle_of(o[F.BALL_ANGLE_SIN], o[F.BALL_ANGLE_COS]))
         return Dash(100.0, 0.0)
-
-
-def _face_then_dash(view: View, target_direction: float, power: float = 100.0, tolerance: float = 20.0):
-    """Turn when the target is far off the body direction (dashing sideways is slow), else dash."""
-    if abs(target_direction) > tolerance:
-        return Turn(target_direction)
-    return Dash(power, target_direction)
 
 
 class StrongOffense(Policy):

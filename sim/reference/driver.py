@@ -4,7 +4,10 @@
 follows Touchline's seat order (offense first, then defense with the goalie first), and a ``None``
 seat is played by HFO's own agent2d npc. Each policy is reset at the start of every trial with the
 seat's ``SeatSpec`` and acts on HFO's feature vector (``getState()``) each cycle; its action goes to
-HFO's ``act`` one to one (``sim.reference.seat.hfo_action``). Trial outcomes and lengths come from
+HFO's ``act`` one to one (``sim.reference.seat.hfo_action``); a ``sim.highlevel.HighLevelPolicy``'s
+``decide`` goes to HFO as HFO's own high-level action (MOVE, SHOOT, PASS with HFO's uniform number of
+the teammate, ...), which HFO's agent2d behaviours play (``keep_actions`` then keeps ``(HFO action
+number, its parameter, 0)``). Trial outcomes and lengths come from
 the server's own trial log (the ``.hfo`` file rcssserver's ``HFORef::logEpisode`` writes).
 
 HFO's numbering: offense players get uniform numbers in agent2d's order 11, 7, 8, 9, 10, 6, 3, 2, 4,
@@ -31,6 +34,7 @@ import numpy as np
 from sim.actions import sanitize
 from sim.features import DEFENSE_ORDER, OFFENSE_ORDER
 from sim.hfo import HFOConfig, Outcome, TrialRecord, trial_seed
+from sim.highlevel import HighLevelPolicy, HighLevelType, as_high_level
 from sim.params import ConfigError
 from sim.policy import Policy, SeatSpec
 from sim.reference.launcher import HFOError, HFOOptions, HFOProcess
@@ -205,7 +209,13 @@ def _trial_loop(
     _reset_policies(seats, options.seed, trial)
     while trial < options.trials:
         actions = []
-        for seat, state in zip(seats, states, strict=True):
+        for seat, state, handle in zip(seats, states, handles, strict=True):
+            if isinstance(seat.policy, HighLevelPolicy):
+                number, params, reason = _high_level(seat, state, plans)
+                handle.send_hfo(number, params)
+                invalid += reason is not None
+                actions.append((number, params[0] if params else 0.0, 0.0))
+                continue
             try:
                 raw = seat.policy.act(state)
             except Exception as error:  # a broken policy must not stop the run: NOOP, counted
@@ -213,7 +223,6 @@ def _trial_loop(
             action, reason = sanitize(raw)
             invalid += reason is not None
             actions.append(action)
-        for handle, action in zip(handles, actions, strict=True):
             handle.send(action)
         if keep_actions:
             current.append(np.array(actions, dtype=np.float64).reshape(len(actions), 3))
@@ -247,6 +256,27 @@ def _trial_loop(
         episodes = _episodes(server, 0, timeout)
     cycles = episodes[-1].end - episodes[0].start if episodes else 0
     return HFORun(records, episodes, list(plans), options, seconds, cycles, server.log_dir, server.port, actions_log)
+
+
+def _high_level(seat: AgentSeat, state: np.ndarray, plans: Sequence[SeatPlan]):
+    """HFO's ``act`` arguments for a ``HighLevelPolicy``'s decision: its HFO action number, and for
+    PASS and MARK_PLAYER the HFO uniform number of the Touchline teammate or opponent it names, so
+    that HFO's own agent2d behaviours (``Agent::actionImpl``) play it. An unreadable decision (or one
+    that raised) plays NOOP and is counted, with the reason."""
+    try:
+        action = as_high_level(seat.policy.decide(state), seat.spec)
+    except Exception as error:  # a broken policy must not stop the run
+        return int(HighLevelType.NOOP), (), f"the policy's high-level action: {error}"
+    seat.policy.last = action
+    if action.type in (HighLevelType.PASS, HighLevelType.MARK_PLAYER):
+        team = seat.plan.team if action.type == HighLevelType.PASS else _other(seat.plan.team)
+        members = [plan for plan in plans if plan.team == team]
+        return int(action.type), (float(members[action.unum - 1].unum),), None
+    return int(action.type), (), None
+
+
+def _other(team: str) -> str:
+    return "defense" if team == "offense" else "offense"
 
 
 def _reset_policies(seats, seed: int, trial: int) -> None:

@@ -8,7 +8,8 @@ would share and update from two threads, and its errors end the process with ``e
 
 The seat process only relays: the policy runs in the parent, which sends one action per cycle and
 receives the status and the next state. Actions are Touchline's ``Action``; ``hfo_action`` maps them
-one to one to HFO's low-level actions.
+one to one to HFO's low-level actions (``Seat.send_hfo`` sends HFO's numbers as they are, for the
+high-level actions of ``sim.highlevel``).
 """
 
 from __future__ import annotations
@@ -162,8 +163,11 @@ class Seat:
         return state
 
     def send(self, action: Action) -> None:
-        number, params = hfo_action(action)
-        self.connection.send(("act", number, params))
+        self.send_hfo(*hfo_action(action))
+
+    def send_hfo(self, number: int, params: tuple[float, ...] = ()) -> None:
+        """Send HFO's own ``act`` arguments (a high-level action: ``sim.reference.driver``)."""
+        self.connection.send(("act", int(number), tuple(float(value) for value in params)))
 
     def receive(self, timeout: float) -> tuple[int, np.ndarray]:
         _, status, state = self._receive(timeout, "stepping")

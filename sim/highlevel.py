@@ -1,0 +1,858 @@
+"""HFO's high-level action set, played as low-level commands decided from the agent's own view.
+
+HFO's agents can ask for agent2d behaviours instead of dash, turn and kick (HFO ``src/agent.cpp``,
+``Agent::actionImpl``): the offense MOVE, SHOOT, PASS(unum), DRIBBLE; the defense MOVE,
+REDUCE_ANGLE_TO_GOAL, MARK_PLAYER(unum), DEFEND_GOAL, GO_TO_BALL, REORIENT; CATCH (the goalie) and
+NOOP for both. Each behaviour gives one body command per cycle. Here each is rewritten from the
+behaviour HFO calls (HFO's own functions and the librcsc / agent2d code they use; the sources are
+named at each rule and in docs/FIDELITY.md, "High-level actions"), deciding from the agent's
+low-level feature vector only (``View``: its perception in the noisy setting, the true state with
+``fullstate``), and played as one ``sim.actions.Action`` per cycle.
+
+A ``HighLevelAction`` is ``(type, unum)``: ``type`` is HFO's action number (``hfo.MOVE == 8``, ...),
+``unum`` the Touchline uniform number (1..n in its team) of the teammate to pass to or the opponent
+to mark, 0 otherwise. ``Controller(spec).command(action, observation)`` is the low-level command a
+seat plays for it this cycle; a ``HighLevelPolicy`` returns high-level actions from ``decide`` and
+plays them through its own controller, so it runs wherever a policy runs (``run_trials``, the
+server, the envs); the real HFO's driver (``sim.reference.driver``) sends ``decide``'s action to
+HFO as HFO's own high-level action instead. ``discrete_actions(spec)`` flattens a seat's set for a
+``Discrete`` space (PASS and MARK_PLAYER: one entry per teammate or opponent).
+
+What is simplified (docs/FIDELITY.md): agent2d's multi-kick ``Body_SmartKick`` is one kick, the
+best this cycle can do towards the wanted ball velocity; reach times use a straight-line dash model
+(``reach_cycles``) instead of librcsc's intercept table; MOVE's formation (HFO's ``formations-dt``
+Delaunay tables) is a fixed offset from the ball; the neck and view stay Touchline's perception's.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from enum import IntEnum
+from typing import NamedTuple
+
+import numpy as np
+
+from sim import features as F
+from sim.actions import NOOP, Action, Catch, Dash, Kick, Tackle, Turn
+from sim.geometry import PITCH
+from sim.params import ServerParams
+from sim.policy import Policy, SeatSpec
+from sim.world import normalize_angle
+
+GOAL_X, POST_Y = PITCH.half_length, PITCH.goal_half_width
+
+
+class HighLevelType(IntEnum):
+    """HFO's numbers of its high-level actions (HFO ``src/common.hpp``, ``hfo.py``)."""
+
+    MOVE = 8
+    SHOOT = 9
+    PASS = 10
+    DRIBBLE = 11
+    CATCH = 12
+    NOOP = 13
+    REDUCE_ANGLE_TO_GOAL = 15
+    MARK_PLAYER = 16
+    DEFEND_GOAL = 17
+    GO_TO_BALL = 18
+    REORIENT = 19
+
+
+class HighLevelAction(NamedTuple):
+    """One high-level action: HFO's type number and, for PASS and MARK_PLAYER, the Touchline uniform
+    number of the teammate or opponent (1..n in that team)."""
+
+    type: int
+    unum: int = 0
+
+    @property
+    def name(self) -> str:
+        kind = HighLevelType(self.type).name
+        return f"{kind}({self.unum})" if self.type in (HighLevelType.PASS, HighLevelType.MARK_PLAYER) else kind
+
+
+MOVE = HighLevelAction(HighLevelType.MOVE)
+SHOOT = HighLevelAction(HighLevelType.SHOOT)
+DRIBBLE = HighLevelAction(HighLevelType.DRIBBLE)
+CATCH = HighLevelAction(HighLevelType.CATCH)
+HIGH_NOOP = HighLevelAction(HighLevelType.NOOP)
+REDUCE_ANGLE_TO_GOAL = HighLevelAction(HighLevelType.REDUCE_ANGLE_TO_GOAL)
+DEFEND_GOAL = HighLevelAction(HighLevelType.DEFEND_GOAL)
+GO_TO_BALL = HighLevelAction(HighLevelType.GO_TO_BALL)
+REORIENT = HighLevelAction(HighLevelType.REORIENT)
+
+
+def pass_to(unum: int) -> HighLevelAction:
+    """PASS to the teammate with Touchline uniform number ``unum``."""
+    return HighLevelAction(HighLevelType.PASS, int(unum))
+
+
+def mark(unum: int) -> HighLevelAction:
+    """MARK_PLAYER: the opponent with Touchline uniform number ``unum``."""
+    return HighLevelAction(HighLevelType.MARK_PLAYER, int(unum))
+
+
+#: the types each team may use (HFO's manual, "Applicable Actions"; CATCH works for the goalie only)
+OFFENSE_TYPES = (HighLevelType.MOVE, HighLevelType.SHOOT, HighLevelType.PASS, HighLevelType.DRIBBLE, HighLevelType.NOOP)
+DEFENSE_TYPES = (
+    HighLevelType.MOVE,
+    HighLevelType.REDUCE_ANGLE_TO_GOAL,
+    HighLevelType.MARK_PLAYER,
+    HighLevelType.DEFEND_GOAL,
+    HighLevelType.GO_TO_BALL,
+    HighLevelType.REORIENT,
+    HighLevelType.CATCH,
+    HighLevelType.NOOP,
+)
+
+
+def _teammate_unums(spec: SeatSpec) -> list[int]:
+    return [unum for unum in range(1, spec.teammates + 2) if unum != spec.unum]
+
+
+def discrete_actions(spec: SeatSpec) -> list[HighLevelAction]:
+    """A seat's high-level set as a list, for a ``Discrete`` space. Offense: MOVE, SHOOT, DRIBBLE,
+    NOOP, then PASS to each teammate (by uniform number); defense: MOVE, REDUCE_ANGLE_TO_GOAL,
+    DEFEND_GOAL, GO_TO_BALL, REORIENT, CATCH, NOOP, then MARK_PLAYER of each opponent. Every seat of a
+    team gets a list of the same length."""
+    if spec.team == "offense":
+        return [MOVE, SHOOT, DRIBBLE, HIGH_NOOP, *(pass_to(u) for u in _teammate_unums(spec))]
+    marks = [mark(u) for u in range(1, spec.opponents + 1)]
+    return [MOVE, REDUCE_ANGLE_TO_GOAL, DEFEND_GOAL, GO_TO_BALL, REORIENT, CATCH, HIGH_NOOP, *marks]
+
+
+def as_high_level(action, spec: SeatSpec) -> HighLevelAction:
+    """``action`` as a ``HighLevelAction`` of ``spec``'s team: a ``HighLevelAction``, a
+    ``(type, unum)`` pair or a bare type number. Raises ``ValueError`` naming the problem."""
+    try:
+        values = (action,) if isinstance(action, (int, np.integer)) else tuple(action)
+        kind, unum = (int(values[0]), int(values[1]) if len(values) > 1 else 0)
+        if len(values) > 2 or kind != values[0] or unum != (values[1] if len(values) > 1 else 0):
+            raise ValueError
+    except (TypeError, ValueError, IndexError, OverflowError):
+        raise ValueError(f"a high-level action is (type, unum) with HFO's type numbers, got {action!r}") from None
+    allowed = OFFENSE_TYPES if spec.team == "offense" else DEFENSE_TYPES
+    if kind not in {int(t) for t in allowed}:
+        names = ", ".join(f"{t.name} {int(t)}" for t in allowed)
+        raise ValueError(f"{spec.team} high-level actions are {names}; got type {kind}")
+    kind = HighLevelType(kind)
+    if kind == HighLevelType.PASS and unum not in _teammate_unums(spec):
+        raise ValueError(f"PASS needs a teammate's uniform number {_teammate_unums(spec)}, got {unum}")
+    if kind == HighLevelType.MARK_PLAYER and not 1 <= unum <= spec.opponents:
+        raise ValueError(f"MARK_PLAYER needs an opponent's uniform number 1..{spec.opponents}, got {unum}")
+    return HighLevelAction(kind, unum if kind in (HighLevelType.PASS, HighLevelType.MARK_PLAYER) else 0)
+
+
+# -- the agent's view --------------------------------------------------------------------------------
+class View:
+    """Readable accessors over one low-level vector (team frame: attacking x = +52.5). Positions
+    are numpy pairs; everything is computed from the vector alone."""
+
+    def __init__(self, observation: np.ndarray, spec: SeatSpec, believed: dict | None = None):
+        self.o = o = observation
+        self.believed = believed
+        self.layout = F.LowLevelLayout(spec.teammates, spec.opponents)
+        self.body = math.degrees(math.atan2(o[F.SELF_BODY_SIN], o[F.SELF_BODY_COS]))
+        # own position, from the direction and distance of the pitch centre
+        heading = math.radians(self.body) + math.atan2(o[F.PITCH_CENTRE], o[F.PITCH_CENTRE + 1])
+        d = F.distance_from_proximity(o[F.PITCH_CENTRE + 2])
+        self.position = np.array([-d * math.cos(heading), -d * math.sin(heading)])
+
+    def angle(self, index: int) -> float:
+        """Relative direction (degrees) of the (sin, cos) pair at ``index``."""
+        return math.degrees(math.atan2(self.o[index], self.o[index + 1]))
+
+    @property
+    def kickable(self) -> bool:
+        return self.o[F.KICKABLE] > 0
+
+    @property
+    def ball_known(self) -> bool:
+        return self.o[F.BALL_POSITION_VALID] > 0
+
+    def where(self, angle_index: int, proximity_index: int) -> np.ndarray:
+        """Team-frame position of an object seen at the given angle pair and proximity."""
+        heading = math.radians(self.body) + math.atan2(self.o[angle_index], self.o[angle_index + 1])
+        d = F.distance_from_proximity(self.o[proximity_index])
+        return self.position + (d * math.cos(heading), d * math.sin(heading))
+
+    @property
+    def ball(self) -> np.ndarray:
+        return self.where(F.BALL_ANGLE_SIN, F.BALL_PROXIMITY)
+
+    @property
+    def ball_velocity(self) -> np.ndarray:
+        o = self.o
+        if o[F.BALL_VELOCITY_VALID] <= 0:
+            return np.zeros(2)
+        speed = F.denormalize(o[F.BALL_SPEED], *F.BALL_SPEED_RANGE)
+        return np.array([speed * o[F.BALL_VELOCITY_COS], speed * o[F.BALL_VELOCITY_SIN]])
+
+    def players(self, group: str) -> list[np.ndarray]:
+        """Known positions of teammates or opponents, closest first."""
+        if self.believed is not None:
+            return [position for _, position, _ in self.numbered(group)]
+        count = self.layout.teammates if group == "teammates" else self.layout.opponents
+        start = self.layout.teammate if group == "teammates" else self.layout.opponent
+        found = []
+        for k in range(count):
+            base = start(k)
+            if not self.o[base : base + 3].any():
+                continue
+            found.append(self.where(base, base + 2))
+        return found
+
+    def numbered(self, group: str) -> list[tuple[int, np.ndarray, float]]:
+        """Known teammates or opponents as (HFO uniform number or -1, position, body angle), closest
+        first (the feature vector gives numbers as ``unum / 100``, -1 when unknown), or the
+        ``believed`` players the view was made with (``believed_players``)."""
+        if self.believed is not None:
+            return sorted(self.believed[group], key=lambda entry: _length(entry[1] - self.position))
+        count = self.layout.teammates if group == "teammates" else self.layout.opponents
+        start = self.layout.teammate if group == "teammates" else self.layout.opponent
+        number = self.layout.teammate_unum if group == "teammates" else self.layout.opponent_unum
+        found = []
+        for k in range(count):
+            base = start(k)
+            if not self.o[base : base + 3].any():
+                continue
+            value = self.o[number(k)]
+            unum = int(round(value * 100)) if value > 0 else -1
+            body = math.degrees(math.atan2(self.o[base + 3], self.o[base + 4]))  # global, team frame
+            found.append((unum, self.where(base, base + 2), body))
+        return found
+
+    def direction_to(self, point) -> float:
+        """Relative direction (degrees) from the body to a team-frame point."""
+        return normalize_angle(
+            math.degrees(math.atan2(point[1] - self.position[1], point[0] - self.position[0])) - self.body
+        )
+
+
+def believed_players(perception, seat: int) -> dict:
+    """What seat ``seat`` believes of the other players (``sim.perception.Perception``'s memories:
+    those remembered within ``memory_cycles`` and identified), in its team's frame, as ``View``'s
+    ``believed``: ``{"teammates": [...], "opponents": [...]}`` of (HFO uniform number, position, body
+    angle; ``View`` sorts them closest first). HFO's behaviours read librcsc's world model, which knows the players of
+    the whole pitch; HFO's low-level vector lists only those of x > 0 in the agent's frame
+    (``LowLevelFeatureExtractor``), none of the offense for a defender, so the envs give the
+    controllers this instead."""
+    offense = perception.offense
+    team_defense = seat >= offense
+    sign, flip = (-1.0, 180.0) if team_defense else (1.0, 0.0)
+    ages, identified = perception.memory_age[seat], perception.identified[seat]
+    memory_cycles = perception.params.memory_cycles
+    found = {"teammates": [], "opponents": []}
+    for j in range(1, perception.num_players + 1):
+        if j == seat + 1 or ages[j] >= memory_cycles or not identified[j]:
+            continue
+        group = "teammates" if (j - 1 >= offense) == team_defense else "opponents"
+        position = sign * perception.memory_position[seat, j]
+        body = (perception.memory_body[seat, j] + flip + 180.0) % 360.0 - 180.0
+        found[group].append((int(perception.unums[j - 1]), position, float(body)))
+    return found
+
+
+def _length(vector) -> float:
+    return math.hypot(vector[0], vector[1])
+
+
+def face_then_dash(view: View, target_direction: float, power: float = 100.0, tolerance: float = 20.0):
+    """Turn when the target is far off the body direction (dashing sideways is slow), else dash."""
+    if abs(target_direction) > tolerance:
+        return Turn(target_direction)
+    return Dash(power, target_direction)
+
+
+# -- skills ------------------------------------------------------------------------------------------
+class Skills:
+    """The librcsc body skills the behaviours share, on ``params`` (rcssserver's defaults)."""
+
+    def __init__(self, params: ServerParams | None = None):
+        p = self.params = params or ServerParams()
+        self.kickable_area = p.player_size + p.ball_size + p.kickable_margin
+        self.catchable_area = math.hypot(p.catchable_area_l, p.catchable_area_w / 2)
+        #: a player's top speed: the dash's acceleration at full power over the speed it keeps
+        self.speed = min(p.player_speed_max, p.dash_power_rate * p.max_power / (1.0 - p.player_decay))
+        distances, covered = [0.0], 0.0
+        for k in range(1, 61):
+            covered += self.speed * (1.0 - p.player_decay**k)
+            distances.append(covered)
+        self._dash_distances = distances
+
+    def ball_at(self, ball, velocity, cycles: int) -> np.ndarray:
+        """Where a free ball is after ``cycles`` (``inertia_n_step_point``)."""
+        decay = self.params.ball_decay
+        return ball + velocity * (1.0 - decay**cycles) / (1.0 - decay)
+
+    def dash_distance(self, steps: int) -> float:
+        """How far a player from rest gets in ``steps`` full dashes (the speed approaches
+        ``self.speed`` geometrically with ``player_decay``)."""
+        return self._dash_distances[steps] if steps < len(self._dash_distances) else math.inf
+
+    def steps_to(self, distance: float) -> int:
+        """Dashes to cover ``distance`` from rest (``PlayerType::cyclesToReachDistance``)."""
+        return bisect.bisect_left(self._dash_distances, distance)
+
+    def reach_cycles(self, position, ball, velocity, control: float, turn: bool = False, limit: int = 30) -> int:
+        """The first cycle at which a player at ``position`` can have a ball that moves freely from
+        ``ball`` within ``control`` (one turn first with ``turn``); ``limit + 1`` when never.
+        Stands in for librcsc's intercept table (``InterceptTable::selfReachCycle`` and the
+        teammates' and opponents')."""
+        px, py = float(position[0]), float(position[1])
+        bx, by, vx, vy = float(ball[0]), float(ball[1]), float(velocity[0]), float(velocity[1])
+        table, decay = self._dash_distances, self.params.ball_decay
+        for cycle in range(limit + 1):
+            gap = math.hypot(bx - px, by - py) - control
+            if gap <= 0.0 or bisect.bisect_left(table, gap) + (1 if turn and cycle > 0 else 0) <= cycle:
+                return cycle
+            bx, by, vx, vy = bx + vx, by + vy, vx * decay, vy * decay
+        return limit + 1
+
+    def kick_rate(self, view: View) -> float:
+        """The share of a kick's power that reaches the ball where it is (``Player::kick``)."""
+        p = self.params
+        offset = view.ball - view.position
+        gap = max(0.0, _length(offset) - p.player_size - p.ball_size)
+        dir_diff = abs(normalize_angle(math.degrees(math.atan2(offset[1], offset[0])) - view.body))
+        return p.kick_power_rate * max(0.0, 1.0 - 0.25 * dir_diff / 180.0 - 0.25 * gap / p.kickable_margin)
+
+    def kick_velocity(self, view: View, velocity) -> Action:
+        """One kick that gives the ball ``velocity`` (team frame) as nearly as one kick can: the
+        needed push if it is within reach, else the fastest ball along the wanted direction
+        (``KickTable::calc_max_velocity``), else the strongest push along it."""
+        p = self.params
+        rate = self.kick_rate(view)
+        current = view.ball_velocity
+        push = np.asarray(velocity, dtype=float) - current
+        most = min(p.ball_accel_max, rate * p.max_power)
+        if _length(push) > most and most > 0:
+            speed = _length(velocity)
+            unit = np.asarray(velocity) / max(speed, 1e-9)
+            along = float(unit @ current)
+            discriminant = along**2 - float(current @ current) + most**2
+            if discriminant >= 0:
+                push = (along + math.sqrt(discriminant)) * unit - current
+            else:
+                push = unit * most
+        power = min(p.max_power, _length(push) / rate) if rate > 0 else p.max_power
+        direction = normalize_angle(math.degrees(math.atan2(push[1], push[0])) - view.body)
+        return Kick(power, direction)
+
+    def kick_to(self, view: View, target, speed: float) -> Action:
+        """``Body_SmartKick(target, speed)`` in one kick: the ball sent at ``target`` with
+        ``speed`` (bounded by ``ball_speed_max``)."""
+        offset = np.asarray(target, dtype=float) - view.ball
+        speed = min(speed, self.params.ball_speed_max)
+        return self.kick_velocity(view, offset / max(_length(offset), 1e-9) * speed)
+
+    def go_to_point(self, view: View, target, dist_thr: float, power: float = 100.0) -> Action | None:
+        """``Body_GoToPoint(target, dist_thr, power)``: None within ``dist_thr`` (librcsc's
+        "already there", which its callers treat as a failure), else a turn towards the point when it
+        is more than 15 degrees off the body (or further for a near point: ``asin(dist_thr / d)``),
+        else a dash at it, eased near the point so as not to overshoot."""
+        offset = np.asarray(target, dtype=float) - view.position
+        distance = _length(offset)
+        if distance < dist_thr:
+            return None
+        direction = view.direction_to(target)
+        threshold = max(15.0, math.degrees(math.asin(min(1.0, dist_thr / distance))))
+        if abs(direction) > threshold:
+            return Turn(direction)
+        needed = distance * (1.0 - self.params.player_decay) / self.params.dash_power_rate
+        return Dash(min(power, max(needed, 20.0)), direction)
+
+    def intercept(self, view: View) -> Action:
+        """``Body_Intercept``: run to where the ball can first be reached (the player's reach
+        cycle on the ball's free path), facing it first when it is more than 35 degrees off."""
+        ball, velocity = view.ball, view.ball_velocity
+        cycle = self.reach_cycles(view.position, ball, velocity, self.kickable_area - 0.2)
+        target = self.ball_at(ball, velocity, min(cycle, 30))
+        if _length(target - view.position) < 0.5:
+            target = ball + velocity
+        return face_then_dash(view, view.direction_to(target), tolerance=35.0)
+
+
+# -- the behaviours ----------------------------------------------------------------------------------
+class Shot(NamedTuple):
+    target: np.ndarray
+    speed: float
+    one_kick: bool
+    goalie_never_reach: bool
+    opponent_never_reach: bool
+    angle: float  #: the ball's direction of travel (degrees, team frame)
+
+
+#: the course HFO's ``ShootGenerator`` vector usually holds when SHOOT finds none: its first course
+#: of an earlier chance (the agent's process keeps it from trial to trial), which is nearly always
+#: the first target, the post at -y moved in, at about 2.6 m/cycle (a shot from the penalty spot past
+#: a goalie on its line gets (52.5, -5.86) at 2.59); a trial starts with it (``Controller.reset``)
+STALE_SHOT = Shot(np.array([GOAL_X, -(POST_Y - 1.3)]), 2.6, False, False, False, 0.0)
+
+
+class Controller:
+    """One seat's high-level actions as low-level commands. ``command(action, observation)`` is
+    this cycle's command; the controller keeps DRIBBLE's queued dashes between cycles (agent2d's
+    intention), so use one per seat and ``reset`` it at every trial."""
+
+    def __init__(self, spec: SeatSpec | None = None, params: ServerParams | None = None):
+        self.skills = Skills(params)
+        self.spec = spec
+        self._queue: list[Action] = []
+        if spec is not None:
+            self.reset(spec)
+
+    def reset(self, spec: SeatSpec) -> None:
+        self.spec = spec
+        self._queue = []
+        self._stale = STALE_SHOT
+        offense, defense = (
+            (spec.teammates + 1, spec.opponents) if spec.team == "offense" else (spec.opponents, spec.teammates + 1)
+        )
+        mine, theirs = F.hfo_unums(offense, defense)
+        if spec.team == "defense":
+            mine, theirs = theirs, mine
+        #: Touchline uniform number -> HFO's, for teammates and opponents
+        self.mate_numbers = dict(enumerate(mine, start=1))
+        self.opponent_numbers = dict(enumerate(theirs, start=1))
+
+    def command(self, action, observation: np.ndarray, believed: dict | None = None) -> Action:
+        """The low-level command that plays ``action`` this cycle from ``observation`` (the seat's
+        low-level feature vector) and, when given, the seat's ``believed_players`` (else the
+        players the vector lists). Raises ``ValueError`` for an action the seat cannot take."""
+        if self.spec is None:
+            raise RuntimeError("the controller has no seat: call reset(spec) first")
+        action = as_high_level(action, self.spec)
+        queued, self._queue = self._queue, []
+        view = View(np.asarray(observation, dtype=np.float64), self.spec, believed)
+        kind = action.type
+        if kind == HighLevelType.NOOP:
+            return NOOP  # HFO's NOOP: no body command
+        if kind == HighLevelType.REORIENT:
+            return self.reorient(view)
+        if not view.ball_known:  # every other behaviour needs the ball (HFO's "Applicable Actions")
+            return NOOP
+        if kind == HighLevelType.MOVE:
+            return self.move(view)
+        if kind == HighLevelType.SHOOT:
+            return self.shoot(view)
+        if kind == HighLevelType.PASS:
+            return self.pass_to(view, self.mate_numbers[action.unum])
+        if kind == HighLevelType.DRIBBLE:
+            return self.dribble(view, queued)
+        if kind == HighLevelType.CATCH:
+            return Catch(view.direction_to(view.ball))
+        if kind == HighLevelType.REDUCE_ANGLE_TO_GOAL:
+            return self.reduce_angle_to_goal(view)
+        if kind == HighLevelType.MARK_PLAYER:
+            return self.mark_player(view, self.opponent_numbers[action.unum])
+        if kind == HighLevelType.DEFEND_GOAL:
+            return self.defend_goal(view)
+        return self.go_to_ball(view)  # GO_TO_BALL
+
+    # -- offense -------------------------------------------------------------------------------------
+    def shoot_courses(self, view: View, consider_distance: bool) -> list[Shot]:
+        """``ShootGenerator::generate`` (HFO ``src/chain_action/shoot_generator.cpp``): 25 targets
+        along the goal mouth (each post moved in by ``min(1.5, 0.6 + 0.042 d)``); for each, the
+        slowest first speed from ``max((d + 5)(1 - ball_decay), one-kick speed, 1.5)`` up by 0.3 to
+        ``ball_speed_max`` that reaches the goal in one cycle or that no opponent in front of the
+        course (within 90 degrees of it, ``x`` beyond the penalty line less 30 m, ``|y|`` within the
+        penalty box's half width) can take on the way (``createShoot``: ``maybeGoalieCatch`` for
+        the goalie, ``opponentCanReach`` for the others), noting whether one may just reach it. None
+        when the ball is not kickable, and with ``consider_distance`` beyond 30 m of the goal
+        (``Bhv_StrictCheckShoot``'s check). The first course of a non-empty list is kept
+        (``_stale``), as HFO's vector keeps it after it is cleared."""
+        if not view.kickable:
+            return []
+        p, s = self.skills.params, self.skills
+        goal = np.array([GOAL_X, 0.0])
+        if consider_distance and _length(view.position - goal) > 30.0:
+            return []
+        ball, velocity = view.ball, view.ball_velocity
+        left, right = np.array([GOAL_X, -POST_Y]), np.array([GOAL_X, POST_Y])
+        left[1] += min(1.5, 0.6 + _length(left - ball) * 0.042)
+        right[1] -= min(1.5, 0.6 + _length(right - ball) * 0.042)
+        opponents = [
+            o
+            for o in view.numbered("opponents")
+            if o[1][0] >= PITCH.penalty_box_x - 30.0 and abs(o[1][1]) <= PITCH.penalty_box_half_width
+        ]
+        rate = s.kick_rate(view)
+        courses = []
+        for k in range(25):
+            target = left + (0.0, (right[1] - left[1]) * k / 24)
+            offset = target - ball
+            distance = _length(offset)
+            unit = offset / max(distance, 1e-9)
+            angle = math.degrees(math.atan2(unit[1], unit[0]))
+            ahead = [o for o in opponents if abs(normalize_angle(view.direction_to(o[1]) + view.body - angle)) <= 90.0]
+            one_kick = self._max_speed(unit, velocity, rate)
+            speed = max((distance + 5.0) * (1.0 - p.ball_decay), max(one_kick, 1.5))
+            while True:
+                last = speed > p.ball_speed_max - 0.001
+                speed = min(speed, p.ball_speed_max)
+                steps = self._ball_steps(distance, speed)
+                reach = [self._can_reach(o, ball, unit * speed, steps, o[0] == 1) for o in ahead] if steps > 1 else []
+                if all(r < 2 for r in reach):
+                    goalie_maybe = any(r == 1 for r, o in zip(reach, ahead, strict=True) if o[0] == 1)
+                    other_maybe = any(r == 1 for r, o in zip(reach, ahead, strict=True) if o[0] != 1)
+                    one = speed <= one_kick + 0.001
+                    courses.append(Shot(target, speed, one, not goalie_maybe, not other_maybe, angle))
+                    break
+                if last:
+                    break
+                speed += 0.3
+        if courses:
+            self._stale = courses[0]
+        return courses
+
+    def _max_speed(self, unit, velocity, rate) -> float:
+        """The fastest ball along ``unit`` one kick gives (``KickTable::calc_max_velocity``)."""
+        p = self.skills.params
+        most = min(p.ball_accel_max, rate * p.max_power)
+        along = float(unit @ velocity)
+        discriminant = along**2 - float(velocity @ velocity) + most**2
+        return min(p.ball_speed_max, along + math.sqrt(discriminant)) if discriminant >= 0 else 0.0
+
+    def _ball_steps(self, distance: float, speed: float) -> int:
+        """Cycles a ball kicked at ``speed`` needs to travel ``distance`` (its first speed makes
+        every course's ball get there)."""
+        decay = self.skills.params.ball_decay
+        left = 1.0 - distance * (1.0 - decay) / speed
+        if left <= 0.0:
+            return 100
+        return max(1, math.ceil(math.log(left) / math.log(decay) - 1e-9))
+
+    def _can_reach(self, opponent, ball, velocity, steps: int, goalie: bool) -> int:
+        """``ShootGenerator::maybeGoalieCatch`` (``goalie``) and ``opponentCanReach``: 2 when the
+        opponent (still, at its believed position, known this cycle) takes the ball in one of the
+        cycles before it arrives, 1 when it may just reach it, else 0. It takes it within its
+        control area (the catchable area in the penalty box for the goalie, else the kickable
+        area) and librcsc's 0.15 m buffer, or in ``n_step`` dashes over the distance less 0.9
+        control areas (``+ 2`` with a turn, needed when its body is more than 40 degrees off):
+        the goalie by ``cycle`` in the box and ``cycle - 1`` outside, others by ``cycle``; "may
+        reach" is one more cycle (in the box for the goalie)."""
+        s = self.skills
+        _, position, body = opponent
+        px, py = float(position[0]), float(position[1])
+        decay, table = s.params.ball_decay, s._dash_distances
+        bx, by, vx, vy = float(ball[0]), float(ball[1]), float(velocity[0]), float(velocity[1])
+        box_x, box_y = PITCH.penalty_box_x, PITCH.penalty_box_half_width
+        maybe = 0
+        for cycle in range(1, steps):
+            bx, by, vx, vy = bx + vx, by + vy, vx * decay, vy * decay
+            if bx > GOAL_X:
+                break
+            in_box = bx > box_x and abs(by) < box_y
+            control = s.catchable_area if goalie and in_box else s.kickable_area
+            distance = math.hypot(bx - px, by - py)
+            if distance - control - 0.15 < 0.001:
+                return 2
+            dash = (distance - control * 0.9) * 0.999 if cycle > 1 else distance
+            heading = math.degrees(math.atan2(by - py, bx - px))
+            turn = abs((heading - body + 180.0) % 360.0 - 180.0) > 40.0
+            n_step = bisect.bisect_left(table, dash) + (2 if turn else 0)
+            bonus = (0 if in_box else -1) if goalie else 0
+            if n_step <= cycle + bonus:
+                return 2
+            if n_step <= cycle + 1 and (in_box or not goalie):
+                maybe = 1
+        return maybe
+
+    def _shot(self, view: View, consider_distance: bool) -> Shot | None:
+        """The best of ``shoot_courses`` by ``ShootGenerator::evaluateCourses``: 1, +50 for one
+        kick, +100 if the goalie never reaches it, +100 if no other opponent does, times a goalie
+        rate (one less a Gaussian of the angle between the ball's path and the goalie, sigma 1
+        degree when it never reaches it, else 10) and, for a target beyond 8 m, a rate for aiming
+        wide (a Gaussian of ``|y| - 4`` m, sigma ``goal_half_width - 1.5``)."""
+        courses = self.shoot_courses(view, consider_distance)
+        if not courses:
+            return None
+        ball = view.ball
+        goalie = next((o for o in view.numbered("opponents") if o[0] == 1), None)
+        goalie_angle = None
+        if goalie is not None:
+            offset = goalie[1] - ball
+            goalie_angle = math.degrees(math.atan2(offset[1], offset[0]))
+        best, best_score = None, -1.0
+        for course in courses:
+            score = 1.0 + 50.0 * course.one_kick + 100.0 * course.goalie_never_reach
+            score += 100.0 * course.opponent_never_reach
+            if goalie_angle is not None:
+                variance = 1.0 if course.goalie_never_reach else 100.0
+                difference = abs(normalize_angle(course.angle - goalie_angle))
+                score *= 1.0 - math.exp(-(difference**2) / (2.0 * variance))
+            if _length(course.target - ball) > 8.0:
+                wide = max(0.0, abs(course.target[1]) - 4.0)
+                score *= math.exp(-(wide**2) / (2.0 * (POST_Y - 1.5) ** 2))
+            if score > best_score:
+                best, best_score = course, score
+        return best
+
+    def shoot(self, view: View) -> Action:
+        """``Agent::doSmartKick``: the best course of ``ShootGenerator`` (``shoot_courses``,
+        scored as ``evaluateCourses``) kicked by ``Body_SmartKick`` (``Skills.kick_to``). With no
+        course (every speed caught) HFO's code reads the empty list's ``end()``; here the ball is
+        kicked as the stale course says (``_stale``: the first course of the last non-empty list this
+        trial, or, before any, ``STALE_SHOT``; HFO keeps the last one of the whole run, which would
+        make a trial depend on the ones before it). NOOP without the ball."""
+        if not view.kickable:
+            return NOOP
+        shot = self._shot(view, consider_distance=False)
+        if shot is None:  # HFO dereferences the empty list's end: the last first course, or zeros
+            shot = self._stale
+        return self.skills.kick_to(view, shot.target, shot.speed)
+
+    def pass_to(self, view: View, hfo_unum: int) -> Action:
+        """``Agent::doPassTo`` (``Force_Pass::get_pass_to_player``, HFO ``src/bhv_force_pass.cpp``):
+        the ball kicked at the teammate's seen position so that it arrives at 1.5 m/cycle (at most
+        ``ball_speed_max`` first). NOOP without the ball or when the teammate is not seen (HFO: "does
+        nothing if ... the requested teammate is not detected")."""
+        if not view.kickable:
+            return NOOP
+        mate = next((m for m in view.numbered("teammates") if m[0] == hfo_unum), None)
+        if mate is None:
+            return NOOP
+        distance = _length(mate[1] - view.ball)
+        speed = 1.5 + distance * (1.0 - self.skills.params.ball_decay)
+        return self.skills.kick_to(view, mate[1], speed)
+
+    def dribble(self, view: View, queued: list[Action]) -> Action:
+        """``Agent::doDribble``. First ``doPreprocess``: its ``doShoot`` (``Bhv_StrictCheckShoot``:
+        the best course within 30 m of the goal, if any) and its queued intention (the dashes of the
+        last dribble, played while the ball is not kickable). Then ``ActGen_ShortDribble``
+        (``ShortDribbleGenerator::createCourses``): 16 directions every 22.5 degrees, each with no
+        turn or one (when more than 20 degrees off the body), a kick and 4 down to 2 dashes; the ball
+        is kicked so that it stops at the player's trap point (``player_size + 0.2 kickable_margin +
+        ball_size`` ahead of where the dashes take it), with the power one kick has, inside the pitch
+        by 1 m, out of every opponent's reach for those cycles (``checkOpponent``). The courses are
+        scored by agent2d's field evaluator (``evaluate_state``: the ball's x plus
+        ``max(0, 40 - distance to the goal)``). With no course the ball is held (no kick)."""
+        if not view.kickable:
+            if queued:
+                self._queue = queued[1:]
+                return queued[0]
+            return NOOP
+        shot = self._shot(view, consider_distance=True)
+        if shot is not None:
+            return self.skills.kick_to(view, shot.target, shot.speed)
+        course = self._short_dribble(view)
+        if course is None:
+            return NOOP
+        kick, plan = course
+        self._queue = plan
+        return kick
+
+    def _short_dribble(self, view: View):
+        p, s = self.skills.params, self.skills
+        ball, velocity, me = view.ball, view.ball_velocity, view.position
+        rate = s.kick_rate(view)
+        most = min(p.ball_accel_max, rate * p.max_power)
+        opponents = view.players("opponents")
+        goal = np.array([GOAL_X, 0.0])
+        trap = p.player_size + 0.2 * p.kickable_margin + p.ball_size
+        best, best_score = None, -math.inf
+        for k in range(16):
+            angle = -180.0 + 22.5 * k
+            turn = abs(normalize_angle(angle - view.body)) > 20.0
+            unit = np.array([math.cos(math.radians(angle)), math.sin(math.radians(angle))])
+            for dashes in (4, 3, 2):
+                steps = 1 + int(turn) + dashes
+                point = me + unit * s.dash_distance(dashes) + unit * trap
+                if abs(point[0]) > GOAL_X - 1.0 or abs(point[1]) > PITCH.half_width - 1.0:
+                    continue
+                first = (point - ball) * (1.0 - p.ball_decay) / (1.0 - p.ball_decay**steps)
+                push = first - velocity
+                if _length(push) > most or _length(first) > p.ball_speed_max:
+                    continue
+                if any(_length(o - point) - s.kickable_area <= s.dash_distance(steps) for o in opponents):
+                    continue
+                score = point[0] + max(0.0, 40.0 - _length(goal - point))
+                if score > best_score:
+                    relative = normalize_angle(angle - view.body)
+                    plan = ([Turn(relative)] if turn else []) + [Dash(100.0, 0.0)] * dashes
+                    best, best_score = (s.kick_velocity(view, first), plan), score
+                break  # the longest run that works, as the generator keeps
+        return best
+
+    def move(self, view: View) -> Action:
+        """``Agent::doMove`` = ``Bhv_BasicMove`` (HFO ``src/bhv_basic_move.cpp``): tackle when
+        ``Bhv_BasicTackle(0.8, 80)`` would (an opponent at the ball, success above 0.8); intercept
+        when no teammate has the ball and it reaches the ball within 3 cycles, or first among its
+        team and less than 3 cycles after the opponents; else go to its formation position
+        (``Body_GoToPoint`` with ``dist_thr = max(1, 0.1 * ball distance)``), or turn to the ball
+        when there. The formation is a fixed offset from the ball here (``home``)."""
+        s = self.skills
+        ball, velocity, me = view.ball, view.ball_velocity, view.position
+        opponents = view.players("opponents")
+        mates = view.players("teammates")
+        held_by_opponent = any(_length(o - ball) < s.kickable_area for o in opponents)
+        if not view.kickable and held_by_opponent and self.tackle_probability(view) >= 0.8:
+            return Tackle(view.direction_to((GOAL_X, 0.0)))
+        mate_has_it = any(_length(m - ball) < s.kickable_area for m in mates)
+        mine = s.reach_cycles(me, ball, velocity, s.kickable_area, turn=True)
+        mate_min = min((s.reach_cycles(m, ball, velocity, s.kickable_area) for m in mates), default=1000)
+        opponent_min = min((s.reach_cycles(o, ball, velocity, s.kickable_area) for o in opponents), default=1000)
+        if not mate_has_it and (mine <= 3 or (mine <= mate_min and mine < opponent_min + 3)):
+            return s.intercept(view)
+        target = self.home(view)
+        going = s.go_to_point(view, target, max(1.0, 0.1 * _length(ball - me)))
+        if going is not None:
+            return going
+        return Turn(view.direction_to(ball))  # Body_TurnToBall
+
+    def home(self, view: View) -> np.ndarray:
+        """The formation position ``Strategy::getPosition`` gives, simplified: the offense spread
+        across the pitch 5 m ahead of the ball (seat k of n at ``(k - (n - 1) / 2) 12`` m of
+        lateral offset), the defense on the line from its goal to the ball, at 60% of the way for the
+        goalie's teammates and 5% for the goalie, spread the same way."""
+        ball = view.ball
+        spec = self.spec
+        size = spec.teammates + 1
+        lateral = (spec.unum - 1 - (size - 1) / 2.0) * 12.0
+        if spec.team == "offense":
+            x = min(ball[0] + 5.0, GOAL_X - 8.0)
+            y = ball[1] * 0.5 + lateral
+        else:
+            goal = np.array([-GOAL_X, 0.0])
+            share = 0.05 if spec.goalie else 0.6
+            x, y = goal + share * (ball - goal)
+            y += 0.0 if spec.goalie else lateral * 0.5
+        return np.array([x, float(np.clip(y, -PITCH.half_width + 2.0, PITCH.half_width - 2.0))])
+
+    def tackle_probability(self, view: View) -> float:
+        """rcssserver's tackle success for the ball's place relative to the body (``Player::tackle``):
+        ``1 - ((x / tackle_dist)^e + (|y| / tackle_width)^e)`` in front, 0 behind."""
+        p = self.skills.params
+        offset = view.ball - view.position
+        body = math.radians(view.body)
+        x = offset[0] * math.cos(body) + offset[1] * math.sin(body)
+        y = -offset[0] * math.sin(body) + offset[1] * math.cos(body)
+        if x <= -p.tackle_back_dist or x > p.tackle_dist or abs(y) > p.tackle_width:
+            return 0.0
+        reach = p.tackle_dist if x > 0 else max(p.tackle_back_dist, 1e-9)
+        return max(0.0, 1.0 - ((abs(x) / reach) ** p.tackle_exponent + (abs(y) / p.tackle_width) ** p.tackle_exponent))
+
+    def reorient(self, view: View) -> Action:
+        """``Agent::doReorient``: without the ball's position, ``Bhv_NeckBodyToBall`` (turn the body
+        to where the ball was last seen; here a 60-degree search turn, since the vector keeps no
+        last position once the ball is invalid); with it, nothing to do (no queued intention)."""
+        if not view.ball_known:
+            return Turn(60.0)
+        return NOOP
+
+    # -- defense -------------------------------------------------------------------------------------
+    def reduce_angle_to_goal(self, view: View) -> Action:
+        """``Agent::doReduceAngleToGoal``: of the gaps the teammates between the ball and its goal
+        leave in the goal (seen from the ball), the widest; go (``Body_GoToPoint``, 0.25 m) to the
+        point of the segment 90% of the way from the gap's ends towards the ball, divided in the
+        ratio of their squared distances to the ball."""
+        ball = view.ball
+        post_top, post_bottom = np.array([-GOAL_X, POST_Y]), np.array([-GOAL_X, -POST_Y])
+        between = []
+        for mate in view.players("teammates"):
+            if mate[0] >= ball[0]:
+                continue
+            ys = [self._line_y(post, ball, mate[0]) for post in (post_top, post_bottom)]
+            if min(ys) < mate[1] < max(ys):
+                between.append(mate)
+        between.sort(key=lambda m: m[1])
+        ends = [post_bottom, *between, post_top]
+        widest, first, second = 0.0, post_bottom, post_top
+        for a, b in zip(ends[:-1], ends[1:], strict=True):
+            angle_a = math.atan2(ball[1] - a[1], ball[0] - a[0])
+            angle_b = math.atan2(ball[1] - b[1], ball[0] - b[0])
+            opening = abs(normalize_angle(math.degrees(angle_a - angle_b)))
+            if opening > widest:
+                widest, first, second = opening, a, b
+        near = 0.9
+        end1 = first * (1 - near) + ball * near
+        end2 = second * (1 - near) + ball * near
+        d1, d2 = float(np.sum((end1 - ball) ** 2)), float(np.sum((end2 - ball) ** 2))
+        ratio = d2 / max(d1 + d2, 1e-12)
+        target = end1 * ratio + end2 * (1 - ratio)
+        return self.skills.go_to_point(view, target, 0.25) or NOOP
+
+    @staticmethod
+    def _line_y(a, b, x: float) -> float:
+        if abs(b[0] - a[0]) < 1e-9:
+            return float(a[1])
+        return float(a[1] + (b[1] - a[1]) * (x - a[0]) / (b[0] - a[0]))
+
+    def mark_player(self, view: View, hfo_unum: int) -> Action:
+        """``Agent::doMarkPlayer``: the kicker is an opponent within 5 m of the ball (preferring one
+        other than the marked player); go (0.25 m) to 10% of the way from the marked opponent to the
+        kicker. NOOP when the opponent or a kicker is not known, or the marked one is the kicker."""
+        ball = view.ball
+        kicker, marked = None, None
+        for unum, position, _ in view.numbered("opponents"):
+            if _length(position - ball) < 5.0 and (kicker is None or kicker[0] != hfo_unum):
+                kicker = (unum, position)
+            if unum == hfo_unum:
+                marked = position
+        if marked is None or kicker is None or kicker[0] == hfo_unum or np.allclose(kicker[1], marked):
+            return NOOP
+        target = marked + (kicker[1] - marked) * 0.1
+        return self.skills.go_to_point(view, target, 0.25) or NOOP
+
+    def defend_goal(self, view: View) -> Action:
+        """``Agent::doDefendGoal``: go (0.25 m) to the point of the line ``goal_area_length`` in
+        front of its goal, between the posts' y, divided in the ratio of the squared distances of its
+        ends to the ball."""
+        ball = view.ball
+        x = -GOAL_X + PITCH.goal_area_length
+        end1, end2 = np.array([x, POST_Y]), np.array([x, -POST_Y])
+        d1, d2 = float(np.sum((end1 - ball) ** 2)), float(np.sum((end2 - ball) ** 2))
+        ratio = d2 / max(d1 + d2, 1e-12)
+        target = end1 * ratio + end2 * (1 - ratio)
+        return self.skills.go_to_point(view, target, 0.25) or NOOP
+
+    def go_to_ball(self, view: View) -> Action:
+        """``Agent::doGoToBall``: ``Body_GoToPoint(ball, 0.25, max power)``."""
+        return self.skills.go_to_point(view, view.ball, 0.25) or NOOP
+
+
+class HighLevelPolicy(Policy):
+    """A policy that decides in HFO's high-level actions: subclasses implement ``decide``, which
+    returns a ``HighLevelAction`` (or ``(type, unum)``) for the seat's low-level observation; ``act``
+    plays it through the seat's ``Controller``. ``last`` is the last high-level action decided."""
+
+    def reset(self, spec: SeatSpec | None = None, seed: int | None = None) -> None:
+        super().reset(spec, seed)
+        if spec is not None and spec.features != "low":
+            raise ValueError(f"a high-level policy reads the low-level features, not {spec.features!r}")
+        self.controller = Controller(spec)
+        self.last: HighLevelAction | None = None
+
+    def decide(self, observation: np.ndarray) -> HighLevelAction:
+        raise NotImplementedError
+
+    def act(self, observation: np.ndarray) -> Action:
+        self.last = as_high_level(self.decide(observation), self.spec)
+        return self.controller.command(self.last, observation)
+
+
+__all__ = [
+    "CATCH",
+    "Controller",
+    "DEFEND_GOAL",
+    "DEFENSE_TYPES",
+    "DRIBBLE",
+    "GO_TO_BALL",
+    "HIGH_NOOP",
+    "HighLevelAction",
+    "HighLevelPolicy",
+    "HighLevelType",
+    "MOVE",
+    "OFFENSE_TYPES",
+    "REDUCE_ANGLE_TO_GOAL",
+    "REORIENT",
+    "SHOOT",
+    "Skills",
+    "View",
+    "discrete_actions",
+    "face_then_dash",
+    "mark",
+    "pass_to",
+]
