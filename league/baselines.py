@@ -10,8 +10,10 @@ from pathlib import Path
 
 from agents.policies import resolve_policy
 from league.stats import outcome_summary
+from sim.features import distance_from_proximity
 from sim.hfo import OUTCOMES, HFOConfig, run_trials
 from sim.params import ConfigError
+from teachers.hfo import ThesisTeacher
 
 OFFENSE = ("teacher", "offense", "random")
 #: the thesis's teacher against HFO's agent2d goalie (its Table 8.1), in %
@@ -53,8 +55,9 @@ def write_baselines(trials: int = 1000, seed: int = 1, out="docs/results/hfo_bas
         + ", ".join(f"{k} {v}%" for k, v in THESIS_TEACHER.items())
         + ".",
         "",
-        "- `teacher`: the thesis's hand-coded teacher (shoot at the top post from within ~21.5 m, dribble "
-        "otherwise, dash to the ball; never turns).",
+        "- `teacher`: the thesis's hand-coded teacher (shoot at the top post from within "
+        f"{distance_from_proximity(ThesisTeacher.shoot_proximity):.1f} m, dribble otherwise, dash to the ball; "
+        'never turns; its threshold measured in the real HFO, docs/FIDELITY.md, "The thesis teacher").',
         "- `offense`: the stronger hand-coded player (faces the ball, dribbles around the nearest defender, "
         "shoots at the corner the goalie leaves open).",
         "- `random`: uniformly random dash, turn and kick commands.",
