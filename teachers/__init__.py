@@ -16,6 +16,7 @@ from collections.abc import Callable
 from sim.params import ConfigError
 from sim.policy import Policy
 from teachers import envs  # noqa: F401 - registers the touchline/* Gymnasium ids
+from teachers.goalie import Agent2dGoalie
 from teachers.hfo import Defender, Goalie, RandomPolicy, StrongOffense, ThesisTeacher
 from teachers.navigation import GridTeacher, RoomTeacher
 
@@ -27,6 +28,7 @@ BUILTIN: dict[str, Callable[[], Policy]] = {
     "teacher": ThesisTeacher,
     "offense": StrongOffense,
     "goalie": Goalie,
+    "agent2d_goalie": Agent2dGoalie,
     "defender": Defender,
     "random": RandomPolicy,
 }
