@@ -46,12 +46,14 @@ from __future__ import annotations
 
 import argparse
 import gc
+import itertools
 import json
 import os
 import socket
 import statistics
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from pathlib import Path
@@ -74,44 +76,68 @@ def free_endpoint() -> str:
 
 def in_process(config: HFOConfig) -> tuple[float, int]:
     started = time.perf_counter()
-    records = run_trials(config, [teachers.make("teacher"), teachers.make("goalie")])
+    offense, defense = team_policies(config)
+    records = run_trials(config, [teachers.make(name) for name in offense + defense])
     return sum(r.cycles for r in records) / (time.perf_counter() - started), sum(r.cycles for r in records)
 
 
-def networked(config: HFOConfig, agent_args: tuple[str, ...] = (), offense: str = "teacher") -> dict:
-    """The trials of ``config`` served, ``offense`` (a policy spec or checkpoint) and the goalie each a
-    ``touchline play`` process. Returns the rate, the per-cycle timings and the trial records."""
-    endpoint = free_endpoint()
+def unix_endpoint() -> str:
+    """A fresh Unix-socket endpoint (zenoh's ``unixsock-stream``) in the temporary directory."""
+    return f"unixsock-stream/{tempfile.gettempdir()}/touchline-bench-{os.getpid()}-{next(_SOCKETS)}.sock"
+
+
+_SOCKETS = itertools.count()
+
+
+def team_policies(config: HFOConfig, offense: str = "teacher") -> tuple[list[str], list[str]]:
+    """The policy specs of each team: ``offense`` on every offense seat, the goalie and defenders."""
+    return [offense] * config.offense, ["goalie"] + ["defender"] * (config.defense - 1)
+
+
+def networked(
+    config: HFOConfig,
+    agent_args: tuple[str, ...] = (),
+    offense: str = "teacher",
+    *,
+    endpoint: str | None = None,
+    team_clients: bool = True,
+) -> dict:
+    """The trials of ``config`` served, ``offense`` (a policy spec or checkpoint) on every offense
+    seat and the goalie (then defenders) on the defense, with ``touchline play`` processes: one per
+    team (a team client, ``--policy`` once per seat) or, with ``team_clients=False``, one per seat.
+    Returns the rate, the per-cycle timings, the server process's CPU time per cycle and the records."""
+    endpoint = endpoint or free_endpoint()
     options = ServeOptions(listen=(endpoint,), deadline_ms=10_000)
+    offense_specs, defense_specs = team_policies(config, offense)
+    groups = []
+    for team, specs in (("offense", offense_specs), ("defense", defense_specs)):
+        roles = ["--role", "goalie"] if team == "defense" else []
+        if team_clients:
+            groups.append([arg for spec in specs for arg in ("--policy", spec)] + ["--team", team, *roles])
+        else:
+            field = ["--role", "player"] if team == "defense" else []  # the goalie's seat is the goalie's
+            groups += [
+                ["--policy", spec, "--team", team, *(roles if n == 0 else field)] for n, spec in enumerate(specs)
+            ]
     agents = []
-    with MatchServer(config, [None, None], options=options, timing=True) as server:
-        for policy, team in ((offense, "offense"), ("goalie", "defense")):
+    with MatchServer(config, [None] * config.num_players, options=options, timing=True) as server:
+        for group in groups:
             agents.append(
                 subprocess.Popen(
-                    [
-                        sys.executable,
-                        "-m",
-                        "league.cli",
-                        "play",
-                        "--policy",
-                        policy,
-                        "--team",
-                        team,
-                        "--connect",
-                        endpoint,
-                        *agent_args,
-                    ],
+                    [sys.executable, "-m", "league.cli", "play", *group, "--connect", endpoint, *agent_args],
                     cwd=ROOT,
                     stdout=subprocess.DEVNULL,
                     env=dict(os.environ, PYTHONUNBUFFERED="1"),
                 )
             )
         try:
-            if not server.wait_for_seats(timeout=60):
+            if not server.wait_for_seats(timeout=300):
                 raise RuntimeError("the agents did not join")
+            cpu = time.process_time()
             started = time.perf_counter()
             records = server.run()
             elapsed = time.perf_counter() - started
+            cpu = time.process_time() - cpu
         finally:
             for agent in agents:
                 agent.wait(30)
@@ -126,6 +152,7 @@ def networked(config: HFOConfig, agent_args: tuple[str, ...] = (), offense: str 
         "rtt_p99": float(np.percentile(rtt, 99)),
         "overhead_us": overhead * 1e6,
         "step_us": timing["step"] / max(1, timing["cycles"]) * 1e6,
+        "server_cpu_us": cpu / max(1, cycles) * 1e6,
         "records": records,
     }
 
@@ -154,10 +181,10 @@ def pong(endpoint: str, index: int) -> None:
         subscriber.undeclare()
 
 
-def pingpong(peers: int, rounds: int) -> dict:
+def pingpong(peers: int, rounds: int, endpoint: str | None = None) -> dict:
     """``rounds`` rounds of one ping to each of ``peers`` ponging processes, each round waiting for
     every answer; the first tenth is warm-up."""
-    endpoint = free_endpoint()
+    endpoint = endpoint or free_endpoint()
     with zenoh.open(zenoh_config(listen=[endpoint])) as session:
         ready = threading.Semaphore(0)
         alive = session.liveliness().declare_subscriber(
@@ -344,6 +371,10 @@ def attacks(repeats: int, kinds: tuple[str, ...] = ATTACKS) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=30)
+    parser.add_argument("--trials-4v4", type=int, default=10, help="trials of the 4v4 match")
+    parser.add_argument(
+        "--only", metavar="NAME,...", help="only these runs (and the in-process ones), e.g. net_1v1,net_1v1_queued"
+    )
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--rounds", type=int, default=5000, help="ping-pong rounds per repeat")
@@ -371,48 +402,82 @@ def main() -> None:
         attacks(args.repeats, kinds)
         return
     config = HFOConfig(trials=args.trials, seed=args.seed)
-    run_trials(config.replace(trials=2), [teachers.make("teacher"), teachers.make("goalie")])  # compile, warm caches
+    config4 = HFOConfig(offense=4, defense=4, trials=args.trials_4v4, seed=args.seed)
+    for warm in (config, config4):  # compile, warm caches
+        in_process(warm.replace(trials=2))
     gc.collect()
     gc.freeze()  # as `touchline serve` and `touchline play` do; the in-process runs get it too
-    net, inline, local, bare, bare2 = [], [], [], [], []
-    for _ in range(args.repeats):  # interleaved, so that a busy spell of the machine hits all of them
-        local.append(in_process(config))
-        net.append(networked(config))
-        inline.append(networked(config, ("--inline",)))
-        assert net[-1]["cycles"] == local[-1][1] == inline[-1]["cycles"], "the network run played different cycles"
-        bare.append(pingpong(1, args.rounds))
-        bare2.append(pingpong(2, args.rounds))
+    # name -> what one repeat runs; interleaved, so that a busy spell of the machine hits all of them
+    runs = {
+        "inprocess_1v1": lambda: in_process(config),
+        "net_1v1": lambda: networked(config),
+        "net_1v1_queued": lambda: networked(config, ("--queued",)),
+        "net_1v1_base64": lambda: networked(config, ("--observation-encoding", "f64-base64")),
+        "net_1v1_unixsock": lambda: networked(config, endpoint=unix_endpoint()),
+        "pingpong_1peer": lambda: pingpong(1, args.rounds),
+        "pingpong_2peers": lambda: pingpong(2, args.rounds),
+        "pingpong_2peers_unixsock": lambda: pingpong(2, args.rounds, unix_endpoint()),
+        "inprocess_4v4": lambda: in_process(config4),
+        "net_4v4": lambda: networked(config4),
+        "net_4v4_seat_processes": lambda: networked(config4, team_clients=False),
+    }
+    if args.only:
+        unknown = set(args.only.split(",")) - set(runs)
+        if unknown:
+            parser.error(f"unknown run(s) {sorted(unknown)}; known: {', '.join(runs)}")
+        runs = {name: run for name, run in runs.items() if name in args.only.split(",") or name.startswith("inprocess")}
+    got: dict[str, list] = {name: [] for name in runs}
+    for _ in range(args.repeats):
+        for name, run in runs.items():
+            got[name].append(run())
+    for name, values in got.items():  # every networked run played the in-process run's cycles
+        if name.startswith("net_"):
+            local = got["inprocess_4v4" if "4v4" in name else "inprocess_1v1"]
+            assert all(n["cycles"] == local[0][1] for n in values), f"{name} played different cycles"
     median = statistics.median
-    net_rate, local_rate = median(n["rate"] for n in net), median(rate for rate, _ in local)
+
+    def rate(name: str) -> float:
+        if name.startswith("inprocess"):
+            return median(r for r, _ in got[name])
+        return median(n["rate"] for n in got[name])
+
     print(
-        f"# HFO 1v1 teacher v goalie, {args.trials} trials ({local[0][1]} cycles), seed {args.seed}, "
-        f"{args.repeats} repeats, {os.cpu_count()} CPUs"
+        f"# HFO 1v1 teacher v goalie, {args.trials} trials ({got['inprocess_1v1'][0][1]} cycles); 4v4 teacher x4 v "
+        f"goalie + defender x3, {args.trials_4v4} trials; seed {args.seed}, {args.repeats} repeats, "
+        f"{os.cpu_count()} CPUs"
     )
-    print(f"net_1v1_cycles_per_s {net_rate:.0f}")
-    print(f"inprocess_1v1_cycles_per_s {local_rate:.0f}")
-    print(f"net_to_inprocess_ratio {net_rate / local_rate:.2f}")
-    inline_rate = median(n["rate"] for n in inline)
-    print(f"net_1v1_inline_cycles_per_s {inline_rate:.0f}")
-    print(f"inline_to_queued_ratio {inline_rate / net_rate:.2f}")
-    print(f"action_rtt_p50_us {median(n['rtt_p50'] for n in net):.0f}")
-    print(f"action_rtt_p99_us {median(n['rtt_p99'] for n in net):.0f}")
-    print(f"server_overhead_per_cycle_us {median(n['overhead_us'] for n in net):.0f}")
-    print(f"server_step_per_cycle_us {median(n['step_us'] for n in net):.0f}")
-    print(f"zenoh_pingpong_rtt_p50_us {median(b['p50'] for b in bare):.0f}")
-    print(f"zenoh_pingpong_rtt_p99_us {median(b['p99'] for b in bare):.0f}")
-    print(f"zenoh_pingpong_2peers_rtt_p50_us {median(b['p50'] for b in bare2):.0f}")
-    print(f"zenoh_pingpong_2peers_rounds_per_s {median(b['rate'] for b in bare2):.0f}")
-    print(f"net_to_pingpong_2peers_ratio {net_rate / median(b['rate'] for b in bare2):.2f}")
-    print(
-        "# per repeat net/inline/inprocess cycles/s: "
-        + ", ".join(
-            f"{n['rate']:.0f}/{i['rate']:.0f}/{rate:.0f}" for n, i, (rate, _) in zip(net, inline, local, strict=True)
-        )
-    )
-    print(
-        "# per repeat ping-pong rounds/s, 1 peer/2 peers: "
-        + ", ".join(f"{b['rate']:.0f}/{b2['rate']:.0f}" for b, b2 in zip(bare, bare2, strict=True))
-    )
+    lines = []
+    for name in runs:
+        if name.startswith(("net_", "inprocess")):
+            lines.append((f"{name}_cycles_per_s", f"{rate(name):.0f}"))
+        else:
+            lines.append((f"zenoh_{name}_rounds_per_s", f"{rate(name):.0f}"))
+            lines.append((f"zenoh_{name}_rtt_p50_us", f"{median(b['p50'] for b in got[name]):.0f}"))
+    if "net_1v1" in got:
+        net = got["net_1v1"]
+        lines += [
+            ("net_to_inprocess_ratio", f"{rate('net_1v1') / rate('inprocess_1v1'):.2f}"),
+            ("action_rtt_p50_us", f"{median(n['rtt_p50'] for n in net):.0f}"),
+            ("action_rtt_p99_us", f"{median(n['rtt_p99'] for n in net):.0f}"),
+            ("server_overhead_per_cycle_us", f"{median(n['overhead_us'] for n in net):.0f}"),
+            ("server_step_per_cycle_us", f"{median(n['step_us'] for n in net):.0f}"),
+            ("server_cpu_per_cycle_us", f"{median(n['server_cpu_us'] for n in net):.0f}"),
+        ]
+        for other in ("net_1v1_queued", "net_1v1_base64", "net_1v1_unixsock"):
+            if other in got:  # per repeat, then the median: both runs of a repeat share the machine's state
+                ratios = [n["rate"] / o["rate"] for n, o in zip(net, got[other], strict=True)]
+                lines.append((f"net_1v1_to_{other[8:]}_ratio", f"{median(ratios):.2f}"))
+        if "pingpong_2peers" in got:
+            ratios = [n["rate"] / b["rate"] for n, b in zip(net, got["pingpong_2peers"], strict=True)]
+            lines.append(("net_to_pingpong_2peers_ratio", f"{median(ratios):.2f}"))
+    if "net_4v4" in got and "net_4v4_seat_processes" in got:
+        ratios = [t["rate"] / o["rate"] for t, o in zip(got["net_4v4"], got["net_4v4_seat_processes"], strict=True)]
+        lines.append(("net_4v4_team_to_seat_processes_ratio", f"{median(ratios):.2f}"))
+    for key, value in lines:
+        print(f"{key} {value}")
+    for name, values in got.items():
+        figures = [v[0] if name.startswith("inprocess") else v["rate"] for v in values]
+        print(f"# {name} per repeat: {' '.join(f'{f:.0f}' for f in figures)}")
     print(f"# load average during the run: {os.getloadavg()[0]:.1f} (other work on the machine skews all figures)")
 
 

@@ -16,7 +16,7 @@ import teachers
 from agents.client import Client
 from agents.hfo.rollout import collect
 from agents.hfo.train import TrainConfig, train
-from sim.hfo import HFOConfig, run_trials
+from sim.hfo import HFOConfig
 from sim.server import Keys
 
 KEYS = Keys("touchline", "match")
@@ -122,23 +122,3 @@ def test_no_server_is_exit_code_1_with_no_zenoh_source_path(tmp_path):
     assert agent.finish(30) == 1
     assert "no zenoh endpoint answered" in agent.output
     assert ".rs:" not in agent.output and ".cargo" not in agent.output, agent.output
-
-
-def test_inline_agents_play_the_in_process_trials(tmp_path):
-    """``--inline`` (deciding in zenoh's receiving thread) changes where the policy runs, not what it plays."""
-    hfo = {"trials": 5, "seed": 12, "frames_per_trial": 200}
-    config = write_config(tmp_path / "serve.toml", hfo=hfo, serve={"deadline_ms": 30000})
-    endpoint = free_endpoint()
-    server = start_server(config, endpoint, "--results", str(tmp_path / "results.jsonl"))
-    offense = start_agent(endpoint, "teachers:Teacher", "offense", "--inline")
-    goalie = start_agent(endpoint, "goalie", "defense", "--role", "goalie", "--inline")
-    try:
-        assert server.finish(120) == 0, server.output
-        assert offense.finish(30) == 0 and goalie.finish(30) == 0, offense.output + goalie.output
-    finally:
-        for process in (server, offense, goalie):
-            process.kill()
-    expected = run_trials(HFOConfig(**hfo), [teachers.make("teacher"), teachers.make("goalie")])
-    served = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
-    assert served == [record.summary() for record in expected]
-    assert "late actions: 0" in offense.output and "late actions: 0" in goalie.output

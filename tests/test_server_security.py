@@ -88,10 +88,15 @@ def test_an_eavesdropper_who_reads_everything_cannot_act_or_feed_the_agents(tmp_
             sent["replayed actions"] += 1
             sent["altered actions"] += 1
             sent["unsigned actions"] += 1
-        elif key.endswith("/obs") and payload.startswith(b'{"type":"obs"'):
+        elif key.endswith("/obs") and ((attachment or b"")[32:] + payload).startswith(b'{"type":"obs"'):
+            # a raw "f64" observation's JSON head rides in the attachment, after the MAC
             attacker.put(key, payload, attachment=attachment)  # a replay: a valid signature, an old seq
-            fake = re.sub(rb'"seq":\d+', b'"seq":999999999', payload)
-            attacker.put(key, fake, attachment=attachment)  # a newer seq under the old signature
+            if attachment is not None and len(attachment) > 32:
+                head = re.sub(rb'"seq":\d+', b'"seq":999999999', attachment[32:])
+                attacker.put(key, payload, attachment=attachment[:32] + head)  # a newer seq under the old MAC
+            else:
+                fake = re.sub(rb'"seq":\d+', b'"seq":999999999', payload)
+                attacker.put(key, fake, attachment=attachment)  # a newer seq under the old signature
             attacker.put(key, b'{"type": "end", "seq": 999999999, "reason": "match over", "trials": 0}')
             sent["fake observations"] += 3
 

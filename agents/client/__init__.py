@@ -11,6 +11,7 @@ The modules, one job each:
 
 - ``network``: ``Client`` (join a seat, receive observations, send actions, ``play`` a policy),
   ``Seat`` (what the join granted), ``Message``, ``JoinError``;
+- ``team``: ``Team``, several seats of one team played from one process over one zenoh session;
 - ``arena_mirror``: ``ArenaMirror``, the served arena copied on the agent's side for policies that
   read its state rather than its frames (the navigation teachers), and ``MirrorDiverged``;
 - ``hfo_facade``: ``HFOEnvironment``, HFO's Python agent API (``connectToServer``, ``getState``,
@@ -40,6 +41,7 @@ from agents.client.hfo_facade import (
     HFOEnvironment,
 )
 from agents.client.network import Client, JoinError, Message, Seat
+from agents.client.team import Team
 
 __all__ = [
     "CAPTURED_BY_DEFENSE",
@@ -62,4 +64,5 @@ __all__ = [
     "Message",
     "MirrorDiverged",
     "Seat",
+    "Team",
 ]

@@ -125,8 +125,9 @@ class Client:
         name: str = "agent",
         wait_s: float = 60.0,
         on_waiting: Callable[[str], None] | None = None,
-        observation_encoding: str = "f64-base64",
+        observation_encoding: str = "f64",
         zenoh_config_file: str | None = None,
+        session: zenoh.Session | None = None,
     ):
         self.connect, self.keys = tuple(connect), Keys(server, match)
         self.request = {
@@ -141,7 +142,10 @@ class Client:
         self.wait_s = wait_s
         self.zenoh_config_file = zenoh_config_file  #: a zenoh JSON5 config (TLS, user/password): docs/DEPLOY.md
         self.on_waiting = on_waiting  #: called once if the server is not up yet, with what is awaited
-        self.session: zenoh.Session | None = None
+        #: the zenoh session: opened by ``join`` and closed by ``close``, unless one was given (a team
+        #: of seats sharing one session, ``agents.client.Team``), which stays open
+        self.session: zenoh.Session | None = session
+        self._own_session = session is None
         self.seat: Seat | None = None
         self.errors: deque[dict] = deque(maxlen=100)  #: the latest error replies from the server
         self.error_counts: Counter = Counter()
@@ -154,6 +158,7 @@ class Client:
         self._seat_entities: list = []  # the seat's, until it is left
         self._last_seq = -1
         self._key = b""
+        self._frame_shape: tuple | None = None  # an arena seat's frame shape (None: an HFO seat)
         self._presence = ""
         self._handler: Callable[[Message], None] | None = None  # play(inline=True)'s
         self._lock_inbox = threading.Lock()
@@ -195,6 +200,7 @@ class Client:
         deadline = time.monotonic() + self.wait_s
         if self.session is None:
             self._open(deadline)
+        if not self._entities:
             self._entities.append(
                 self.session.liveliness().declare_subscriber(
                     self.keys.server_alive, self._on_server_alive, history=True
@@ -225,9 +231,9 @@ class Client:
         key = bytes.fromhex(reply["key"] if "key" in reply else self.rejoin["key"])
         observation = reply["observation"]
         kind = reply.get("kind", "hfo")
+        self._frame_shape = tuple(observation["shape"]) if kind == "arena" else None
         if kind == "arena":
             spec = None
-            self._frame_shape = tuple(observation["shape"])
         else:
             spec = SeatSpec(
                 team=reply["team"],
@@ -340,7 +346,8 @@ class Client:
             except Exception:
                 pass
         self._entities = []
-        self.session.close()
+        if self._own_session:
+            self.session.close()
         self.session = None
 
     # -- the exchange ---------------------------------------------------------------------------
@@ -359,8 +366,11 @@ class Client:
         """A verified message as a ``Message`` (None: an ``end`` for another connection of the seat)."""
         if raw is None:
             return Message("end", reason="server down")
-        if header:  # an arena frame: the payload is its bytes, the JSON header rides beside it
+        if header:  # the payload is the observation's bytes, the JSON head rides beside it
             data = json.loads(header)
+            if self._frame_shape is None:  # encoding "f64": little-endian float64 values
+                observation = np.frombuffer(raw, dtype="<f8").astype(np.float64)
+                return Message("obs", data["trial"], data["cycle"], data["status"], data["seed"], observation)
             frame = np.frombuffer(raw, dtype=np.uint8).reshape(self._frame_shape)
             return Message(
                 "obs",
@@ -411,7 +421,7 @@ class Client:
         trials: int | None = None,
         timeout: float | None = None,
         mirror: Follower | None = None,
-        inline: bool = False,
+        inline: bool | None = None,
     ) -> list[dict]:
         """Play with ``policy`` until the match ends (or ``trials`` trials ended here). Returns one
         ``{"trial", "status", "cycles"}`` per trial that ended while connected (arenas add
@@ -420,9 +430,13 @@ class Client:
         ``inline=True`` decides and sends from zenoh's own thread, in the callback that received
         the observation: one thread hand-off fewer per cycle (bench/net_speed.py measures it), but
         zenoh delivers nothing else to this client while the policy thinks, so a policy slower than
-        a cycle lags behind in realtime mode instead of skipping to the newest observation."""
+        a cycle lags behind in realtime mode instead of skipping to the newest observation.
+        ``inline=False`` hands every observation to the calling thread, which acts on the newest
+        one only. The default (None): inline in sync mode, handed over in realtime mode."""
         if self.seat is None:
             self.join()
+        if inline is None:
+            inline = self.seat.reply.get("mode", "sync") == "sync"
         player = _Player(self, policy, trials, mirror)
         if not inline:
             while not player.done.is_set():

@@ -5,6 +5,7 @@ of the served arena)."""
 from __future__ import annotations
 
 import argparse
+import copy
 import gc
 import json
 import os
@@ -12,8 +13,11 @@ import signal
 import sys
 from pathlib import Path
 
-from agents.client import ArenaMirror, Client, JoinError, MirrorDiverged
+import numpy as np
+
+from agents.client import ArenaMirror, Client, JoinError, MirrorDiverged, Team
 from agents.policies import SPEC_HELP, resolve_policy, seat_kind
+from sim.hfo import HFOConfig
 from sim.server import DEFAULT_ENDPOINT
 
 
@@ -21,7 +25,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--policy",
         required=True,
-        help=f"the policy: {SPEC_HELP}",
+        action="append",
+        help=f"the policy: {SPEC_HELP}. Given several times (HFO seats): one seat of --team per policy, all "
+        "played from this one process over one zenoh session (a team client); --role is the first seat's, the "
+        "others ask for field players",
     )
     parser.add_argument(
         "--connect",
@@ -48,17 +55,34 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--zenoh-config", metavar="FILE", help="zenoh JSON5 config to start from (TLS, user/password; docs/DEPLOY.md)"
     )
+    parser.add_argument(
+        "--observation-encoding",
+        choices=("f64", "f64-base64", "json"),
+        default="f64",
+        help='how HFO observations travel (docs/PROTOCOL.md, "Encoding"; default f64: the vector\'s bytes)',
+    )
     parser.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the server to come up")
     parser.add_argument(
         "--reconnect",
         action="store_true",
         help="when the server is lost or shut down, wait up to --wait seconds for it to come back and join again",
     )
-    parser.add_argument(
+    hand_off = parser.add_mutually_exclusive_group()
+    hand_off.add_argument(
         "--inline",
-        action="store_true",
-        help="decide in zenoh's receiving thread: one thread hand-off fewer per cycle (sync mode; a policy slower "
-        "than a realtime cycle then lags instead of skipping to the newest observation)",
+        dest="inline",
+        action="store_const",
+        const=True,
+        help="decide in zenoh's receiving thread, in realtime mode too (the default in sync mode: one thread "
+        "hand-off fewer per cycle; a policy slower than a realtime cycle then lags instead of skipping to the "
+        "newest observation)",
+    )
+    hand_off.add_argument(
+        "--queued",
+        dest="inline",
+        action="store_const",
+        const=False,
+        help="hand every observation to the main thread, which acts on the newest one (the default in realtime mode)",
     )
     parser.epilog = (
         f"exit codes: 0 the match is over (or the server was shut down); {LOST} the server was lost "
@@ -70,6 +94,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 LOST = 3  #: the exit code when the server was lost
 #: end reasons that are not the server's own end of the match: the agent lost its server or its seat
 LOST_REASONS = ("server down", "timeout", "replaced by a rejoin", "join void")
+
+
+def warm_up(policy, spec, cycles: int = 16) -> None:
+    """Run a copy of ``policy`` on ``cycles`` made-up observations of ``spec``'s size, so that what it
+    compiles or loads on its first decisions (the engine's compiled helpers take seconds to load in a
+    fresh process) is loaded before the agent holds a seat, not in the match's first cycle, where the
+    server waits for it (and a first action later than the deadline would be played as NOOP). The
+    copy is dropped: the policy itself is untouched. A policy that cannot be copied or that fails
+    on made-up input is simply not warmed."""
+    try:
+        player = copy.deepcopy(policy)
+        player.reset(spec, seed=0)
+        rng = np.random.default_rng(0)
+        for _ in range(cycles):
+            observation = rng.uniform(-1.0, 1.0, spec.observation_size)
+            observation[rng.random(spec.observation_size) < 0.2] = 1.0  # validity flags set now and then
+            player.act(observation)
+    except Exception:
+        pass
 
 
 def _interrupt(signum, frame):
@@ -113,6 +156,9 @@ def _join(client: Client, token_path: Path | None, check) -> object:
 
 
 def run(args: argparse.Namespace) -> int:
+    if len(args.policy) > 1:
+        return _run_team(args)
+    args.policy = args.policy[0]
     kind = seat_kind(args.policy)
     policy = None if kind == "arena" else resolve_policy(args.policy)  # a broken checkpoint fails before joining
     token_path = Path(args.token_file) if args.token_file else None
@@ -129,12 +175,16 @@ def run(args: argparse.Namespace) -> int:
         name=args.name or args.policy,
         wait_s=args.wait,
         zenoh_config_file=args.zenoh_config,
+        observation_encoding=args.observation_encoding,
         on_waiting=lambda what: print(f"touchline play: waiting for the server ({what})", flush=True),
     )
     signal.signal(signal.SIGTERM, _interrupt)  # leave cleanly: close the session, drop the token
     # the modules and the policy live as long as the process: frozen out of the collector, a full
     # collection no longer walks them in the middle of a cycle (tens of ms while the server waits).
     # Before the join: the collection itself must not delay the first cycle either.
+    if policy is not None:  # before the join: the first load can take longer than a reservation waits
+        specs = HFOConfig(offense=1, defense=1).seat_specs()
+        warm_up(policy, specs[1] if team == "defense" else specs[0])
     gc.collect()
     gc.freeze()
     played = False
@@ -173,6 +223,7 @@ def _play_once(args, kind, policy, client: Client, token_path: Path | None) -> i
                 policy.reset(seat.spec, seed=0)
             except Exception as error:
                 raise Misfit(f"{args.policy} cannot play seat {seat.index}: {error}") from None
+            warm_up(policy, seat.spec)  # quick now: the seat's own size
 
     rejoining = client.rejoin is not None
     seat = _join(client, token_path, check)
@@ -215,3 +266,82 @@ def _play_once(args, kind, policy, client: Client, token_path: Path | None) -> i
     if args.reconnect and (lost or reason.startswith("server shutdown")):
         return None
     return LOST if lost else 0
+
+
+def _run_team(args: argparse.Namespace) -> int:
+    """Several HFO seats of one team from this process (``agents.client.Team``)."""
+    refused = [flag for flag, value in (("--token-file", args.token_file), ("--unum", args.unum)) if value is not None]
+    refused += ["--reconnect"] if args.reconnect else []
+    problem = None
+    if refused:
+        problem = f"{', '.join(refused)} play(s) one seat: not with several --policy"
+    elif args.team is None:
+        problem = "several --policy play seats of one team: give --team"
+    elif any(seat_kind(spec) == "arena" for spec in args.policy):
+        problem = "several --policy play HFO seats; an arena has one seat"
+    if problem is not None:
+        print(f"touchline play: {problem}", file=sys.stderr)
+        return 2
+    policies = [resolve_policy(spec) for spec in args.policy]
+    team = {"base_left": "offense", "base_right": "defense"}.get(args.team, args.team)
+    roles = [args.role] + ["player" if args.role == "goalie" else args.role] * (len(policies) - 1)
+    specs = HFOConfig(offense=1, defense=1).seat_specs()
+    for policy in policies:
+        warm_up(policy, specs[1] if team == "defense" else specs[0])
+    client = Team(
+        args.connect or [DEFAULT_ENDPOINT],
+        team=team,
+        roles=roles,
+        server=args.server,
+        match=args.match,
+        name=args.name or "+".join(args.policy),
+        wait_s=args.wait,
+        zenoh_config_file=args.zenoh_config,
+        observation_encoding=args.observation_encoding,
+        on_waiting=lambda what: print(f"touchline play: waiting for the server ({what})", flush=True),
+    )
+    signal.signal(signal.SIGTERM, _interrupt)
+
+    def check(number: int, seat) -> None:
+        if seat.kind == "arena":
+            raise Misfit("several --policy play HFO seats; this server plays an arena: left before taking a seat")
+        try:
+            policies[number].reset(seat.spec, seed=0)
+        except Exception as error:
+            raise Misfit(f"{args.policy[number]} cannot play seat {seat.index}: {error}") from None
+        warm_up(policies[number], seat.spec)
+
+    gc.collect()
+    gc.freeze()
+    try:
+        seats = client.join(check)
+        for spec, seat in zip(args.policy, seats, strict=True):
+            print(
+                f"touchline play: joined seat {seat.index}: {seat.team} {seat.unum}"
+                f"{' (goalie)' if seat.goalie else ''} with {spec}, {seat.spec.observation_size} "
+                f"{seat.spec.features}-level features",
+                flush=True,
+            )
+        results = client.play(policies, inline=args.inline)
+        reason = client.clients[0].end_reason or "ended"
+        for seat, member, played in zip(seats, client.clients, results, strict=True):
+            counts: dict[str, int] = {}
+            for result in played:
+                counts[result["status"]] = counts.get(result["status"], 0) + 1
+            print(
+                f"touchline play: seat {seat.index}: {len(played)} trials: "
+                f"{', '.join(f'{k} {v}' for k, v in sorted(counts.items())) or 'none'}; "
+                f"late actions: {member.error_counts.get('late', 0)}"
+                + (f"; dropped messages: {dict(member.rejected)}" if member.rejected else ""),
+                flush=True,
+            )
+        print(f"touchline play: {reason}", flush=True)
+        return LOST if reason.startswith(LOST_REASONS) else 0
+    except Misfit as error:
+        print(f"touchline play: {error}", file=sys.stderr)
+        return 2
+    except JoinError as error:
+        print(f"touchline play: {error}", file=sys.stderr)
+        return 1
+    finally:
+        client.close()

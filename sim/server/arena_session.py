@@ -39,7 +39,7 @@ STATUS_OF = {
 }
 FRAME_ENCODING = "frame-bytes"  #: the frame is the zenoh payload, the JSON header its attachment
 #: encodings a join request may name; an arena seat always gets its frames as bytes
-ACCEPTED_ENCODINGS = (None, "json", "f64-base64", FRAME_ENCODING)
+ACCEPTED_ENCODINGS = (None, "json", "f64-base64", "f64", FRAME_ENCODING)
 
 
 @dataclass(frozen=True)
@@ -153,14 +153,14 @@ class ArenaSession(Session):
         return self.env.engine
 
     # -- the wire --------------------------------------------------------------------------------
-    def encoding(self, requested) -> tuple[str, bool]:
+    def encoding(self, requested) -> str:
         if requested not in ACCEPTED_ENCODINGS:
             raise BadMessage(
                 "wrong_schema",
                 f"observation_encoding must be one of {ACCEPTED_ENCODINGS[1:]}, got "
                 f"{requested!r:.40} (an arena seat always gets its frames as bytes)",
             )
-        return FRAME_ENCODING, True
+        return FRAME_ENCODING
 
     def join_fields(self, index: int) -> dict:
         height, width = self.shape

@@ -18,7 +18,7 @@ from sim.server.protocol import BadMessage
 from sim.server.session import SeatInfo, Session
 from sim.trial import Observer, Trajectory, TrialLoop, cycle_record
 
-OBSERVATION_ENCODINGS = ("json", "f64-base64")
+OBSERVATION_ENCODINGS = ("json", "f64-base64", "f64")
 ACTION_NAMES = {kind.name: int(kind) for kind in ActionType}
 
 
@@ -75,13 +75,13 @@ class HFOSession(Session):
         self.trials = config.trials
         self.record_trajectories = record_trajectories
 
-    def encoding(self, requested) -> tuple[str, bool]:
+    def encoding(self, requested) -> str:
         encoding = "json" if requested is None else requested
         if encoding not in OBSERVATION_ENCODINGS:
             raise BadMessage(
                 "wrong_schema", f"observation_encoding must be one of {OBSERVATION_ENCODINGS}, got {encoding!r:.40}"
             )
-        return encoding, encoding == "f64-base64"
+        return encoding
 
     def join_fields(self, index: int) -> dict:
         spec = self.game.specs[index]
@@ -115,7 +115,10 @@ class HFOSession(Session):
         return result.observations, result.status.name, result.events
 
     def encode(self, seat, head: str, seed: int, observation) -> tuple[bytes, bytes]:
-        if seat.binary:  # ~1 us instead of ~60 us for json.dumps of 68 floats
+        encoding = seat.encoding
+        if encoding == "f64":  # the vector's bytes are the payload, the JSON head rides in the attachment
+            return observation.astype("<f8", copy=False).tobytes(), f"{head}{seed + seat.index}}}".encode()
+        if encoding == "f64-base64":  # ~1 us instead of ~60 us for json.dumps of 68 floats
             text = base64.b64encode(observation.astype("<f8", copy=False).tobytes()).decode("ascii")
             return f'{head}{seed + seat.index},"obs_f64":"{text}"}}'.encode(), b""
         return f'{head}{seed + seat.index},"obs":{json.dumps(observation.tolist())}}}'.encode(), b""

@@ -59,7 +59,7 @@ class Seat:
     flood_reported: bool = False
     publisher_obs: object = None
     publisher_error: object = None
-    binary: bool = False  #: the session sends this seat's observations in its binary encoding
+    encoding: str = ""  #: how the session encodes this seat's observations (granted at the join)
     accepted: deque = field(default_factory=lambda: deque(maxlen=REPLAY_MEMORY))
     accepted_set: set = field(default_factory=set)
     seen_this_cycle: set = field(default_factory=set)  #: MACs of the signed messages of this cycle
@@ -89,7 +89,6 @@ class Reservation:
     key: bytes
     presence: str
     encoding: str
-    binary: bool
     name: str
     rejoin: bool
     made: float
@@ -146,7 +145,7 @@ class SeatTable:
                     "join_id_reused", f"join id {join_id} was used by an agent that connected: choose a new one"
                 )
         team, role, unum = request["team"], request["role"], request["unum"]
-        encoding, binary = session.encoding(request["observation_encoding"])
+        encoding = session.encoding(request["observation_encoding"])
         if team not in (None, *session.teams):
             raise BadMessage(
                 "wrong_schema",
@@ -168,7 +167,7 @@ class SeatTable:
             while len(self.pending) >= MAX_PENDING_JOINS:
                 self.pending.popitem(last=False)
             reservation = Reservation(
-                join_id, request, seat, key, secrets.token_hex(8), encoding, binary, name, rejoin, time.monotonic()
+                join_id, request, seat, key, secrets.token_hex(8), encoding, name, rejoin, time.monotonic()
             )
             self.pending[join_id] = reservation
         return reservation
@@ -253,7 +252,7 @@ class SeatTable:
                 evicted = seat.presence if seat.connected and seat.presence != presence else None
                 seat.key, seat.presence, seat.name = reservation.key, presence, reservation.name or seat.name
                 seat.taken = seat.connected = True
-                seat.rejoin, seat.binary = reservation.rejoin, reservation.binary
+                seat.rejoin, seat.encoding = reservation.rejoin, reservation.encoding
                 seat.acted = seat.acted and reservation.rejoin  # a fresh holder has not acted yet
                 return "connected", seat, evicted
             if not seat.remote or not seat.connected or seat.presence != presence:

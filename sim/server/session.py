@@ -26,7 +26,7 @@ class SeatChannel(Protocol):
     """What a session sees of a remote seat when it encodes the seat's observation."""
 
     index: int  #: the seat's index
-    binary: bool  #: the seat's observations go in the session's binary encoding
+    encoding: str  #: the observation encoding granted to the seat (``Session.encoding``)
     publisher_obs: object  #: the zenoh publisher of the seat's observation key
 
 
@@ -45,9 +45,9 @@ class Session(ABC):
     idle_name = "nothing"  #: ``idle_action`` in error replies and events
 
     @abstractmethod
-    def encoding(self, requested) -> tuple[str, bool]:
+    def encoding(self, requested) -> str:
         """The observation encoding granted for a join request's ``observation_encoding`` (raise
-        ``BadMessage`` to refuse it), and whether the seat's observations are binary."""
+        ``BadMessage`` to refuse it); ``encode`` reads it back as ``seat.encoding``."""
 
     @abstractmethod
     def join_fields(self, index: int) -> dict:
