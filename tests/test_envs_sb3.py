@@ -1,5 +1,6 @@
 """Stable-Baselines3 on touchline/HFOBox-v0: its env checker accepts the env, the Box decodes to HFO's
-low-level actions, PPO trains on it, and SB3 reads the outcome as a success."""
+low-level actions, PPO trains on it, and SB3 reads the outcome as a success; the same checker and PPO
+on touchline/HFOHigh-v0 (HFO's high-level actions as a Discrete)."""
 
 import gymnasium as gym
 import numpy as np
@@ -63,3 +64,23 @@ def test_ppo_trains_on_the_box_env_and_logs_the_success_rate():
     episodes = [info["r"] for info in model.ep_info_buffer]
     assert episodes and any(episodes)  # the default shaped reward reached the learner
     assert len(model.ep_success_buffer) == len(episodes)  # SB3 read is_success at every episode's end
+
+
+def test_sb3_check_env_accepts_the_high_level_env_and_ppo_trains_on_it():
+    torch.set_num_threads(1)
+    env = gym.make("touchline/HFOHigh-v0")
+    assert env.action_space == gym.spaces.Discrete(4)  # MOVE, SHOOT, DRIBBLE, NOOP
+    check_env(env.unwrapped)
+    vec = make_vec_env("touchline/HFOHigh-v0", n_envs=1, seed=0, env_kwargs={"frames_per_trial": 100})
+    model = PPO("MlpPolicy", vec, n_steps=256, batch_size=128, n_epochs=1, seed=0, device="cpu")
+    model.learn(total_timesteps=256)
+    assert model.num_timesteps >= 256 and model.ep_info_buffer  # trials ended and were logged
+
+
+def test_an_out_of_range_high_level_index_plays_noop_and_is_reported():
+    env = gym.make("touchline/HFOHigh-v0").unwrapped
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(7)
+    assert "index 0..3" in info["invalid_action"]
+    _, _, _, _, info = env.step(np.int64(1))
+    assert info["invalid_action"] is None

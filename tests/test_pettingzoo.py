@@ -16,7 +16,9 @@ from pettingzoo.utils.conversions import aec_to_parallel, parallel_to_aec_wrappe
 from sim import hfo_v0
 
 
-@pytest.mark.parametrize("offense, defense, action_set", [(1, 1, "low"), (2, 2, "low"), (2, 1, "low_box")])
+@pytest.mark.parametrize(
+    "offense, defense, action_set", [(1, 1, "low"), (2, 2, "low"), (2, 1, "low_box"), (2, 2, "high")]
+)
 def test_api_test_passes_on_the_aec_env(offense, defense, action_set):
     env = hfo_v0.env(offense_agents=offense, defense_agents=defense, action_set=action_set)
     assert isinstance(env, AECEnv)
@@ -25,6 +27,12 @@ def test_api_test_passes_on_the_aec_env(offense, defense, action_set):
 
 def test_parallel_api_test_passes_with_the_box_actions():
     parallel_api_test(hfo_v0.parallel_env(offense_agents=2, defense_agents=2, action_set="low_box"), num_cycles=200)
+
+
+def test_parallel_api_test_passes_with_the_high_level_actions():
+    env = hfo_v0.parallel_env(offense_agents=2, defense_agents=2, action_set="high", features="high")
+    assert env.action_spaces["offense_1"].n == 4 + 1 and env.action_spaces["defense_2"].n == 7 + 2
+    parallel_api_test(env, num_cycles=200)
 
 
 def test_raw_env_and_the_conversions_lead_back_to_the_parallel_env():
