@@ -68,12 +68,20 @@ class HFOSession(Session):
     ):
         """``record_trajectories`` keeps every frame in the records; ``observers`` (``sim.trial``)
         see every trial served, as they would an in-process run's."""
-        self.config = config
+        self.config, self.params = config, params
         self.loop = TrialLoop(HFOGame(config, params), [*([Trajectory()] if record_trajectories else []), *observers])
         self.game = self.loop.game
         self.seats = [SeatInfo(spec.team, spec.unum, spec.goalie) for spec in self.game.specs]
         self.trials = config.trials
         self.record_trajectories = record_trajectories
+
+    def warm_up(self) -> None:
+        # a few cycles of a throwaway game: the engine's compiled helpers take seconds to load in a
+        # fresh process, which the first served cycle would otherwise spend with every agent waiting
+        loop = TrialLoop(HFOGame(self.config, self.params))
+        _, observations = loop.begin(0)
+        for _ in range(3):
+            loop.step([NOOP] * len(observations))
 
     def encoding(self, requested) -> str:
         encoding = "json" if requested is None else requested

@@ -151,6 +151,7 @@ class MatchServer:
             session.liveliness().declare_subscriber(f"{keys.agents_alive}/**", self._on_presence, history=True),
         ]
         self._alive = session.liveliness().declare_token(keys.server_alive)
+        self.session.warm_up()  # while the agents join
         return self
 
     def close(self) -> None:

@@ -44,6 +44,11 @@ class Session(ABC):
     idle_action: object = None
     idle_name = "nothing"  #: ``idle_action`` in error replies and events
 
+    def warm_up(self) -> None:
+        """Load what the game compiles or loads on its first cycles before the match waits on it
+        (the server calls this once, after it is up: agents join meanwhile). Nothing by default."""
+        return None
+
     @abstractmethod
     def encoding(self, requested) -> str:
         """The observation encoding granted for a join request's ``observation_encoding`` (raise
