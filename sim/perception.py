@@ -451,7 +451,9 @@ def _look(
     visible_distance, normal_half, step = scalars[0], scalars[1], scalars[2]
     kickable_area = scalars[5] + scalars[6] + scalars[7]
     player_memory, player_rand = scalars[10], scalars[11]
-    points, seen, found = np.empty((512, 2)), np.empty((_MARKERS.shape[0], 3)), np.empty(5)
+    # the localisation's scratch (none needed with fullstate)
+    size = 0 if fullstate else 1
+    points, seen, found = np.empty((512 * size, 2)), np.empty((_MARKERS.shape[0] * size, 3)), np.empty(5 * size)
     for i in range(n):
         ox, oy = position[i + 1, 0], position[i + 1, 1]
         if fullstate:
