@@ -1,24 +1,30 @@
-"""Network speed of the match server: HFO 1v1 in sync mode with both players remote, each agent in
-its own process (``touchline play``), against the same trials played in-process by ``run_trials``.
+"""Network speed of the match server: HFO in sync mode with every seat remote, each team's agent a
+``touchline play`` process, against the same trials played in-process by ``run_trials``.
 
-    python bench/net_speed.py [--trials 30] [--repeats 3] [--rounds 5000]
+    python bench/net_speed.py [--trials 30] [--trials-4v4 10] [--repeats 3] [--rounds 5000] [--only NAME,...]
 
-Prints ``name value`` lines: net_1v1_cycles_per_s, inprocess_1v1_cycles_per_s (same run, same
-trials and seed, so both play exactly the same cycles), their ratio, net_1v1_inline_cycles_per_s
-(the agents run with ``--inline``: they decide in zenoh's receiving thread) and its ratio to the
-default, action_rtt_p50_us and
-action_rtt_p99_us (from the server publishing an observation to the agent's action arriving; it
-includes the agent's decision time), and the server's own per-cycle overhead (everything in the
-main loop but waiting for agents and stepping the game). Figures are medians over the repeats.
+Each repeat runs every variant once, back to back (so a busy spell of the machine hits all of them),
+and checks that every networked run played the in-process run's cycles. Prints ``name value``
+lines, medians over the repeats: ``inprocess_1v1_cycles_per_s``; ``net_1v1_cycles_per_s`` (the
+defaults: inline decisions, ``f64`` observations, TCP on loopback); ``net_1v1_queued``,
+``net_1v1_base64`` and ``net_1v1_unixsock`` (the same with ``--queued``, with
+``--observation-encoding f64-base64``, over a ``unixsock-stream`` endpoint) and the default's
+ratio to each, per repeat then the median; action_rtt_p50_us and action_rtt_p99_us (from the
+server publishing an observation to the agent's action arriving; it includes the agent's decision
+time); the server's own per-cycle overhead (everything in the main loop but waiting for agents and
+stepping the game) and its process's CPU time per cycle; ``inprocess_4v4`` and
+``net_4v4_cycles_per_s`` (teacher x4 against goalie + defender x3, one team client per team:
+``--policy`` once per seat) and ``net_4v4_seat_processes`` (one process per seat).
 
 The transport's own limit, measured the same way in each repeat: a bare zenoh ping-pong with the
 server's structure and nothing else (the pinging process publishes a message the size of an
 observation with declared express publishers and waits on a ``threading.Event`` that the reply
 callbacks set; each ponging process, a separate process opened like an agent, answers with a
 message the size of an action from inside its subscriber callback):
-zenoh_pingpong_rtt_p50_us / _p99_us with one ponging process, and zenoh_pingpong_2peers_rounds_per_s
-with two (every round waits for both, as a 1v1 cycle waits for both agents). The networked match
-cannot beat that round rate: what it adds per cycle is the game step and the Python on both ends.
+zenoh_pingpong_1peer_rounds_per_s / _rtt_p50_us with one ponging process,
+zenoh_pingpong_2peers_rounds_per_s with two (every round waits for both, as a 1v1 cycle waits for
+both agents), and the same over a Unix socket. The networked match cannot beat that round rate:
+what it adds per cycle is the game step and the Python on both ends.
 
     python bench/net_speed.py --attacks [KIND,...] [--repeats 3]
 
