@@ -27,8 +27,8 @@ Teacher = ThesisTeacher
 BUILTIN: dict[str, Callable[[], Policy]] = {
     "teacher": ThesisTeacher,
     "offense": StrongOffense,
-    "goalie": Goalie,
-    "agent2d_goalie": Agent2dGoalie,
+    "goalie": Agent2dGoalie,
+    "simple_goalie": Goalie,
     "defender": Defender,
     "random": RandomPolicy,
 }
@@ -81,6 +81,7 @@ def make(name: str, arena=None) -> Policy:
 
 __all__ = [
     "ARENA_TEACHERS",
+    "Agent2dGoalie",
     "BUILTIN",
     "Defender",
     "Goalie",

@@ -104,12 +104,15 @@ class Agent2dGoalie(Policy):
     y_buf = 0.5
     #: Bhv_BasicTackle(0.8, 90): the least success probability of a tackle it tries
     tackle_probability = 0.8
+    #: how fast it believes an unlisted opponent runs after the ball (m/cycle; a full dash: 1.0)
+    carrier_speed = REAL_SPEED_MAX
     #: how far ahead the intercept tables look (librcsc's ball cache: 50 cycles for this use)
     max_cycle = 50
 
     def reset(self, spec=None, seed=None):
         super().reset(spec, seed)
         self._since_catch = 1_000  # cycles since its last catch command (SelfObject::catchTime)
+        self._carrier, self._carrier_age = None, 0  # where an opponent last had the ball, and when
 
     # -- what the vector says ---------------------------------------------------------------------
 
@@ -153,17 +156,39 @@ class Agent2dGoalie(Policy):
                     math.degrees(math.atan2(o[base + F.PLAYER_BODY_SIN], o[base + F.PLAYER_BODY_COS])),
                 )
             )
+        # librcsc zeroes the ball's velocity while an opponent may kick it (BallObject::
+        # setOpponentControlEffect), and HFO's vector shows that zero: the one sign of a kickable
+        # opponent that the vector carries in both modes, since it lists only players at x > 0
+        controlled = o[F.BALL_VELOCITY_VALID] > 0 and o[F.BALL_SPEED] <= -1.0 + 1e-9  # speed 0
+        controlled = controlled and o[F.KICKABLE] <= 0
+        if controlled or self._carrier is None:
+            self._carrier, self._carrier_age = (self.bx, self.by), 0
+        else:
+            self._carrier_age += 1
+        if not self.opponents:
+            self.opponents.append(self._estimated_carrier())
         self.opponents.sort(key=lambda p: math.hypot(p[0] - self.bx, p[1] - self.by))  # opponentsFromBall
-        self.opp_ball_dist = (
-            math.hypot(self.opponents[0][0] - self.bx, self.opponents[0][1] - self.by) if self.opponents else 100.0
-        )
-        self.kickable_opponent = self.opp_ball_dist < KICKABLE_AREA  # WorldModel::existKickableOpponent
+        self.opp_ball_dist = math.hypot(self.opponents[0][0] - self.bx, self.opponents[0][1] - self.by)
+        # WorldModel::existKickableOpponent
+        self.kickable_opponent = controlled or self.opp_ball_dist < KICKABLE_AREA
         self.ball_path = [
             _inertia(self.bx, self.by, self.bvx, self.bvy, _P.ball_decay, n) for n in range(self.max_cycle + 1)
         ]
         self.self_min = self._self_reach_cycle()
         reaches = [self._opponent_reach(p) for p in self.opponents]
         self.opp_min = 0 if self.kickable_opponent else min(reaches, default=1000)
+
+    def _estimated_carrier(self):
+        """Where the opponent is when the vector does not list it (HFO lists only players at x > 0 of
+        the goalie's frame, so never an attacker in its half): it last had the ball where the ball's
+        velocity last read zero and has since run after the ball at full speed."""
+        (cx, cy), age = self._carrier, self._carrier_age
+        dx, dy = self.bx - cx, self.by - cy
+        gap = math.hypot(dx, dy)
+        run = min(gap, self.carrier_speed * age)
+        if gap > 1e-9:
+            cx, cy = cx + dx * run / gap, cy + dy * run / gap
+        return cx, cy, 0.0, 0.0, _angle(dx, dy) if gap > 1e-9 else 0.0
 
     def _in_penalty_area(self, x, y) -> bool:
         return x < PENALTY_X and abs(y) < PENALTY_HALF_WIDTH
