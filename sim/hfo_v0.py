@@ -238,8 +238,9 @@ class HFOParallelEnv(ParallelEnv):
     def _from_high(self, actions: dict) -> list:
         """Each agent's ``Discrete`` index (or a ``HighLevelAction`` of its set) as this cycle's
         low-level command, decided by its controller from its low-level features (computed for the
-        purpose when the env observes the high-level set) and what it believes of the other players
-        (``sim.highlevel.believed_players``)."""
+        purpose when the env observes the high-level set); a defender's also from what it believes
+        of the other players (``sim.highlevel.believed_players``), since its vector lists none of
+        the attackers."""
         game = self.game
         views = self.loop.observations if self.config.features == "low" else game.perception.low_level(game.world)
         commands = []
@@ -259,7 +260,7 @@ class HFOParallelEnv(ParallelEnv):
                     continue
                 action = choices[number]
             try:
-                believed = believed_players(game.perception, index)
+                believed = believed_players(game.perception, index) if index >= self.config.offense else None
                 commands.append(self._controllers[index].command(action, views[index], believed))
             except ValueError as error:
                 commands.append(InvalidAction(str(error)))
