@@ -72,11 +72,15 @@ def cycles_to_reach(distance: float) -> int:
     return len(_DASH_TABLE) + int((distance - _DASH_TABLE[-1]) / REAL_SPEED_MAX)
 
 
+#: the distance factors of n cycles of inertia, sum of decay^k for k < n, for the ball and a player
+_INERTIA = {decay: [(1.0 - decay**n) / (1.0 - decay) for n in range(101)] for decay in (_P.ball_decay, _P.player_decay)}
+
+
 def _inertia(x, y, vx, vy, decay, n):
-    """The position after n cycles of inertia (inertia_n_step_point)."""
+    """The position after n cycles of inertia (inertia_n_step_point; n <= 100)."""
     if n <= 0:
         return x, y
-    factor = (1.0 - decay**n) / (1.0 - decay)
+    factor = _INERTIA[decay][int(n)]
     return x + vx * factor, y + vy * factor
 
 
@@ -171,9 +175,8 @@ class Agent2dGoalie(Policy):
         self.opp_ball_dist = math.hypot(self.opponents[0][0] - self.bx, self.opponents[0][1] - self.by)
         # WorldModel::existKickableOpponent
         self.kickable_opponent = controlled or self.opp_ball_dist < KICKABLE_AREA
-        self.ball_path = [
-            _inertia(self.bx, self.by, self.bvx, self.bvy, _P.ball_decay, n) for n in range(self.max_cycle + 1)
-        ]
+        bx, by, bvx, bvy = self.bx, self.by, self.bvx, self.bvy
+        self.ball_path = [(bx + bvx * f, by + bvy * f) for f in _INERTIA[_P.ball_decay][: self.max_cycle + 1]]
         self.self_min = self._self_reach_cycle()
         reaches = [self._opponent_reach(p) for p in self.opponents]
         self.opp_min = 0 if self.kickable_opponent else min(reaches, default=1000)
@@ -197,11 +200,13 @@ class Agent2dGoalie(Policy):
         """SelfInterceptV13::predict, reduced: the first cycle whose ball position it reaches with at
         most one turn then full dashes (forward, or backward when the ball is behind it), its control
         area the catchable area (less librcsc's 0.15 m buffer) while the ball is in its penalty area."""
+        x, y, vx, vy = self.x, self.y, self.vx, self.vy
+        factors = _INERTIA[_P.player_decay]
         for n, (bx, by) in enumerate(self.ball_path):
-            control = (CATCHABLE_AREA - 0.15) if self._in_penalty_area(bx, by) else KICKABLE_AREA
+            control = (CATCHABLE_AREA - 0.15) if bx < PENALTY_X and abs(by) < PENALTY_HALF_WIDTH else KICKABLE_AREA
             if n == 0 and self.ball_dist < control:
                 return 0
-            sx, sy = _inertia(self.x, self.y, self.vx, self.vy, _P.player_decay, n)
+            sx, sy = x + vx * factors[n], y + vy * factors[n]
             distance = math.hypot(bx - sx, by - sy)
             if distance < control:
                 return n
@@ -243,7 +248,7 @@ class Agent2dGoalie(Policy):
     # -- RoleGoalie::execute --------------------------------------------------------------------
 
     def act(self, observation):
-        o = observation
+        o = observation.tolist() if hasattr(observation, "tolist") else observation  # plain floats: faster
         if not hasattr(self, "_since_catch"):
             self.reset(self.spec)
         self._since_catch += 1
