@@ -97,7 +97,7 @@ _SOCKETS = itertools.count()
 
 def team_policies(config: HFOConfig, offense: str = "teacher") -> tuple[list[str], list[str]]:
     """The policy specs of each team: ``offense`` on every offense seat, the goalie and defenders."""
-    return [offense] * config.offense, ["goalie"] + ["defender"] * (config.defense - 1)
+    return [offense] * config.offense, (["goalie"] + ["defender"] * (config.defense - 1))[: config.defense]
 
 
 def networked(
@@ -117,6 +117,8 @@ def networked(
     offense_specs, defense_specs = team_policies(config, offense)
     groups = []
     for team, specs in (("offense", offense_specs), ("defense", defense_specs)):
+        if not specs:
+            continue
         roles = ["--role", "goalie"] if team == "defense" else []
         if team_clients:
             groups.append([arg for spec in specs for arg in ("--policy", spec)] + ["--team", team, *roles])
