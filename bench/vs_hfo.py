@@ -104,7 +104,7 @@ def compare_rows(reference: dict, other: dict) -> dict:
 def format_rows(rows: list[dict]) -> str:
     names = [o.name for o in OUTCOMES]
     header = (
-        f"{'policy':<14} {'goalie':<19} {'engine':<11} {'trials':>6} "
+        f"{'policy':<20} {'goalie':<19} {'engine':<11} {'trials':>6} "
         + " ".join(f"{n[:9]:>9}" for n in names)
         + f" {'mean cyc':>8} {'cycles/s':>9}"
     )
@@ -113,7 +113,7 @@ def format_rows(rows: list[dict]) -> str:
         s = row["summary"]
         cells = " ".join(f"{100 * s['outcomes'][n]['rate']:8.1f}%" for n in names)
         lines.append(
-            f"{row['policy']:<14} {row['goalie']:<19} {row['engine']:<11} {s['trials']:>6} {cells} "
+            f"{row['policy']:<20} {row['goalie']:<19} {row['engine']:<11} {s['trials']:>6} {cells} "
             f"{s['mean_cycles']:8.1f} {row['cycles_per_second']:9.0f}"
         )
     return "\n".join(lines)
@@ -121,13 +121,13 @@ def format_rows(rows: list[dict]) -> str:
 
 def format_tests(tests: list[dict]) -> str:
     header = (
-        f"{'policy':<14} {'HFO row':<11} {'goal HFO-T':>10} {'chi2':>7} {'p (outc.)':>10} {'p (goal)':>9}"
+        f"{'policy':<20} {'HFO row':<11} {'goal HFO-T':>10} {'chi2':>7} {'p (outc.)':>10} {'p (goal)':>9}"
         f" {'speed T/HFO':>12} {'zenoh/HFO':>10}"
     )
     lines = [header, "-" * len(header)]
     for t in tests:
         lines.append(
-            f"{t['policy']:<14} {t['engine']:<11} {100 * t['goal_difference']:+9.1f}% {t['chi2']:7.2f} "
+            f"{t['policy']:<20} {t['engine']:<11} {100 * t['goal_difference']:+9.1f}% {t['chi2']:7.2f} "
             f"{t['p_outcomes']:10.3g} {t['p_goal']:9.3g} {t['speed_ratio']:11.1f}x "
             + (f"{t['net_speed_ratio']:9.2f}x" if "net_speed_ratio" in t else f"{'-':>10}")
         )
