@@ -3,14 +3,16 @@
 Each policy decides in HFO's high-level actions (``sim.highlevel``). In Touchline its seat's
 controller plays each decision as low-level commands; in the real HFO the decision goes to HFO's
 ``act`` as HFO's own high-level action, and HFO's agent2d behaviours play it
-(``sim.reference.driver``). 1v1 against Touchline's goalie (``teachers.make("goalie")``) in both,
-HFO's defense agent there (``--agent-play-goalie``), noise on, HFO's default placement and limits.
+(``sim.reference.driver``). 1v1 against a Touchline goalie (``--goalie``, default
+``teachers.make("goalie")``) in both, HFO's defense agent there (``--agent-play-goalie``), noise
+on, HFO's default placement and limits.
 Policies (``teachers.highlevel``): ``scripted`` (SHOOT within 20 m, else DRIBBLE with the ball, MOVE
 without) and ``random`` (HFO's high-level random agent: SHOOT or DRIBBLE at even odds with the ball,
 MOVE without). Each HFO row is tested against the Touchline row (chi-square on the four outcomes,
 two-proportion z on goals) and the goal-rate difference is printed.
 
-    python bench/highlevel_vs_hfo.py [--hfo-dir DIR] [--trials 300] [--policy scripted] [--fullstate] [--json]
+    python bench/highlevel_vs_hfo.py [--hfo-dir DIR] [--trials 300] [--policy scripted] [--goalie simple_goalie]
+                                     [--fullstate] [--json]
 
 Without HFO (no ``--hfo-dir`` and no ``TOUCHLINE_HFO_DIR``) it prints why and exits 0.
 """
@@ -39,6 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--trials", type=int, default=300, help="trials per policy and engine")
     parser.add_argument("--policy", action="append", choices=sorted(POLICIES), help="default: scripted, random")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--goalie", default="goalie", help="the goalie, a teachers name (default: goalie)")
     parser.add_argument("--fullstate", action="store_true", help="no view cone and no noise in sight, in both")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
@@ -51,11 +54,11 @@ def main(argv: list[str] | None = None) -> int:
     rows, tests = [], []
     for name in args.policy or ["scripted", "random"]:
         started = time.perf_counter()
-        records = run_trials(config, [POLICIES[name](), teachers.make("goalie")])
+        records = run_trials(config, [POLICIES[name](), teachers.make(args.goalie)])
         seconds = time.perf_counter() - started
-        reference = _row(name, "touchline goalie", "touchline", records, sum(r.cycles for r in records), seconds)
-        run = run_trials_in_hfo(config, [POLICIES[name](), teachers.make("goalie")], hfo_dir=hfo_dir)
-        row = _row(name, "touchline goalie", "hfo (agent)", run.records, run.cycles, run.seconds)
+        reference = _row(name, args.goalie, "touchline", records, sum(r.cycles for r in records), seconds)
+        run = run_trials_in_hfo(config, [POLICIES[name](), teachers.make(args.goalie)], hfo_dir=hfo_dir)
+        row = _row(name, args.goalie, "hfo (agent)", run.records, run.cycles, run.seconds)
         rows += [reference, row]
         tests.append({"policy": name, "engine": row["engine"], **compare_rows(reference, row)})
         if not args.json:
