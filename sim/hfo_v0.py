@@ -25,7 +25,8 @@ indices of ``high_level_actions[agent]`` (``sim.highlevel.discrete_actions``). O
 SHOOT, 2 DRIBBLE, 3 NOOP, then PASS to each teammate by uniform number (``k = 4 + T``); defense: 0
 MOVE, 1 REDUCE_ANGLE_TO_GOAL, 2 DEFEND_GOAL, 3 GO_TO_BALL, 4 REORIENT, 5 CATCH, 6 NOOP, then
 MARK_PLAYER of each opponent (``k = 7 + O``). Each cycle the agent's ``sim.highlevel.Controller``
-plays its choice as one low-level command, decided from the agent's own low-level features. A
+plays its choice as one low-level command, decided from the agent's own low-level features (a
+defender's also from what it believes of the other players: its vector lists no attacker). A
 ``HighLevelAction`` of the agent's set is accepted too.
 
 Out-of-range values are clipped; unreadable actions (a non-finite value, a wrong shape) become
