@@ -7,7 +7,7 @@ import pytest
 
 import teachers
 from league.stats import wilson_interval
-from sim.actions import ActionType
+from sim.actions import ActionType, Turn
 from sim.hfo import HFOConfig, Outcome, run_trials
 
 
@@ -32,20 +32,93 @@ def test_thesis_teacher_never_turns_or_tackles():
 
 
 def test_goalie_is_calibrated_for_the_thesis_teacher():
-    """The thesis's teacher scored 44.37% against HFO's goalie (docs/REFERENCES.md); against
-    Touchline's goalie in the real HFO it scores about 40% (bench/vs_hfo.py, docs/FIDELITY.md): in
-    Touchline the same pairing must score 30% to 60%."""
+    """Touchline's goalie stands in for HFO's goalie npc (agent2d's, ``teachers.goalie``): in the
+    real HFO, noise on, the thesis teacher scores 23.5% against the npc (bench/vs_hfo.py, 200 trials
+    of seed 500, docs/FIDELITY.md "The goalie"); in Touchline against Touchline's goalie it must
+    score 15% to 33%."""
     goals, trials = goal_rate("teacher", 400, seed=101)
     low, high = wilson_interval(goals, trials)
-    assert 0.30 <= low and high <= 0.60, (goals, trials)
+    assert 0.15 <= low and high <= 0.33, (goals, trials)
 
 
-def test_stronger_offense_beats_the_thesis_teacher():
-    strong, trials = goal_rate("offense", 300, seed=202)
-    thesis, _ = goal_rate("teacher", 300, seed=202)
-    strong_low, _ = wilson_interval(strong, trials)
-    _, thesis_high = wilson_interval(thesis, trials)
-    assert strong_low > thesis_high, (strong, thesis)
+def test_against_agent2ds_goalie_the_thesis_teacher_outscores_the_offense_with_fullstate():
+    """In the thesis's setting (--fullstate) HFO's goalie npc stops the offense's corner shots from
+    22 m more often than the teacher's close ones: 18.5% against 42.0% in the real HFO (200 trials of
+    seed 500); Touchline's goalie must keep that order."""
+    config = HFOConfig(trials=200, seed=202, fullstate=True)
+    offense = sum(
+        r.outcome == Outcome.GOAL for r in run_trials(config, [teachers.make("offense"), teachers.make("goalie")])
+    )
+    thesis = sum(
+        r.outcome == Outcome.GOAL for r in run_trials(config, [teachers.make("teacher"), teachers.make("goalie")])
+    )
+    _, offense_high = wilson_interval(offense, config.trials)
+    thesis_low, _ = wilson_interval(thesis, config.trials)
+    assert thesis_low > offense_high, (thesis, offense)
+
+
+def _goalie_game(ball, players, angles, ball_velocity=(0.0, 0.0)):
+    """A deterministic 1v1 with the state set: positions in the offense's frame (the goalie's goal at
+    x = +52.5)."""
+    from scenarios import place
+
+    from sim.hfo import HFOGame
+
+    game = HFOGame(HFOConfig(deterministic=True, fullstate=True, start_noops=0))
+    game.reset(0)
+    place(game, ball=ball, players=players, angles=angles, ball_velocity=ball_velocity)
+    goalie = teachers.make("goalie")
+    goalie.reset(game.specs[1], seed=0)
+    return game, goalie
+
+
+def test_the_goalie_catches_a_slow_ball_rolling_at_it():
+    """It runs at the ball (Body_Intercept) and catches it once it is within the catchable area."""
+    game, goalie = _goalie_game(
+        ball=(47.0, 0.5), players=[(20.0, -20.0), (50.0, 0.0)], angles=[0.0, 180.0], ball_velocity=(0.3, 0.0)
+    )
+    observations, used = game.observations(), []
+    for _ in range(20):
+        action = goalie.act(observations[1])
+        used.append(ActionType(action.type))
+        result = game.step([Turn(0.0), action])
+        observations = result.observations
+        if result.status != Outcome.IN_GAME:
+            break
+    assert result.status == Outcome.CAPTURED_BY_DEFENSE
+    assert used[-1] == ActionType.CATCH
+
+
+def test_the_goalie_moves_across_to_block_the_line_of_a_shot():
+    """An attacker holding the ball at (35, 10): agent2d's goalie goes to where the line from the ball
+    to a point 7 m behind its goal centre crosses x = 49.8 (Bhv_GoalieBasicMove::getTargetPoint),
+    y = 10 * 9.7 / 24.5 = 3.96, from its start at the other side of the goal."""
+    game, goalie = _goalie_game(ball=(35.0, 10.0), players=[(34.5, 10.0), (49.8, -3.0)], angles=[0.0, 180.0])
+    observations = game.observations()
+    for _ in range(40):
+        result = game.step([Turn(0.0), goalie.act(observations[1])])
+        observations = result.observations
+        assert result.status == Outcome.IN_GAME
+    x, y = game.world.position[2]
+    assert abs(x - 49.8) < 0.8 and abs(y - 10.0 * 9.7 / 24.5) < 0.8, (x, y)
+
+
+def test_the_goalie_stays_inside_its_penalty_area():
+    from sim.hfo import HFOGame
+
+    config = HFOConfig(trials=8, seed=12)
+    game = HFOGame(config)
+    for trial in range(config.trials):
+        game.reset(trial)
+        policies = [teachers.make("offense"), teachers.make("goalie")]
+        for policy, spec in zip(policies, game.specs, strict=True):
+            policy.reset(spec, seed=trial)
+        observations, status = game.observations(), Outcome.IN_GAME
+        while status == Outcome.IN_GAME:
+            result = game.step([p.act(o) for p, o in zip(policies, observations, strict=True)])
+            observations, status = result.observations, result.status
+            x, y = game.world.position[2]
+            assert x >= 52.5 - 16.5 and abs(y) <= 40.32 / 2, (trial, x, y)
 
 
 def test_random_agent_rarely_scores_and_is_reproducible():
