@@ -26,7 +26,7 @@ def test_exactly_the_trials_asked_and_the_same_as_run_trials():
 
 
 def test_tests_between_policies():
-    config = HFOConfig(trials=60, seed=3)
+    config = HFOConfig(trials=60, seed=3, fullstate=True)  # the teacher scores about 50% there, random none
     teacher = evaluate(teachers.make("teacher"), [teachers.make("goalie")], config)
     again = summarize(evaluate(teachers.make("teacher"), [teachers.make("goalie")], config)["records"])
     random = evaluate(teachers.make("random"), [teachers.make("goalie")], config)
