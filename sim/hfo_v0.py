@@ -27,7 +27,8 @@ MOVE, 1 REDUCE_ANGLE_TO_GOAL, 2 DEFEND_GOAL, 3 GO_TO_BALL, 4 REORIENT, 5 CATCH, 
 MARK_PLAYER of each opponent (``k = 7 + O``). Each cycle the agent's ``sim.highlevel.Controller``
 plays its choice as one low-level command, decided from the agent's own low-level features (a
 defender's also from what it believes of the other players: its vector lists no attacker). A
-``HighLevelAction`` of the agent's set is accepted too.
+``HighLevelAction`` of the agent's set is accepted too, and a low-level ``sim.actions.Action`` is
+played as it is (the Gymnasium env's other seats are policies that return them).
 
 Out-of-range values are clipped; unreadable actions (a non-finite value, a wrong shape) become
 NOOP and are reported in ``infos[agent]["invalid_action"]``.
@@ -92,7 +93,7 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
-from sim.actions import NUM_ACTION_TYPES, InvalidAction
+from sim.actions import NUM_ACTION_TYPES, Action, InvalidAction
 from sim.geometry import PITCH
 from sim.hfo import HFOConfig, HFOGame, Outcome
 from sim.highlevel import Controller, HighLevelAction, believed_players, discrete_actions
@@ -249,6 +250,9 @@ class HFOParallelEnv(ParallelEnv):
             action = actions.get(agent)
             if action is None:
                 commands.append((NUM_ACTION_TYPES - 1, 0.0, 0.0))
+                continue
+            if isinstance(action, Action):  # a low-level command (a policy's, in the Gymnasium env's other seats)
+                commands.append(action)
                 continue
             choices = self.high_level_actions[agent]
             if not isinstance(action, HighLevelAction):

@@ -84,3 +84,12 @@ def test_an_out_of_range_high_level_index_plays_noop_and_is_reported():
     assert "index 0..3" in info["invalid_action"]
     _, _, _, _, info = env.step(np.int64(1))
     assert info["invalid_action"] is None
+
+
+def test_the_other_seats_play_their_own_commands_in_the_high_level_env():
+    env = gym.make("touchline/HFOHigh-v0").unwrapped
+    env.reset(seed=0)
+    for _ in range(10):
+        env.step(3)  # NOOP for the learner
+    assert env.parallel.game.invalid_actions[1] == 0  # the goalie's low-level commands were played
+    assert np.any(env.parallel.game.last_actions[1] != (5, 0, 0)) or env.parallel.game.cycle <= 2
