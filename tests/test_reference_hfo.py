@@ -5,6 +5,10 @@ from __future__ import annotations
 
 import json
 import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +24,8 @@ from sim.reference.locate import hfo_available
 from sim.reference.rcg import parse_rcg
 from sim.reference.rcl import parse_rcl
 from sim.reference.record_golden import record_scenario, scenarios
+
+ROOT = Path(__file__).resolve().parents[1]
 
 pytestmark = [
     pytest.mark.hfo,
@@ -72,6 +78,29 @@ def test_a_policy_plays_trials_in_hfo_and_nothing_is_left_running(tmp_path):
     # the trial log's ends are the cycles the referee called the outcomes at
     for episode in run.episodes:
         assert any(episode.result.split("-")[0] in message for message in commands.referee_at(episode.end))
+
+
+def test_a_run_killed_with_sigterm_leaves_nothing_running(tmp_path):
+    """``kill`` or ``timeout`` on a process playing in HFO: its launcher, server and npcs go too."""
+    script = (
+        "import sys, time\n"
+        "from sim.reference.launcher import HFOOptions, HFOProcess\n"
+        "with HFOProcess(HFOOptions(offense_agents=1, defense_npcs=1, trials=5)) as hfo:\n"
+        "    print(hfo.port, flush=True)\n"
+        "    time.sleep(120)\n"
+    )
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True, cwd=ROOT)
+    port = int(child.stdout.readline())
+    deadline = time.monotonic() + 30
+    while not _processes_on(port) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert _processes_on(port), "HFO did not start"
+    child.send_signal(signal.SIGTERM)
+    assert child.wait(30) == 128 + signal.SIGTERM
+    deadline = time.monotonic() + 10
+    while _processes_on(port) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert _processes_on(port) == [], "HFO's processes must go with the process that started them"
 
 
 def test_touchlines_goalie_plays_as_hfos_goalie_agent_and_records(tmp_path):

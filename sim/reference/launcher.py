@@ -22,6 +22,7 @@ import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -183,9 +184,13 @@ class HFOProcess:
         self.output_path: Path | None = None
         self._final_output = ""
         self._prompts_seen = 0
+        self._started = False  #: counted in _exit_on_sigterm until stopped
 
     # -- lifetime ---------------------------------------------------------------------------------
     def start(self) -> HFOProcess:
+        if not self._started:
+            _exit_on_sigterm(True)
+            self._started = True
         self.scratch = Path(tempfile.mkdtemp(prefix="touchline-hfo-"))
         if self.log_dir is None:
             self.log_dir = self.scratch / "log"
@@ -256,6 +261,9 @@ class HFOProcess:
             self._final_output = self.output()
             shutil.rmtree(self.scratch, ignore_errors=True)  # a log_dir given by the caller is elsewhere
             self.scratch = self.output_path = None
+        if self._started:
+            self._started = False
+            _exit_on_sigterm(False)
 
     # -- the launcher's output ----------------------------------------------------------------------
     def output(self) -> str:
@@ -282,6 +290,30 @@ class HFOProcess:
         raise HFOError(
             f"HFO did not ask for agent {self._prompts_seen + 1} within {timeout:.0f} s:\n" + self.output_tail()
         )
+
+
+_SIGTERM_USERS = [0]  #: HFO instances started in this process and not yet stopped
+
+
+def _raise_exit(signum, frame):
+    raise SystemExit(128 + signum)
+
+
+def _exit_on_sigterm(starting: bool) -> None:
+    """While an HFO instance runs, SIGTERM (``kill``, ``timeout``, a supervisor) ends this process
+    through ``SystemExit``, so the ``finally`` that stops HFO's process group runs; Python's default
+    would end the process at once and leave rcssserver and its players running. Only from the main
+    thread, and only over the default handler (a caller's own handler is left alone)."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+    if starting:
+        _SIGTERM_USERS[0] += 1
+        if _SIGTERM_USERS[0] == 1 and signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+            signal.signal(signal.SIGTERM, _raise_exit)
+    else:
+        _SIGTERM_USERS[0] = max(0, _SIGTERM_USERS[0] - 1)
+        if _SIGTERM_USERS[0] == 0 and signal.getsignal(signal.SIGTERM) is _raise_exit:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _group_alive(pgid: int) -> bool:
