@@ -1078,6 +1078,41 @@ def _generate(points, mx, my, distance, error, direction, direction_error):
 
 
 @njit(cache=True)
+def _filter_by_markers(
+    points, n, first, stop, seen, markers, table, estimate, direction_error, key, cycle, slot, draws
+):
+    """librcsc's ``updatePointsBy`` over the seen markers ``first``..``stop - 1`` (nearest first): the
+    candidates each marker's sector keeps, resampled after each (``resamplePoints``); when none is
+    left, the nearest marker's sector again (``generatePoints``). Returns the count and the draws."""
+    for m in range(first, stop):
+        k, shown = int(seen[m, 2]), int(seen[m, 0])
+        n = _filter(
+            points,
+            n,
+            markers[k, 0],
+            markers[k, 1],
+            table[0, shown],
+            table[1, shown],
+            seen[m, 1] + estimate + 180.0,
+            direction_error,
+        )
+        if n == 0:
+            nearest, shown = int(seen[0, 2]), int(seen[0, 0])
+            n = _generate(
+                points,
+                markers[nearest, 0],
+                markers[nearest, 1],
+                table[0, shown],
+                table[1, shown],
+                seen[0, 1] + estimate + 180.0,
+                direction_error,
+            )
+        else:
+            n, draws = _resample(points, n, key, cycle, slot, draws)
+    return n, draws
+
+
+@njit(cache=True)
 def _resample(points, count, key, cycle, slot, draws):
     """librcsc's ``resamplePoints`` with at least one point left: top the points up to 50 with
     copies of random ones, each moved by up to 0.01 m on each axis."""
@@ -1189,32 +1224,21 @@ def _localise(px, py, face, half, visible_distance, markers, table, points, seen
         seen[0, 1] + estimate + 180.0,
         direction_error,
     )
-    draws = 0
-    for m in range(1, min(count, FILTER_MARKERS + 1)):
-        k, shown = int(seen[m, 2]), int(seen[m, 0])
-        n = _filter(
-            points,
-            n,
-            markers[k, 0],
-            markers[k, 1],
-            table[0, shown],
-            table[1, shown],
-            seen[m, 1] + estimate + 180.0,
-            direction_error,
-        )
-        if n == 0:
-            shown = int(seen[0, 0])
-            n = _generate(
-                points,
-                markers[nearest, 0],
-                markers[nearest, 1],
-                table[0, shown],
-                table[1, shown],
-                seen[0, 1] + estimate + 180.0,
-                direction_error,
-            )
-        else:
-            n, draws = _resample(points, n, key, cycle, slot, draws)
+    n, draws = _filter_by_markers(
+        points,
+        n,
+        1,
+        min(count, FILTER_MARKERS + 1),
+        seen,
+        markers,
+        table,
+        estimate,
+        direction_error,
+        key,
+        cycle,
+        slot,
+        0,
+    )
     _average(points, n, out)
     if behind >= 0:
         # the unnamed marker is taken as the landmark nearest the estimate within 3 m (a goal: the
@@ -1233,31 +1257,21 @@ def _localise(px, py, face, half, visible_distance, markers, table, points, seen
             kept = _filter(points, n, mx, my, distance, error, behind_dir + estimate + 180.0, direction_error)
             if kept == 0:
                 n = _generate(points, mx, my, distance, error, behind_dir + estimate + 180.0, direction_error)
-                for m in range(min(count, 20)):
-                    k, shown = int(seen[m, 2]), int(seen[m, 0])
-                    n = _filter(
-                        points,
-                        n,
-                        markers[k, 0],
-                        markers[k, 1],
-                        table[0, shown],
-                        table[1, shown],
-                        seen[m, 1] + estimate + 180.0,
-                        direction_error,
-                    )
-                    if n == 0:
-                        shown = int(seen[0, 0])
-                        n = _generate(
-                            points,
-                            markers[nearest, 0],
-                            markers[nearest, 1],
-                            table[0, shown],
-                            table[1, shown],
-                            seen[0, 1] + estimate + 180.0,
-                            direction_error,
-                        )
-                    else:
-                        n, draws = _resample(points, n, key, cycle, slot, draws)
+                n, draws = _filter_by_markers(
+                    points,
+                    n,
+                    0,
+                    min(count, 20),
+                    seen,
+                    markers,
+                    table,
+                    estimate,
+                    direction_error,
+                    key,
+                    cycle,
+                    slot,
+                    draws,
+                )
             else:
                 n = kept
             _average(points, n, out)
