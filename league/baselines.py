@@ -62,12 +62,11 @@ def write_baselines(trials: int = 1000, seed: int = 1, out="docs/results/hfo_bas
         "shoots at the corner the goalie leaves open).",
         "- `random`: uniformly random dash, turn and kick commands.",
         "",
-        "The goalie (`teachers.hfo.Goalie`) plays the same in the real HFO as here: with it as HFO's "
-        "goalie agent the teacher and `offense` score within a few points of these rates there "
-        '(`python bench/vs_hfo.py`, docs/FIDELITY.md, "Same policies, both engines"). It is weaker '
-        "than agent2d's goalie, against which, in the real HFO, the teacher scores 8-9% and `offense` "
-        "about 18% with noise on; re-tuning it to stand in for agent2d's is still to do "
-        "(`python bench/goalie_sweep.py` measures variants).",
+        "The goalie (`teachers.goalie.Agent2dGoalie`) is agent2d's goalie, HFO's goalie npc, re-written to "
+        'decide from its own feature vector (docs/FIDELITY.md, "The goalie"). Against the npc in the real HFO '
+        "with noise on, the teacher scores 23-32% and `offense` 16-23% (150-200 trials per seed): the "
+        "teacher's rate is matched here, `offense` scores more here than there; "
+        "`python bench/vs_hfo.py --hfo-dir DIR` plays both engines side by side.",
         "",
     ]
     out = Path(out)
