@@ -727,7 +727,12 @@ def _sense_velocity(estimate, velocity, i, true_face, face):
 def _uniform(key, cycle, i, j):
     """A uniform draw in [0, 1) from (key, cycle, i, j): splitmix64's finaliser over their mix."""
     z = np.uint64(key) ^ (np.uint64(cycle) << np.uint64(16)) ^ (np.uint64(i) << np.uint64(8)) ^ np.uint64(j)
-    z = z + np.uint64(0x9E3779B97F4A7C15)
+    return _splitmix(z + np.uint64(0x9E3779B97F4A7C15))
+
+
+@njit(cache=True)
+def _splitmix(z):
+    """splitmix64's finaliser of ``z``, as a uniform float in [0, 1) (its top 53 bits)."""
     z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
     z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
     z = z ^ (z >> np.uint64(31))
@@ -1024,11 +1029,7 @@ def _draw(key, cycle, slot, count):
     resampling (splitmix64's finaliser, as ``_uniform``; by seat in the team, so that mirrored
     situations draw alike)."""
     z = np.uint64(key) ^ (np.uint64(cycle) << np.uint64(32)) ^ (np.uint64(slot) << np.uint64(24)) ^ np.uint64(count)
-    z = z + np.uint64(0xD1B54A32D192ED03)
-    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    z = z ^ (z >> np.uint64(31))
-    return float(z >> np.uint64(11)) / 9007199254740992.0
+    return _splitmix(z + np.uint64(0xD1B54A32D192ED03))
 
 
 @njit(cache=True)
