@@ -478,11 +478,12 @@ class MatchServer:
         return records
 
     def _end_match(self, reason: str) -> None:
-        """Tell every agent (on its observation key) and watcher (events key) that the match ended."""
+        """Tell every watcher (events key) and agent (on its observation key) that the match ended:
+        watchers first, so that an agent leaving on its end message is never seen to leave mid-match."""
+        self._emit({"event": "match_end", "reason": reason, "trials": self.trials_played})
         for seat in self.remote_seats:
             if seat.key:
                 self._put_end(seat, seat.key, reason)
-        self._emit({"event": "match_end", "reason": reason, "trials": self.trials_played})
         self._wait_for_agents_to_leave(1.0)
 
     def _wait_for_agents_to_leave(self, timeout: float) -> None:
