@@ -1079,6 +1079,21 @@ def _generate(points, mx, my, distance, error, direction, direction_error):
 
 
 @njit(cache=True)
+def _generate_nearest(points, seen, markers, table, estimate, direction_error):
+    """librcsc's ``generatePoints`` in the sector of the nearest seen marker (``seen`` row 0)."""
+    nearest, shown = int(seen[0, 2]), int(seen[0, 0])
+    return _generate(
+        points,
+        markers[nearest, 0],
+        markers[nearest, 1],
+        table[0, shown],
+        table[1, shown],
+        seen[0, 1] + estimate + 180.0,
+        direction_error,
+    )
+
+
+@njit(cache=True)
 def _filter_by_markers(
     points, n, first, stop, seen, markers, table, estimate, direction_error, key, cycle, slot, draws
 ):
@@ -1098,16 +1113,7 @@ def _filter_by_markers(
             direction_error,
         )
         if n == 0:
-            nearest, shown = int(seen[0, 2]), int(seen[0, 0])
-            n = _generate(
-                points,
-                markers[nearest, 0],
-                markers[nearest, 1],
-                table[0, shown],
-                table[1, shown],
-                seen[0, 1] + estimate + 180.0,
-                direction_error,
-            )
+            n = _generate_nearest(points, seen, markers, table, estimate, direction_error)
         else:
             n, draws = _resample(points, n, key, cycle, slot, draws)
     return n, draws
@@ -1214,17 +1220,7 @@ def _localise(px, py, face, half, visible_distance, markers, table, points, seen
     if count == 0:
         return 1
     direction_error = 1.0  # the direction's 0.5 degrees and the face's (getDirRange)
-    nearest = int(seen[0, 2])
-    shown = int(seen[0, 0])
-    n = _generate(
-        points,
-        markers[nearest, 0],
-        markers[nearest, 1],
-        table[0, shown],
-        table[1, shown],
-        seen[0, 1] + estimate + 180.0,
-        direction_error,
-    )
+    n = _generate_nearest(points, seen, markers, table, estimate, direction_error)
     n, draws = _filter_by_markers(
         points,
         n,
