@@ -1,10 +1,10 @@
 """HFO as a single-agent Gymnasium env: one offense player against policies in the other seats.
 
-Registered by ``import teachers`` (which supplies the built-in goalie and defenders; ``sim`` itself
-knows no policies, so they are injected here) as ``touchline/HFO-v0`` (the low-level ``Tuple``
-action set), ``touchline/HFOBox-v0`` (the same set as a normalised ``Box``, for Stable-Baselines3)
-and ``touchline/HFOHigh-v0`` (HFO's high-level set as a ``Discrete``). docs/ENVS.md shows them with
-SB3 and PettingZoo.
+Registered by ``import teachers`` (which supplies the built-in goalie, agent2d's, and defenders;
+``sim`` itself knows no policies, so they are injected here) as ``touchline/HFO-v0`` (the low-level
+``Tuple`` action set), ``touchline/HFOBox-v0`` (the same set as a normalised ``Box``, for
+Stable-Baselines3), ``touchline/HFOHigh-v0`` (HFO's high-level set as a ``Discrete``) and
+``touchline/HFOMid-v0`` (HFO's mid-level set). docs/ENVS.md shows them with SB3 and PettingZoo.
 
 ## Action space
 ``action_set="low"``: ``Tuple(Discrete(6), Box([-100, -180], [100, 180]))`` as in ``sim.hfo_v0``:
@@ -13,6 +13,8 @@ type (0 DASH, 1 TURN, 2 TACKLE, 3 KICK, 4 CATCH, 5 NOOP) and ``(power, direction
 then power / 100 and direction / 180.
 ``action_set="high"``: ``Discrete(4 + T)``: 0 MOVE, 1 SHOOT, 2 DRIBBLE, 3 NOOP, then PASS to each
 teammate (``sim.highlevel``; each played as one low-level command per cycle, from the player's view).
+``action_set="mid"``: ``Tuple(Discrete(4), Box([-1, -1, 0], [1, 1, 3]))``: 0 KICK_TO, 1 MOVE_TO,
+2 DRIBBLE_TO, 3 INTERCEPT, with HFO's normalised target ``(x, y)`` and KICK_TO's speed (``sim.hfo_v0``).
 
 ## Observation space
 The controlled player's HFO low-level vector, ``Box(-1, 1, (58 + 9T + 9O + 1,), float32)``.
@@ -34,8 +36,9 @@ seed plus its seat index, acts on its float64 observation, and a policy that rai
 counted as an invalid action, as in ``sim.hfo.run_trials``.
 
 ## Version history
-- v0: first release. Since then: ``action_set="low_box"`` and ``"high"``, the shaped reward by default (it was
-  none), ``info["outcome"]`` (it was ``"status"``) and ``info["is_success"]``.
+- v0: first release. Since then: ``action_set="low_box"``, ``"high"`` and ``"mid"``, the shaped reward by
+  default (it was none), ``info["outcome"]`` (it was ``"status"``), ``info["is_success"]``, and agent2d's
+  goalie in the registered ids (it was ``teachers.hfo.Goalie``, now ``teachers.make("simple_goalie")``).
 """
 
 from __future__ import annotations

@@ -30,6 +30,14 @@ defender's also from what it believes of the other players: its vector lists no 
 ``HighLevelAction`` of the agent's set is accepted too, and a low-level ``sim.actions.Action`` is
 played as it is (the Gymnasium env's other seats are policies that return them).
 
+``action_set="mid"``, HFO's mid-level set (``sim.highlevel.MidLevelAction``): ``Tuple(Discrete(4),
+Box([-1, -1, 0], [1, 1, 3]))``, the type (0 KICK_TO, 1 MOVE_TO, 2 DRIBBLE_TO, 3 INTERCEPT) and HFO's
+parameters ``(x, y, speed)``: the target in HFO's normalised coordinates (x over the attacked half
+and 10% more each side, y over the width and 10% more, ``sim.highlevel.mid_level_point``) and
+KICK_TO's first ball speed in m/cycle; a type ignores the parameters it does not take. Each is played
+by the agent's controller as one low-level command per cycle, as the high-level set is. A
+``MidLevelAction`` is accepted too, and a low-level ``sim.actions.Action`` is played as it is.
+
 Out-of-range values are clipped; unreadable actions (a non-finite value, a wrong shape) become
 NOOP and are reported in ``infos[agent]["invalid_action"]``.
 
@@ -59,7 +67,7 @@ OUT_OF_TIME. ``infos[agent]["outcome"]`` names the outcome (``IN_GAME`` until th
 offense, any other outcome for the defense. ``reset`` starts the next trial.
 
 ## Arguments
-``offense_agents``, ``defense_agents``, ``action_set`` ("low"/"low_box"/"high"), ``features``
+``offense_agents``, ``defense_agents``, ``action_set`` ("low"/"low_box"/"high"/"mid"), ``features``
 ("low"/"high"), ``fullstate``, ``deterministic``, ``frames_per_trial``, ``untouched_time``,
 ``offense_on_ball``, ball ranges (any ``HFOConfig`` field), ``reward``, ``render_mode`` (None or
 "rgb_array"), ``params`` (``ServerParams``).
@@ -79,8 +87,8 @@ copy ``i`` with ``s + i``).
 
 ## Version history
 - v0: first release. Since then: ``env()`` is the AEC env (it was the parallel one), ``raw_env``,
-  ``state()``, ``action_set="low_box"`` and ``"high"``, the shaped reward by default (it was none), the outcome in
-  ``infos[agent]["outcome"]`` (it was ``"status"``) and ``is_success``.
+  ``state()``, ``action_set="low_box"``, ``"high"`` and ``"mid"``, the shaped reward by default (it
+  was none), the outcome in ``infos[agent]["outcome"]`` (it was ``"status"``) and ``is_success``.
 """
 
 from __future__ import annotations
@@ -96,12 +104,19 @@ from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 from sim.actions import NUM_ACTION_TYPES, Action, InvalidAction
 from sim.geometry import PITCH
 from sim.hfo import HFOConfig, HFOGame, Outcome
-from sim.highlevel import Controller, HighLevelAction, believed_players, discrete_actions
+from sim.highlevel import (
+    Controller,
+    HighLevelAction,
+    MidLevelAction,
+    MidLevelType,
+    believed_players,
+    discrete_actions,
+)
 from sim.params import ServerParams
 from sim.trial import TrialLoop
 
 REWARDS = ("shaped", "goal", "none")
-ACTION_SETS = ("low", "low_box", "high")
+ACTION_SETS = ("low", "low_box", "high", "mid")
 #: the scales of ``state()``: metres of x and y
 STATE_SCALE = (60.0, 40.0)
 
@@ -179,7 +194,7 @@ class HFOParallelEnv(ParallelEnv):
     def step(self, actions: dict):
         if not self.agents:
             raise RuntimeError("the trial is over: call reset()")
-        if self.action_set == "high":
+        if self.action_set in ("high", "mid"):
             commands = self._from_high(actions)
         else:
             decode = _from_box if self.action_set == "low_box" else _from_tuple
@@ -238,7 +253,8 @@ class HFOParallelEnv(ParallelEnv):
 
     # -- helpers ---------------------------------------------------------------------------------------
     def _from_high(self, actions: dict) -> list:
-        """Each agent's ``Discrete`` index (or a ``HighLevelAction`` of its set) as this cycle's
+        """Each agent's ``Discrete`` index (or a ``HighLevelAction`` of its set), or with
+        ``action_set="mid"`` its mid-level ``(type, (x, y, speed))``, as this cycle's
         low-level command, decided by its controller from its low-level features (computed for the
         purpose when the env observes the high-level set); a defender's also from what it believes
         of the other players (``sim.highlevel.believed_players``), since its vector lists none of
@@ -255,7 +271,12 @@ class HFOParallelEnv(ParallelEnv):
                 commands.append(action)
                 continue
             choices = self.high_level_actions[agent]
-            if not isinstance(action, HighLevelAction):
+            if self.action_set == "mid":
+                action = _from_mid(action)
+                if isinstance(action, InvalidAction):
+                    commands.append(action)
+                    continue
+            elif not isinstance(action, HighLevelAction):
                 try:
                     number = int(np.asarray(action).item())
                     if number != np.asarray(action).item() or not 0 <= number < len(choices):
@@ -309,6 +330,13 @@ class HFOParallelEnv(ParallelEnv):
 def _action_space(action_set: str, high_level_size: int) -> spaces.Space:
     if action_set == "high":
         return spaces.Discrete(high_level_size)
+    if action_set == "mid":
+        return spaces.Tuple(
+            (
+                spaces.Discrete(len(MidLevelType)),
+                spaces.Box(np.array([-1.0, -1.0, 0.0], np.float32), np.array([1.0, 1.0, 3.0], np.float32)),
+            )
+        )
     if action_set == "low_box":
         return spaces.Box(-1.0, 1.0, (NUM_ACTION_TYPES + 2,), dtype=np.float32)
     return spaces.Tuple(
@@ -326,6 +354,25 @@ def _from_tuple(action):
         parameters = np.asarray(parameters, dtype=np.float64).ravel()
         return (kind, *(parameters.tolist() + [0.0, 0.0])[:2])
     return action
+
+
+def _from_mid(action):
+    """A ``mid`` action, ``(type, (x, y, speed))`` with type 0..3, as a ``MidLevelAction`` (a
+    ``MidLevelAction`` as it is), or an ``InvalidAction`` saying why not."""
+    if isinstance(action, MidLevelAction):
+        return action
+    message = f"a mid action is (type 0..{len(MidLevelType) - 1}, (x, y, speed)), got {action!r}"
+    try:
+        kind, parameters = action
+        number = int(np.asarray(kind).item())
+        values = np.asarray(parameters, dtype=np.float64).ravel()
+        if number != np.asarray(kind).item() or not 0 <= number < len(MidLevelType) or values.shape != (3,):
+            raise ValueError
+    except (TypeError, ValueError, OverflowError):
+        return InvalidAction(message)
+    if not np.isfinite(values).all():
+        return InvalidAction(f"a mid action's parameters must be finite, got {values.tolist()}")
+    return MidLevelAction(int(MidLevelType.KICK_TO) + number, *values.tolist())
 
 
 def _from_box(action):

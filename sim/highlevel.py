@@ -18,8 +18,13 @@ server, the envs); the real HFO's driver (``sim.reference.driver``) sends ``deci
 HFO as HFO's own high-level action instead. ``discrete_actions(spec)`` flattens a seat's set for a
 ``Discrete`` space (PASS and MARK_PLAYER: one entry per teammate or opponent).
 
-What is simplified (docs/FIDELITY.md): agent2d's multi-kick ``Body_SmartKick`` is one kick, the
-best this cycle can do towards the wanted ball velocity; reach times use a straight-line dash model
+HFO's mid-level set (KICK_TO, MOVE_TO, DRIBBLE_TO, INTERCEPT; HFO ``src/agent.cpp:283-311``) is here
+too: a ``MidLevelAction`` ``(type, x, y, speed)`` with HFO's normalised parameters
+(``mid_level_point``), played by the same ``Controller.command``.
+
+Every kick of SHOOT, PASS, KICK_TO and DRIBBLE's shot is librcsc's ``Body_SmartKick`` (``sim.smart_kick``:
+the first kick of a sequence of up to three, or ``Body_HoldBall2008`` when none gets the speed).
+What is simplified (docs/FIDELITY.md): reach times use a straight-line dash model
 (``reach_cycles``) instead of librcsc's intercept table; MOVE's formation (HFO's ``formations-dt``
 Delaunay tables) is a fixed offset from the ball; the neck and view stay Touchline's perception's.
 """
@@ -38,6 +43,7 @@ from sim.actions import NOOP, Action, Catch, Dash, Kick, Tackle, Turn
 from sim.geometry import PITCH
 from sim.params import ServerParams
 from sim.policy import Policy, SeatSpec
+from sim.smart_kick import Kicker, Situation
 from sim.world import normalize_angle
 
 GOAL_X, POST_Y = PITCH.half_length, PITCH.goal_half_width
@@ -107,6 +113,114 @@ DEFENSE_TYPES = (
 )
 
 
+class MidLevelType(IntEnum):
+    """HFO's numbers of its mid-level actions (HFO ``src/common.hpp:26-29``)."""
+
+    KICK_TO = 4
+    MOVE_TO = 5
+    DRIBBLE_TO = 6
+    INTERCEPT = 7
+
+
+class MidLevelAction(NamedTuple):
+    """One mid-level action with HFO's parameters: ``x`` and ``y`` HFO's normalised target in
+    [-1, 1] (``mid_level_point``), ``speed`` KICK_TO's first ball speed in [0, 3] m/cycle."""
+
+    type: int
+    x: float = 0.0
+    y: float = 0.0
+    speed: float = 0.0
+
+    @property
+    def name(self) -> str:
+        kind = MidLevelType(self.type)
+        if kind == MidLevelType.INTERCEPT:
+            return kind.name
+        if kind == MidLevelType.KICK_TO:
+            return f"KICK_TO({self.x:.3g}, {self.y:.3g}, {self.speed:.3g})"
+        return f"{kind.name}({self.x:.3g}, {self.y:.3g})"
+
+
+def kick_to(x: float, y: float, speed: float) -> MidLevelAction:
+    """KICK_TO the normalised point ``(x, y)`` at ``speed`` m/cycle."""
+    return MidLevelAction(MidLevelType.KICK_TO, float(x), float(y), float(speed))
+
+
+def move_to(x: float, y: float) -> MidLevelAction:
+    """MOVE_TO the normalised point ``(x, y)``."""
+    return MidLevelAction(MidLevelType.MOVE_TO, float(x), float(y))
+
+
+def dribble_to(x: float, y: float) -> MidLevelAction:
+    """DRIBBLE_TO the normalised point ``(x, y)``."""
+    return MidLevelAction(MidLevelType.DRIBBLE_TO, float(x), float(y))
+
+
+INTERCEPT = MidLevelAction(MidLevelType.INTERCEPT)
+#: each mid-level type's parameters (HFO ``src/common.hpp``, ``NumParams``)
+MID_LEVEL_PARAMETERS = {
+    MidLevelType.KICK_TO: ("x", "y", "speed"),
+    MidLevelType.MOVE_TO: ("x", "y"),
+    MidLevelType.DRIBBLE_TO: ("x", "y"),
+    MidLevelType.INTERCEPT: (),
+}
+#: KICK_TO's speed range (HFO ``src/common.hpp:26``)
+KICK_TO_SPEED = (0.0, 3.0)
+
+
+def mid_level_point(x: float, y: float, team: str) -> np.ndarray:
+    """HFO's normalised mid-level target as a team-frame point (``FeatureExtractor::absoluteXPos``
+    and ``absoluteYPos``, HFO ``src/feature_extractor.cpp:281-294``): x in [-1, 1] spans the
+    attacked half and 10% more on each side (-5.25..57.75 m for the offense; for the defense, whose
+    frame has its own goal at -52.5, -57.75..5.25 m), y the pitch's width and 10% more on each side
+    (-37.4..37.4 m)."""
+    tolerance_x, tolerance_y = 0.1 * PITCH.half_length, 0.1 * PITCH.half_width
+    if team == "offense":
+        low, high = -tolerance_x, PITCH.half_length + tolerance_x
+    else:
+        low, high = -PITCH.half_length - tolerance_x, tolerance_x
+    edge = PITCH.half_width + tolerance_y
+    return np.array([low + (x + 1.0) / 2.0 * (high - low), -edge + (y + 1.0) / 2.0 * 2.0 * edge])
+
+
+def is_mid_level(action) -> bool:
+    """Whether ``action`` names a mid-level type (a ``MidLevelAction`` or a sequence whose first
+    number is 4..7)."""
+    if isinstance(action, MidLevelAction):
+        return True
+    if isinstance(action, (HighLevelAction, int, np.integer, str, bytes)):
+        return False
+    try:
+        first = action[0]
+        return float(first) == int(first) and int(first) in {int(t) for t in MidLevelType}
+    except (TypeError, ValueError, IndexError, KeyError, OverflowError):
+        return False
+
+
+def as_mid_level(action) -> MidLevelAction:
+    """``action`` as a ``MidLevelAction``: one, or ``(type, x, y, speed)`` (the parameters a type
+    does not use may be left out). ``x`` and ``y`` are clipped to [-1, 1] and the speed to [0, 3].
+    Raises ``ValueError`` naming the problem."""
+    try:
+        values = [float(v) for v in np.asarray(tuple(action), dtype=np.float64).ravel()]
+    except (TypeError, ValueError):
+        raise ValueError(f"a mid-level action is (type, x, y, speed), got {action!r}") from None
+    if not values or values[0] != int(values[0]) or int(values[0]) not in {int(t) for t in MidLevelType}:
+        names = ", ".join(f"{t.name} {int(t)}" for t in MidLevelType)
+        raise ValueError(f"mid-level actions are {names}; got {action!r}")
+    kind = MidLevelType(int(values[0]))
+    needed = MID_LEVEL_PARAMETERS[kind]
+    if len(values) - 1 < len(needed) or len(values) > 4:
+        raise ValueError(f"{kind.name} takes ({', '.join(needed) or 'nothing'}), got {action!r}")
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError(f"a mid-level action's parameters must be finite, got {action!r}")
+    x, y, speed = (values[1:] + [0.0, 0.0, 0.0])[:3]
+    x, y = min(max(x, -1.0), 1.0), min(max(y, -1.0), 1.0)
+    speed = min(max(speed, KICK_TO_SPEED[0]), KICK_TO_SPEED[1])
+    used = [value if name in needed else 0.0 for name, value in (("x", x), ("y", y), ("speed", speed))]
+    return MidLevelAction(kind, *used)
+
+
 def _teammate_unums(spec: SeatSpec) -> list[int]:
     return [unum for unum in range(1, spec.teammates + 2) if unum != spec.unum]
 
@@ -158,6 +272,29 @@ class View:
         heading = math.radians(self.body) + math.atan2(o[F.PITCH_CENTRE], o[F.PITCH_CENTRE + 1])
         d = F.distance_from_proximity(o[F.PITCH_CENTRE + 2])
         self.position = np.array([-d * math.cos(heading), -d * math.sin(heading)])
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """Own velocity (team frame): the speed, and the body's direction seen from the velocity
+        (HFO's self velocity angle, ``sin(body - velocity direction)``)."""
+        o = self.o
+        if o[F.SELF_VELOCITY_VALID] <= 0:
+            return np.zeros(2)
+        speed = F.denormalize(o[F.SELF_SPEED], *F.SELF_SPEED_RANGE)
+        direction = math.radians(self.body) - math.atan2(o[F.SELF_VELOCITY_ANGLE_SIN], o[F.SELF_VELOCITY_ANGLE_COS])
+        return np.array([speed * math.cos(direction), speed * math.sin(direction)])
+
+    def situation(self) -> Situation:
+        """What ``sim.smart_kick.Kicker`` reads: self, ball and the known opponents."""
+        return Situation(
+            self.position,
+            self.velocity,
+            self.body,
+            self.ball,
+            self.ball_velocity,
+            bool(self.o[F.BALL_VELOCITY_VALID] > 0),
+            self.numbered("opponents"),
+        )
 
     def angle(self, index: int) -> float:
         """Relative direction (degrees) of the (sin, cos) pair at ``index``."""
@@ -340,13 +477,6 @@ class Skills:
         direction = normalize_angle(math.degrees(math.atan2(push[1], push[0])) - view.body)
         return Kick(power, direction)
 
-    def kick_to(self, view: View, target, speed: float) -> Action:
-        """``Body_SmartKick(target, speed)`` in one kick: the ball sent at ``target`` with
-        ``speed`` (bounded by ``ball_speed_max``)."""
-        offset = np.asarray(target, dtype=float) - view.ball
-        speed = min(speed, self.params.ball_speed_max)
-        return self.kick_velocity(view, offset / max(_length(offset), 1e-9) * speed)
-
     def go_to_point(self, view: View, target, dist_thr: float, power: float = 100.0) -> Action | None:
         """``Body_GoToPoint(target, dist_thr, power)``: None within ``dist_thr`` (librcsc's
         "already there", which its callers treat as a failure), else a turn towards the point when it
@@ -398,6 +528,7 @@ class Controller:
 
     def __init__(self, spec: SeatSpec | None = None, params: ServerParams | None = None):
         self.skills = Skills(params)
+        self.kicker = Kicker(params)
         self.spec = spec
         self._queue: list[Action] = []
         if spec is not None:
@@ -423,6 +554,10 @@ class Controller:
         players the vector lists). Raises ``ValueError`` for an action the seat cannot take."""
         if self.spec is None:
             raise RuntimeError("the controller has no seat: call reset(spec) first")
+        if is_mid_level(action):
+            action = as_mid_level(action)
+            self._queue = []
+            return self.mid_level(action, View(np.asarray(observation, dtype=np.float64), self.spec, believed))
         action = as_high_level(action, self.spec)
         queued, self._queue = self._queue, []
         view = View(np.asarray(observation, dtype=np.float64), self.spec, believed)
@@ -450,6 +585,86 @@ class Controller:
         if kind == HighLevelType.DEFEND_GOAL:
             return self.defend_goal(view)
         return self.go_to_ball(view)  # GO_TO_BALL
+
+    # -- the mid-level set ---------------------------------------------------------------------------
+    def mid_level(self, action: MidLevelAction, view: View) -> Action:
+        """HFO's mid-level actions (``Agent::actionImpl``, HFO ``src/agent.cpp:283-311``), each one
+        command this cycle: KICK_TO ``Body_SmartKick(target, speed, 0.99 speed, 3)`` (NOOP without
+        the ball), MOVE_TO ``Body_GoToPoint(target, 0.25, max dash power)`` (NOOP once there),
+        DRIBBLE_TO ``Body_Dribble(target, 1.0, max dash power, 2)`` (``dribble_to``), INTERCEPT
+        ``Body_Intercept`` (``intercept``). The behaviours that need the ball's position play NOOP
+        when the seat does not know it."""
+        target = mid_level_point(action.x, action.y, self.spec.team)
+        if not view.ball_known and action.type != MidLevelType.MOVE_TO:
+            return NOOP
+        if action.type == MidLevelType.KICK_TO:
+            if not view.kickable:
+                return NOOP  # Body_SmartKick: "not ball kickable", no command
+            return self.kicker.smart_kick(view.situation(), target, action.speed, action.speed * 0.99, 3)[1]
+        if action.type == MidLevelType.MOVE_TO:
+            return self.skills.go_to_point(view, target, 0.25) or NOOP
+        if action.type == MidLevelType.DRIBBLE_TO:
+            return self.dribble_to(view, target)
+        return self.intercept(view)
+
+    def intercept(self, view: View) -> Action:
+        """``Body_Intercept2009::execute`` (librcsc ``rcsc/action/body_intercept2009.cpp:61``): with
+        the ball kickable (reach cycle 0, no dash) a turn to the face point ``(50.5, 0.75 y)``
+        (``Body_TurnToPoint``); else run to where the ball can first be reached
+        (``Skills.intercept``)."""
+        if view.kickable:
+            face = np.array([50.5, view.position[1] * 0.75])
+            return Turn(view.direction_to(face))
+        return self.skills.intercept(view)
+
+    def dribble_to(self, view: View, target) -> Action:
+        """``Body_Dribble2008(target, 1.0, max dash power, 2)`` (librcsc
+        ``rcsc/action/body_dribble2008.cpp``), its main line: without the ball ``Body_Intercept``
+        (``execute``, :111); within 1 m of where the player's inertia takes it, ``Body_HoldBall2008``
+        (``doAction``, :166); facing more than ``max(15, atan(1 / distance))`` degrees off the
+        target, a turn when the ball stays kickable through it (``doTurnOnly``), else the ball
+        stopped (``doTurn``'s last resort, :242); a dash when the ball is still kickable after it
+        (``canKickAfterDash``); else the kick that puts the ball ahead of the body where the player
+        meets it after the kick cycle and two dashes (``doKickDashes``, :932). Left out: the dodge
+        of close opponents and the searches that mix kicks, turns and dashes
+        (``doKickTurnsDash``, ``doKickDashesWithBall``)."""
+        if not view.kickable:
+            return self.skills.intercept(view)
+        p, s = self.skills.params, self.skills
+        situation = view.situation()
+        if not situation.ball_velocity_known:
+            return self.kicker.stop_ball(situation)
+        me, velocity = view.position, view.velocity
+        inertia = me + velocity / (1.0 - p.player_decay)
+        offset = np.asarray(target, dtype=float) - inertia
+        distance = _length(offset)
+        if distance < 1.0:
+            return self.kicker.hold_ball(situation, np.asarray(target, dtype=float))
+        turn = normalize_angle(math.degrees(math.atan2(offset[1], offset[0])) - view.body)
+        if abs(turn) >= max(15.0, math.degrees(math.atan2(1.0, distance))):
+            me_next, ball_next = me + velocity, view.ball + view.ball_velocity
+            margin = s.kickable_area - _length(velocity) * p.player_rand - _length(view.ball_velocity) * p.ball_rand
+            if _length(ball_next - me_next) < margin - 0.15:
+                return Turn(turn)
+            return self.kicker.stop_ball(situation)
+        body = np.array([math.cos(math.radians(view.body)), math.sin(math.radians(view.body))])
+        # one dash from here: the ball still kickable after it (canKickAfterDash)
+        after = me + velocity + body * min(p.max_power * p.dash_power_rate, p.player_speed_max)
+        if _length(view.ball + view.ball_velocity - after) < s.kickable_area - 0.15:
+            return Dash(p.max_power, 0.0)
+        # the kick cycle (inertia only), then two full dashes
+        position, speed_vector = me + velocity, velocity * p.player_decay
+        for _ in range(2):
+            speed_vector = speed_vector + body * p.max_power * p.dash_power_rate
+            if _length(speed_vector) > p.player_speed_max:
+                speed_vector = speed_vector * (p.player_speed_max / _length(speed_vector))
+            position = position + speed_vector
+            speed_vector = speed_vector * p.player_decay
+        control = math.sqrt(max(0.0, s.kickable_area**2 - (p.player_size + p.ball_size + 0.2) ** 2)) - 0.2
+        control -= min(0.6, _length(position - me) * 0.05)
+        meet = position + body * control
+        first = (meet - view.ball) * (1.0 - p.ball_decay) / (1.0 - p.ball_decay**3)
+        return s.kick_velocity(view, first)
 
     # -- offense -------------------------------------------------------------------------------------
     def shoot_courses(self, view: View, consider_distance: bool) -> list[Shot]:
@@ -592,7 +807,9 @@ class Controller:
 
     def shoot(self, view: View) -> Action:
         """``Agent::doSmartKick``: the best course of ``ShootGenerator`` (``shoot_courses``,
-        scored as ``evaluateCourses``) kicked by ``Body_SmartKick`` (``Skills.kick_to``). With no
+        scored as ``evaluateCourses``) kicked by ``Body_SmartKick(target, speed, 0.99 speed, 3)``
+        (``sim.smart_kick``: the first kick of a sequence of up to three, or ``Body_HoldBall2008``
+        when none gets 99% of the speed; HFO ``src/agent.cpp:869-878``). With no
         course (every speed caught) HFO's code reads the empty list's ``end()``; here the ball is
         kicked as the stale course says (``_stale``: the first course of the last non-empty list this
         trial, or, before any, ``STALE_SHOT``; HFO keeps the last one of the whole run, which would
@@ -602,13 +819,15 @@ class Controller:
         shot = self._shot(view, consider_distance=False)
         if shot is None:  # HFO dereferences the empty list's end: the last first course, or zeros
             shot = self._stale
-        return self.skills.kick_to(view, shot.target, shot.speed)
+        return self.kicker.smart_kick(view.situation(), shot.target, shot.speed, shot.speed * 0.99, 3)[1]
 
     def pass_to(self, view: View, hfo_unum: int) -> Action:
         """``Agent::doPassTo`` (``Force_Pass::get_pass_to_player``, HFO ``src/bhv_force_pass.cpp``):
         the ball kicked at the teammate's seen position so that it arrives at 1.5 m/cycle (at most
-        ``ball_speed_max`` first). NOOP without the ball or when the teammate is not seen (HFO: "does
-        nothing if ... the requested teammate is not detected")."""
+        ``ball_speed_max`` first), by ``Body_SmartKick(target, speed, 0.96 speed, 3)``
+        (``bhv_force_pass.cpp:74``; ``Body_HoldBall2008`` when no sequence gets the speed). NOOP
+        without the ball or when the teammate is not seen (HFO: "does nothing if ... the requested
+        teammate is not detected")."""
         if not view.kickable:
             return NOOP
         mate = next((m for m in view.numbered("teammates") if m[0] == hfo_unum), None)
@@ -616,33 +835,53 @@ class Controller:
             return NOOP
         distance = _length(mate[1] - view.ball)
         speed = 1.5 + distance * (1.0 - self.skills.params.ball_decay)
-        return self.skills.kick_to(view, mate[1], speed)
+        return self.kicker.smart_kick(view.situation(), mate[1], speed, speed * 0.96, 3)[1]
 
     def dribble(self, view: View, queued: list[Action]) -> Action:
-        """``Agent::doDribble``. First ``doPreprocess``: its ``doShoot`` (``Bhv_StrictCheckShoot``:
-        the best course within 30 m of the goal, if any) and its queued intention (the dashes of the
-        last dribble, played while the ball is not kickable). Then ``ActGen_ShortDribble``
+        """``Agent::doDribble``. First ``doPreprocess``: its ``doShoot`` (``Bhv_StrictCheckShoot``,
+        ``strict_check_shoot``: the best course within 30 m of the goal, if any) and its queued
+        intention (the dashes of the last dribble, played while the ball is not kickable). Then ``ActGen_ShortDribble``
         (``ShortDribbleGenerator::createCourses``): 16 directions every 22.5 degrees, each with no
         turn or one (when more than 20 degrees off the body), a kick and 4 down to 2 dashes; the ball
         is kicked so that it stops at the player's trap point (``player_size + 0.2 kickable_margin +
         ball_size`` ahead of where the dashes take it), with the power one kick has, inside the pitch
         by 1 m, out of every opponent's reach for those cycles (``checkOpponent``). The courses are
         scored by agent2d's field evaluator (``evaluate_state``: the ball's x plus
-        ``max(0, 40 - distance to the goal)``). With no course the ball is held (no kick)."""
+        ``max(0, 40 - distance to the goal)``). With no course, the command the failed shot left
+        (its ``Body_HoldBall2008``), else none (NOOP)."""
         if not view.kickable:
             if queued:
                 self._queue = queued[1:]
                 return queued[0]
             return NOOP
-        shot = self._shot(view, consider_distance=True)
+        shot, held = self.strict_check_shoot(view)
         if shot is not None:
-            return self.skills.kick_to(view, shot.target, shot.speed)
+            return shot
         course = self._short_dribble(view)
         if course is None:
-            return NOOP
+            return held or NOOP
         kick, plan = course
         self._queue = plan
         return kick
+
+    def strict_check_shoot(self, view: View) -> tuple[Action | None, Action | None]:
+        """``Bhv_StrictCheckShoot::execute`` (HFO ``src/chain_action/bhv_strict_check_shoot.cpp:
+        53-131``): the best course within 30 m, in one kick at the fastest speed one kick gives when
+        that is 99% of the course's, else by ``Body_SmartKick(target, speed, 0.99 speed, 3)``. The
+        shot's command, or None and the hold-ball command a failed smart kick issued (librcsc's
+        agent keeps it unless a later behaviour issues another)."""
+        shot = self._shot(view, consider_distance=True)
+        if shot is None:
+            return None, None
+        situation = view.situation()
+        rate = self.kicker.self_kick_rate(situation)
+        one = _length(self.kicker.max_velocity(shot.angle, rate, situation.ball_velocity))
+        if one > shot.speed * 0.99:
+            sequence, command = self.kicker.smart_kick(situation, shot.target, one, one * 0.99 - 0.0001, 1)
+            if sequence is not None:
+                return command, None
+        sequence, command = self.kicker.smart_kick(situation, shot.target, shot.speed, shot.speed * 0.99, 3)
+        return (command, None) if sequence is not None else (None, command)
 
     def _short_dribble(self, view: View):
         p, s = self.skills.params, self.skills
@@ -844,7 +1083,11 @@ __all__ = [
     "HighLevelAction",
     "HighLevelPolicy",
     "HighLevelType",
+    "INTERCEPT",
+    "MID_LEVEL_PARAMETERS",
     "MOVE",
+    "MidLevelAction",
+    "MidLevelType",
     "OFFENSE_TYPES",
     "REDUCE_ANGLE_TO_GOAL",
     "REORIENT",
@@ -852,7 +1095,13 @@ __all__ = [
     "Skills",
     "View",
     "discrete_actions",
+    "as_mid_level",
+    "dribble_to",
     "face_then_dash",
+    "is_mid_level",
+    "kick_to",
     "mark",
+    "mid_level_point",
+    "move_to",
     "pass_to",
 ]

@@ -1,11 +1,13 @@
 """The one place that registers Touchline's Gymnasium ids (``import teachers`` runs it).
 
 - ``touchline/HFO-v0``: one learning offense player (``sim.hfo_gym.HFOSingleAgentEnv``) against
-  this package's goalie and defenders (``sim`` knows no policies, so they are supplied here), with
-  HFO's low-level actions as a ``Tuple``; ``touchline/HFOBox-v0``: the same with the actions as one
-  normalised ``Box`` (``action_set="low_box"``), which Stable-Baselines3 takes (docs/ENVS.md);
-  ``touchline/HFOHigh-v0``: HFO's high-level actions as a ``Discrete`` (``action_set="high"``: MOVE,
-  SHOOT, DRIBBLE, NOOP, then PASS to each teammate);
+  this package's goalie (``teachers.make("goalie")``, agent2d's) and defenders (``sim`` knows no
+  policies, so they are supplied here), with HFO's low-level actions as a ``Tuple``;
+  ``touchline/HFOBox-v0``: the same with the actions as one normalised ``Box``
+  (``action_set="low_box"``), which Stable-Baselines3 takes (docs/ENVS.md); ``touchline/HFOHigh-v0``:
+  HFO's high-level actions as a ``Discrete`` (``action_set="high"``: MOVE, SHOOT, DRIBBLE, NOOP, then
+  PASS to each teammate); ``touchline/HFOMid-v0``: HFO's mid-level actions (``action_set="mid"``:
+  KICK_TO, MOVE_TO, DRIBBLE_TO, INTERCEPT with HFO's parameters);
 - the navigation arenas of ``sim.arenas.ENV_IDS`` (``touchline/Grid-v0``, ``touchline/RoomFlag-v0``,
   ...), whose envs need no policy.
 
@@ -18,7 +20,8 @@ import gymnasium as gym
 
 from sim.arenas import ENV_IDS
 from sim.hfo_gym import HFOSingleAgentEnv
-from teachers.hfo import Defender, Goalie, StrongOffense
+from teachers.goalie import Agent2dGoalie
+from teachers.hfo import Defender, StrongOffense
 
 ENV_ID = "touchline/HFO-v0"
 #: every HFO id and the arguments it adds to ``make_hfo_env``'s
@@ -26,14 +29,15 @@ HFO_IDS = {
     ENV_ID: {},
     "touchline/HFOBox-v0": {"action_set": "low_box"},
     "touchline/HFOHigh-v0": {"action_set": "high"},
+    "touchline/HFOMid-v0": {"action_set": "mid"},
 }
 
 
 def make_hfo_env(offense_agents: int = 1, defense_agents: int = 1, **kwargs) -> HFOSingleAgentEnv:
-    """One learning offense player; other offense seats play ``StrongOffense``, the defense the goalie
-    and defenders."""
+    """One learning offense player; other offense seats play ``StrongOffense``, the defense agent2d's
+    goalie (``teachers.goalie.Agent2dGoalie``, ``teachers.make("goalie")``) and defenders."""
     others = [StrongOffense() for _ in range(offense_agents - 1)]
-    others += [Goalie() if k == 0 else Defender() for k in range(defense_agents)]
+    others += [Agent2dGoalie() if k == 0 else Defender() for k in range(defense_agents)]
     return HFOSingleAgentEnv(others, offense_agents=offense_agents, defense_agents=defense_agents, **kwargs)
 
 
