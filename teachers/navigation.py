@@ -96,23 +96,25 @@ class RoomTeacher(Policy):
 
     def act(self, observation=None) -> int:
         arena: RoomArena = _engine(self.arena, RoomArena)
-        return int(getattr(self, "_" + arena.task.name)(arena))
+        point = self.aim(arena)
+        return int(RoomAction.TURN_LEFT) if point is None else self.steer(arena, point)
 
-    def _search(self) -> int:
-        return int(RoomAction.TURN_LEFT)
+    def aim(self, arena: RoomArena):
+        """The point the teacher steers at now, or None when it searches (turns left)."""
+        return getattr(self, "_" + arena.task.name)(arena)
 
-    def _flag(self, arena: RoomArena) -> int:
+    def _flag(self, arena: RoomArena):
         if self.memoryless and not in_view(arena, arena.flag):
-            return self._search()
-        return self.steer(arena, arena.flag)
+            return None
+        return arena.flag
 
-    def _object(self, arena: RoomArena) -> int:
+    def _object(self, arena: RoomArena):
         trophy, decoy = arena.trophy, arena.decoy
         if self.memoryless and not in_view(arena, trophy):
-            return self._search()
+            return None
         if self.memoryless and not in_view(arena, decoy):
-            return self.steer(arena, trophy)
-        return self.steer(arena, self._detour(arena, trophy, decoy))
+            return trophy
+        return self._detour(arena, trophy, decoy)
 
     def _detour(self, arena: RoomArena, trophy, decoy):
         """The trophy, or a point beside the decoy when the decoy is on the way."""
@@ -133,7 +135,7 @@ class RoomTeacher(Policy):
                 return point
         return trophy
 
-    def _line(self, arena: RoomArena) -> int:
+    def _line(self, arena: RoomArena):
         # Aim at the far end of the segment the agent is on (the next corner once this one is
         # reached); both variants use only the line around the agent, which is in view.
         line = arena.line
@@ -146,15 +148,15 @@ class RoomTeacher(Policy):
         target = line[k + 1]
         if np.linalg.norm(target - arena.position) < VERTEX_REACHED and k + 2 < len(line):
             target = line[k + 2]
-        return self.steer(arena, target)
+        return target
 
-    def _disks(self, arena: RoomArena) -> int:
+    def _disks(self, arena: RoomArena):
         disks = [d for d in arena.disks if not self.memoryless or in_view(arena, d)]
         if not disks:
-            return self._search()
+            return None
 
         # Nearest by the time it takes: turning costs 3 degrees per frame, walking 0.1 m per frame.
         def cost(d):
             return abs(bearing(arena, d)) / math.radians(3.0) + np.linalg.norm(d - arena.position) / 0.1
 
-        return self.steer(arena, min(disks, key=cost))
+        return min(disks, key=cost)

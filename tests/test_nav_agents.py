@@ -8,7 +8,15 @@ import pytest
 import torch
 
 from agents.navigation.active import QueryLog, entropy, play_with_queries
-from agents.navigation.cnn import CNNPolicy, collect_demonstrations, downsample_frames, score, train_classifier
+from agents.navigation.cnn import (
+    CNNPolicy,
+    collect_demonstrations,
+    downsample_frames,
+    evaluate_rooms,
+    score,
+    stack_history,
+    train_classifier,
+)
 from agents.navigation.diagnostics import OUT_OF_VIEW, flag_column, flag_column_bound
 from agents.navigation.dqn import DQNConfig, DQNPolicy, Learner, grid_test, train_grid
 from agents.navigation.networks import ThesisCNN, frames_tensor, room_frames
@@ -322,3 +330,77 @@ def test_line_in_picture_sees_the_floor_from_the_renderers_nearest_row():
     assert line_in_picture(arena)  # at the start, looking along the first segment
     arena.heading += math.pi
     assert not line_in_picture(arena)  # facing away from it, standing on it
+
+
+def test_frames_showing_no_item_are_measured_by_rendering_without_the_items():
+    from agents.navigation.diagnostics import item_visibility
+
+    kwargs = {"aim_tolerance_deg": 3.0, "downsample": 2, "rounds": 3, "seed": 2}
+    # the memoryless flag teacher turns left whenever the flag is not drawn: one action there
+    memoryless = item_visibility("flag", memoryless=True, **kwargs)
+    assert memoryless["blank"] > 0.1 and memoryless["blank_actions"][1:] == [sum(memoryless["blank_actions"]), 0]
+    assert memoryless["bound"] == 1.0 and memoryless["aim_hidden"] == 0.0
+    # the oracle turns the short way towards a flag it cannot see: both turns where the frame shows none
+    oracle = item_visibility("flag", memoryless=False, **kwargs)
+    left, right = oracle["blank_actions"][1:]
+    assert left > 0 and right > 0 and oracle["bound"] < 1.0
+    assert oracle["aim_hidden"] == oracle["blank"] and sum(oracle["actions"]) == oracle["frames"]
+
+
+def test_the_teacher_aims_at_what_it_steers_to():
+    arena = RoomArena("disks")
+    arena.reset(np.random.default_rng(1))
+    teacher = RoomTeacher(arena, memoryless=True)
+    for _ in range(40):
+        aim = teacher.aim(arena)
+        action = teacher.act(None)
+        if aim is None:
+            assert action == RoomAction.TURN_LEFT
+        else:
+            assert any(aim is d for d in arena.disks)
+        arena.step(action)
+
+
+def test_a_history_stacks_the_earlier_frames_of_the_same_round():
+    frames, actions = collect_demonstrations("flag", 150, seed=4, downsample=2, memoryless=True)
+    stacked, same = collect_demonstrations("flag", 150, seed=4, downsample=2, memoryless=True, history=(0, 3))
+    assert stacked.shape == (150, 2, 45, 60) and np.array_equal(same, actions)
+    assert np.array_equal(stacked[:, 0], frames)
+    arena = RoomArena("flag")
+    arena.reset(np.random.default_rng([4, 0]))
+    first_round = 0
+    teacher = RoomTeacher(arena, memoryless=True)
+    while not arena.done and first_round < 150:
+        arena.step(teacher.act(None))
+        first_round += 1
+    for i in range(first_round):  # within the first round: 3 frames back, or its first frame
+        assert np.array_equal(stacked[i, 1], frames[max(0, i - 3)])
+    if first_round < 150:  # the next round starts from its own first frame
+        assert np.array_equal(stacked[first_round, 1], frames[first_round])
+    with pytest.raises(ValueError, match="history must be frame offsets >= 0 starting with 0"):
+        collect_demonstrations("flag", 10, seed=4, history=(3, 0))
+
+
+def test_a_cnn_with_a_history_plays_what_it_was_trained_on():
+    torch.manual_seed(0)
+    history = (0, 2)
+    policy = CNNPolicy(ThesisCNN(45, 60, channels=2), downsample=2, history=history)
+    arena = RoomArena("flag")
+    arena.reset(np.random.default_rng([5, 0]))  # evaluate_rooms's round 0 of seed 5
+    policy.reset()
+    seen, played = [], []
+    for _ in range(12):
+        seen.append(arena.observation())
+        played.append(policy.act(seen[-1]))
+        arena.step(played[-1])
+    stacks = stack_history(np.stack(seen), history)
+    assert policy.act_frames(stacks).tolist() == played
+    # evaluated side by side, the policy gets the same stacks and so plays the same round
+    given = []
+
+    def decide(frames):
+        given.append(frames[0])
+        return policy.act_frames(frames)
+
+    evaluate_rooms("flag", decide, rounds=1, seed=5, history=history)
+    assert np.array_equal(np.stack(given[:12]), stacks)

@@ -15,7 +15,8 @@ import math
 
 import numpy as np
 
-from sim.arenas.tasks import RoomArena
+from agents.navigation.cnn import downsample_frames
+from sim.arenas.tasks import DISK_RADIUS, RoomArena
 from teachers.navigation import RoomTeacher, bearing, in_view
 
 OUT_OF_VIEW = -1
@@ -100,4 +101,88 @@ def line_blind_frames(*, rounds: int, seed: int, aim_tolerance_deg: float) -> di
         "blind": float(blind.mean()),
         "blind_actions": np.bincount(actions[blind], minlength=3).tolist(),
         "nearest_floor": nearest_visible_floor(arena),
+    }
+
+
+def _render(arena: RoomArena, *, floor: np.ndarray | None = None, sprites=None) -> np.ndarray:
+    """The agent's frame with another floor texture and/or sprite list (the arena is left as it was)."""
+    room = arena.room
+    kept = room.floor
+    if floor is not None:
+        room.floor = floor
+    try:
+        return arena.renderer.render(room, arena.position, arena.heading, arena.sprites if sprites is None else sprites)
+    finally:
+        room.floor = kept
+
+
+def _bare_floor(arena: RoomArena) -> np.ndarray:
+    """The room's floor texture with the tiles only (no line, no disks)."""
+    kept = arena.room.floor
+    arena.room.paint_floor()
+    bare, arena.room.floor = arena.room.floor, kept
+    return bare
+
+
+def _without_disk(arena: RoomArena, disk) -> np.ndarray:
+    kept = arena.room.floor
+    arena.room.floor = kept.copy()
+    arena.room.paint_disk(disk, DISK_RADIUS, None)
+    floor, arena.room.floor = arena.room.floor, kept
+    return floor
+
+
+def item_visibility(
+    task: str, *, memoryless: bool, aim_tolerance_deg: float, downsample: int, rounds: int, seed: int
+) -> dict:
+    """Whether what the teacher acts on is drawn in the frame the CNN gets, measured by rendering.
+
+    For every frame of ``rounds`` teacher rounds the frame is rendered again without the task's
+    items (the flag, the trophy and the decoy, the line, the disks); when the two are equal after
+    ``downsample``, the frame shows none of them. A policy deciding from the frame must answer one
+    action in all such frames (they differ only in the room, which the teacher ignores), so
+    ``bound``, the share of frames a classifier can match when it answers the teacher's most
+    frequent action there and every other frame right, is the best accuracy of any frame -> action
+    map. ``aim_hidden``: the frames in which the teacher steers at an item that is not drawn
+    (the flag; the trophy; the disk it chose), with its actions there.
+    """
+    arena = RoomArena(task)
+    teacher = RoomTeacher(arena, memoryless=memoryless, aim_tolerance_deg=aim_tolerance_deg)
+    blank, aim_hidden, actions = [], [], []
+    for r in range(rounds):
+        arena.reset(np.random.default_rng([seed, r]))
+        bare = _bare_floor(arena)
+        while not arena.done:
+            action = teacher.act(None)
+            aim = teacher.aim(arena)
+            frame = downsample_frames(arena.observation()[None], downsample)
+            empty = downsample_frames(_render(arena, floor=bare, sprites=[])[None], downsample)
+            shows = bool((frame != empty).any())
+            hidden = False
+            if aim is not None and shows:
+                if task == "disks":
+                    without = _render(arena, floor=_without_disk(arena, aim))
+                elif task in ("flag", "object"):
+                    target = arena.flag if task == "flag" else arena.trophy
+                    keep = [s for s in arena.sprites if (s.x, s.y) != (target[0], target[1])]
+                    without = _render(arena, sprites=keep)
+                else:
+                    without = None
+                hidden = without is not None and not (frame != downsample_frames(without[None], downsample)).any()
+            elif aim is not None and task != "line":
+                hidden = True
+            blank.append(not shows)
+            aim_hidden.append(hidden)
+            actions.append(action)
+            arena.step(action)
+    blank, aim_hidden, actions = np.array(blank), np.array(aim_hidden), np.array(actions)
+    blank_actions = np.bincount(actions[blank], minlength=3)
+    return {
+        "frames": len(actions),
+        "blank": float(blank.mean()),
+        "blank_actions": blank_actions.tolist(),
+        "bound": 1.0 - (int(blank.sum()) - int(blank_actions.max())) / len(actions),
+        "aim_hidden": float(aim_hidden.mean()),
+        "aim_hidden_actions": np.bincount(actions[aim_hidden], minlength=3).tolist(),
+        "actions": np.bincount(actions, minlength=3).tolist(),
     }

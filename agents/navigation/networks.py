@@ -20,8 +20,9 @@ FRAME = 84  #: side of the square frame the Nature network reads
 
 
 def frames_tensor(frames: np.ndarray) -> torch.Tensor:
-    """uint8 (n, h, w) -> float (n, 1, h, w) in [0, 1]."""
-    return torch.from_numpy(np.ascontiguousarray(frames)).float().div_(255.0).unsqueeze(1)
+    """uint8 (n, h, w) -> float (n, 1, h, w) in [0, 1]; stacks of frames (n, k, h, w) keep their k channels."""
+    x = torch.from_numpy(np.ascontiguousarray(frames)).float().div_(255.0)
+    return x if x.dim() == 4 else x.unsqueeze(1)
 
 
 _ROWS = (np.arange(FRAME) * 90 / FRAME).astype(np.int64)
@@ -34,10 +35,12 @@ def room_frames(frames: np.ndarray) -> np.ndarray:
 
 
 class ThesisCNN(nn.Module):
-    def __init__(self, height: int = 90, width: int = 120, actions: int = ROOM_ACTIONS) -> None:
+    """``channels``: frames per input (1, the thesis's; more for a stack of past frames)."""
+
+    def __init__(self, height: int = 90, width: int = 120, actions: int = ROOM_ACTIONS, channels: int = 1) -> None:
         super().__init__()
         self.features = nn.Sequential(
-            nn.Conv2d(1, 20, (7, 9)),
+            nn.Conv2d(channels, 20, (7, 9)),
             nn.ReLU(),
             nn.MaxPool2d(2),
             nn.Conv2d(20, 50, (5, 5)),
@@ -49,7 +52,7 @@ class ThesisCNN(nn.Module):
             nn.Flatten(),
         )
         with torch.no_grad():
-            flat = self.features(torch.zeros(1, 1, height, width)).shape[1]
+            flat = self.features(torch.zeros(1, channels, height, width)).shape[1]
         self.head = nn.Sequential(nn.Linear(flat, 500), nn.ReLU(), nn.Linear(500, actions))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:

@@ -168,6 +168,10 @@ def teacher_label(settings: dict) -> str:
     return f"{kind}, walks within {settings['aim_tolerance_deg']:g} degrees"
 
 
+def tally(values: list[int]) -> str:
+    return " / ".join(str(v) for v in values)
+
+
 def balance(counts: list[int]) -> str:
     return " / ".join(f"{100 * c / sum(counts):.0f}%" for c in counts)
 
@@ -234,6 +238,30 @@ def why_section(cfg: Config, raw: dict, rel: Path) -> list[str]:
             "those frames; memory of the last frames (a frame stack reaching back past the 0.9 m of blind walk) "
             "would be needed, and is not tried here. This is the remaining gap on follow the line.\n"
         )
+    items = raw.get("visibility", {}).get("rows", [])
+    if items:
+        L.append(
+            "- *Every task: frames that show none of its items.* Each frame of the teacher's rounds is rendered "
+            "again without the task's items (flag, trophy and decoy, line, disks) and compared with the frame "
+            f"the CNN gets ({120 // cfg.downsample}x{90 // cfg.downsample}); equal means the frame shows none. A "
+            "frame -> action map must answer one action in all of them, so the best accuracy any classifier can "
+            "reach is that of answering the teacher's most frequent action there and every other frame right. "
+            "'Aim not drawn': frames in which the teacher steers at the flag, the trophy or the disk it chose "
+            "while that item is not in the frame (`diagnostics.item_visibility`).\n"
+        )
+        L.append(
+            "| task | teacher | rounds | frames | showing no item | teacher there (F / L / R) | best accuracy | "
+            "aim not drawn | teacher there (F / L / R) |"
+        )
+        L.append("|---|---|---|---|---|---|---|---|---|")
+        for r in items:
+            kind = "memoryless" if r["memoryless"] else "oracle"
+            L.append(
+                f"| {TASK_TITLES[r['task']]} | {kind} | {r['rounds']} | {r['frames']} | {percent(r['blank'])} | "
+                f"{tally(r['blank_actions'])} | {percent(r['bound'])} | {percent(r['aim_hidden'])} | "
+                f"{tally(r['aim_hidden_actions'])} |"
+            )
+        L.append("")
     if old is not None:
         L.append(
             f"Both teachers on reach the flag, with the same frames per task ({cfg.demo_frames}), epochs, seeds and "

@@ -1,6 +1,7 @@
 """The thesis's navigation experiments on Touchline's arenas: the pipeline.
 
-Runs, in order: the aliasing measurements of the flag and line teachers (``diagnostics``), direct imitation
+Runs, in order: the aliasing measurements of the flag and line teachers and the frames of every task that
+show none of its items (``diagnostics``), direct imitation
 with the thesis CNN on the four room tasks (and the teachers on the same rounds), the same on reach
 the flag with the teacher used before (oracle, 1.5 degrees) for comparison, active imitation on
 follow the line, DQN on the rooms, and DQN on the 5/15/30 grids with fixed and adaptive target
@@ -37,7 +38,7 @@ from agents.navigation.cnn import (
     evaluate_teacher,
     train_classifier,
 )
-from agents.navigation.diagnostics import flag_column_bound, line_blind_frames
+from agents.navigation.diagnostics import flag_column_bound, item_visibility, line_blind_frames
 from agents.navigation.dqn import DQNConfig, room_decider, train_grid, train_room
 from agents.navigation.networks import ThesisCNN
 from agents.navigation.shaping import CellPotential, fit_potential, teacher_trajectories
@@ -169,6 +170,33 @@ def aliasing(cfg: Config) -> dict:
                 rows.append(
                     {"memoryless": memoryless, "aim_tolerance_deg": tolerance, "downsample": downsample, **bound}
                 )
+    return {"rows": rows}
+
+
+def visibility(cfg: Config) -> dict:
+    """For every room task and both teachers: the frames that show none of the task's items, and the
+    teacher's actions there (``diagnostics.item_visibility``); fewer rounds on the long tasks."""
+    rows = []
+    for i, task in enumerate(ROOM_TASKS):
+        rounds = max(1, cfg.aliasing_rounds // (5 if task in ("flag", "object") else 20))
+        for memoryless in (True, False):
+            found = item_visibility(
+                task,
+                memoryless=memoryless,
+                aim_tolerance_deg=cfg.aim_tolerance_deg,
+                downsample=cfg.downsample,
+                rounds=rounds,
+                seed=cfg.seed + 510 + i,
+            )
+            rows.append(
+                {
+                    "task": task,
+                    "memoryless": memoryless,
+                    "aim_tolerance_deg": cfg.aim_tolerance_deg,
+                    "rounds": rounds,
+                    **found,
+                }
+            )
     return {"rows": rows}
 
 
@@ -363,7 +391,7 @@ def run(cfg: Config) -> dict:
     """Every experiment (resuming from ``work_dir``); returns the results (JSON types only) and
     writes them to ``results_path(cfg)``."""
     torch.set_num_threads(1)
-    parts = Parts(cfg, total=3 + len(ROOM_TASKS) + cfg.compare_old_teacher + cfg.dqn * (1 + len(cfg.grid_sizes)))
+    parts = Parts(cfg, total=4 + len(ROOM_TASKS) + cfg.compare_old_teacher + cfg.dqn * (1 + len(cfg.grid_sizes)))
     alias = parts.run("aliasing", lambda: aliasing(cfg), fields=ALIASING_FIELDS)
     line_blind = parts.run(
         "aliasing line",
@@ -372,6 +400,7 @@ def run(cfg: Config) -> dict:
         ),
         fields=ALIASING_FIELDS,
     )
+    visible = parts.run("aliasing items", lambda: visibility(cfg), fields=ALIASING_FIELDS)
     imit = imitation(cfg, parts)
     old = old_teacher(cfg, parts) if cfg.compare_old_teacher else None
     active = parts.run("active imitation", lambda: active_imitation(cfg, parts, imit["line"]), fields=ACTIVE_FIELDS)
@@ -388,6 +417,7 @@ def run(cfg: Config) -> dict:
         "config": dataclasses.asdict(cfg),
         "aliasing": alias,
         "line_blind": line_blind,
+        "visibility": visible,
         "imitation": imit,
         "old_teacher": old,
         "active": active,
