@@ -4,11 +4,12 @@ Sensing model: what HFO's agents see, rcssserver's visual sender and librcsc's w
 (docs/FIDELITY.md, "Features" and "The noisy setting", names each rule's source):
 
 - Each cycle a player's memories move on (position += velocity, velocity decayed), then it turns its
-  neck as HFO's agent does (to the ball unless the ball was seen in the last look or out of the
-  neck's reach, then to the player seen longest ago; without the ball, a sweep to the other side),
-  then looks if rcssserver sends it a see message this cycle: every 2, 4 or 8 ticks of the visual
-  sender (37.5 ms, 2 or 3 a cycle) for a narrow (45 degree), normal (90) or wide (180) view, chosen
-  after each cycle by HFO's View_Tactical rules from what the player knows.
+  neck as HFO's agent does (librcsc's Neck_TurnToBallOrScan: the ball 10 degrees inside an edge of
+  the cone, unless the ball was seen in the last look or is out of the neck's reach; then, and
+  without a valid ball, Neck_ScanField: the directions least recently looked at, by librcsc's
+  direction counts), then looks if rcssserver sends it a see message this cycle: every 2, 4 or 8
+  ticks of the visual sender (37.5 ms, 2 or 3 a cycle) for a narrow (45 degree), normal (90) or
+  wide (180) view, chosen after each cycle by HFO's View_Tactical rules from what the player knows.
 - A look shows the ball and the players inside the cone around body + neck, and anything within
   ``visible_distance`` all round (position only). Distances are quantised as rcssserver does
   (``d' = q(exp(q(ln d, 0.1)), 0.1)``), directions rounded to whole degrees. Inside the cone the
@@ -17,7 +18,8 @@ Sensing model: what HFO's agents see, rcssserver's visual sender and librcsc's w
 - librcsc's validity windows: the ball's relative position is valid for 5 cycles after a sight (the
   low-level set), its position for 10 (the high-level set, the view and the neck), its velocity for
   10; a player's position for ``memory_cycles`` (30), its velocity for 5; players whose number was
-  never seen are not listed. A player that kicked the ball knows where its kick sent it.
+  never seen are not listed. A ball believed where two looks in a row should have shown it is
+  forgotten (librcsc's ghost). A player that kicked the ball knows where its kick sent it.
 - Self-localisation as librcsc's (``_localise``): at each look the face from the nearest line the
   line of sight crosses, the position from the sectors of the flags in the cone (their distances
   quantised with ``quantize_step_l``), blended with the prediction when it saw itself the cycle
@@ -87,12 +89,14 @@ class Perception:
         self.memory_age, self.velocity_age = self.ages[0], self.ages[1]
         self.identified = np.zeros((n, objects), dtype=np.bool_)
         self.visible = np.zeros((n, objects), dtype=np.bool_)
-        # the view of HFO's agents: neck angle (relative to the body), view mode (0 narrow, 1 normal,
-        # 2 wide) and rcssserver's counter of cycles since the last see message
+        # the view of HFO's agents: neck angle (relative to the body), how many looks in a row should
+        # have shown the ball where it was believed and did not (librcsc's ghost count), view mode
+        # (0 narrow, 1 normal, 2 wide) and rcssserver's counter of visual ticks since the last see
         self.view = np.zeros((4, n))
-        self.neck, self.last_face, self.view_mode, self.see_count = self.view
+        self.neck, self.ball_ghost, self.view_mode, self.see_count = self.view
+        #: librcsc's direction counts: per 5-degree sector (team's frame), cycles since a look covered it
+        self.dir_counts = np.zeros((n, DIR_DIVS), dtype=np.int64)
         self.cycles = 0  #: cycles since the reset (the visual sender's ticks follow them)
-        # (last_face: the direction, in degrees, each player last looked in)
         #: whether each is the goalie, its team and its seat in the team
         self.roles = np.zeros((3, n), dtype=np.int64)
         if defense:
@@ -136,7 +140,7 @@ class Perception:
         self._kicked = np.zeros(n, dtype=np.bool_)
 
     #: views of ``ages`` and ``view``: a copy (pickle, deepcopy) rebuilds them, so they stay views
-    _VIEWS = ("memory_age", "velocity_age", "neck", "last_face", "view_mode", "see_count")
+    _VIEWS = ("memory_age", "velocity_age", "neck", "ball_ghost", "view_mode", "see_count")
 
     def __getstate__(self) -> dict:
         return {key: value for key, value in self.__dict__.items() if key not in self._VIEWS}
@@ -144,7 +148,7 @@ class Perception:
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self.memory_age, self.velocity_age = self.ages
-        self.neck, self.last_face, self.view_mode, self.see_count = self.view
+        self.neck, self.ball_ghost, self.view_mode, self.see_count = self.view
 
     def reset(self, seed: int = 0) -> None:
         """Forget everything (a new trial); ``seed`` seeds the draws of what a look reports."""
@@ -157,7 +161,8 @@ class Perception:
         self.neck[:] = 0.0
         self.view_mode[:] = 2
         self.see_count[:] = 8
-        self.last_face[:] = np.nan  # nothing looked at yet
+        self.ball_ghost[:] = 0.0
+        self.dir_counts[:] = 1000  # (WorldModel's constructor: nothing seen yet)
         self.cycles = 0
         # the draws of what a look reports: a hash of (this key, cycle, viewer, object), so that
         # a trial's sights depend on its seed alone
@@ -191,6 +196,7 @@ class Perception:
             self.cycles,
             ticks,
             kicked,
+            self.dir_counts,
             self._scalars,
             self.fullstate,
         )
@@ -421,6 +427,196 @@ MAX_NECK = 90.0  #: rcssserver's max_neck_angle
 UNUM_FAR, UNUM_TOO_FAR = 20.0, 40.0
 
 
+# librcsc's direction counts (WorldModel::M_dir_count): for each of 72 sectors of 5 degrees, the
+# cycles since a look covered it, at most 10; Neck_ScanField looks where their sum is largest
+DIR_DIVS = 72
+DIR_STEP = 360.0 / DIR_DIVS
+
+
+@njit(cache=True)
+def _deg(angle):
+    """librcsc's AngleDeg::normalize_angle: onto [-180, 180]."""
+    if angle < -360.0 or angle > 360.0:
+        angle = np.fmod(angle, 360.0)
+    if angle < -180.0:
+        angle += 360.0
+    if angle > 180.0:
+        angle -= 360.0
+    return angle
+
+
+@njit(cache=True)
+def _is_left_of(angle, other):
+    """librcsc's AngleDeg::isLeftOf: ``angle`` lies counter-clockwise-before ``other`` (both on [-180, 180])."""
+    diff = other - angle
+    return (0.0 < diff < 180.0) or diff < -180.0
+
+
+@njit(cache=True)
+def _dir_count(counts, angle):
+    """librcsc's WorldModel::dirCount (``angle`` on [-180, 180], in the team's frame)."""
+    index = int((angle - 0.5 + 180.0) / DIR_STEP)
+    if index < 0 or index > DIR_DIVS - 1:
+        index = 0
+    return counts[index]
+
+
+@njit(cache=True)
+def _update_dir_count(counts, face, width, moving):
+    """librcsc's WorldModel::updateDirCount (world_model.cpp 4604): a look of ``width`` degrees
+    around ``face`` sets the counts of the sectors it covers to 0, a sector's margin of 2.5 degrees
+    (3.5 when the player moved more than 0.5 m in its last step) inside each edge."""
+    margin = DIR_STEP * 0.5 + 1.0 if moving else DIR_STEP * 0.5
+    left_limit = _deg(face - width * 0.5 + margin)
+    right_limit = _deg(face + width * 0.5 - margin)
+    index = int((_deg(face - width * 0.5) - 0.5 + 180.0) / DIR_STEP)
+    direction = _deg(-180.0 + DIR_STEP * index)
+    while _is_left_of(direction, left_limit):
+        direction = _deg(direction + DIR_STEP)
+    while _is_left_of(direction, right_limit):
+        index = min(max(int((direction - 0.5 + 180.0) / DIR_STEP), 0), DIR_DIVS - 1)
+        counts[index] = 0
+        direction = _deg(direction + DIR_STEP)
+
+
+@njit(cache=True)
+def _dir_range_sum(counts, angle, width):
+    """The sum of librcsc's WorldModel::dirRangeCount over ``width`` degrees around ``angle``."""
+    direction = _deg(angle - width * 0.5) if width > DIR_STEP else angle
+    total, added = 0, 0.0
+    while added < width:
+        total += _dir_count(counts, direction)
+        added += DIR_STEP
+        direction = _deg(direction + DIR_STEP)
+    return total
+
+
+@njit(cache=True)
+def _in_rect(x, y, left, right, top, bottom):
+    """librcsc's Rect2D::contains (edges included)."""
+    return left <= x <= right and top <= y <= bottom
+
+
+@njit(cache=True)
+def _looks_on_pitch(x, y, angle, width):
+    """Neck_ScanField::calcAngleDefault's pitch check: a face 20 m out inside the pitch, its cone's
+    edges inside the pitch widened by 3 m, or either in the rectangle by the opponent's goal."""
+    for offset, margin in ((0.0, 0.0), (-0.5, 3.0), (0.5, 3.0)):
+        rad = math.radians(angle + offset * width)
+        px, py = x + 20.0 * math.cos(rad), y + 20.0 * math.sin(rad)
+        inside = _in_rect(
+            px, py, -_HALF_LENGTH - margin, _HALF_LENGTH + margin, -_HALF_WIDTH - margin, _HALF_WIDTH + margin
+        )
+        if not inside and not _in_rect(px, py, _HALF_LENGTH - 3.0, _HALF_LENGTH + 7.0, -15.0, 15.0):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _scan_default(counts, x, y, body, width, consider_pitch):
+    """Neck_ScanField::calcAngleDefault (neck_scan_field.cpp 167): over the faces the neck can
+    reach, the view width's window of direction counts (its width less 1.5 sectors) with the largest
+    sum, its face on the pitch if ``consider_pitch``; the body's direction if none beats 0. librcsc's
+    window skips a sector at each step (it reads the next one after advancing): so does this."""
+    left_start = _deg(body + (-MAX_NECK - width * 0.5))
+    scan_range = 2.0 * MAX_NECK + width
+    shrunk = width - DIR_STEP * 1.5
+    best = _deg(left_start + scan_range * 0.5)
+    if scan_range < shrunk:
+        return best
+    size = int(np.rint(shrunk / DIR_STEP))
+    window = np.empty(size + int(scan_range / DIR_STEP) + 2, dtype=np.int64)
+    angle = left_start
+    for k in range(size):
+        window[k] = _dir_count(counts, angle)
+        angle = _deg(angle + DIR_STEP)
+    first, last = 0, size
+    best_sum = 0
+    added = shrunk
+    while True:
+        total = 0
+        for k in range(first, last):
+            total += window[k]
+        face = _deg(angle - shrunk * 0.5)
+        if total > best_sum and (not consider_pitch or _looks_on_pitch(x, y, face, width)):
+            best, best_sum = face, total
+        first += 1
+        added += DIR_STEP
+        angle = _deg(angle + DIR_STEP)
+        window[last] = _dir_count(counts, angle)
+        last += 1
+        if added > scan_range:
+            break
+    return best
+
+
+@njit(cache=True)
+def _scan_field(counts, x, y, body, face, width):
+    """Neck_ScanField::execute (neck_scan_field.cpp 61), as a direction to face in the team's frame.
+    In a wide view near either end of the pitch (|x| > 37.5 m) it faces the point (26.25, 0)
+    (calcAngleForWidePitchEdge; its side-line test compares |y| with 42.5 m, off the pitch);
+    Neck_ScanPlayers needs 22 players known, more than HFO has, so never applies; else the least
+    recently seen directions (calcAngleDefault), without the pitch check when that keeps the face
+    within 5 degrees of the current one."""
+    if width >= 180.0:
+        target_x, target = _HALF_LENGTH * 0.5, False
+        if abs(y) > _HALF_LENGTH - 10.0:
+            edge_x = min(_HALF_LENGTH - 7.0, (_HALF_LENGTH - 7.0) * 0.7 * x * 0.3)
+            angle, target = math.degrees(math.atan2(-y, edge_x - x)), True
+        if abs(x) > _HALF_LENGTH - 15.0:
+            angle, target = math.degrees(math.atan2(-y, target_x - x)), True
+        if target:
+            return angle
+    angle = _scan_default(counts, x, y, body, width, True)
+    if abs(_deg(angle - face)) < 5.0:
+        angle = _scan_default(counts, x, y, body, width, False)
+    return angle
+
+
+@njit(cache=True)
+def _nearest_to_ball(memory_position, memory_age, i, n):
+    """How far from the ball the known player nearest to it is (librcsc's getTeammateNearestToBall and
+    getOpponentNearestToBall with a count of at most 10), from what player ``i`` knew last cycle."""
+    nearest = np.inf
+    for j in range(1, n + 1):
+        if j == i + 1 or memory_age[i, j] - 1 > 10:
+            continue
+        gap = math.sqrt(
+            (memory_position[i, j, 0] - memory_position[i, 0, 0]) ** 2
+            + (memory_position[i, j, 1] - memory_position[i, 0, 1]) ** 2
+        )
+        nearest = min(nearest, gap)
+    return nearest
+
+
+@njit(cache=True)
+def _neck_target(x, y, body, face, width, ball_count, bx, by, nearest, kickable_area, visible_distance, counts):
+    """The neck HFO's agent asks for (relative to the body, degrees; Agent::actionImpl, HFO
+    agent.cpp 262): Neck_TurnToBallOrScan while the ball's position is valid (its count below 10),
+    Neck_ScanField otherwise. ``x, y, body`` are where it will stand and face after this cycle's
+    move, ``face`` its face now, ``width`` the view it asked for, all in its team's frame.
+
+    Neck_TurnToBallOrScan (neck_turn_to_ball_or_scan.cpp 53): ball seen in the last look, or no neck
+    turn brings it into view (beyond max_neck + width / 2 + 2): Neck_ScanField. Else Neck_TurnToBall
+    (basic_actions.cpp 279): the ball not at the cone's centre but 10 degrees inside one of its
+    edges (20 when the ball is 2.1-15 m away and a player within 0.3 m of kicking it), the edge on
+    the side whose directions were seen longer ago (dirRangeCount); Neck_ScanPlayers' variant
+    needs 11 opponents known."""
+    if ball_count < BALL_POS_VALID and ball_count > 0:
+        to_ball = _deg(math.degrees(math.atan2(by - y, bx - x)) - body)
+        if abs(to_ball) <= MAX_NECK + width * 0.5:  # (the +2 of the first test is within this one)
+            margin = max(0.0, width * 0.5 - 10.0)
+            distance = math.sqrt((bx - x) ** 2 + (by - y) ** 2)
+            if 0.7 * visible_distance < distance < 15.0 and nearest < kickable_area + 0.3:
+                margin = max(0.0, width * 0.5 - 20.0)
+            left = min(max(to_ball - margin, -MAX_NECK), MAX_NECK)
+            right = min(max(to_ball + margin, -MAX_NECK), MAX_NECK)
+            left_sum = _dir_range_sum(counts, _deg(body + left), width)
+            right_sum = _dir_range_sum(counts, _deg(body + right), width)
+            return left if left_sum > right_sum else right
+    return _deg(_scan_field(counts, x, y, body, face, width) - body)
+
+
 @njit(cache=True)
 def _look(
     position,
@@ -440,12 +636,13 @@ def _look(
     cycle,
     ticks,
     kicked,
+    dir_counts,
     scalars,
     fullstate,
 ):
     """One cycle of every player's sight, as HFO's agents have it (see ``Perception``)."""
     memory_age, velocity_age = ages[0], ages[1]
-    neck, last_face, view_mode, see_count = view[0], view[1], view[2], view[3]
+    neck, ball_ghost, view_mode, see_count = view[0], view[1], view[2], view[3]
     goalie, team, slot = roles[0], roles[1], roles[2]
     n = body_angle.shape[0]
     visible_distance, normal_half, step = scalars[0], scalars[1], scalars[2]
@@ -472,7 +669,9 @@ def _look(
         # by its own move (Touchline: the move the server made, noise included) and adds
         # player_rand x the move to the position's error
         loc = localisation[i]
-        if loc[_POS_COUNT] < 0.0:
+        turned = 0.0  # how far its body turned in the last step (the neck decision's current face)
+        placed = loc[_POS_COUNT] < 0.0
+        if placed:
             estimate[i, 0], estimate[i, 1] = ox, oy
             estimate[i, 2], estimate[i, 3] = velocity[i + 1, 0], velocity[i + 1, 1]
             estimate[i, 4] = body_angle[i]
@@ -481,7 +680,8 @@ def _look(
             dx, dy = ox - loc[_PREV_X], oy - loc[_PREV_Y]
             estimate[i, 0] += dx
             estimate[i, 1] += dy
-            estimate[i, 4] = normalize_angle(estimate[i, 4] + normalize_angle(body_angle[i] - loc[_PREV_BODY]))
+            turned = normalize_angle(body_angle[i] - loc[_PREV_BODY])
+            estimate[i, 4] = normalize_angle(estimate[i, 4] + turned)
             moved = player_rand * math.sqrt(dx * dx + dy * dy)
             loc[_ERR_X] += moved
             loc[_ERR_Y] += moved
@@ -509,40 +709,30 @@ def _look(
             memory_velocity[i, 0, 0], memory_velocity[i, 0, 1] = velocity[0, 0], velocity[0, 1]
             velocity_age[i, 0] = 0
         half = normal_half * (0.5 if view_mode[i] == 0 else (1.0 if view_mode[i] == 1 else 2.0))
-        # the neck, as HFO's agent turns it each cycle (Agent::actionImpl): while the ball is known
-        # (Neck_TurnToBallOrScan), to the ball, unless it was seen in the last look or no turn of
-        # the neck brings it into view: then to the player seen longest ago (Neck_ScanPlayers);
-        # without the ball (Neck_ScanField), and with nobody to look for, it sweeps: the face to
-        # the other side after each look
-        ball_age = memory_age[i, 0]
-        sweep = ball_age >= BALL_POS_VALID
-        wanted = 0.0
-        if not sweep:
-            to_ball = normalize_angle(
-                math.degrees(math.atan2(memory_position[i, 0, 1] - oy, memory_position[i, 0, 0] - ox)) - body
+        # the neck, as HFO's agent turns it each cycle (Agent::actionImpl, from what it knew after
+        # the last cycle's look: the ball's count there is one less than its age here), in its
+        # team's frame (librcsc's world model; the pitch checks below are not symmetric)
+        sign, flip = (1.0, 0.0) if team[i] == 0 else (-1.0, 180.0)
+        counts = dir_counts[i]
+        wanted = 0.0  # a trial's first look: ahead (no cycle before it to decide in)
+        if not placed:
+            wanted = _neck_target(
+                sign * ox,
+                sign * oy,
+                _deg(body + flip),
+                _deg(body - turned + flip + loc[_NECK_BELIEF]),
+                2.0 * half,
+                memory_age[i, 0] - 1,
+                sign * memory_position[i, 0, 0],
+                sign * memory_position[i, 0, 1],
+                _nearest_to_ball(memory_position, memory_age, i, n),
+                kickable_area,
+                visible_distance,
+                counts,
             )
-            if ball_age > 1 and abs(to_ball) <= MAX_NECK + half + 2.0:
-                wanted = to_ball
-            else:
-                oldest, target = -1, 0.0
-                for j in range(1, n + 1):
-                    if j == i + 1 or memory_age[i, j] >= _NEVER or memory_age[i, j] <= oldest:
-                        continue
-                    relative = normalize_angle(
-                        math.degrees(math.atan2(memory_position[i, j, 1] - oy, memory_position[i, j, 0] - ox)) - body
-                    )
-                    if abs(relative) <= MAX_NECK + half:
-                        oldest, target = memory_age[i, j], relative
-                if oldest >= 0:
-                    wanted = target
-                else:
-                    sweep = True
-        if sweep:  # the face to the opposite of the last look's direction (Neck_ScanField's least
-            # recently seen area; in absolute terms, so that a turning body does not cancel it)
-            if math.isnan(last_face[i]):  # nothing looked at yet: ahead
-                wanted = 0.0
-            else:
-                wanted = normalize_angle(last_face[i] + 180.0 - body)
+        # the direction counts age by one each cycle, at most 10 (WorldModel::update)
+        for k in range(DIR_DIVS):
+            counts[k] = min(counts[k] + 1, 10)
         # the turn: librcsc (ActionEffector::setTurnNeck) sends a whole-degree moment that keeps the
         # neck it believes within +-max_neck; rcssserver (Player::turn_neck) turns the neck, in
         # radians, within its range; librcsc moves its belief by the moment (SelfObject::update) and
@@ -550,10 +740,11 @@ def _look(
         # differ by more than half a degree (SelfObject::updateAfterSenseBody): so it may believe
         # its neck one degree off, which its body then takes from its face
         believed = loc[_NECK_BELIEF]
-        moment = np.rint(min(max(wanted, -MAX_NECK), MAX_NECK) - believed)
-        if believed + moment > MAX_NECK:
+        moment = np.rint(_deg(wanted - believed))  # (an AngleDeg: the shorter way round)
+        turned_to = _deg(believed + moment)
+        if turned_to > MAX_NECK:
             moment = np.rint(MAX_NECK - believed)
-        elif believed + moment < -MAX_NECK:
+        elif turned_to < -MAX_NECK:
             moment = np.rint(-MAX_NECK - believed)
         limit = MAX_NECK * (math.pi / 180.0)
         loc[_NECK_RADIANS] = min(max(loc[_NECK_RADIANS] + moment * (math.pi / 180.0), -limit), limit)
@@ -581,7 +772,6 @@ def _look(
             # where it is and faces, from the landmarks of this look (librcsc's localizeSelf, in its
             # team's frame), its position blended with the last one's prediction if it saw itself
             # the cycle before (SelfObject::updatePosBySee)
-            sign, flip = (1.0, 0.0) if team[i] == 0 else (-1.0, 180.0)
             found_what = _localise(
                 sign * true_x,
                 sign * true_y,
@@ -612,7 +802,6 @@ def _look(
                 loc[_ERR_X], loc[_ERR_Y], loc[_POS_COUNT] = error_x, error_y, 0.0
             ox, oy, body = estimate[i, 0], estimate[i, 1], estimate[i, 4]
             face = body + loc[_NECK_BELIEF]
-            last_face[i] = face
             _sense_velocity(estimate, velocity, i, true_face, face)  # librcsc's updateVelDirAfterSee
             for j in range(n + 1):
                 if j == i + 1:
@@ -666,6 +855,31 @@ def _look(
                             np.rint(normalize_angle(body_angle[j - 1] - true_face)) + face
                         )
                         identified[i, j] = True
+            if loc[_POS_COUNT] <= 10.0:
+                # librcsc's WorldModel::updateAfterSee (world_model.cpp 975) with the position known:
+                # the look's sectors are seen (updateDirCount) and a ball believed where the look
+                # should have shown it, and not seen, is a ghost; twice in a row, forgotten
+                # (checkGhost, world_model.cpp 4468; BallObject::setGhost: its count to 1000)
+                speed = math.sqrt(estimate[i, 2] ** 2 + estimate[i, 3] ** 2)
+                _update_dir_count(dir_counts[i], _deg(face + flip), 2.0 * half, speed / scalars[4] > 0.5)
+                ball_age = memory_age[i, 0]
+                if visible[i, 0]:
+                    ball_ghost[i] = 0.0
+                elif ball_age < BALL_POS_VALID:
+                    ball_speed = math.sqrt(memory_velocity[i, 0, 0] ** 2 + memory_velocity[i, 0, 1] ** 2)
+                    reach = (
+                        visible_distance
+                        - speed / scalars[4] * 0.1
+                        - ball_speed / scalars[3] * 0.05
+                        - 0.12 * min(4, ball_age)
+                        - 0.25
+                    )
+                    dx, dy = memory_position[i, 0, 0] - ox, memory_position[i, 0, 1] - oy
+                    off = abs(normalize_angle(math.degrees(math.atan2(dy, dx)) - face))
+                    if dx * dx + dy * dy < reach * reach or off < half - 5.0:
+                        if ball_ghost[i] > 0.0:
+                            memory_age[i, 0] = 1000
+                        ball_ghost[i] += 1.0
         # the view for the next look (HFO's View_Tactical::doDefault, from what the player knows)
         ball_age = memory_age[i, 0]
         if ball_age >= BALL_POS_VALID:

@@ -314,21 +314,12 @@ def test_colliding_with_the_ball_is_the_servers_collision_not_a_distance():
 #: the indices whose distribution differs between HFO's vectors and Touchline's for the same states,
 #: by reason (docs/FIDELITY.md, "The noisy setting"); asserted, so the list cannot grow unnoticed
 NOISY_DEPARTURES = {
-    "self-localisation, what is left of it: Touchline localises as librcsc does (the face from the "
-    "nearest line, the position from the flags' sectors, sense_body's velocity, the neck believed "
-    "from sense_body's truncated one), but its agents turn their necks by Touchline's rule, not "
-    "HFO's, so the share of looks whose believed neck is a degree off differs (the teacher's body: "
-    "30% against HFO's 14%), and a goalie standing still puts every landmark's direction on that "
-    "one degree; a near-still goalie's velocity direction is the log's, rounded to 0.0001": {2, 3, 5, 6}
-    | set(range(13, 50)),
-    "the ball's direction and distance: Touchline places a sight as librcsc does (the middle of the "
-    "distances the server shows alike, from where the agent believes it stands), but between sights "
-    "librcsc estimates the ball's velocity from successive positions when a sight brings none "
-    "(WorldModel::estimateBallVelByPosDiff), where Touchline keeps the last; and its agents look by "
-    "Touchline's neck rule": {51, 52, 53},
-    "the other player: librcsc matches each sight, named or not, to a player it remembers "
-    "(WorldModel::localizePlayers, checkTeamPlayer), where Touchline keeps the named sights alone; "
-    "a sight's position, body and velocity are as librcsc computes them": set(range(58, 67)),
+    "the goalie's velocity direction (body - velocity): a near-still goalie's velocity is the game "
+    "log's, rounded to 0.0001 m/cycle, so its direction in the replayed state is not the server's "
+    "(the recording's limit, not the sight's)": {2, 3},
+    "the teacher's opponent (the goalie): librcsc matches each sight, named or not, to a player it "
+    "remembers (WorldModel::localizePlayers, checkTeamPlayer), where Touchline keeps the named sights "
+    "alone, so HFO's teacher lists the goalie in 81% of the states, Touchline's in 71%": set(range(58, 67)),
 }
 
 
