@@ -17,7 +17,8 @@ from sim import hfo_v0
 
 
 @pytest.mark.parametrize(
-    "offense, defense, action_set", [(1, 1, "low"), (2, 2, "low"), (2, 1, "low_box"), (2, 2, "high")]
+    "offense, defense, action_set",
+    [(1, 1, "low"), (2, 2, "low"), (2, 1, "low_box"), (2, 2, "high"), (2, 1, "mid")],
 )
 def test_api_test_passes_on_the_aec_env(offense, defense, action_set):
     env = hfo_v0.env(offense_agents=offense, defense_agents=defense, action_set=action_set)
