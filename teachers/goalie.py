@@ -28,6 +28,9 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+from numba import njit
+
 from sim import features as F
 from sim.actions import Catch, Dash, Kick, Tackle, Turn
 from sim.params import ServerParams
@@ -62,16 +65,6 @@ def _cumulative_dash() -> list[float]:
 _DASH_TABLE = _cumulative_dash()
 
 
-def cycles_to_reach(distance: float) -> int:
-    """Full-power dash cycles from rest to cover ``distance`` (PlayerType::cyclesToReachDistance)."""
-    if distance <= 0.0:
-        return 0
-    for n, covered in enumerate(_DASH_TABLE):
-        if covered >= distance:
-            return n
-    return len(_DASH_TABLE) + int((distance - _DASH_TABLE[-1]) / REAL_SPEED_MAX)
-
-
 #: the distance factors of n cycles of inertia, sum of decay^k for k < n, for the ball and a player
 _INERTIA = {decay: [(1.0 - decay**n) / (1.0 - decay) for n in range(101)] for decay in (_P.ball_decay, _P.player_decay)}
 
@@ -82,6 +75,86 @@ def _inertia(x, y, vx, vy, decay, n):
         return x, y
     factor = _INERTIA[decay][int(n)]
     return x + vx * factor, y + vy * factor
+
+
+#: what the reach kernels read, passed as arguments: numba would freeze globals into its cache, which
+#: notices changes to this file only (the parameters live in sim/params.py)
+_BALL_FACTORS = np.array(_INERTIA[_P.ball_decay])
+_REACH_TABLES = (
+    np.array(_INERTIA[_P.player_decay]),
+    np.array(_DASH_TABLE),  # PlayerType::cyclesToReachDistance's table
+    np.array([REAL_SPEED_MAX, KICKABLE_AREA, CATCHABLE_AREA, PENALTY_X, PENALTY_HALF_WIDTH, _P.back_dash_rate]),
+)
+_SPEED, _KICKABLE, _CATCHABLE, _PENALTY_X, _PENALTY_Y, _BACK_DASH = range(6)  #: indices of the constants
+
+
+@njit(cache=True)
+def _cycles_to_reach(distance, dash_table, real_speed_max):
+    """Full-power dash cycles from rest to cover ``distance`` (PlayerType::cyclesToReachDistance)."""
+    if distance <= 0.0:
+        return 0
+    for n in range(dash_table.shape[0]):
+        if dash_table[n] >= distance:
+            return n
+    return dash_table.shape[0] + int((distance - dash_table[-1]) / real_speed_max)
+
+
+@njit(cache=True)
+def _turn_angle(dx, dy, body):
+    """|direction of (dx, dy) - body| in degrees, in [0, 180]."""
+    return abs(normalize_angle(math.degrees(math.atan2(dy, dx)) - body))
+
+
+@njit(cache=True)
+def _self_reach(x, y, vx, vy, body, ball_dist, path_x, path_y, player_factors, dash_table, c):
+    """SelfInterceptV13::predict, reduced: the first cycle whose ball position the goalie reaches with
+    at most one turn then full dashes (forward, or backward when the ball is behind it), its control
+    area the catchable area (less librcsc's 0.15 m buffer) while the ball is in its penalty area; one
+    past the path when none. ``c``: the constants of ``_REACH_TABLES``."""
+    speed = c[_SPEED]
+    for n in range(path_x.shape[0]):
+        bx, by = path_x[n], path_y[n]
+        in_area = bx < c[_PENALTY_X] and abs(by) < c[_PENALTY_Y]
+        control = (c[_CATCHABLE] - 0.15) if in_area else c[_KICKABLE]
+        if n == 0 and ball_dist < control:
+            return 0
+        sx, sy = x + vx * player_factors[n], y + vy * player_factors[n]
+        distance = math.hypot(bx - sx, by - sy)
+        if distance < control:
+            return n
+        if distance - control > speed * n + 0.5:
+            continue
+        angle = _turn_angle(bx - sx, by - sy, body)
+        back = angle > 100.0 and distance < 5.0  # SelfInterceptV13::BACK_DASH_THR_ANGLE
+        if back:
+            angle = 180.0 - angle
+        margin = max(12.5, math.degrees(math.asin(min(1.0, control / distance))))  # MIN_TURN_THR
+        turns = 1 if angle > margin else 0
+        dash = _cycles_to_reach((distance - control) / (c[_BACK_DASH] if back else 1.0), dash_table, speed)
+        if turns + dash <= n:
+            return n
+    return path_x.shape[0]
+
+
+@njit(cache=True)
+def _player_reach(px, py, vx, vy, body, path_x, path_y, player_factors, dash_table, c):
+    """PlayerIntercept::predict: the first cycle whose ball position the player reaches with one turn
+    (when the ball is off its body direction) then full dashes; one past the path when none."""
+    speed, kickable = c[_SPEED], c[_KICKABLE]
+    for n in range(path_x.shape[0]):
+        bx, by = path_x[n], path_y[n]
+        if kickable + speed * n + 0.5 < math.hypot(bx - px, by - py):
+            continue
+        ix, iy = (px + vx * player_factors[n], py + vy * player_factors[n]) if n > 0 else (px, py)
+        distance = math.hypot(bx - ix, by - iy)
+        margin = 180.0 if distance <= kickable else math.degrees(math.asin(kickable / distance))
+        angle = _turn_angle(bx - ix, by - iy, body)
+        if distance < 5.0 and angle > 90.0:
+            angle = 180.0 - angle
+        turns = 1 if angle > max(margin, 12.0) else 0
+        if turns + _cycles_to_reach(distance - kickable, dash_table, speed) <= n:
+            return n
+    return path_x.shape[0]
 
 
 def _angle(dx, dy) -> float:
@@ -176,7 +249,9 @@ class Agent2dGoalie(Policy):
         # WorldModel::existKickableOpponent
         self.kickable_opponent = controlled or self.opp_ball_dist < KICKABLE_AREA
         bx, by, bvx, bvy = self.bx, self.by, self.bvx, self.bvy
-        self.ball_path = [(bx + bvx * f, by + bvy * f) for f in _INERTIA[_P.ball_decay][: self.max_cycle + 1]]
+        ball_factors = _BALL_FACTORS[: self.max_cycle + 1]
+        self._path_x, self._path_y = bx + bvx * ball_factors, by + bvy * ball_factors
+        self.ball_path = list(zip(self._path_x.tolist(), self._path_y.tolist(), strict=True))
         self.self_min = self._self_reach_cycle()
         reaches = [self._opponent_reach(p) for p in self.opponents]
         self.opp_min = 0 if self.kickable_opponent else min(reaches, default=1000)
@@ -197,50 +272,14 @@ class Agent2dGoalie(Policy):
         return x < PENALTY_X and abs(y) < PENALTY_HALF_WIDTH
 
     def _self_reach_cycle(self) -> int:
-        """SelfInterceptV13::predict, reduced: the first cycle whose ball position it reaches with at
-        most one turn then full dashes (forward, or backward when the ball is behind it), its control
-        area the catchable area (less librcsc's 0.15 m buffer) while the ball is in its penalty area."""
-        x, y, vx, vy = self.x, self.y, self.vx, self.vy
-        factors = _INERTIA[_P.player_decay]
-        for n, (bx, by) in enumerate(self.ball_path):
-            control = (CATCHABLE_AREA - 0.15) if bx < PENALTY_X and abs(by) < PENALTY_HALF_WIDTH else KICKABLE_AREA
-            if n == 0 and self.ball_dist < control:
-                return 0
-            sx, sy = x + vx * factors[n], y + vy * factors[n]
-            distance = math.hypot(bx - sx, by - sy)
-            if distance < control:
-                return n
-            if distance - control > REAL_SPEED_MAX * n + 0.5:
-                continue
-            angle = _diff(_angle(bx - sx, by - sy), self.body)
-            back = angle > 100.0 and distance < 5.0  # SelfInterceptV13::BACK_DASH_THR_ANGLE
-            if back:
-                angle = 180.0 - angle
-            margin = max(12.5, math.degrees(math.asin(min(1.0, control / distance))))  # MIN_TURN_THR
-            turns = 1 if angle > margin else 0
-            dash = cycles_to_reach((distance - control) / (_P.back_dash_rate if back else 1.0))
-            if turns + dash <= n:
-                return n
-        return self.max_cycle + 1
+        """SelfInterceptV13::predict, reduced (``_self_reach``)."""
+        return _self_reach(
+            self.x, self.y, self.vx, self.vy, self.body, self.ball_dist, self._path_x, self._path_y, *_REACH_TABLES
+        )
 
     def _opponent_reach(self, player) -> int:
-        """PlayerIntercept::predict: the first cycle whose ball position the player reaches with one
-        turn (when the ball is off its body direction) then full dashes."""
-        px, py, vx, vy, body = player
-        for n, (bx, by) in enumerate(self.ball_path):
-            distance0 = math.hypot(bx - px, by - py)
-            if KICKABLE_AREA + REAL_SPEED_MAX * n + 0.5 < distance0:
-                continue
-            ix, iy = _inertia(px, py, vx, vy, _P.player_decay, n)
-            distance = math.hypot(bx - ix, by - iy)
-            margin = 180.0 if distance <= KICKABLE_AREA else math.degrees(math.asin(KICKABLE_AREA / distance))
-            angle = _diff(_angle(bx - ix, by - iy), body)
-            if distance < 5.0 and angle > 90.0:
-                angle = 180.0 - angle
-            turns = 1 if angle > max(margin, 12.0) else 0
-            if turns + cycles_to_reach(distance - KICKABLE_AREA) <= n:
-                return n
-        return self.max_cycle + 1
+        """PlayerIntercept::predict (``_player_reach``)."""
+        return _player_reach(*player, self._path_x, self._path_y, *_REACH_TABLES)
 
     def _ball_at(self, n):
         return self.ball_path[min(max(n, 0), self.max_cycle)]
