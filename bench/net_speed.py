@@ -23,8 +23,11 @@ callbacks set; each ponging process, a separate process opened like an agent, an
 message the size of an action from inside its subscriber callback):
 zenoh_pingpong_1peer_rounds_per_s / _rtt_p50_us with one ponging process,
 zenoh_pingpong_2peers_rounds_per_s with two (every round waits for both, as a 1v1 cycle waits for
-both agents), and the same over a Unix socket. The networked match cannot beat that round rate:
-what it adds per cycle is the game step and the Python on both ends.
+both agents), and the same over a Unix socket. Every callback runs in zenoh's receiving thread, as
+the server's and the client's do (``zenoh.handlers.Callback(..., indirect=False)``);
+``pingpong_2peers_indirect`` is the same with zenoh-python's default, a hand-off to a Python thread
+per message. The networked match cannot beat the direct round rate: what it adds per cycle is the
+game step and the Python on both ends.
 
     python bench/net_speed.py --attacks [KIND,...] [--repeats 3]
 
@@ -169,8 +172,10 @@ def networked(
 PING_BYTES, PONG_BYTES = 810, 110  # a 1v1 observation message (f64-base64) and an action message
 
 
-def pong(endpoint: str, index: int) -> None:
-    """A ponging process: answer every ping from inside the subscriber callback, until "end"."""
+def pong(endpoint: str, index: int, direct: bool = True) -> None:
+    """A ponging process: answer every ping from inside the subscriber callback, until "end";
+    ``direct``: the callback runs in zenoh's receiving thread, as the client's (else in zenoh-python's
+    Python thread, its default)."""
     with zenoh.open(zenoh_config(connect=[endpoint])) as session:
         publisher = session.declare_publisher(f"bench/pong/{index}", express=True)
         done = threading.Event()
@@ -182,16 +187,23 @@ def pong(endpoint: str, index: int) -> None:
             else:
                 publisher.put(answer)
 
-        subscriber = session.declare_subscriber(f"bench/ping/{index}", on_ping)
+        subscriber = session.declare_subscriber(f"bench/ping/{index}", handler(on_ping, direct))
         token = session.liveliness().declare_token(f"bench/alive/{index}")  # after the subscriber: ready
         done.wait()
         token.undeclare()
         subscriber.undeclare()
 
 
-def pingpong(peers: int, rounds: int, endpoint: str | None = None) -> dict:
+def handler(callback, direct: bool):
+    """A subscriber's callback, run in zenoh's receiving thread (``direct``, as the server and the
+    client run theirs) or in zenoh-python's own Python thread (its default)."""
+    return zenoh.handlers.Callback(callback, indirect=not direct)
+
+
+def pingpong(peers: int, rounds: int, endpoint: str | None = None, direct: bool = True) -> dict:
     """``rounds`` rounds of one ping to each of ``peers`` ponging processes, each round waiting for
-    every answer; the first tenth is warm-up."""
+    every answer; the first tenth is warm-up. ``direct``: every callback runs in zenoh's receiving
+    thread, as the match's do (else zenoh-python's default, a hand-off to a Python thread)."""
     endpoint = endpoint or free_endpoint()
     with zenoh.open(zenoh_config(listen=[endpoint])) as session:
         ready = threading.Semaphore(0)
@@ -213,9 +225,10 @@ def pingpong(peers: int, rounds: int, endpoint: str | None = None) -> dict:
                 if awaited[0] == 0:
                     answered.set()
 
-        subscribers = [session.declare_subscriber(f"bench/pong/{i}", on_pong) for i in range(peers)]
+        subscribers = [session.declare_subscriber(f"bench/pong/{i}", handler(on_pong, direct)) for i in range(peers)]
         processes = [
-            subprocess.Popen([sys.executable, __file__, "--pong", endpoint, str(i)], cwd=ROOT) for i in range(peers)
+            subprocess.Popen([sys.executable, __file__, "--pong", endpoint, str(i), str(int(direct))], cwd=ROOT)
+            for i in range(peers)
         ]
         try:
             for _ in range(peers):
@@ -386,7 +399,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--rounds", type=int, default=5000, help="ping-pong rounds per repeat")
-    parser.add_argument("--pong", nargs=2, metavar=("ENDPOINT", "INDEX"), help=argparse.SUPPRESS)
+    parser.add_argument("--pong", nargs=3, metavar=("ENDPOINT", "INDEX", "DIRECT"), help=argparse.SUPPRESS)
     parser.add_argument(
         "--attacks",
         nargs="?",
@@ -397,7 +410,7 @@ def main() -> None:
     parser.add_argument("--attack", nargs=2, metavar=("KIND", "ENDPOINT"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.pong:
-        pong(args.pong[0], int(args.pong[1]))
+        pong(args.pong[0], int(args.pong[1]), args.pong[2] == "1")
         return
     if args.attack:
         attack(*args.attack)
@@ -424,6 +437,7 @@ def main() -> None:
         "net_1v1_unixsock": lambda: networked(config, endpoint=unix_endpoint()),
         "pingpong_1peer": lambda: pingpong(1, args.rounds),
         "pingpong_2peers": lambda: pingpong(2, args.rounds),
+        "pingpong_2peers_indirect": lambda: pingpong(2, args.rounds, direct=False),
         "pingpong_2peers_unixsock": lambda: pingpong(2, args.rounds, unix_endpoint()),
         "inprocess_4v4": lambda: in_process(config4),
         "net_4v4": lambda: networked(config4),
@@ -475,9 +489,10 @@ def main() -> None:
             if other in got:  # per repeat, then the median: both runs of a repeat share the machine's state
                 ratios = [n["rate"] / o["rate"] for n, o in zip(net, got[other], strict=True)]
                 lines.append((f"net_1v1_to_{other[8:]}_ratio", f"{median(ratios):.2f}"))
-        if "pingpong_2peers" in got:
-            ratios = [n["rate"] / b["rate"] for n, b in zip(net, got["pingpong_2peers"], strict=True)]
-            lines.append(("net_to_pingpong_2peers_ratio", f"{median(ratios):.2f}"))
+        for ceiling in ("pingpong_2peers", "pingpong_2peers_indirect"):
+            if ceiling in got:
+                ratios = [n["rate"] / b["rate"] for n, b in zip(net, got[ceiling], strict=True)]
+                lines.append((f"net_to_{ceiling}_ratio", f"{median(ratios):.2f}"))
     if "net_4v4" in got and "net_4v4_seat_processes" in got:
         ratios = [t["rate"] / o["rate"] for t, o in zip(got["net_4v4"], got["net_4v4_seat_processes"], strict=True)]
         lines.append(("net_4v4_team_to_seat_processes_ratio", f"{median(ratios):.2f}"))

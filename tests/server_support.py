@@ -68,7 +68,10 @@ class Process:
         return "\n".join(self.lines)
 
     def finish(self, timeout: float = 30.0) -> int:
-        code = self.popen.wait(timeout)
+        try:
+            code = self.popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            raise AssertionError(f"still running after {timeout} s:\n" + self.output) from None
         self._reader.join(5)
         return code
 
@@ -100,7 +103,7 @@ def write_config(path: Path, *, offense=("remote",), defense=("remote",), fallba
 
 def start_server(config: Path, endpoint: str, *extra: str) -> Process:
     server = Process(TOUCHLINE + ["serve", "--config", str(config), "--listen", endpoint, *extra])
-    server.wait_for("ready")
+    server.wait_for("ready", timeout=120)  # a loaded machine recompiling the engine's kernels takes long
     return server
 
 
@@ -114,13 +117,17 @@ def open_session(endpoint: str) -> zenoh.Session:
 
 def query_json(session: zenoh.Session, key: str, payload: str | bytes | None = None, timeout: float = 10.0):
     """The first reply to a query, as ``("ok" | "err", decoded JSON)``; retries while nothing answers
-    (a queryable takes a moment to be known to a new session)."""
+    (a queryable takes a moment to be known to a new session, and a loaded machine may answer after
+    the query's own 2 s: zenoh's ``Timeout`` error, which is not JSON, is no answer)."""
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         for reply in session.get(key, payload=payload, timeout=2.0):
             if reply.ok is not None:
                 return "ok", json.loads(reply.ok.payload.to_bytes())
-            return "err", json.loads(reply.err.payload.to_bytes())
+            try:
+                return "err", json.loads(reply.err.payload.to_bytes())
+            except ValueError:  # zenoh's own error (the query timed out): ask again
+                break
     raise AssertionError(f"nobody answered a query on {key}")
 
 

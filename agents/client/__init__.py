@@ -40,7 +40,7 @@ from agents.client.hfo_facade import (
     TURN,
     HFOEnvironment,
 )
-from agents.client.network import Client, JoinError, Message, Seat
+from agents.client.network import Client, JoinError, Message, Seat, action_set_for
 from agents.client.team import Team
 
 __all__ = [
@@ -65,4 +65,5 @@ __all__ = [
     "MirrorDiverged",
     "Seat",
     "Team",
+    "action_set_for",
 ]

@@ -14,6 +14,11 @@ cycle, until the server ends the match. In an arena seat observations are uint8 
 returns an int; ``play(..., mirror=...)`` keeps an ``ArenaMirror`` (agents/client/arena_mirror.py)
 in step with the served arena.
 
+``Client(action_set="high")`` (or ``"mid"``) plays a seat in HFO's high-level (mid-level) actions:
+``play`` sends what the policy's ``decide`` returns (a ``sim.highlevel.HighLevelPolicy``'s) and the
+server plays it from the seat's view, as in-process (docs/PROTOCOL.md, "Action sets");
+``action_set_for(policy)`` is the set a policy plays in.
+
 A client holds a liveliness token while it is joined; if it dies the server plays its seat with
 no-ops (or a fallback policy) and a new client can take the seat back with ``rejoin=`` (the seat
 and key of the join reply, ``client.seat.credentials``). The key never crosses the wire again:
@@ -40,9 +45,10 @@ import numpy as np
 import zenoh
 
 from sim.actions import NOOP, sanitize
+from sim.highlevel import MID_LEVEL_PARAMETERS, HighLevelPolicy, HighLevelType, as_high_level, as_mid_level
 from sim.policy import Policy, SeatSpec
 from sim.server import DEFAULT_ENDPOINT, PROTOCOL_VERSION, Keys, zenoh_config
-from sim.server.protocol import ACT, ERR, OBS, rejoin_proof, sign, verify
+from sim.server.protocol import ACT, ERR, OBS, direct, rejoin_proof, sign, verify
 
 SEQ = re.compile(rb'"seq": ?(\d+)')
 ZENOH_SOURCE = re.compile(r"\s+at /\S+\.rs:\d+\.?")  #: where in zenoh's Rust sources an error was raised
@@ -77,6 +83,7 @@ class Seat:
     kind: str = "hfo"  #: "hfo" or "arena"
     layout: dict | None = None  #: the join reply's observation layout
     arena: dict | None = None  #: arena seats: the served arena (task id, env kwargs, rounds, seed)
+    action_set: str = "low"  #: HFO seats: the action set granted ("low", "high", "mid"); "" in an arena
 
     @property
     def credentials(self) -> dict:
@@ -126,6 +133,7 @@ class Client:
         wait_s: float = 60.0,
         on_waiting: Callable[[str], None] | None = None,
         observation_encoding: str = "f64",
+        action_set: str = "low",
         zenoh_config_file: str | None = None,
         session: zenoh.Session | None = None,
     ):
@@ -138,6 +146,8 @@ class Client:
             "name": name,
             "observation_encoding": observation_encoding,
         }
+        if action_set != "low":  # the default is left out: a server without action sets takes the join
+            self.request["action_set"] = action_set
         self.rejoin = rejoin  #: ``{"seat", "key"}`` of an earlier join: rejoin that seat
         self.wait_s = wait_s
         self.zenoh_config_file = zenoh_config_file  #: a zenoh JSON5 config (TLS, user/password): docs/DEPLOY.md
@@ -256,6 +266,7 @@ class Client:
             kind,
             observation,
             reply.get("arena"),
+            "" if kind == "arena" else reply.get("action_set", "low"),
         )
         self.rejoin = self.seat.credentials
         if check is not None:
@@ -271,7 +282,8 @@ class Client:
         )
         self._seat_entities = [
             self._publisher,
-            session.declare_subscriber(keys["observation"], self._on_observation),
+            # in zenoh's receiving thread (no hand-off to a Python thread of zenoh's): one fewer per cycle
+            session.declare_subscriber(keys["observation"], direct(self._on_observation)),
             session.declare_subscriber(keys["error"], self._on_error),
         ]
         # the server's action subscriber known to this session, else the first actions could be lost
@@ -396,9 +408,16 @@ class Client:
     def send(self, trial: int, cycle: int, action) -> None:
         """Send one body command for (trial, cycle). Numbers go as given (the server clips, as it
         does for local policies); something that is not an action at all goes as NOOP. In an arena
-        an action is an int, sent as given: the server answers anything else with an error reply."""
+        an action is an int, sent as given: the server answers anything else with an error reply.
+        In the high-level set an action is a ``sim.highlevel.HighLevelAction`` (or ``(type, unum)``),
+        in the mid-level set a ``MidLevelAction`` (or ``(type, x, y, speed)``); one the seat cannot
+        take goes as NOOP."""
         if self.seat.kind == "arena":
             self.send_raw(json.dumps({"trial": trial, "cycle": cycle, "action": _arena_value(action)}).encode())
+            return
+        if self.seat.action_set in ("high", "mid"):
+            value = _behaviour_value(self.seat.action_set, action, self.seat.spec)
+            self.send_raw(json.dumps({"trial": trial, "cycle": cycle, "action": value}).encode())
             return
         clean, reason = sanitize(action)
         if reason is None or "clipped" in reason:
@@ -468,6 +487,7 @@ class _Player:
 
     def __init__(self, client: Client, policy: Policy, trials: int | None, mirror: Follower | None):
         self.client, self.policy, self.trials, self.mirror = client, policy, trials, mirror
+        self.decide = _decider(policy, client.seat)
         self.results: list[dict] = []
         self.current = None
         self.done = threading.Event()
@@ -505,12 +525,50 @@ class _Player:
         if not client._inbox.empty():
             return  # we fell behind: act on the newest observation only
         try:
-            action = policy.act(message.observation)
+            action = self.decide(message.observation)
         except Exception as error:  # a broken policy plays NOOP, as a local seat would
             action = ("policy error", str(error))
         if mirror is not None:
             mirror.played(message.cycle, action)
         client.send(message.trial, message.cycle, action)
+
+
+def action_set_for(policy: Policy) -> str:
+    """The action set a policy plays in over the network: ``"high"`` for a
+    ``sim.highlevel.HighLevelPolicy`` (its ``decide`` travels, and the server plays it from the
+    seat's view, as in-process), ``"low"`` for any other."""
+    return "high" if isinstance(policy, HighLevelPolicy) else "low"
+
+
+def _decider(policy: Policy, seat: Seat | None):
+    """What ``play`` asks the policy each cycle: ``act`` in the low-level set and in arenas; in the
+    high- and mid-level sets ``decide`` (a ``HighLevelPolicy``'s, which keeps ``last`` as its ``act``
+    does), or ``act`` for a policy without one (it returns actions of the set itself)."""
+    if seat is None or seat.action_set not in ("high", "mid") or not hasattr(policy, "decide"):
+        return policy.act
+    if seat.action_set == "high" and isinstance(policy, HighLevelPolicy):
+
+        def decide(observation):
+            policy.last = as_high_level(policy.decide(observation), seat.spec)
+            return policy.last
+
+        return decide
+    return policy.decide
+
+
+def _behaviour_value(action_set: str, action, spec: SeatSpec) -> list:
+    """A high- or mid-level action as the action message carries it: ``[type]`` or ``[type, unum]``
+    (PASS, MARK_PLAYER) with HFO's type numbers, ``[type, x, y, speed]`` with the parameters the
+    mid-level type takes; ``["NOOP"]`` for anything the seat cannot take."""
+    try:
+        if action_set == "high":
+            action = as_high_level(action, spec)
+            targeted = action.type in (HighLevelType.PASS, HighLevelType.MARK_PLAYER)
+            return [int(action.type), action.unum] if targeted else [int(action.type)]
+        action = as_mid_level(action)
+        return [int(action.type)] + [getattr(action, name) for name in MID_LEVEL_PARAMETERS[action.type]]
+    except (ValueError, TypeError):
+        return ["NOOP"]
 
 
 def _arena_value(action):
@@ -526,4 +584,4 @@ def _arena_value(action):
     return repr(action)  # not an action at all: the server's error reply names it
 
 
-__all__ = ["Client", "Follower", "JoinError", "Message", "Seat"]
+__all__ = ["Client", "Follower", "JoinError", "Message", "Seat", "action_set_for"]

@@ -28,7 +28,8 @@ from sim.server import DEFAULT_ENDPOINT
 
 class Team:
     """Several seats of ``team``, one per entry of ``roles`` (``"goalie"``, ``"player"``, ``"any"``
-    or None: any seat of the team), joined in that order over one zenoh session."""
+    or None: any seat of the team), joined in that order over one zenoh session; ``action_sets``:
+    each seat's action set (default all ``"low"``; ``agents.client.action_set_for(policy)``)."""
 
     def __init__(
         self,
@@ -42,11 +43,16 @@ class Team:
         wait_s: float = 60.0,
         zenoh_config_file: str | None = None,
         observation_encoding: str = "f64",
+        action_sets: Sequence[str] | None = None,
         on_waiting=None,
     ):
         if not roles:
             raise ValueError("a team plays at least one seat: give one role per seat")
+        if action_sets is not None and len(action_sets) != len(roles):
+            raise ValueError(f"one action set per seat: {len(roles)} role(s), {len(action_sets)} action set(s)")
         self.connect, self.team, self.roles = tuple(connect), team, list(roles)
+        #: each seat's action set ("low", "high", "mid": ``Client``'s ``action_set``)
+        self.action_sets = list(action_sets) if action_sets is not None else ["low"] * len(self.roles)
         self._options = {
             "server": server,
             "match": match,
@@ -76,6 +82,7 @@ class Team:
                 role=role,
                 name=f"{self.name}/{number}",
                 session=shared,
+                action_set=self.action_sets[number],
                 on_waiting=self.on_waiting if not self.clients else None,
                 **self._options,
             )

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.client import ArenaMirror, Client, JoinError, MirrorDiverged, Team
+from agents.client import ArenaMirror, Client, JoinError, MirrorDiverged, Team, action_set_for
 from agents.policies import SPEC_HELP, resolve_policy, seat_kind
 from sim.hfo import HFOConfig
 from sim.server import DEFAULT_ENDPOINT
@@ -60,6 +60,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         choices=("f64", "f64-base64", "json"),
         default="f64",
         help='how HFO observations travel (docs/PROTOCOL.md, "Encoding"; default f64: the vector\'s bytes)',
+    )
+    parser.add_argument(
+        "--action-set",
+        choices=("auto", "low", "high", "mid"),
+        default="auto",
+        help='the action set the seat plays in (docs/PROTOCOL.md, "Action sets"; default auto: "high" for a '
+        "high-level policy, which sends its decisions and the server plays them from the seat's view, else low)",
     )
     parser.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the server to come up")
     parser.add_argument(
@@ -113,6 +120,14 @@ def warm_up(policy, spec, cycles: int = 16) -> None:
             player.act(observation)
     except Exception:
         pass
+
+
+def _action_set(choice: str, policy) -> str:
+    """``--action-set``: ``auto`` is the policy's own (``agents.client.action_set_for``); an arena
+    seat has one set."""
+    if policy is None:
+        return "low"
+    return action_set_for(policy) if choice == "auto" else choice
 
 
 def _interrupt(signum, frame):
@@ -176,6 +191,7 @@ def run(args: argparse.Namespace) -> int:
         wait_s=args.wait,
         zenoh_config_file=args.zenoh_config,
         observation_encoding=args.observation_encoding,
+        action_set=_action_set(args.action_set, policy),
         on_waiting=lambda what: print(f"touchline play: waiting for the server ({what})", flush=True),
     )
     signal.signal(signal.SIGTERM, _interrupt)  # leave cleanly: close the session, drop the token
@@ -298,6 +314,7 @@ def _run_team(args: argparse.Namespace) -> int:
         wait_s=args.wait,
         zenoh_config_file=args.zenoh_config,
         observation_encoding=args.observation_encoding,
+        action_sets=[_action_set(args.action_set, policy) for policy in policies],
         on_waiting=lambda what: print(f"touchline play: waiting for the server ({what})", flush=True),
     )
     signal.signal(signal.SIGTERM, _interrupt)

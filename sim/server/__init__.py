@@ -13,6 +13,8 @@ this docstring documents the Python API. The modules:
 - ``protocol``: the protocol version, keys, message fields and limits, signing, ``BadMessage`` and its codes;
 - ``session``: the ``Session`` interface a kind of session implements, and ``SeatInfo``;
 - ``hfo_session``, ``arena_session``: the two kinds (``HFOSession``, ``ArenaSession``);
+- ``action_sets``: the action sets an HFO seat may play over the network (HFO's low-, high- and
+  mid-level sets, ``ACTION_SETS``), how the join reply describes each and how an action is checked;
 - ``options``: ``ServeOptions`` (the ``[serve]`` table) and ``zenoh_config``;
 - ``seats``: ``SeatTable``, the seats and who holds them (reservations, seat keys, liveliness);
 - ``server``: ``MatchServer``, the cycle loop, input checking and error replies.
@@ -59,6 +61,7 @@ game) and the main thread is woken once a cycle when
 every connected remote seat has acted. Nothing is queried per cycle; publishers are declared once.
 """
 
+from sim.server.action_sets import ACTION_SETS
 from sim.server.arena_session import ArenaConfig, ArenaRecord, ArenaSession, make_arena_env
 from sim.server.hfo_session import ACTION_NAMES, OBSERVATION_ENCODINGS, HFOSession, parse_action
 from sim.server.options import MODES, ServeOptions, zenoh_config
@@ -78,6 +81,7 @@ from sim.server.session import SeatInfo, Session
 
 __all__ = [
     "ACTION_NAMES",
+    "ACTION_SETS",
     "DEFAULT_ENDPOINT",
     "JOIN_GRACE_S",
     "KEY_ROOT",

@@ -162,7 +162,7 @@ class ArenaSession(Session):
             )
         return FRAME_ENCODING
 
-    def join_fields(self, index: int) -> dict:
+    def join_fields(self, index: int, action_set: str) -> dict:
         height, width = self.shape
         return {
             "observation": {
@@ -182,7 +182,7 @@ class ArenaSession(Session):
             },
         }
 
-    def parse_action(self, value) -> int:
+    def parse_action(self, value, seat=None) -> int:
         count = len(self.action_names)
         valid = f"valid actions are 0..{count - 1} ({', '.join(f'{i} {n}' for i, n in enumerate(self.action_names))})"
         if isinstance(value, str):

@@ -7,47 +7,21 @@ from __future__ import annotations
 
 import base64
 import json
-import math
 from collections.abc import Sequence
 
-from sim.actions import NOOP, Action, ActionType
+from sim.actions import NOOP
 from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord
+from sim.highlevel import Controller, HighLevelAction, MidLevelAction, believed_players
 from sim.params import ServerParams
 from sim.policy import Policy
+from sim.server.action_sets import ACTION_SETS, LOW_LEVEL_NAMES, parse_low_level
 from sim.server.protocol import BadMessage
 from sim.server.session import SeatInfo, Session
 from sim.trial import Observer, Trajectory, TrialLoop, cycle_record
 
 OBSERVATION_ENCODINGS = ("json", "f64-base64", "f64")
-ACTION_NAMES = {kind.name: int(kind) for kind in ActionType}
-
-
-def parse_action(value) -> list:
-    """The ``action`` field: ``[type, power, direction]`` (power and direction optional), type an
-    integer 0..5 or its name. Returns ``[type, power, direction]`` with the numbers as sent."""
-    if isinstance(value, (int, str)) and not isinstance(value, bool):
-        value = [value]
-    if not isinstance(value, list) or not 1 <= len(value) <= 3:
-        raise BadMessage("wrong_type", f"'action' must be a list [type, power, direction], got {value!r:.60}")
-    kind = value[0]
-    if isinstance(kind, str):
-        if kind.upper() not in ACTION_NAMES:
-            raise BadMessage("unknown_action", f"unknown action type {kind!r:.40}; known: {', '.join(ACTION_NAMES)}")
-        kind = ACTION_NAMES[kind.upper()]
-    elif isinstance(kind, bool) or not isinstance(kind, int):
-        raise BadMessage("wrong_type", f"action type must be an integer 0..5 or a name, got {kind!r:.40}")
-    elif not 0 <= kind < len(ACTION_NAMES):
-        raise BadMessage("unknown_action", f"unknown action type {kind} (0..5: {' '.join(ACTION_NAMES)})")
-    numbers = [0.0, 0.0]
-    for position, name in ((1, "power"), (2, "direction")):
-        if len(value) > position:
-            number = value[position]
-            if isinstance(number, bool) or not isinstance(number, (int, float)):
-                raise BadMessage("wrong_type", f"{name} must be a number, got {number!r:.40}")
-            if not math.isfinite(number):
-                raise BadMessage("not_finite", f"{name} must be finite, got {number}")
-            numbers[position - 1] = float(number)
-    return [kind, numbers[0], numbers[1]]
+ACTION_NAMES = LOW_LEVEL_NAMES  #: the low-level set's type names and numbers
+parse_action = parse_low_level  #: the ``action`` field in the low-level set (``sim.server.action_sets``)
 
 
 class HFOSession(Session):
@@ -55,6 +29,7 @@ class HFOSession(Session):
 
     kind = "hfo"
     teams = ("offense", "defense")
+    action_sets = tuple(ACTION_SETS)  # "low" first: the default
     idle_action = NOOP
     idle_name = "NOOP"
 
@@ -74,6 +49,8 @@ class HFOSession(Session):
         self.seats = [SeatInfo(spec.team, spec.unum, spec.goalie) for spec in self.game.specs]
         self.trials = config.trials
         self.record_trajectories = record_trajectories
+        #: per seat, the controller that plays its high- and mid-level actions (made on first use)
+        self.controllers: list[Controller | None] = [None] * len(self.seats)
 
     def warm_up(self) -> None:
         # a few cycles of a throwaway game: the engine's compiled helpers take seconds to load in a
@@ -91,7 +68,7 @@ class HFOSession(Session):
             )
         return encoding
 
-    def join_fields(self, index: int) -> dict:
+    def join_fields(self, index: int, action_set: str) -> dict:
         spec = self.game.specs[index]
         return {
             "side": "left" if spec.team == "offense" else "right",
@@ -101,10 +78,14 @@ class HFOSession(Session):
                 "teammates": spec.teammates,
                 "opponents": spec.opponents,
             },
-            "actions": ACTION_NAMES,
+            "action_set": action_set,
+            **ACTION_SETS[action_set].describe(spec),
         }
 
     def begin(self, trial: int) -> tuple[int, list]:
+        for controller, spec in zip(self.controllers, self.game.specs, strict=True):
+            if controller is not None:
+                controller.reset(spec)  # a trial starts with no intention (DRIBBLE's queued dashes)
         return self.loop.begin(trial)
 
     def reset_policy(self, policy: Policy, index: int, seed: int) -> None:
@@ -115,12 +96,32 @@ class HFOSession(Session):
     def act(self, policy: Policy, observation) -> object:
         return self.loop.act(policy, observation)
 
-    def parse_action(self, value) -> Action:
-        return Action(*parse_action(value))  # an Action takes sanitize's fast path
+    def parse_action(self, value, seat) -> object:
+        return ACTION_SETS[seat.action_set or "low"].parse(value, self.game.specs[seat.index])
 
     def step(self, actions: list) -> tuple[list, str, object]:
+        if any(isinstance(action, (HighLevelAction, MidLevelAction)) for action in actions):
+            actions = self._commands(actions)
         result = self.loop.step(actions)
         return result.observations, result.status.name, result.events
+
+    def _commands(self, actions: list) -> list:
+        """High- and mid-level actions as the low-level commands their seats' controllers decide
+        this cycle, exactly as ``sim.hfo_v0`` plays them in-process: from the seat's low-level
+        features (computed for the purpose when the seats observe the high-level set) and, for a
+        defender, what it believes of the other players (its vector lists none of the attackers)."""
+        game, offense = self.game, self.config.offense
+        views = self.loop.observations if self.config.features == "low" else game.perception.low_level(game.world)
+        commands = list(actions)
+        for index, action in enumerate(actions):
+            if not isinstance(action, (HighLevelAction, MidLevelAction)):
+                continue
+            controller = self.controllers[index]
+            if controller is None:  # a fresh controller is one reset at the trial's start
+                controller = self.controllers[index] = Controller(game.specs[index], game.params)
+            believed = believed_players(game.perception, index) if index >= offense else None
+            commands[index] = controller.command(action, views[index], believed)
+        return commands
 
     def encode(self, seat, head: str, seed: int, observation) -> tuple[bytes, bytes]:
         encoding = seat.encoding

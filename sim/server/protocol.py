@@ -9,6 +9,8 @@ import hmac
 import json
 import re
 
+import zenoh
+
 PROTOCOL_VERSION = 2
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7450"
 KEY_ROOT = "touchline"
@@ -18,7 +20,18 @@ MAX_PENDING_JOINS = 64  #: reservations awaiting their liveliness token, all sea
 PLAYING = "IN_GAME"  #: the status of every cycle but a trial's (or round's) last, in every kind of session
 
 #: a join request's fields: ``protocol`` and ``join_id`` are required, the others optional
-JOIN_FIELDS = ("protocol", "join_id", "team", "role", "unum", "seat", "proof", "name", "observation_encoding")
+JOIN_FIELDS = (
+    "protocol",
+    "join_id",
+    "team",
+    "role",
+    "unum",
+    "seat",
+    "proof",
+    "name",
+    "observation_encoding",
+    "action_set",
+)
 ROLES = (None, "player", "goalie", "any")
 NAME_CHARS = 64  #: characters of a join request's ``name`` the server keeps
 JOIN_ID = re.compile(r"[A-Za-z0-9_-]{8,64}")
@@ -46,6 +59,14 @@ def verify(key: bytes, label: bytes, payload: bytes, attachment: bytes | None) -
     if not hmac.compare_digest(attachment[:MAC_BYTES], sign(key, label, payload, header)):
         return None
     return header
+
+
+def direct(callback):
+    """``callback`` as a zenoh handler run in the thread that received the sample: zenoh-python runs a
+    plain Python callback in a Python thread of its own, fed by the receiving thread, which costs a
+    thread hand-off (a wake-up and a context switch) per message. For the per-cycle messages
+    only, whose callbacks are short and never wait on zenoh themselves."""
+    return zenoh.handlers.Callback(callback, indirect=False)
 
 
 def rejoin_proof(key: bytes, join_id: str) -> str:
@@ -215,6 +236,7 @@ __all__ = [
     "Keys",
     "check_join",
     "decode_json",
+    "direct",
     "end_message",
     "error_reply",
     "integer_field",

@@ -60,6 +60,7 @@ class Seat:
     publisher_obs: object = None
     publisher_error: object = None
     encoding: str = ""  #: how the session encodes this seat's observations (granted at the join)
+    action_set: str = ""  #: the action set the holder plays in (granted at the join; "" where there is one)
     accepted: deque = field(default_factory=lambda: deque(maxlen=REPLAY_MEMORY))
     accepted_set: set = field(default_factory=set)
     seen_this_cycle: set = field(default_factory=set)  #: MACs of the signed messages of this cycle
@@ -89,6 +90,7 @@ class Reservation:
     key: bytes
     presence: str
     encoding: str
+    action_set: str
     name: str
     rejoin: bool
     made: float
@@ -146,6 +148,7 @@ class SeatTable:
                 )
         team, role, unum = request["team"], request["role"], request["unum"]
         encoding = session.encoding(request["observation_encoding"])
+        action_set = session.action_set(request["action_set"])
         if team not in (None, *session.teams):
             raise BadMessage(
                 "wrong_schema",
@@ -167,7 +170,7 @@ class SeatTable:
             while len(self.pending) >= MAX_PENDING_JOINS:
                 self.pending.popitem(last=False)
             reservation = Reservation(
-                join_id, request, seat, key, secrets.token_hex(8), encoding, name, rejoin, time.monotonic()
+                join_id, request, seat, key, secrets.token_hex(8), encoding, action_set, name, rejoin, time.monotonic()
             )
             self.pending[join_id] = reservation
         return reservation
@@ -253,6 +256,7 @@ class SeatTable:
                 seat.key, seat.presence, seat.name = reservation.key, presence, reservation.name or seat.name
                 seat.taken = seat.connected = True
                 seat.rejoin, seat.encoding = reservation.rejoin, reservation.encoding
+                seat.action_set = reservation.action_set
                 seat.acted = seat.acted and reservation.rejoin  # a fresh holder has not acted yet
                 return "connected", seat, evicted
             if not seat.remote or not seat.connected or seat.presence != presence:

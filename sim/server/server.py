@@ -36,6 +36,7 @@ from sim.server.protocol import (
     BadMessage,
     Keys,
     decode_json,
+    direct,
     end_message,
     error_reply,
     integer_field,
@@ -138,7 +139,9 @@ class MatchServer:
             self._declared += [
                 seat.publisher_obs,
                 seat.publisher_error,
-                session.declare_subscriber(keys.action(seat.index), self._action_callback(seat)),
+                # checked in zenoh's receiving thread, not handed to a Python thread first (zenoh's
+                # default): one thread hand-off fewer per action (docs/PROTOCOL.md, "Speed")
+                session.declare_subscriber(keys.action(seat.index), direct(self._action_callback(seat))),
             ]
         self._events = session.declare_publisher(keys.events)
         self._monitor = session.declare_publisher(keys.monitor, express=True)
@@ -235,7 +238,7 @@ class MatchServer:
             "liveliness": self.keys.agent_alive(seat.index, reservation.presence),
             "join_grace_s": whole_ms(options.join_grace_s),
             "keys": self.keys.seat_keys(seat.index),
-            **session.join_fields(seat.index),
+            **session.join_fields(seat.index, reservation.action_set),
             "mode": options.mode,
             "deadline_ms": whole_ms(options.deadline_ms),
             "cycle_ms": whole_ms(options.cycle_ms),
@@ -270,6 +273,7 @@ class MatchServer:
                 "team": seat.team,
                 "unum": seat.unum,
                 "name": seat.name,
+                **({"action_set": seat.action_set} if seat.action_set else {}),
             }
         else:
             with self._lock:
@@ -389,7 +393,7 @@ class MatchServer:
                 f"missing: {sorted(missing) or 'none'}, unknown: {sorted(unknown) or 'none'}",
             )
         when = (integer_field(message, "trial"), integer_field(message, "cycle"))
-        action = self.session.parse_action(message["action"])
+        action = self.session.parse_action(message["action"], seat)
         with self._lock:
             current = self._open_cycle
             if current is None or when != current:

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from sim.policy import Policy
+from sim.server.protocol import BadMessage
 
 
 @dataclass(frozen=True)
@@ -27,6 +28,7 @@ class SeatChannel(Protocol):
 
     index: int  #: the seat's index
     encoding: str  #: the observation encoding granted to the seat (``Session.encoding``)
+    action_set: str  #: the action set granted to the seat (``Session.action_set``; "" where a session has one)
     publisher_obs: object  #: the zenoh publisher of the seat's observation key
 
 
@@ -39,6 +41,8 @@ class Session(ABC):
     kind = "session"  #: "hfo" or "arena": the join reply's ``kind``
     seats: Sequence[SeatInfo] = ()
     teams: tuple[str, ...] = ()  #: what a join request may name as its team
+    #: what a join request may name as its ``action_set``, the default first (empty: one set, not named)
+    action_sets: tuple[str, ...] = ()
     trials = 0  #: trials (rounds) ``run()`` plays by default
     #: what a seat without an action plays; ``None``: the cycle is not played but sent again
     idle_action: object = None
@@ -54,10 +58,25 @@ class Session(ABC):
         """The observation encoding granted for a join request's ``observation_encoding`` (raise
         ``BadMessage`` to refuse it); ``encode`` reads it back as ``seat.encoding``."""
 
+    def action_set(self, requested) -> str:
+        """The action set granted for a join request's ``action_set`` (absent: the default, the first
+        of ``action_sets``); ``BadMessage('wrong_schema')`` for a set this session does not offer.
+        ``parse_action`` and ``join_fields`` read it back."""
+        if requested is None:
+            return self.action_sets[0] if self.action_sets else ""
+        if requested not in self.action_sets:
+            offered = (
+                f"one of {', '.join(map(repr, self.action_sets))}"
+                if self.action_sets
+                else f"left out (this {self.kind} session has one action set)"
+            )
+            raise BadMessage("wrong_schema", f"action_set must be {offered}, got {requested!r:.40}")
+        return requested
+
     @abstractmethod
-    def join_fields(self, index: int) -> dict:
-        """The session's part of the join reply for seat ``index``: at least ``observation`` (the
-        layout) and ``actions``."""
+    def join_fields(self, index: int, action_set: str) -> dict:
+        """The session's part of the join reply for seat ``index`` playing ``action_set``: at least
+        ``observation`` (the layout) and ``actions``."""
 
     @abstractmethod
     def begin(self, trial: int) -> tuple[int, list]:
@@ -72,8 +91,9 @@ class Session(ABC):
         """A local policy's action, as ``step`` takes it."""
 
     @abstractmethod
-    def parse_action(self, value) -> object:
-        """A network action message's ``action`` field, as ``step`` takes it; ``BadMessage`` if invalid."""
+    def parse_action(self, value, seat: SeatChannel) -> object:
+        """A network action message's ``action`` field from ``seat`` (in its ``action_set``), as
+        ``step`` takes it; ``BadMessage`` if invalid."""
 
     @abstractmethod
     def step(self, actions: list) -> tuple[list, str, object]:
