@@ -11,12 +11,14 @@ evaluate`` takes, a checkpoint file included) in 1v1, N trials each:
 - the real HFO against HFO's own agent2d goalie npc (the setting researchers report on).
 
 Noise on, HFO's default placement and limits in both. Each HFO row is tested against the Touchline
-row: a chi-square test on the four outcome counts and a two-proportion z-test on the goal rate.
+row: a chi-square test on the four outcome counts, a two-proportion z-test on the goal rate and
+Newcombe's 95% interval of the goal rates' difference. ``--seed`` repeated adds ``--trials`` trials
+per seed to every row.
 Speed: HFO's sync-mode cycles per second (server cycles over the trial loop's wall time, all 22
 player processes running) against Touchline's in-process and networked cycles per second, as ratios.
 
     python bench/vs_hfo.py --hfo-dir DIR [--trials 100] [--policy teacher --policy runs/agents/models/mlp.pt]
-                           [--net-trials 100] [--fullstate] [--no-npc] [--json]
+                           [--seed 1 --seed 2] [--net-trials 100] [--fullstate] [--no-npc] [--json]
 
 Without HFO (no ``--hfo-dir`` and no ``TOUCHLINE_HFO_DIR``) it prints why and exits 0. One HFO
 instance runs at a time.
@@ -36,15 +38,14 @@ from agents.policies import resolve_policy
 from sim.hfo import OUTCOMES, HFOConfig, run_trials
 from sim.reference.driver import run_trials_in_hfo
 from sim.reference.locate import HFONotFound, find_hfo
-from sim.stats import outcome_summary, two_proportion_test
+from sim.stats import difference_interval, outcome_summary, two_proportion_test
 
 
-def touchline_row(policy_name: str, config: HFOConfig) -> tuple[dict, list]:
-    run_trials(
-        config.replace(trials=3, seed=config.seed + 10_000), [resolve_policy(policy_name), teachers.make("goalie")]
-    )
+def touchline_row(policy_name: str, configs: list[HFOConfig]) -> tuple[dict, list]:
+    warm_up = configs[0].replace(trials=3, seed=configs[0].seed + 10_000)
+    run_trials(warm_up, [resolve_policy(policy_name), teachers.make("goalie")])
     started = time.perf_counter()  # after the warm-up above: numba compiles the kernels on first use
-    records = run_trials(config, [resolve_policy(policy_name), teachers.make("goalie")])
+    records = [r for c in configs for r in run_trials(c, [resolve_policy(policy_name), teachers.make("goalie")])]
     seconds = time.perf_counter() - started
     return _row(policy_name, "touchline goalie", "touchline", records, sum(r.cycles for r in records), seconds), records
 
@@ -61,11 +62,14 @@ def network_row(policy_name: str, config: HFOConfig, in_process: list) -> dict:
     return _row(policy_name, "touchline goalie", "tl (zenoh)", records, run["cycles"], seconds)
 
 
-def hfo_row(policy_name: str, config: HFOConfig, hfo_dir, goalie: str) -> dict:
-    defense = teachers.make("goalie") if goalie == "agent" else None
-    run = run_trials_in_hfo(config, [resolve_policy(policy_name), defense], hfo_dir=hfo_dir)
+def hfo_row(policy_name: str, configs: list[HFOConfig], hfo_dir, goalie: str) -> dict:
+    records, cycles, seconds = [], 0, 0.0
+    for config in configs:  # one HFO run per seed
+        defense = teachers.make("goalie") if goalie == "agent" else None
+        run = run_trials_in_hfo(config, [resolve_policy(policy_name), defense], hfo_dir=hfo_dir)
+        records, cycles, seconds = records + list(run.records), cycles + run.cycles, seconds + run.seconds
     label = "touchline goalie" if goalie == "agent" else "agent2d goalie npc"
-    return _row(policy_name, label, f"hfo ({goalie})", run.records, run.cycles, run.seconds)
+    return _row(policy_name, label, f"hfo ({goalie})", records, cycles, seconds)
 
 
 def _label(spec: str) -> str:
@@ -93,6 +97,7 @@ def compare_rows(reference: dict, other: dict) -> dict:
     z, p_goal = two_proportion_test(goals_a, a["trials"], goals_b, b["trials"])
     return {
         "goal_difference": b["outcomes"]["GOAL"]["rate"] - a["outcomes"]["GOAL"]["rate"],
+        "goal_difference_ci95": list(difference_interval(goals_a, a["trials"], goals_b, b["trials"])),
         "chi2": chi2,
         "p_outcomes": p_outcomes,
         "z_goal": z,
@@ -121,13 +126,14 @@ def format_rows(rows: list[dict]) -> str:
 
 def format_tests(tests: list[dict]) -> str:
     header = (
-        f"{'policy':<20} {'HFO row':<11} {'goal HFO-T':>10} {'chi2':>7} {'p (outc.)':>10} {'p (goal)':>9}"
-        f" {'speed T/HFO':>12} {'zenoh/HFO':>10}"
+        f"{'policy':<20} {'HFO row':<11} {'goal HFO-T':>10} {'95% CI':>15} {'chi2':>7} {'p (outc.)':>10}"
+        f" {'p (goal)':>9} {'speed T/HFO':>12} {'zenoh/HFO':>10}"
     )
     lines = [header, "-" * len(header)]
     for t in tests:
         lines.append(
-            f"{t['policy']:<20} {t['engine']:<11} {100 * t['goal_difference']:+9.1f}% {t['chi2']:7.2f} "
+            f"{t['policy']:<20} {t['engine']:<11} {100 * t['goal_difference']:+9.1f}% "
+            f"{'[{:+.1f}, {:+.1f}]'.format(*(100 * v for v in t['goal_difference_ci95'])):>15} {t['chi2']:7.2f} "
             f"{t['p_outcomes']:10.3g} {t['p_goal']:9.3g} {t['speed_ratio']:11.1f}x "
             + (f"{t['net_speed_ratio']:9.2f}x" if "net_speed_ratio" in t else f"{'-':>10}")
         )
@@ -141,7 +147,9 @@ def main(argv: list[str] | None = None) -> int:
         "--trials", type=int, default=100, help="trials per policy and engine (the issue's figure: 1000)"
     )
     parser.add_argument("--policy", action="append", help="offense policies (default: teacher, offense, random)")
-    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument(
+        "--seed", type=int, action="append", help="trial seeds; each adds --trials trials to every row (default: 1)"
+    )
     parser.add_argument("--no-npc", action="store_true", help="skip the runs against HFO's agent2d goalie npc")
     parser.add_argument(
         "--fullstate", action="store_true", help="HFO's --fullstate in both engines (no view cone, no noise in sight)"
@@ -159,17 +167,18 @@ def main(argv: list[str] | None = None) -> int:
     except HFONotFound as error:
         print(f"bench/vs_hfo.py skipped: {error}")
         return 0
-    config = HFOConfig(trials=args.trials, seed=args.seed, fullstate=args.fullstate)
+    seeds = args.seed or [1]
+    configs = [HFOConfig(trials=args.trials, seed=seed, fullstate=args.fullstate) for seed in seeds]
     rows, tests = [], []
     for name in args.policy or ["teacher", "offense", "random"]:
-        reference, records = touchline_row(name, config)
+        reference, records = touchline_row(name, configs)
         rows.append(reference)
         served = None
         if args.net_trials > 0:
-            served = network_row(name, config.replace(trials=min(args.net_trials, args.trials)), records)
+            served = network_row(name, configs[0].replace(trials=min(args.net_trials, args.trials)), records)
             rows.append(served)
         for goalie in ("agent",) if args.no_npc else ("agent", "npc"):
-            row = hfo_row(name, config, hfo_dir, goalie)
+            row = hfo_row(name, configs, hfo_dir, goalie)
             rows.append(row)
             test = {"policy": _label(name), "engine": row["engine"], **compare_rows(reference, row)}
             if served is not None and row["cycles_per_second"]:
@@ -180,16 +189,20 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         print(
             json.dumps(
-                {"trials": args.trials, "seed": args.seed, "fullstate": args.fullstate, "rows": rows, "tests": tests},
+                {"trials": args.trials, "seeds": seeds, "fullstate": args.fullstate, "rows": rows, "tests": tests},
                 indent=1,
             )
         )
         return 0
     sight = "full state" if args.fullstate else "noise on"
-    print(f"1v1, {args.trials} trials per row, seed {args.seed}, {sight}; Touchline in-process vs the real HFO (sync)")
+    print(
+        f"1v1, {args.trials * len(seeds)} trials per row (seeds {', '.join(map(str, seeds))}), {sight}; "
+        "Touchline in-process vs the real HFO (sync)"
+    )
     print(format_rows(rows))
     print("\nEach HFO row against the Touchline row of the same policy (chi-square on the four outcomes,")
-    print("two-proportion z on goals; p > 0.01: not shown different), and the speed ratios (Touchline in-process")
+    print("two-proportion z on goals, Newcombe's 95% interval of the goal difference; p > 0.01: not shown")
+    print("different), and the speed ratios (Touchline in-process")
     print("and over zenoh, both agents remote, over HFO's sync mode):")
     print(format_tests(tests))
     return 0

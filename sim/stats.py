@@ -44,6 +44,22 @@ def outcome_summary(records: Iterable[TrialRecord]) -> dict:
     return summarize_counts(Counter(record.outcome.name for record in records), sum(r.cycles for r in records))
 
 
+def difference_interval(
+    successes_a: int, trials_a: int, successes_b: int, trials_b: int, confidence: float = 0.95
+) -> tuple[float, float]:
+    """Newcombe's hybrid score interval (his method 10, from the two Wilson intervals) for the
+    difference of proportions b - a; (-1, 1) when either side has no trials."""
+    if min(trials_a, trials_b) == 0:
+        return -1.0, 1.0
+    pa, pb = successes_a / trials_a, successes_b / trials_b
+    low_a, high_a = wilson_interval(successes_a, trials_a, confidence)
+    low_b, high_b = wilson_interval(successes_b, trials_b, confidence)
+    difference = pb - pa
+    low = difference - math.sqrt((pb - low_b) ** 2 + (high_a - pa) ** 2)
+    high = difference + math.sqrt((high_b - pb) ** 2 + (pa - low_a) ** 2)
+    return float(low), float(high)
+
+
 def two_proportion_test(successes_a: int, trials_a: int, successes_b: int, trials_b: int) -> tuple[float, float]:
     """The pooled two-proportion z-test (two-sided): returns (z, p-value). Equivalent to a chi-square
     test of the 2x2 table without continuity correction."""

@@ -9,6 +9,7 @@ import pytest
 from scipy.stats import chi2_contingency, false_discovery_control, norm
 
 from league.stats import adjust_pvalues, bootstrap_ratings, bradley_terry, two_proportion_test, wilson_interval
+from sim.stats import difference_interval
 
 
 def test_wilson_interval_matches_the_closed_form():
@@ -28,6 +29,17 @@ def test_two_proportion_test_equals_scipy_chi_square():
         assert p == pytest.approx(p_scipy, rel=1e-9)
         assert z * z == pytest.approx(chi2, rel=1e-9)
         assert (z > 0) == (a / na > b / nb)
+
+
+def test_difference_interval_is_newcombes_method_10():
+    # Newcombe (1998), "Interval estimation for the difference between independent proportions",
+    # example (a): 56/70 against 48/80, method 10 gives 0.0524 to 0.3339
+    low, high = difference_interval(48, 80, 56, 70)
+    assert (low, high) == pytest.approx((0.0524, 0.3339), abs=5e-5)
+    assert difference_interval(56, 70, 48, 80) == pytest.approx((-high, -low))
+    # more trials, a narrower interval around the same difference
+    narrow = difference_interval(480, 800, 560, 700)
+    assert low < narrow[0] < 0.2 < narrow[1] < high
 
 
 def test_holm_known_case_and_bh_is_scipys():
