@@ -236,7 +236,8 @@ def why_section(cfg: Config, raw: dict, rel: Path) -> list[str]:
             f"view), and there the teacher goes forward / left / right {balance(blind['blind_actions'])}: whether "
             "and which way to turn is not in the picture. No network deciding from the current frame can learn "
             "those frames; memory of the last frames (a frame stack reaching back past the 0.9 m of blind walk) "
-            "would be needed, and is not tried here. This is the remaining gap on follow the line.\n"
+            'is needed. This run\'s CNN sees one frame; docs/NAVIGATION.md, "Why the CNN did not fit", measures '
+            "a stack of frames and a larger learning rate.\n"
         )
     items = raw.get("visibility", {}).get("rows", [])
     if items:
