@@ -404,3 +404,20 @@ def test_a_cnn_with_a_history_plays_what_it_was_trained_on():
 
     evaluate_rooms("flag", decide, rounds=1, seed=5, history=history)
     assert np.array_equal(np.stack(given[:12]), stacks)
+
+
+def test_why_runs_one_imitation_and_keeps_it(tmp_path, capsys):
+    from agents.navigation.why import main
+
+    argv = ["--task", "flag", "--frames", "40", "--held-out-frames", "20", "--epochs", "1", "--eval-rounds", "1"]
+    argv += ["--history", "0", "2"]
+    main([*argv, "--out", str(tmp_path)])
+    (path,) = tmp_path.glob("*.json")
+    assert path.name == "flag_lr0.0002_h0-2_f40_e1.json"
+    import json
+
+    stored = json.loads(path.read_text())
+    assert stored["settings"]["history"] == [0, 2] and len(stored["curve"]["held_out_accuracy"]) == 1
+    assert stored["agent"]["rounds"] == 1 and sum(stored["class_balance"]) == 40
+    main([*argv, "--out", str(tmp_path)])  # the same settings again: kept, not rerun
+    assert "exists with these settings" in capsys.readouterr().out

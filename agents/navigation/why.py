@@ -43,7 +43,7 @@ def imitate(settings: dict, progress=print) -> dict:
     start, cpu = time.perf_counter(), time.process_time()
     teacher = {"memoryless": True, "downsample": 2, "history": history}
     frames, actions = collect_demonstrations(task, settings["frames"], seed=100 + index, **teacher)
-    held_out = collect_demonstrations(task, 1000, seed=150 + index, **teacher)
+    held_out = collect_demonstrations(task, settings["held_out_frames"], seed=150 + index, **teacher)
     torch.manual_seed(3)
     model = ThesisCNN(45, 60, channels=len(history))
     curve = train_classifier(
@@ -76,6 +76,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--lr", type=float, default=2e-4, help="RMSprop learning rate (reproduce's default 2e-4)")
     parser.add_argument("--epochs", type=int, default=5)
     parser.add_argument("--frames", type=int, default=4000, help="teacher frames")
+    parser.add_argument("--held-out-frames", type=int, default=1000, help="teacher frames of other rounds")
     parser.add_argument("--history", type=int, nargs="+", default=[0], help="frame offsets the CNN sees")
     parser.add_argument("--eval-rounds", type=int, default=100)
     parser.add_argument("--out", default="docs/results/navigation/why")
@@ -85,6 +86,7 @@ def main(argv: list[str] | None = None) -> None:
         "lr": args.lr,
         "epochs": args.epochs,
         "frames": args.frames,
+        "held_out_frames": args.held_out_frames,
         "history": list(checked_history(args.history)),
         "eval_rounds": args.eval_rounds,
     }
