@@ -514,6 +514,13 @@ class Shot(NamedTuple):
     angle: float  #: the ball's direction of travel (degrees, team frame)
 
 
+#: the course HFO's ``ShootGenerator`` vector usually holds when SHOOT finds none: its first course
+#: of an earlier chance (the agent's process keeps it from trial to trial), which is nearly always
+#: the first target, the post at -y moved in, at about 2.6 m/cycle (a shot from the penalty spot past
+#: a goalie on its line gets (52.5, -5.86) at 2.59); a trial starts with it (``Controller.reset``)
+STALE_SHOT = Shot(np.array([GOAL_X, -(POST_Y - 1.3)]), 2.6, False, False, False, 0.0)
+
+
 class Controller:
     """One seat's high-level actions as low-level commands. ``command(action, observation)`` is
     this cycle's command; the controller keeps DRIBBLE's queued dashes between cycles (agent2d's
@@ -530,6 +537,7 @@ class Controller:
     def reset(self, spec: SeatSpec) -> None:
         self.spec = spec
         self._queue = []
+        self._stale = STALE_SHOT
         offense, defense = (
             (spec.teammates + 1, spec.opponents) if spec.team == "offense" else (spec.opponents, spec.teammates + 1)
         )
@@ -668,7 +676,8 @@ class Controller:
         penalty box's half width) can take on the way (``createShoot``: ``maybeGoalieCatch`` for
         the goalie, ``opponentCanReach`` for the others), noting whether one may just reach it. None
         when the ball is not kickable, and with ``consider_distance`` beyond 30 m of the goal
-        (``Bhv_StrictCheckShoot``'s check)."""
+        (``Bhv_StrictCheckShoot``'s check). The first course of a non-empty list is kept
+        (``_stale``), as HFO's vector keeps it after it is cleared."""
         if not view.kickable:
             return []
         p, s = self.skills.params, self.skills
@@ -709,6 +718,8 @@ class Controller:
                 if last:
                     break
                 speed += 0.3
+        if courses:
+            self._stale = courses[0]
         return courses
 
     def _max_speed(self, unit, velocity, rate) -> float:
@@ -798,15 +809,16 @@ class Controller:
         """``Agent::doSmartKick``: the best course of ``ShootGenerator`` (``shoot_courses``,
         scored as ``evaluateCourses``) kicked by ``Body_SmartKick(target, speed, 0.99 speed, 3)``
         (``sim.smart_kick``: the first kick of a sequence of up to three, or ``Body_HoldBall2008``
-        when none gets 99% of the speed; HFO ``src/agent.cpp:869-878``). With no course (every
-        speed caught) HFO's code reads the empty list's ``end()``, which its behaviour leaves
-        undefined; HFO's agent is then seen in the rcssserver log to send no kick, cycle after cycle,
-        and so does this: NOOP (docs/FIDELITY.md, "High-level actions"). NOOP without the ball."""
+        when none gets 99% of the speed; HFO ``src/agent.cpp:869-878``). With no
+        course (every speed caught) HFO's code reads the empty list's ``end()``; here the ball is
+        kicked as the stale course says (``_stale``: the first course of the last non-empty list this
+        trial, or, before any, ``STALE_SHOT``; HFO keeps the last one of the whole run, which would
+        make a trial depend on the ones before it). NOOP without the ball."""
         if not view.kickable:
             return NOOP
         shot = self._shot(view, consider_distance=False)
-        if shot is None:  # HFO dereferences the empty list's end: no kick, as its agent is seen to do
-            return NOOP
+        if shot is None:  # HFO dereferences the empty list's end: the last first course, or zeros
+            shot = self._stale
         return self.kicker.smart_kick(view.situation(), shot.target, shot.speed, shot.speed * 0.99, 3)[1]
 
     def pass_to(self, view: View, hfo_unum: int) -> Action:
