@@ -136,6 +136,7 @@ class Client:
         action_set: str = "low",
         zenoh_config_file: str | None = None,
         session: zenoh.Session | None = None,
+        direct: bool = True,
     ):
         self.connect, self.keys = tuple(connect), Keys(server, match)
         self.request = {
@@ -152,6 +153,10 @@ class Client:
         self.wait_s = wait_s
         self.zenoh_config_file = zenoh_config_file  #: a zenoh JSON5 config (TLS, user/password): docs/DEPLOY.md
         self.on_waiting = on_waiting  #: called once if the server is not up yet, with what is awaited
+        #: receive observations in zenoh's receiving thread (True), or in zenoh-python's own Python
+        #: thread, its default: a team's seats, whose observations go to a thread each anyway, share
+        #: one link, and in its receiving thread each would wait for the GIL behind the others' decisions
+        self.direct = direct
         #: the zenoh session: opened by ``join`` and closed by ``close``, unless one was given (a team
         #: of seats sharing one session, ``agents.client.Team``), which stays open
         self.session: zenoh.Session | None = session
@@ -283,7 +288,9 @@ class Client:
         self._seat_entities = [
             self._publisher,
             # in zenoh's receiving thread (no hand-off to a Python thread of zenoh's): one fewer per cycle
-            session.declare_subscriber(keys["observation"], direct(self._on_observation)),
+            session.declare_subscriber(
+                keys["observation"], direct(self._on_observation) if self.direct else self._on_observation
+            ),
             session.declare_subscriber(keys["error"], self._on_error),
         ]
         # the server's action subscriber known to this session, else the first actions could be lost

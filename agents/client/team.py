@@ -83,6 +83,7 @@ class Team:
                 name=f"{self.name}/{number}",
                 session=shared,
                 action_set=self.action_sets[number],
+                direct=False,  # each seat decides in a thread of its own: zenoh's Python thread hands over
                 on_waiting=self.on_waiting if not self.clients else None,
                 **self._options,
             )
