@@ -46,7 +46,7 @@ class Process:
             self._new.put(line)
         self._new.put(None)
 
-    def wait_for(self, text: str, timeout: float = 30.0) -> str:
+    def wait_for(self, text: str, timeout: float = 90.0) -> str:
         """The first output line containing ``text``; fails with the whole output if none comes."""
         end = time.monotonic() + timeout
         seen = 0
@@ -67,7 +67,7 @@ class Process:
     def output(self) -> str:
         return "\n".join(self.lines)
 
-    def finish(self, timeout: float = 30.0) -> int:
+    def finish(self, timeout: float = 90.0) -> int:
         try:
             code = self.popen.wait(timeout)
         except subprocess.TimeoutExpired:

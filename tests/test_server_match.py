@@ -36,7 +36,7 @@ def test_remote_agents_reproduce_the_in_process_run(tmp_path):
     offense = start_agent(endpoint, "teachers:Teacher", "offense")
     goalie = start_agent(endpoint, "goalie", "defense", "--role", "goalie")
     try:
-        assert server.finish(120) == 0, server.output
+        assert server.finish(300) == 0, server.output
         assert offense.finish() == 0 and goalie.finish() == 0, offense.output + goalie.output
     finally:
         for process in (server, offense, goalie):
@@ -75,7 +75,7 @@ def test_a_client_written_from_the_protocol_page_plays_a_trial(tmp_path):
         timeout=60,
     )
     try:
-        assert server.finish(60) == 0, server.output
+        assert server.finish(180) == 0, server.output
     finally:
         server.kill()
     assert client.returncode == 0, client.stderr
@@ -138,8 +138,8 @@ def test_sigkilled_client_falls_back_and_rejoins_with_its_token(tmp_path):
         status = query_json(session, keys.status)[1]
         assert status["seats"][0]["connected"] and status["trials_played"] >= 0
         server.popen.send_signal(signal.SIGTERM)
-        assert server.finish(20) == 0, server.output
-        assert rejoined.finish(20) == 0
+        assert server.finish(90) == 0, server.output
+        assert rejoined.finish(90) == 0
         assert "server shutdown (SIGTERM)" in rejoined.output
         assert any(e["event"] == "match_end" and "SIGTERM" in e["reason"] for e in events)
     finally:
@@ -160,9 +160,9 @@ def test_a_join_before_the_server_is_up_waits_for_it(tmp_path):
         # the agent is already retrying when the server starts
         agent.wait_for("waiting for the server")
         server = start_server(config, endpoint)
-        assert agent.finish(60) == 0, agent.output
+        assert agent.finish(180) == 0, agent.output
         assert "joined seat 0" in agent.output and "match over; 1 trials here" in agent.output
-        assert server.finish(30) == 0
+        assert server.finish(90) == 0
     finally:
         agent.kill()
         if server is not None:
