@@ -526,24 +526,24 @@ def _scan_default(counts, x, y, body, width, consider_pitch):
         return best
     size = int(np.rint(shrunk / DIR_STEP))
     window = np.empty(size + int(scan_range / DIR_STEP) + 2, dtype=np.int64)
-    angle = left_start
+    angle, total = left_start, 0
     for k in range(size):
         window[k] = _dir_count(counts, angle)
+        total += window[k]
         angle = _deg(angle + DIR_STEP)
     first, last = 0, size
     best_sum = 0
     added = shrunk
     while True:
-        total = 0
-        for k in range(first, last):
-            total += window[k]
         face = _deg(angle - shrunk * 0.5)
         if total > best_sum and (not consider_pitch or _looks_on_pitch(x, y, face, width)):
             best, best_sum = face, total
+        total -= window[first]  # the window's sum, kept as it slides
         first += 1
         added += DIR_STEP
         angle = _deg(angle + DIR_STEP)
         window[last] = _dir_count(counts, angle)
+        total += window[last]
         last += 1
         if added > scan_range:
             break
