@@ -2,8 +2,9 @@
 
 A spec is one of
 
-- a registered name (``teachers.BUILTIN`` for HFO seats: teacher, offense, goalie, defender,
-  random; ``teachers.ARENA_TEACHERS`` for arena seats: grid-teacher, room-teacher,
+- a registered name (``teachers.BUILTIN`` for HFO seats: teacher, offense, goalie, simple_goalie,
+  defender, random, and in HFO's high-level actions highlevel-scripted, highlevel-random,
+  highlevel-uniform; ``teachers.ARENA_TEACHERS`` for arena seats: grid-teacher, room-teacher,
   room-teacher-memoryless, each built on the arena it reads);
 - a checkpoint file (``*.pt`` or any existing file), loaded with ``agents.hfo.policy.load_policy``
   (the format of ``agents.hfo.checkpoint``): an HFO policy;

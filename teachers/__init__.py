@@ -18,6 +18,7 @@ from sim.policy import Policy
 from teachers import envs  # noqa: F401 - registers the touchline/* Gymnasium ids
 from teachers.goalie import Agent2dGoalie
 from teachers.hfo import Defender, Goalie, RandomPolicy, StrongOffense, ThesisTeacher
+from teachers.highlevel import RandomHighLevel, ScriptedHighLevel, UniformHighLevel
 from teachers.navigation import GridTeacher, RoomTeacher
 
 #: The thesis teacher under the name the CLI examples use.
@@ -31,6 +32,10 @@ BUILTIN: dict[str, Callable[[], Policy]] = {
     "simple_goalie": Goalie,
     "defender": Defender,
     "random": RandomPolicy,
+    # in HFO's high-level actions (sim.highlevel): the seat's controller plays them
+    "highlevel-scripted": ScriptedHighLevel,
+    "highlevel-random": RandomHighLevel,
+    "highlevel-uniform": UniformHighLevel,
 }
 
 #: arena seats: name -> factory of the arena (an engine or its Gymnasium env) the teacher reads

@@ -118,3 +118,17 @@ def test_play_refuses_a_broken_checkpoint_before_joining(tmp_path):
     )
     assert result.returncode == 2
     assert "model.pt" in result.stderr
+
+
+def test_the_high_level_teachers_are_names_every_command_takes(capsys):
+    """`touchline hfo --offense highlevel-scripted` plays HFO's high-level actions, as run_trials does
+    with the same policy built from its class."""
+    from teachers.highlevel import ScriptedHighLevel
+
+    assert isinstance(resolve_policy("highlevel-scripted"), ScriptedHighLevel)
+    assert cli.main(["hfo", "--offense", "highlevel-scripted", "--trials", "4", "--seed", "3", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    records = run_trials(HFOConfig(trials=4, seed=3), [ScriptedHighLevel(), teachers.make("goalie")])
+    counts = {outcome: sum(r.outcome.name == outcome for r in records) for outcome in summary["outcomes"]}
+    assert counts == {name: entry["count"] for name, entry in summary["outcomes"].items()}
+    assert counts["GOAL"] + counts["CAPTURED_BY_DEFENSE"] > 0  # the high-level actions kick the ball
