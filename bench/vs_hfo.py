@@ -21,7 +21,7 @@ player processes running) against Touchline's in-process and networked cycles pe
                            [--seed 1 --seed 2] [--net-trials 100] [--fullstate] [--no-npc] [--json]
 
 Without HFO (no ``--hfo-dir`` and no ``TOUCHLINE_HFO_DIR``) it prints why and exits 0. One HFO
-instance runs at a time.
+instance runs at a time. Each row goes to stderr as it finishes; the tables and tests come at the end.
 """
 
 from __future__ import annotations
@@ -170,22 +170,26 @@ def main(argv: list[str] | None = None) -> int:
     seeds = args.seed or [1]
     configs = [HFOConfig(trials=args.trials, seed=seed, fullstate=args.fullstate) for seed in seeds]
     rows, tests = [], []
+
+    def add(row: dict) -> None:
+        """Keep a row, and print it to stderr at once: a run killed later still leaves its finished rows."""
+        rows.append(row)
+        print(format_rows([row]).splitlines()[-1], file=sys.stderr, flush=True)
+
     for name in args.policy or ["teacher", "offense", "random"]:
         reference, records = touchline_row(name, configs)
-        rows.append(reference)
+        add(reference)
         served = None
         if args.net_trials > 0:
             served = network_row(name, configs[0].replace(trials=min(args.net_trials, args.trials)), records)
-            rows.append(served)
+            add(served)
         for goalie in ("agent",) if args.no_npc else ("agent", "npc"):
             row = hfo_row(name, configs, hfo_dir, goalie)
-            rows.append(row)
+            add(row)
             test = {"policy": _label(name), "engine": row["engine"], **compare_rows(reference, row)}
             if served is not None and row["cycles_per_second"]:
                 test["net_speed_ratio"] = served["cycles_per_second"] / row["cycles_per_second"]
             tests.append(test)
-        if not args.json:
-            print(f"{name}: done", file=sys.stderr)
     if args.json:
         print(
             json.dumps(
@@ -202,8 +206,8 @@ def main(argv: list[str] | None = None) -> int:
     print(format_rows(rows))
     print("\nEach HFO row against the Touchline row of the same policy (chi-square on the four outcomes,")
     print("two-proportion z on goals, Newcombe's 95% interval of the goal difference; p > 0.01: not shown")
-    print("different), and the speed ratios (Touchline in-process")
-    print("and over zenoh, both agents remote, over HFO's sync mode):")
+    print("different), and the speed ratios (Touchline in-process and over zenoh, both agents remote, over")
+    print("HFO's sync mode):")
     print(format_tests(tests))
     return 0
 
