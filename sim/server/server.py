@@ -36,7 +36,6 @@ from sim.server.protocol import (
     BadMessage,
     Keys,
     decode_json,
-    direct,
     end_message,
     error_reply,
     integer_field,
@@ -139,9 +138,9 @@ class MatchServer:
             self._declared += [
                 seat.publisher_obs,
                 seat.publisher_error,
-                # checked in zenoh's receiving thread, not handed to a Python thread first (zenoh's
-                # default): one thread hand-off fewer per action (docs/PROTOCOL.md, "Speed")
-                session.declare_subscriber(keys.action(seat.index), direct(self._action_callback(seat))),
+                # handed to zenoh-python's callback thread (its default), not run in zenoh's receiving
+                # thread: there a flood of copies on the key made the seat late (docs/PROTOCOL.md, "Speed")
+                session.declare_subscriber(keys.action(seat.index), self._action_callback(seat)),
             ]
         self._events = session.declare_publisher(keys.events)
         self._monitor = session.declare_publisher(keys.monitor, express=True)
