@@ -26,10 +26,11 @@ from enum import IntEnum
 
 import numpy as np
 
-from sim.actions import NOOP, sanitize, server_commands
+from sim.actions import NOOP, InvalidAction, sanitize, server_commands
 from sim.config import ConfigError, from_mapping, load_toml
 from sim.features import high_level_size, low_level_size
 from sim.geometry import PITCH
+from sim.highlevel import Controller, HighLevelAction, MidLevelAction, believed_players
 from sim.params import ServerParams
 from sim.perception import Perception
 from sim.policy import Policy, SeatSpec
@@ -311,6 +312,10 @@ class HFOGame:
         self.last_invalid: list[str | None] = [None] * config.num_players
         self.last_commands = np.zeros((config.num_players, 3))  #: the server command each seat executed last cycle
         self.last_actions = np.zeros((config.num_players, 3))  #: the sanitized HFO action each seat chose
+        #: per seat, the ``sim.highlevel.Controller`` that plays its high- and mid-level actions (made
+        #: on first use, reset with every trial: DRIBBLE's queued dashes do not outlive it)
+        self.controllers: list[Controller | None] = [None] * config.num_players
+        self._seen: list[np.ndarray] = []  #: the observations the seats act on this cycle
 
     # -- trial placement --------------------------------------------------------------------------
     def reset(self, seed: int) -> list[np.ndarray]:
@@ -369,7 +374,14 @@ class HFOGame:
         self.last_invalid = [None] * c.num_players
         self.perception.reset(seed)
         self.perception.update(self.world)
-        return self.observations()
+        for controller, spec in zip(self.controllers, self.specs, strict=True):
+            if controller is not None:
+                controller.reset(spec)
+        return self._observe()
+
+    def _observe(self) -> list[np.ndarray]:
+        self._seen = self.observations()
+        return self._seen
 
     def observations(self) -> list[np.ndarray]:
         if self.config.features == "high":
@@ -379,13 +391,20 @@ class HFOGame:
     # -- one cycle -------------------------------------------------------------------------------
     def step(self, actions: Sequence) -> StepResult:
         """Run one cycle with one action per seat (anything; unreadable actions become NOOP and
-        are counted) and judge it. Stepping a finished trial raises."""
+        are counted) and judge it. A seat's action may be one of HFO's high- or mid-level actions
+        (``sim.highlevel.HighLevelAction``, ``MidLevelAction``): the seat's controller plays it as
+        this cycle's low-level command (``play_high_level``). Stepping a finished trial raises."""
         if self.status != Outcome.IN_GAME:
             raise RuntimeError("the trial is over: call reset() first")
         if len(actions) != self.config.num_players:
             raise ValueError(f"need {self.config.num_players} actions, got {len(actions)}")
         chosen = np.empty((self.config.num_players, 3))
+        views = None
         for index, action in enumerate(actions):
+            if isinstance(action, (HighLevelAction, MidLevelAction)):
+                if views is None:
+                    views = self._seen if self.config.features == "low" else self.perception.low_level(self.world)
+                action = self.play_high_level(index, action, views[index])
             clean, reason = sanitize(action)
             self.last_invalid[index] = reason
             if reason is not None:
@@ -397,6 +416,21 @@ class HFOGame:
         # HFO's actions become the server commands its API would send (sim.actions.server_commands)
         return self.step_commands(server_commands(chosen, self.world))
 
+    def play_high_level(self, index: int, action, view: np.ndarray):
+        """Seat ``index``'s low-level command for a high- or mid-level action, decided by its
+        controller from ``view`` (its low-level features) as HFO's agent decides from librcsc's
+        world model: a defender also from what it believes of the other players
+        (``sim.highlevel.believed_players``), since its vector lists none of the attackers. An
+        action the seat cannot take comes back as the ``InvalidAction`` that says why."""
+        controller = self.controllers[index]
+        if controller is None:
+            controller = self.controllers[index] = Controller(self.specs[index], self.params)
+        believed = believed_players(self.perception, index) if index >= self.config.offense else None
+        try:
+            return controller.command(action, view, believed)
+        except ValueError as error:
+            return InvalidAction(str(error))
+
     def step_commands(self, commands: np.ndarray) -> StepResult:
         """``step`` for an (n, 3) array of server commands, executed as they are (a re-simulation
         of ``last_commands``)."""
@@ -406,7 +440,7 @@ class HFOGame:
         self.cycle += 1
         events = self._judge()
         self.perception.update(world)
-        return StepResult(self.observations(), self.status, events)
+        return StepResult(self._observe(), self.status, events)
 
     def _note_touches(self) -> None:
         """The last player to kick, tackle or catch the ball (for ``last_touch`` and the scorer)."""

@@ -105,11 +105,9 @@ from sim.actions import NUM_ACTION_TYPES, Action, InvalidAction
 from sim.geometry import PITCH
 from sim.hfo import HFOConfig, HFOGame, Outcome
 from sim.highlevel import (
-    Controller,
     HighLevelAction,
     MidLevelAction,
     MidLevelType,
-    believed_players,
     discrete_actions,
 )
 from sim.params import ServerParams
@@ -159,7 +157,6 @@ class HFOParallelEnv(ParallelEnv):
         self.high_level_actions = {
             agent: discrete_actions(spec) for agent, spec in zip(self.possible_agents, self.game.specs, strict=True)
         }
-        self._controllers = [Controller(spec, self.game.params) for spec in self.game.specs]
         self.action_spaces = {
             agent: _action_space(action_set, len(self.high_level_actions[agent])) for agent in self.possible_agents
         }
@@ -183,8 +180,6 @@ class HFOParallelEnv(ParallelEnv):
         self.agents = list(self.possible_agents)
         self._touched = [False] * self.config.num_players
         self._shaping_state = self._distances()
-        for controller, spec in zip(self._controllers, self.game.specs, strict=True):
-            controller.reset(spec)
         infos = {
             agent: {"outcome": Outcome.IN_GAME.name, "is_success": False, "trial_seed": self.current_seed}
             for agent in self.agents
@@ -199,7 +194,11 @@ class HFOParallelEnv(ParallelEnv):
         else:
             decode = _from_box if self.action_set == "low_box" else _from_tuple
             commands = [
-                (NUM_ACTION_TYPES - 1, 0.0, 0.0) if actions.get(agent) is None else decode(actions[agent])
+                (NUM_ACTION_TYPES - 1, 0.0, 0.0)
+                if actions.get(agent) is None
+                else actions[agent]
+                if isinstance(actions[agent], _AS_THEY_ARE)
+                else decode(actions[agent])
                 for agent in self.possible_agents
             ]
         result = self.loop.step(commands)  # an InvalidAction command plays NOOP and counts as invalid
@@ -254,42 +253,30 @@ class HFOParallelEnv(ParallelEnv):
     # -- helpers ---------------------------------------------------------------------------------------
     def _from_high(self, actions: dict) -> list:
         """Each agent's ``Discrete`` index (or a ``HighLevelAction`` of its set), or with
-        ``action_set="mid"`` its mid-level ``(type, (x, y, speed))``, as this cycle's
-        low-level command, decided by its controller from its low-level features (computed for the
-        purpose when the env observes the high-level set); a defender's also from what it believes
-        of the other players (``sim.highlevel.believed_players``), since its vector lists none of
-        the attackers."""
-        game = self.game
-        views = self.loop.observations if self.config.features == "low" else game.perception.low_level(game.world)
+        ``action_set="mid"`` its mid-level ``(type, (x, y, speed))``, as the action the game's
+        controller for its seat plays this cycle (``HFOGame.play_high_level``: from the seat's
+        low-level features, and for a defender what it believes of the other players)."""
         commands = []
-        for index, agent in enumerate(self.possible_agents):
+        for agent in self.possible_agents:
             action = actions.get(agent)
             if action is None:
                 commands.append((NUM_ACTION_TYPES - 1, 0.0, 0.0))
                 continue
-            if isinstance(action, Action):  # a low-level command (a policy's, in the Gymnasium env's other seats)
+            if isinstance(action, _AS_THEY_ARE):
                 commands.append(action)
                 continue
             choices = self.high_level_actions[agent]
             if self.action_set == "mid":
-                action = _from_mid(action)
-                if isinstance(action, InvalidAction):
-                    commands.append(action)
-                    continue
-            elif not isinstance(action, HighLevelAction):
-                try:
-                    number = int(np.asarray(action).item())
-                    if number != np.asarray(action).item() or not 0 <= number < len(choices):
-                        raise ValueError
-                except (TypeError, ValueError, OverflowError):
-                    commands.append(InvalidAction(f"a high action is an index 0..{len(choices) - 1}, got {action!r}"))
-                    continue
-                action = choices[number]
+                commands.append(_from_mid(action))
+                continue
             try:
-                believed = believed_players(game.perception, index) if index >= self.config.offense else None
-                commands.append(self._controllers[index].command(action, views[index], believed))
-            except ValueError as error:
-                commands.append(InvalidAction(str(error)))
+                number = int(np.asarray(action).item())
+                if number != np.asarray(action).item() or not 0 <= number < len(choices):
+                    raise ValueError
+            except (TypeError, ValueError, OverflowError):
+                commands.append(InvalidAction(f"a high action is an index 0..{len(choices) - 1}, got {action!r}"))
+                continue
+            commands.append(choices[number])
         return commands
 
     def _wrap(self, observations):
@@ -345,6 +332,11 @@ def _action_space(action_set: str, high_level_size: int) -> spaces.Space:
             spaces.Box(np.array([-100.0, -180.0], np.float32), np.array([100.0, 180.0], np.float32), dtype=np.float32),
         )
     )
+
+
+#: actions every action set plays as they are: a low-level command, or a high- or mid-level action
+#: (the game's controller plays it); the other seats' policies in ``sim.hfo_gym`` return them
+_AS_THEY_ARE = (Action, HighLevelAction, MidLevelAction)
 
 
 def _from_tuple(action):

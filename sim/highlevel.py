@@ -12,9 +12,11 @@ low-level feature vector only (``View``: its perception in the noisy setting, th
 A ``HighLevelAction`` is ``(type, unum)``: ``type`` is HFO's action number (``hfo.MOVE == 8``, ...),
 ``unum`` the Touchline uniform number (1..n in its team) of the teammate to pass to or the opponent
 to mark, 0 otherwise. ``Controller(spec).command(action, observation)`` is the low-level command a
-seat plays for it this cycle; a ``HighLevelPolicy`` returns high-level actions from ``decide`` and
-plays them through its own controller, so it runs wherever a policy runs (``run_trials``, the
-server, the envs); the real HFO's driver (``sim.reference.driver``) sends ``decide``'s action to
+seat plays for it this cycle. ``sim.hfo.HFOGame.step`` takes high- and mid-level actions for any
+seat and plays them through a controller of its own for the seat, with what a defender believes of
+the other players (``believed_players``): one path for ``run_trials``, the envs and the match
+server. A ``HighLevelPolicy`` returns high-level actions from ``decide`` (and ``act``), so it runs
+wherever a policy runs; the real HFO's driver (``sim.reference.driver``) sends ``decide``'s action to
 HFO as HFO's own high-level action instead. ``discrete_actions(spec)`` flattens a seat's set for a
 ``Discrete`` space (PASS and MARK_PLAYER: one entry per teammate or opponent).
 
@@ -1054,22 +1056,49 @@ class Controller:
 
 class HighLevelPolicy(Policy):
     """A policy that decides in HFO's high-level actions: subclasses implement ``decide``, which
-    returns a ``HighLevelAction`` (or ``(type, unum)``) for the seat's low-level observation; ``act``
-    plays it through the seat's ``Controller``. ``last`` is the last high-level action decided."""
+    returns a ``HighLevelAction`` (or ``(type, unum)``) for the seat's low-level observation. ``act``
+    returns it as a ``HighLevelAction``, which the game plays through the seat's controller
+    (``sim.hfo.HFOGame.play_high_level``, with what a defender believes of the other players), the
+    same in ``run_trials``, the envs and the match server; ``last`` is the last action decided."""
 
     def reset(self, spec: SeatSpec | None = None, seed: int | None = None) -> None:
         super().reset(spec, seed)
         if spec is not None and spec.features != "low":
             raise ValueError(f"a high-level policy reads the low-level features, not {spec.features!r}")
-        self.controller = Controller(spec)
         self.last: HighLevelAction | None = None
 
     def decide(self, observation: np.ndarray) -> HighLevelAction:
         raise NotImplementedError
 
-    def act(self, observation: np.ndarray) -> Action:
+    def act(self, observation: np.ndarray) -> HighLevelAction:
         self.last = as_high_level(self.decide(observation), self.spec)
-        return self.controller.command(self.last, observation)
+        return self.last
+
+
+class LowLevelOf(Policy):
+    """A ``HighLevelPolicy`` whose actions leave as low-level commands, played by a controller of
+    its own from the observation alone: for a seat that takes only low-level commands (a network
+    seat granted the low-level set) or a label that must be one (a DAgger labeler). A defender's
+    controller then sees only the players its vector lists; the game's own controller
+    (``HFOGame.play_high_level``) also knows what it believes of the others."""
+
+    def __init__(self, inner: HighLevelPolicy, params: ServerParams | None = None):
+        self.inner = inner
+        self.params = params
+        self.controller: Controller | None = None
+
+    def reset(self, spec: SeatSpec | None = None, seed: int | None = None) -> None:
+        super().reset(spec, seed)
+        self.inner.reset(spec, seed)
+        self.controller = Controller(spec, self.params)
+
+    def act(self, observation: np.ndarray) -> Action:
+        return self.controller.command(self.inner.act(observation), observation)
+
+
+def low_level_of(policy: Policy, params: ServerParams | None = None) -> Policy:
+    """``policy`` as one that returns low-level commands (``LowLevelOf`` for a high-level one)."""
+    return LowLevelOf(policy, params) if isinstance(policy, HighLevelPolicy) else policy
 
 
 __all__ = [
@@ -1084,6 +1113,7 @@ __all__ = [
     "HighLevelPolicy",
     "HighLevelType",
     "INTERCEPT",
+    "LowLevelOf",
     "MID_LEVEL_PARAMETERS",
     "MOVE",
     "MidLevelAction",
@@ -1100,6 +1130,7 @@ __all__ = [
     "face_then_dash",
     "is_mid_level",
     "kick_to",
+    "low_level_of",
     "mark",
     "mid_level_point",
     "move_to",

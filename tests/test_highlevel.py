@@ -9,6 +9,7 @@ from scenarios import place, scenario
 
 import teachers
 from sim.actions import ActionType
+from sim import hfo_v0
 from sim.hfo import HFOConfig, Outcome, run_trials
 from sim.highlevel import (
     CATCH,
@@ -20,6 +21,7 @@ from sim.highlevel import (
     REDUCE_ANGLE_TO_GOAL,
     SHOOT,
     Controller,
+    HighLevelPolicy,
     HighLevelType,
     as_high_level,
     believed_players,
@@ -215,3 +217,37 @@ def test_a_high_level_policy_refuses_the_high_level_features():
     spec = HFOConfig(features="high").seat_specs()[0]
     with pytest.raises(ValueError, match="low-level features"):
         ScriptedHighLevel().reset(spec, seed=0)
+
+
+class _MarkSecondAttacker(HighLevelPolicy):
+    def decide(self, observation):
+        return mark(2)
+
+
+def test_a_defenders_high_level_policy_plays_the_same_in_run_trials_and_the_env():
+    """A defender's MARK_PLAYER needs the attackers, which its low-level vector does not list: the
+    game plays it from what the defender believes of them, the same in ``run_trials`` (a
+    ``HighLevelPolicy`` in the seat) as in the PettingZoo env (its index from the agent), so the two
+    paths give the same trials, and the marker moves with the marked attacker."""
+    config = HFOConfig(offense=2, defense=2, trials=4, seed=5, frames_per_trial=60)
+    lineup = [teachers.make("teacher"), teachers.make("teacher"), teachers.make("goalie"), _MarkSecondAttacker()]
+    local = run_trials(config, lineup, record_trajectories=True)
+    env = hfo_v0.parallel_env(offense_agents=2, defense_agents=2, action_set="high", frames_per_trial=60)
+    marker = env.possible_agents[3]
+    index = env.high_level_actions[marker].index(mark(2))
+    for record in local:
+        observations, _ = env.reset(seed=config.seed) if record.trial == 0 else env.reset()
+        for seat, policy in enumerate(lineup[:3]):
+            env.loop.reset_policy(policy, seat)
+        players = [env.game.world.position[1:].copy()]
+        while env.agents:
+            actions = {
+                agent: lineup[seat].act(env.loop.observations[seat]) for seat, agent in enumerate(env.agents[:3])
+            }
+            actions[marker] = index
+            env.step(actions)
+            players.append(env.game.world.position[1:].copy())
+        np.testing.assert_array_equal(np.array(players), record.trajectory["players"])
+    assert all(record.invalid_actions == 0 for record in local)
+    moved = [np.hypot(*(r.trajectory["players"][-1, 3] - r.trajectory["players"][0, 3])) for r in local]
+    assert max(moved) > 3.0  # it followed an attacker it cannot see in its vector

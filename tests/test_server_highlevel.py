@@ -22,10 +22,11 @@ from teachers.highlevel import ScriptedHighLevel
 KEYS = Keys("touchline", "match")
 
 
-def test_a_networked_high_level_trial_ends_as_in_process(tmp_path):
-    """``touchline play --policy teachers.highlevel:ScriptedHighLevel`` (which joins with the high-level set) and the
-    goalie as separate processes: the same outcomes and bit-identical trajectories as run_trials with
-    the policy playing its own decisions in-process."""
+@pytest.mark.parametrize("action_set", ["auto", "low"])
+def test_a_networked_high_level_trial_ends_as_in_process(tmp_path, action_set):
+    """``touchline play --policy teachers.highlevel:ScriptedHighLevel`` (which joins with the high-level set;
+    with ``--action-set low`` its decisions are expanded on the agent's side) and the goalie as separate
+    processes: the same outcomes and bit-identical trajectories as run_trials with the policy in-process."""
     hfo = {"trials": 8, "seed": 2, "frames_per_trial": 300}
     config = write_config(tmp_path / "serve.toml", hfo=hfo, serve={"deadline_ms": 30000})
     endpoint = free_endpoint()
@@ -40,7 +41,7 @@ def test_a_networked_high_level_trial_ends_as_in_process(tmp_path):
     session = open_session(endpoint)
     events = []
     watcher = session.declare_subscriber(KEYS.events, lambda s: events.append(json.loads(s.payload.to_bytes())))
-    offense = start_agent(endpoint, "teachers.highlevel:ScriptedHighLevel", "offense")
+    offense = start_agent(endpoint, "teachers.highlevel:ScriptedHighLevel", "offense", "--action-set", action_set)
     goalie = start_agent(endpoint, "goalie", "defense", "--role", "goalie")
     try:
         assert server.finish(180) == 0, server.output
@@ -51,7 +52,7 @@ def test_a_networked_high_level_trial_ends_as_in_process(tmp_path):
         for process in (server, offense, goalie):
             process.kill()
     joined = {event["seat"]: event for event in events if event["event"] == "joined"}
-    assert joined[0]["action_set"] == "high" and joined[1]["action_set"] == "low"
+    assert joined[0]["action_set"] == ("high" if action_set == "auto" else "low") and joined[1]["action_set"] == "low"
     expected = run_trials(HFOConfig(**hfo), [ScriptedHighLevel(), teachers.make("goalie")], record_trajectories=True)
     served = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
     assert served == [record.summary() for record in expected]

@@ -45,7 +45,14 @@ import numpy as np
 import zenoh
 
 from sim.actions import NOOP, sanitize
-from sim.highlevel import MID_LEVEL_PARAMETERS, HighLevelPolicy, HighLevelType, as_high_level, as_mid_level
+from sim.highlevel import (
+    MID_LEVEL_PARAMETERS,
+    HighLevelPolicy,
+    HighLevelType,
+    as_high_level,
+    as_mid_level,
+    low_level_of,
+)
 from sim.policy import Policy, SeatSpec
 from sim.server import DEFAULT_ENDPOINT, PROTOCOL_VERSION, Keys, zenoh_config
 from sim.server.protocol import ACT, ERR, OBS, direct, rejoin_proof, sign, verify
@@ -493,6 +500,8 @@ class _Player:
     """``Client.play``'s loop body: one message at a time, from the main thread or zenoh's."""
 
     def __init__(self, client: Client, policy: Policy, trials: int | None, mirror: Follower | None):
+        if client.seat is not None and client.seat.action_set == "low":
+            policy = low_level_of(policy)  # a high-level policy's actions expanded on the agent's side
         self.client, self.policy, self.trials, self.mirror = client, policy, trials, mirror
         self.decide = _decider(policy, client.seat)
         self.results: list[dict] = []
@@ -548,19 +557,14 @@ def action_set_for(policy: Policy) -> str:
 
 
 def _decider(policy: Policy, seat: Seat | None):
-    """What ``play`` asks the policy each cycle: ``act`` in the low-level set and in arenas; in the
-    high- and mid-level sets ``decide`` (a ``HighLevelPolicy``'s, which keeps ``last`` as its ``act``
-    does), or ``act`` for a policy without one (it returns actions of the set itself)."""
-    if seat is None or seat.action_set not in ("high", "mid") or not hasattr(policy, "decide"):
+    """What ``play`` asks the policy each cycle: ``act`` in the low-level set and in arenas; in
+    the high- and mid-level sets ``decide`` for a policy that has one and no ``act`` of the set
+    (a ``HighLevelPolicy``'s ``act`` returns its ``decide`` and keeps ``last``), else ``act``."""
+    if seat is None or seat.action_set not in ("high", "mid"):
         return policy.act
-    if seat.action_set == "high" and isinstance(policy, HighLevelPolicy):
-
-        def decide(observation):
-            policy.last = as_high_level(policy.decide(observation), seat.spec)
-            return policy.last
-
-        return decide
-    return policy.decide
+    if isinstance(policy, HighLevelPolicy) and seat.action_set == "high":
+        return policy.act
+    return policy.decide if hasattr(policy, "decide") else policy.act
 
 
 def _behaviour_value(action_set: str, action, spec: SeatSpec) -> list:

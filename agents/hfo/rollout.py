@@ -26,6 +26,7 @@ import numpy as np
 
 from sim.actions import NOOP
 from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord
+from sim.highlevel import low_level_of
 from sim.params import ServerParams
 from sim.policy import Policy
 from sim.trial import TrialLoop
@@ -92,7 +93,7 @@ def play(
         [copy.deepcopy(policy) if not b else None for policy, b in zip(policies, batched, strict=True)]
         for _ in range(slots)
     ]
-    labelers = [copy.deepcopy(labeler) for _ in range(slots)] if labeler is not None else []
+    labelers = [low_level_of(copy.deepcopy(labeler)) for _ in range(slots)] if labeler is not None else []
     result = RolloutResult(records=[])
     next_trial, last_trial = first_trial, first_trial + total
     current: list[int | None] = [None] * slots

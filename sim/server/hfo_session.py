@@ -11,7 +11,6 @@ from collections.abc import Sequence
 
 from sim.actions import NOOP
 from sim.hfo import HFOConfig, HFOGame, Outcome, TrialRecord
-from sim.highlevel import Controller, HighLevelAction, MidLevelAction, believed_players
 from sim.params import ServerParams
 from sim.policy import Policy
 from sim.server.action_sets import ACTION_SETS, LOW_LEVEL_NAMES, parse_low_level
@@ -49,8 +48,6 @@ class HFOSession(Session):
         self.seats = [SeatInfo(spec.team, spec.unum, spec.goalie) for spec in self.game.specs]
         self.trials = config.trials
         self.record_trajectories = record_trajectories
-        #: per seat, the controller that plays its high- and mid-level actions (made on first use)
-        self.controllers: list[Controller | None] = [None] * len(self.seats)
 
     def warm_up(self) -> None:
         # a few cycles of a throwaway game: the engine's compiled helpers take seconds to load in a
@@ -83,9 +80,6 @@ class HFOSession(Session):
         }
 
     def begin(self, trial: int) -> tuple[int, list]:
-        for controller, spec in zip(self.controllers, self.game.specs, strict=True):
-            if controller is not None:
-                controller.reset(spec)  # a trial starts with no intention (DRIBBLE's queued dashes)
         return self.loop.begin(trial)
 
     def reset_policy(self, policy: Policy, index: int, seed: int) -> None:
@@ -100,28 +94,10 @@ class HFOSession(Session):
         return ACTION_SETS[seat.action_set or "low"].parse(value, self.game.specs[seat.index])
 
     def step(self, actions: list) -> tuple[list, str, object]:
-        if any(isinstance(action, (HighLevelAction, MidLevelAction)) for action in actions):
-            actions = self._commands(actions)
+        """One cycle; a seat's high- or mid-level action is played by its controller in the game
+        (``HFOGame.play_high_level``), exactly as in-process."""
         result = self.loop.step(actions)
         return result.observations, result.status.name, result.events
-
-    def _commands(self, actions: list) -> list:
-        """High- and mid-level actions as the low-level commands their seats' controllers decide
-        this cycle, exactly as ``sim.hfo_v0`` plays them in-process: from the seat's low-level
-        features (computed for the purpose when the seats observe the high-level set) and, for a
-        defender, what it believes of the other players (its vector lists none of the attackers)."""
-        game, offense = self.game, self.config.offense
-        views = self.loop.observations if self.config.features == "low" else game.perception.low_level(game.world)
-        commands = list(actions)
-        for index, action in enumerate(actions):
-            if not isinstance(action, (HighLevelAction, MidLevelAction)):
-                continue
-            controller = self.controllers[index]
-            if controller is None:  # a fresh controller is one reset at the trial's start
-                controller = self.controllers[index] = Controller(game.specs[index], game.params)
-            believed = believed_players(game.perception, index) if index >= offense else None
-            commands[index] = controller.command(action, views[index], believed)
-        return commands
 
     def encode(self, seat, head: str, seed: int, observation) -> tuple[bytes, bytes]:
         encoding = seat.encoding
