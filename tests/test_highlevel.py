@@ -8,8 +8,8 @@ import pytest
 from scenarios import place, scenario
 
 import teachers
-from sim.actions import ActionType
 from sim import hfo_v0
+from sim.actions import ActionType
 from sim.hfo import HFOConfig, Outcome, run_trials
 from sim.highlevel import (
     CATCH,
