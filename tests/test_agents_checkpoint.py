@@ -55,6 +55,28 @@ def test_round_trip_gives_identical_actions(saved, data, name):
         )
 
 
+@pytest.mark.parametrize("name", ["mlp", "mlp_thesis", "lstm"])
+def test_one_observation_at_a_time_plays_what_the_batch_plays(saved, data, name):
+    """``act`` (numpy, one observation) and ``act_batch`` (torch) play the same trial: the same
+    action types and parameters to float32 rounding, the LSTM's state carried through the trial
+    and started afresh by ``reset``."""
+    path, _ = saved[name]
+    single, batch = load_policy(path), load_policy(path)
+    spec = HFOConfig().seat_specs()[0]
+    observations = data.observations[:60]
+    for _ in range(2):  # a second trial: reset starts the state from zeros again
+        single.reset(spec, seed=1)
+        played = np.array([single.act(observation) for observation in observations])
+        expected = np.concatenate(
+            [batch.act_batch(observation[None], np.array([t == 0])) for t, observation in enumerate(observations)]
+        )
+        np.testing.assert_array_equal(played[:, 0], expected[:, 0])
+        np.testing.assert_allclose(played[:, 1:], expected[:, 1:], atol=1e-3)
+    assert len({tuple(row) for row in played.round(3)}) > 1  # the inputs make the network decide differently
+    with pytest.raises(ValueError, match="expects observations of size"):
+        single.act(observations[0][:10])
+
+
 @pytest.mark.filterwarnings("ignore:Detected pickle protocol")
 def test_pickled_objects_are_refused(tmp_path):
     path = tmp_path / "evil.pt"

@@ -20,6 +20,8 @@ is a unit vector so that -179 and 179 degrees are neighbours.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import torch
 import torch.nn.functional as functional
@@ -44,6 +46,18 @@ class Encoding:
 
     def decode(self, outputs: np.ndarray) -> np.ndarray:
         raise NotImplementedError
+
+    def decode_one(self, outputs: np.ndarray) -> tuple[int, float, float]:
+        """``decode`` for one output vector, as ``(type, power, direction)``: the same rule
+        written for a single row (a player deciding one cycle at a time), without the batch's
+        array overhead."""
+        kind, power, direction = self.decode(np.asarray(outputs)[None])[0]
+        return int(kind), float(power), float(direction)
+
+
+def _clip_one(power: float, direction: float) -> tuple[float, float]:
+    """``_clip`` for one action (NaN stays NaN, as with ``np.clip``)."""
+    return min(max(power, -100.0), 100.0), min(max(direction, -180.0), 180.0)
 
 
 def _masked_mean(values: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor:
@@ -106,6 +120,17 @@ class ThesisEncoding(Encoding):
         actions[kick, 1], actions[kick, 2] = 100 * outputs[kick, 4], 180 * outputs[kick, 5]
         return _clip(actions)
 
+    def decode_one(self, outputs):
+        o = np.asarray(outputs, dtype=np.float64)
+        kind = self.SLOT_TYPES[int(o.argmax())]
+        power, direction = {
+            ActionType.DASH: (100 * o[0], 180 * o[1]),
+            ActionType.TURN: (0.0, 180 * o[2]),
+            ActionType.TACKLE: (0.0, 180 * o[3]),
+            ActionType.KICK: (100 * o[4], 180 * o[5]),
+        }[kind]
+        return (int(kind), *_clip_one(float(power), float(direction)))
+
 
 class TypedEncoding(Encoding):
     name = "typed"
@@ -161,6 +186,18 @@ class TypedEncoding(Encoding):
         power = self.POWER_CENTRES[power_class] + self.POWER_STEP * offset
         direction = np.degrees(np.arctan2(chosen[:, classes + 1], chosen[:, classes + 2]))
         return _clip(np.stack([kind.astype(np.float64), power, direction], axis=1))
+
+    def decode_one(self, outputs):
+        o = np.asarray(outputs, dtype=np.float64)
+        classes = len(self.POWER_CENTRES)
+        kind = int(o[:NUM_ACTION_TYPES].argmax())
+        start = NUM_ACTION_TYPES + kind * self.PER_TYPE
+        chosen = o[start : start + self.PER_TYPE].tolist()
+        power_class = int(np.argmax(o[start : start + classes]))
+        offset = min(max(chosen[classes], -0.5), 0.5)
+        power = float(self.POWER_CENTRES[power_class]) + self.POWER_STEP * offset
+        direction = math.degrees(math.atan2(chosen[classes + 1], chosen[classes + 2]))
+        return (kind, *_clip_one(power, direction))
 
 
 def _clip(actions: np.ndarray) -> np.ndarray:

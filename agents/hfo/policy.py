@@ -4,6 +4,11 @@
 ``act_batch`` plays many trials at once, one row per trial slot, and resets the hidden state of the
 rows whose ``starts`` flag is set. Either way the LSTM carries its state through the whole trial and
 starts every trial from zeros, as it was trained on whole trials.
+
+``act`` runs the network in numpy (``NumpyNet``, the same layers and weights in float32): for one
+observation of these small networks torch's per-operation overhead was nearly all of the cost, about
+1 ms an action against tens of microseconds (``bench/policy_speed.py``). ``act_batch`` runs torch.
+The two agree to float32 rounding (tests/test_agents_checkpoint.py), not bit for bit.
 """
 
 from __future__ import annotations
@@ -19,6 +24,60 @@ from sim.actions import Action
 from sim.policy import Policy, SeatSpec
 
 
+def _sigmoid(x: np.ndarray) -> np.ndarray:
+    return 0.5 * (np.tanh(0.5 * x) + 1.0)
+
+
+class NumpyNet:
+    """A ``models.MLP`` or ``models.StackedLSTM`` for one observation at a time, in numpy: the
+    module's weights copied as float32 arrays, the same equations (torch's LSTM gate order: input,
+    forget, cell, output). ``step(x, state)`` returns the outputs and the state after the step
+    (the LSTM's ``[(h, c), ...]`` per layer; ``None`` for the MLP and before a trial's first step)."""
+
+    def __init__(self, model):
+        def array(tensor) -> np.ndarray:
+            return tensor.detach().cpu().numpy().astype(np.float32)
+
+        self.recurrent = bool(getattr(model, "recurrent", False))
+        if self.recurrent:
+            self.cells = [
+                (
+                    array(layer.weight_ih_l0),
+                    array(layer.weight_hh_l0),
+                    array(layer.bias_ih_l0 + layer.bias_hh_l0),
+                )
+                for layer in model.layers
+            ]
+            self.readout = (array(model.readout.weight), array(model.readout.bias))
+        else:
+            self.linears = [(array(m.weight), array(m.bias)) for m in model.net if isinstance(m, torch.nn.Linear)]
+
+    def step(self, x: np.ndarray, state=None):
+        if not self.recurrent:
+            last = len(self.linears) - 1
+            for k, (weight, bias) in enumerate(self.linears):
+                x = weight @ x + bias
+                if k < last:
+                    x = np.maximum(x, 0.0)
+            return x, None
+        new_state = []
+        for k, (w_ih, w_hh, bias) in enumerate(self.cells):
+            size = w_hh.shape[1]
+            if state is None:
+                h, c = np.zeros(size, np.float32), np.zeros(size, np.float32)
+            else:
+                h, c = state[k]
+            gates = w_ih @ x + w_hh @ h + bias
+            squashed = _sigmoid(gates)  # the input, forget and output gates (the cell's slice is unused)
+            g = np.tanh(gates[2 * size : 3 * size])
+            c = squashed[size : 2 * size] * c + squashed[:size] * g
+            o = squashed[3 * size :]
+            x = o * np.tanh(c)
+            new_state.append((x, c))
+        weight, bias = self.readout
+        return weight @ x + bias, new_state
+
+
 class LearnedPolicy(Policy):
     batched = True  #: decides for many trials at once: agents.hfo.rollout calls act_batch
 
@@ -30,6 +89,7 @@ class LearnedPolicy(Policy):
         self.spec = None
         self._single_state = None
         self._batch_state = None
+        self._numpy = NumpyNet(model)
 
     @property
     def input_size(self) -> int:
@@ -66,9 +126,12 @@ class LearnedPolicy(Policy):
         return self.encoding.decode(outputs.numpy()), state
 
     def act(self, observation: np.ndarray) -> Action:
-        actions, self._single_state = self._forward(self._check(np.asarray(observation)[None]), self._single_state)
-        kind, power, direction = actions[0]
-        return Action(int(kind), float(power), float(direction))
+        x = np.asarray(observation, dtype=np.float32)
+        if x.shape != (self.input_size,):
+            self._check(x[None])  # raises, naming the size expected
+        outputs, self._single_state = self._numpy.step(x, self._single_state)
+        kind, power, direction = self.encoding.decode_one(outputs)
+        return Action(kind, power, direction)
 
     def act_batch(self, observations: np.ndarray, starts: np.ndarray) -> np.ndarray:
         observations = self._check(observations)
@@ -93,7 +156,8 @@ class LearnedPolicy(Policy):
         return actions
 
     def state_snapshot(self):
-        """The single-trial hidden state (for tests and inspection); None for the MLP."""
+        """The single-trial hidden state (for tests and inspection): per LSTM layer ``(h, c)`` as
+        numpy arrays; None for the MLP."""
         return self._single_state
 
 
