@@ -113,8 +113,8 @@ class World:
         self._build_space()
 
     def _make_buffers(self) -> None:
-        """The bulk-access buffers of pymunk.batch, made once per world and reused by every trial's
-        space: a ``pymunk.batch.Buffer`` allocates C arrays that nothing ever frees."""
+        """The bulk-access buffers of pymunk.batch, made once per world (a ``pymunk.batch.Buffer``
+        allocates C arrays that nothing ever frees)."""
         self._io = np.zeros((self.num_players + 1, 4))  # x, y, vx, vy per pymunk body (velocities stay 0)
         self._io_batch = pymunk.batch.Buffer()
         self._io_batch.set_float_buf(self._io.ravel())
@@ -134,12 +134,13 @@ class World:
         self._build_space()
 
     def _build_space(self) -> None:
-        """A fresh pymunk space of the ball's and the players' circles, which finds the overlaps at
-        the end of a cycle (its contacts are recorded, never solved: the rule is rcssserver's).
-        Nothing survives from one trial into the next, so a trial depends on its seed alone."""
+        """The pymunk space of the ball's and the players' circles, which finds the overlaps at
+        the end of a cycle (its contacts are recorded, never solved: the rule is rcssserver's). One
+        space serves every trial of the world: ``overlaps`` sets every body's position (at rest)
+        before it looks and returns the pairs in one canonical order, so nothing of an earlier
+        trial shows in a later one, and a trial still depends on its seed alone. (A fresh space per
+        trial kept about 26 bytes of C memory per trial that pymunk never gave back.)"""
         params, num_players = self.params, self.num_players
-        if "space" in self.__dict__:
-            self._release_space()
         self.space = pymunk.Space()
         self.bodies: list[pymunk.Body] = []
         self._index_of_shape: dict[pymunk.Shape, int] = {}
@@ -163,32 +164,21 @@ class World:
         index_of = {body.id: index for index, body in enumerate(self.bodies)}
         self._native_order = np.array([index_of[int(i)] for i in native_ids], dtype=np.int64)
 
-    def _release_space(self) -> None:
-        """Unlink the space from its collision handler: they refer to each other (pymunk's
-        ``Space._handlers`` and ``CollisionHandler._space``), and the handler to itself through the
-        cffi handle its C struct carries (``_userData``). Unlinked, a replaced space and its handler
-        are freed at once, with their C memory, instead of waiting for a full garbage collection,
-        which a process with many long-lived objects runs seldom (its RSS climbed by about 0.6 KB a
-        trial until then). The space is never stepped again, so no callback needs the handle."""
-        for handler in self.space._handlers.values():
-            handler._space = None
-            handler._userData = None
-        self.space._handlers.clear()
-
     def _record_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data) -> None:
         a, b = arbiter.shapes
         self._contacts.append((self._index_of_shape[a], self._index_of_shape[b]))
         arbiter.process_collision = False  # found, not solved: the resolution is rcssserver's
 
     def overlaps(self) -> list[tuple[int, int]]:
-        """The pairs of objects whose circles overlap now (lower index first): pymunk finds the
-        contacts, rcssserver's test (``Stadium::collisions``: distance^2 < (r_a + r_b)^2) decides."""
+        """The pairs of objects whose circles overlap now (lower index first), in rcssserver's
+        order (``Stadium::collisions``: the ball with each player, then player pairs ``i < j``):
+        pymunk finds the contacts, the server's test (distance^2 < (r_a + r_b)^2) decides."""
         self._io[:, :2] = self.position[self._native_order]
         pymunk.batch.set_space_bodies(self.space, _POSITION_VELOCITY, self._io_batch)
         self._contacts.clear()
         self.space.step(1.0)  # zero velocities: nothing moves, the contacts are detected
         position, radii = self.position, self._radii
-        return [(min(a, b), max(a, b)) for a, b in self._contacts if _overlapping(position, radii, a, b)]
+        return sorted((min(a, b), max(a, b)) for a, b in self._contacts if _overlapping(position, radii, a, b))
 
     # -- state ---------------------------------------------------------------------------------
     def set_state(self, ball_position, ball_velocity, player_positions, body_angles, player_velocities=None):
@@ -208,7 +198,6 @@ class World:
         self.kicked_by = []
         self.collided_with_ball = []
         self.collision_passes = 0
-        self._build_space()
 
     # -- one cycle -----------------------------------------------------------------------------
     def step(self, actions: np.ndarray, rng: np.random.Generator | None) -> None:

@@ -1,36 +1,44 @@
-"""Long runs keep no memory per trial: each trial's pymunk space is freed when the next replaces it
-(by reference counting, without waiting for the garbage collector), and the pymunk.batch buffers,
-whose C arrays are never freed, are made once per world (bench/soak.py measures the RSS;
-docs/ENVS.md, "Memory over long runs")."""
+"""Long runs keep no memory per trial: a world makes its pymunk space and the pymunk.batch buffers
+(whose C arrays are never freed) once and reuses them for every trial, and what the space finds
+does not depend on the trials before (bench/soak.py measures the RSS; docs/ENVS.md, "Memory over
+long runs")."""
 
-import gc
-import weakref
+import numpy as np
 
 import teachers
-from sim.hfo import HFOConfig, HFOGame
+from sim.hfo import HFOConfig, HFOGame, run_trials
 from sim.trial import TrialLoop
 
 
-def test_a_replaced_space_is_freed_at_once_and_the_buffers_are_made_once():
-    loop = TrialLoop(HFOGame(HFOConfig(trials=20, seed=4, frames_per_trial=5)))
-    policies = [teachers.make("teacher"), teachers.make("goalie")]
+def _lineup():
+    return [teachers.make("teacher"), teachers.make("teacher"), teachers.make("goalie"), teachers.make("defender")]
+
+
+def test_one_space_and_one_set_of_buffers_serve_every_trial():
+    loop = TrialLoop(HFOGame(HFOConfig(offense=2, defense=2, trials=10, seed=4, frames_per_trial=20)))
     world = loop.game.world
-    buffers = (world._io_batch, world._ids)
-    spaces = []
-    gc.collect()
-    gc.disable()  # what is freed here is freed by reference counting alone
-    try:
-        for trial in range(20):
-            loop.begin(trial, run_seed=4)
-            for index, policy in enumerate(policies):
-                loop.reset_policy(policy, index)
-            spaces.append(weakref.ref(world.space))
-            while True:
-                result = loop.step([loop.act(p, o) for p, o in zip(policies, loop.observations, strict=True)])
-                if result.status.name != "IN_GAME":
-                    break
-        alive = [ref for ref in spaces[:-1] if ref() is not None]
-    finally:
-        gc.enable()
-    assert not alive, f"{len(alive)} of 19 replaced spaces still alive"
-    assert (world._io_batch, world._ids) == buffers  # the same buffers for every trial
+    made = (world.space, world._io_batch, world._ids)
+    policies = _lineup()
+    passes = 0
+    for trial in range(10):
+        loop.begin(trial, run_seed=4)
+        loop.reset_policies(policies)
+        while (
+            loop.step([loop.act(p, o) for p, o in zip(policies, loop.observations, strict=True)]).status.name
+            == "IN_GAME"
+        ):
+            passes += world.collision_passes
+    assert (world.space, world._io_batch, world._ids) == made
+    assert passes > 0  # the space had overlaps to find
+
+
+def test_a_trial_after_others_plays_as_it_does_alone_in_a_fresh_world():
+    """The reused space carries nothing from one trial into the next: trials with collisions
+    played after others give the same trajectories as each played first in a new world."""
+    config = HFOConfig(offense=2, defense=2, trials=8, seed=6, frames_per_trial=80)
+    in_a_row = run_trials(config, _lineup(), record_trajectories=True)
+    for record in in_a_row[-3:]:
+        alone = run_trials(config, _lineup(), first_trial=record.trial, trials=1, record_trajectories=True)[0]
+        assert alone.summary() == record.summary()
+        for key, array in record.trajectory.items():
+            np.testing.assert_array_equal(alone.trajectory[key], array, err_msg=key)
