@@ -12,19 +12,30 @@ import teachers
 from agents.client import (
     CATCH,
     DASH,
+    DRIBBLE,
     GOAL,
     HFO_NOOP,
     IN_GAME,
     KICK,
+    MARK_PLAYER,
+    MOVE,
+    PASS,
+    REDUCE_ANGLE_TO_GOAL,
+    REORIENT,
     SERVER_DOWN,
+    SHOOT,
     TACKLE,
     TURN,
     HFOEnvironment,
 )
+from sim import features as F
 from sim.actions import NOOP, Action, ActionType, Catch, Tackle, Turn
 from sim.hfo import HFOConfig, Outcome, run_trials
+from sim.highlevel import HIGH_NOOP, HighLevelPolicy, pass_to
+from sim.highlevel import MOVE as MOVE_ACTION
 from sim.policy import Policy
 from sim.server import MatchServer, ServeOptions
+from teachers.highlevel import ScriptedHighLevel
 
 #: one command per cycle, round and round: ours, and the same command as an HFO agent calls ``act``
 SCRIPT = [
@@ -94,3 +105,94 @@ def test_an_agent_on_the_hfo_facade_plays_as_its_commands_do_in_process():
     # every trial's status as HFO names it, then SERVER_DOWN once the match is over
     assert statuses == [Outcome(record.outcome).name for record in expected] + ["SERVER_DOWN"]
     assert sizes == {(server.session.game.specs[0].observation_size,)}
+
+
+def _high_level_agent(endpoint: str, decide, statuses: list, errors: list) -> None:
+    """An HFO agent on HFO's high-level actions: ``decide(state)`` gives HFO's action number and
+    its parameters, as HFO's ``act`` takes them."""
+    env = HFOEnvironment(connect=[endpoint], wait_s=30, action_set="high")
+    env.connectToServer(team_name="base_left")
+    try:
+        status = IN_GAME
+        while status != SERVER_DOWN:
+            status = IN_GAME
+            while status == IN_GAME:
+                env.act(*decide(env.getState()))
+                if env.last_error is not None:
+                    errors.append(env.last_error)
+                status = env.step()
+            statuses.append(env.statusToString(status))
+    finally:
+        env.close()
+
+
+def _serve(config, seats, agent) -> list:
+    endpoint = free_endpoint()
+    thread = threading.Thread(target=agent, args=(endpoint,), daemon=True)
+    options = ServeOptions(listen=(endpoint,), deadline_ms=30_000)
+    with MatchServer(config, seats, options=options, record_trajectories=True) as server:
+        thread.start()
+        served = server.run()
+    thread.join(30)
+    assert not thread.is_alive()
+    return served
+
+
+def _same_trials(served, expected) -> None:
+    assert [record.summary() for record in served] == [record.summary() for record in expected]
+    for got, want in zip(served, expected, strict=True):
+        for key, array in want.trajectory.items():
+            np.testing.assert_array_equal(got.trajectory[key], array, err_msg=key)
+
+
+def test_a_high_level_hfo_agent_on_the_facade_plays_as_the_same_decisions_in_process():
+    """SHOOT near the goal, DRIBBLE farther out, MOVE without the ball, sent as HFO's numbers
+    (``env.act(SHOOT)``): the trials of ``teachers.highlevel.ScriptedHighLevel`` in-process."""
+    config = HFOConfig(trials=3, seed=5, frames_per_trial=150)
+    decider = ScriptedHighLevel()
+    decider.reset(config.seat_specs()[0])
+    statuses: list[str] = []
+    errors: list[str] = []
+
+    def decide(state):
+        return (int(decider.decide(state).type),)
+
+    served = _serve(config, [None, teachers.make("goalie")], lambda e: _high_level_agent(e, decide, statuses, errors))
+    expected = run_trials(config, [ScriptedHighLevel(), teachers.make("goalie")], record_trajectories=True)
+    _same_trials(served, expected)
+    assert not errors and statuses[-1] == "SERVER_DOWN"
+    assert (MOVE, SHOOT, PASS, DRIBBLE, REDUCE_ANGLE_TO_GOAL, MARK_PLAYER, REORIENT) == (8, 9, 10, 11, 15, 16, 19)
+
+
+class _PassToSecond(HighLevelPolicy):
+    """PASS to offense player 2 with the ball, MOVE without; NOOP at the run's first decision (where
+    the facade's agent asks for a teammate who is not there)."""
+
+    decisions = 0
+
+    def decide(self, observation):
+        _PassToSecond.decisions += 1
+        if _PassToSecond.decisions == 1:
+            return HIGH_NOOP
+        return pass_to(2) if observation[F.KICKABLE] > 0 else MOVE_ACTION
+
+
+def test_pass_takes_hfos_uniform_number_and_a_wrong_one_is_refused_by_name():
+    """``env.act(PASS, 11)`` passes to the teammate HFO numbers 11 (Touchline's offense player 2 in
+    a 2-player offense), as ``pass_to(2)`` does in-process; a number no teammate wears plays NOOP
+    and ``last_error`` names the numbers there are."""
+    config = HFOConfig(offense=2, defense=1, trials=2, seed=3, frames_per_trial=60)
+    mate = F.hfo_unums(2, 1)[0][1]
+    statuses: list[str] = []
+    errors: list[str] = []
+
+    def decide(state):
+        if not errors and not statuses:  # the first decision: a number no teammate wears
+            return (PASS, 99)
+        return (PASS, mate) if state[F.KICKABLE] > 0 else (MOVE,)
+
+    lineup = [None, teachers.make("teacher"), teachers.make("goalie")]
+    served = _serve(config, lineup, lambda e: _high_level_agent(e, decide, statuses, errors))
+    expected = run_trials(config, [_PassToSecond(), *lineup[1:]], record_trajectories=True)
+    _same_trials(served, expected)
+    assert errors == [f"PASS takes HFO's uniform number of one of [{mate}], got [99.0]"]

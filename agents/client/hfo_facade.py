@@ -1,6 +1,11 @@
 """``HFOEnvironment``: a facade with HFO's Python agent API (``connectToServer``, ``getState``,
 ``act``, ``step``) over a Touchline server, for porting HFO agents; it speaks HFO's action numbers
-(``sim.actions.HFO_ACTION_IDS``) and statuses."""
+(``sim.actions.HFO_ACTION_IDS`` for the low-level commands, ``sim.highlevel.HighLevelType`` and
+``MidLevelType`` for the others) and statuses. ``action_set`` picks the set the seat joins with:
+``"low"`` (DASH, TURN, TACKLE, KICK, CATCH, NOOP), ``"high"`` (MOVE, SHOOT, PASS, DRIBBLE and the
+defense's behaviours, which the server plays from the seat's view) or ``"mid"`` (KICK_TO, MOVE_TO,
+DRIBBLE_TO, INTERCEPT). PASS and MARK_PLAYER take HFO's uniform number, as HFO's API does and as
+the feature vectors give it (``unum / 100``)."""
 
 from __future__ import annotations
 
@@ -9,8 +14,18 @@ from collections.abc import Sequence
 import numpy as np
 
 from agents.client.network import Client, Message
+from sim import features as F
 from sim.actions import FROM_HFO_ACTION_IDS, HFO_ACTION_IDS, NOOP, Action, ActionType
 from sim.hfo import Outcome
+from sim.highlevel import (
+    HIGH_NOOP,
+    MID_LEVEL_PARAMETERS,
+    HighLevelAction,
+    HighLevelType,
+    MidLevelAction,
+    MidLevelType,
+    as_high_level,
+)
 from sim.server import DEFAULT_ENDPOINT
 
 #: HFO's status for a server that went away (HFO's other statuses equal ``sim.hfo.Outcome``).
@@ -31,7 +46,9 @@ class HFOEnvironment:
                 status = env.step()
 
     ``step`` returns HFO's statuses: IN_GAME 0, GOAL 1, CAPTURED_BY_DEFENSE 2, OUT_OF_BOUNDS 3,
-    OUT_OF_TIME 4, SERVER_DOWN 5."""
+    OUT_OF_TIME 4, SERVER_DOWN 5. With ``action_set="high"``, ``env.act(SHOOT)``,
+    ``env.act(PASS, 11)`` (HFO's uniform number) and the rest of HFO's high-level actions; an
+    action the seat cannot take plays NOOP and ``last_error`` says why."""
 
     def __init__(
         self,
@@ -40,12 +57,18 @@ class HFOEnvironment:
         server: str = "touchline",
         match: str = "match",
         wait_s: float = 60.0,
+        action_set: str = "low",
     ):
+        if action_set not in ("low", "high", "mid"):
+            raise ValueError(f"action_set must be 'low', 'high' or 'mid', got {action_set!r}")
         self._options = {"connect": connect, "server": server, "match": match, "wait_s": wait_s}
+        self.action_set = action_set
         self.client: Client | None = None
         self._message: Message | None = None
-        self._action: Action = NOOP
+        self._action = NOOP
         self._between_trials = True
+        self.last_error: str | None = None  #: why the last ``act`` played NOOP instead, if it did
+        self._from_hfo_unum: dict[int, int] = {}  #: HFO uniform number -> Touchline's, of the other players
 
     def connectToServer(
         self,
@@ -62,8 +85,20 @@ class HFOEnvironment:
             unum=unum,
             rejoin=rejoin,
             name="hfo-facade",
+            action_set=self.action_set,
         )
-        self.client.join()
+        spec = self.client.join().spec
+        # HFO numbers a team's players in its own order (sim.features.hfo_unums); PASS names a
+        # teammate, MARK_PLAYER an opponent, each by HFO's number
+        offense, defense = (
+            (spec.teammates + 1, spec.opponents) if spec.team == "offense" else (spec.opponents, spec.teammates + 1)
+        )
+        numbers = F.hfo_unums(offense, defense)
+        mates, others = numbers if spec.team == "offense" else numbers[::-1]
+        named = mates if spec.team == "offense" else others
+        self._from_hfo_unum = {
+            hfo: unum for unum, hfo in enumerate(named, start=1) if spec.team == "defense" or unum != spec.unum
+        }
 
     def _next(self) -> None:
         self._message = self.client.receive()
@@ -79,16 +114,41 @@ class HFOEnvironment:
         return self._message.observation
 
     def act(self, action_type: int, *params: float) -> None:
-        """Queue this cycle's command, with HFO's action numbers (DASH 0, TURN 1, TACKLE 2, KICK 3,
-        CATCH 12, NOOP 13) and HFO's parameters (DASH power, direction; TURN direction; ...)."""
-        kind = FROM_HFO_ACTION_IDS.get(int(action_type))
+        """Queue this cycle's action, with HFO's action numbers and parameters: in the low-level set
+        DASH 0 (power, direction), TURN 1 (direction), TACKLE 2 (direction), KICK 3 (power,
+        direction), CATCH 12, NOOP 13; in the mid-level set KICK_TO 4 (x, y, speed), MOVE_TO 5 and
+        DRIBBLE_TO 6 (x, y), INTERCEPT 7; in the high-level set MOVE 8, SHOOT 9, PASS 10 (HFO's
+        uniform number), DRIBBLE 11, CATCH 12, NOOP 13, REDUCE_ANGLE_TO_GOAL 15, MARK_PLAYER 16
+        (HFO's uniform number), DEFEND_GOAL 17, GO_TO_BALL 18, REORIENT 19."""
+        self.last_error = None
+        try:
+            self._action = self._queued(int(action_type), [float(p) for p in params])
+        except (TypeError, ValueError, OverflowError) as error:
+            self._action = HIGH_NOOP if self.action_set == "high" else NOOP
+            self.last_error = str(error)
+
+    def _queued(self, number: int, params: list[float]):
+        if number == HighLevelType.NOOP:
+            return HIGH_NOOP if self.action_set == "high" else NOOP
+        if self.action_set == "high":
+            kind = HighLevelType(number)
+            if kind in (HighLevelType.PASS, HighLevelType.MARK_PLAYER):
+                if not params or int(params[0]) not in self._from_hfo_unum:
+                    raise ValueError(
+                        f"{kind.name} takes HFO's uniform number of one of {sorted(self._from_hfo_unum)}, got {params}"
+                    )
+                return as_high_level(HighLevelAction(kind, self._from_hfo_unum[int(params[0])]), self.client.seat.spec)
+            return as_high_level(HighLevelAction(kind), self.client.seat.spec)  # the other team's: ValueError
+        if self.action_set == "mid":
+            kind = MidLevelType(number)
+            given = dict(zip(MID_LEVEL_PARAMETERS[kind], params, strict=False))
+            return MidLevelAction(kind, given.get("x", 0.0), given.get("y", 0.0), given.get("speed", 0.0))
+        kind = FROM_HFO_ACTION_IDS.get(number)
         if kind is None:
-            self._action = NOOP
-            return
+            raise ValueError(f"{number} is not one of HFO's low-level actions {sorted(FROM_HFO_ACTION_IDS)}")
         if kind.name in ("TURN", "TACKLE", "CATCH"):
-            self._action = Action(kind, 0.0, params[0] if params else 0.0)
-        else:
-            self._action = Action(kind, *(list(params) + [0.0, 0.0])[:2])
+            return Action(kind, 0.0, params[0] if params else 0.0)
+        return Action(kind, *(params + [0.0, 0.0])[:2])
 
     def step(self) -> int:
         """Send the queued command and wait for the next cycle; returns the trial status."""
@@ -126,19 +186,38 @@ class HFOEnvironment:
 #: numbers are ``sim.actions.HFO_ACTION_IDS``'s
 IN_GAME, GOAL, CAPTURED_BY_DEFENSE, OUT_OF_BOUNDS, OUT_OF_TIME = (int(o) for o in Outcome)
 DASH, TURN, TACKLE, KICK, CATCH, HFO_NOOP = (HFO_ACTION_IDS[kind] for kind in ActionType)
+KICK_TO, MOVE_TO, DRIBBLE_TO, INTERCEPT = (int(kind) for kind in MidLevelType)
+MOVE, SHOOT, PASS, DRIBBLE = (int(HighLevelType[name]) for name in ("MOVE", "SHOOT", "PASS", "DRIBBLE"))
+REDUCE_ANGLE_TO_GOAL, MARK_PLAYER, DEFEND_GOAL, GO_TO_BALL, REORIENT = (
+    int(HighLevelType[name])
+    for name in ("REDUCE_ANGLE_TO_GOAL", "MARK_PLAYER", "DEFEND_GOAL", "GO_TO_BALL", "REORIENT")
+)
 
 
 __all__ = [
     "CAPTURED_BY_DEFENSE",
     "CATCH",
     "DASH",
+    "DEFEND_GOAL",
+    "DRIBBLE",
+    "DRIBBLE_TO",
     "GOAL",
+    "GO_TO_BALL",
     "HFO_NOOP",
+    "INTERCEPT",
     "IN_GAME",
     "KICK",
+    "KICK_TO",
+    "MARK_PLAYER",
+    "MOVE",
+    "MOVE_TO",
     "OUT_OF_BOUNDS",
     "OUT_OF_TIME",
+    "PASS",
+    "REDUCE_ANGLE_TO_GOAL",
+    "REORIENT",
     "SERVER_DOWN",
+    "SHOOT",
     "STATUS_NAMES",
     "TACKLE",
     "TURN",
