@@ -16,7 +16,9 @@ from agents.client import (
     GOAL,
     HFO_NOOP,
     IN_GAME,
+    INTERCEPT,
     KICK,
+    KICK_TO,
     MARK_PLAYER,
     MOVE,
     PASS,
@@ -31,7 +33,7 @@ from agents.client import (
 from sim import features as F
 from sim.actions import NOOP, Action, ActionType, Catch, Tackle, Turn
 from sim.hfo import HFOConfig, Outcome, run_trials
-from sim.highlevel import HIGH_NOOP, HighLevelPolicy, pass_to
+from sim.highlevel import HIGH_NOOP, HighLevelPolicy, MidLevelAction, MidLevelType, pass_to
 from sim.highlevel import MOVE as MOVE_ACTION
 from sim.policy import Policy
 from sim.server import MatchServer, ServeOptions
@@ -196,3 +198,43 @@ def test_pass_takes_hfos_uniform_number_and_a_wrong_one_is_refused_by_name():
     expected = run_trials(config, [_PassToSecond(), *lineup[1:]], record_trajectories=True)
     _same_trials(served, expected)
     assert errors == [f"PASS takes HFO's uniform number of one of [{mate}], got [99.0]"]
+
+
+class _KickToGoal(Policy):
+    """In-process, the mid-level decisions the ported agent below makes: INTERCEPT without the
+    ball, KICK_TO the goal's centre at 2.5 m/cycle with it."""
+
+    def act(self, observation):
+        if observation[F.KICKABLE] > 0:
+            return MidLevelAction(MidLevelType.KICK_TO, 1.0 / 1.1, 0.0, 2.5)
+        return MidLevelAction(MidLevelType.INTERCEPT)
+
+
+def test_a_mid_level_hfo_agent_on_the_facade_plays_as_the_same_decisions_in_process():
+    config = HFOConfig(trials=3, seed=8, frames_per_trial=120)
+    statuses: list[str] = []
+    errors: list[str] = []
+
+    def decide(state):
+        return (KICK_TO, 1.0 / 1.1, 0.0, 2.5) if state[F.KICKABLE] > 0 else (INTERCEPT,)
+
+    def agent(endpoint):
+        env = HFOEnvironment(connect=[endpoint], wait_s=30, action_set="mid")
+        env.connectToServer(team_name="base_left")
+        try:
+            status = IN_GAME
+            while status != SERVER_DOWN:
+                status = IN_GAME
+                while status == IN_GAME:
+                    env.act(*decide(env.getState()))
+                    errors.extend([env.last_error] if env.last_error else [])
+                    status = env.step()
+                statuses.append(env.statusToString(status))
+        finally:
+            env.close()
+
+    served = _serve(config, [None, teachers.make("goalie")], agent)
+    expected = run_trials(config, [_KickToGoal(), teachers.make("goalie")], record_trajectories=True)
+    _same_trials(served, expected)
+    assert not errors and len(statuses) == config.trials + 1
+    assert any(record.outcome != Outcome.OUT_OF_TIME for record in expected)  # it reached the ball
