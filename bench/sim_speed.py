@@ -2,6 +2,11 @@
 
 Prints ``name: value`` lines. Each figure is the best of ``--repeats`` runs (the machine is shared;
 the best run is the least disturbed one). Run: ``python bench/sim_speed.py``.
+
+``hfo_*``: the whole loop (every seat's observation, the teacher's and agent2d-like goalie's
+decisions, the referee); ``engine_1v1`` (and ``_fullstate``): the same 1v1 trials with the
+decisions recorded beforehand and played back, so the difference is what the policies cost;
+``full_22_players``: 22 players observed and dashing; ``physics_only_1v1``: ``World.step`` alone.
 """
 
 from __future__ import annotations
@@ -40,6 +45,34 @@ def hfo_rate(offense: int, defense: int, cycles: int) -> float:
             done += 1
         trial += 1
     return done / (time.perf_counter() - started)
+
+
+def engine_rate(cycles: int, fullstate: bool = False) -> float:
+    """``hfo_1v1`` without the policies: the teacher's and the goalie's actions of the same trials,
+    recorded first, played back through ``HFOGame.step`` (every seat observed, the referee
+    judging): what the engine costs a cycle, apart from the decisions."""
+    game = HFOGame(HFOConfig(offense=1, defense=1, fullstate=fullstate))
+    policies = [teachers.make("teacher"), teachers.make("goalie")]
+    recorded, done, trial = [], 0, 0
+    while done < cycles:
+        seed = trial_seed(1, trial)
+        observations = game.reset(seed)
+        for policy, spec in zip(policies, game.specs, strict=True):
+            policy.reset(spec, seed)
+        actions, status = [], Outcome.IN_GAME
+        while status == Outcome.IN_GAME and done < cycles:
+            actions.append([policy.act(o) for policy, o in zip(policies, observations, strict=True)])
+            result = game.step(actions[-1])
+            observations, status = result.observations, result.status
+            done += 1
+        recorded.append((seed, actions))
+        trial += 1
+    started = time.perf_counter()
+    for seed, actions in recorded:
+        game.reset(seed)
+        for chosen in actions:
+            game.step(chosen)
+    return cycles / (time.perf_counter() - started)
 
 
 def full_pitch_rate(cycles: int) -> float:
@@ -83,6 +116,8 @@ def main() -> None:
         "hfo_1v1_cycles_per_s": lambda: hfo_rate(1, 1, args.cycles),
         "hfo_2v2_cycles_per_s": lambda: hfo_rate(2, 2, args.cycles // 2),
         "hfo_4v4_cycles_per_s": lambda: hfo_rate(4, 4, args.cycles // 4),
+        "engine_1v1_cycles_per_s": lambda: engine_rate(args.cycles),
+        "engine_1v1_fullstate_cycles_per_s": lambda: engine_rate(args.cycles, fullstate=True),
         "full_22_players_cycles_per_s": lambda: full_pitch_rate(args.cycles // 8),
         "physics_only_1v1_cycles_per_s": lambda: physics_rate(args.cycles),
     }
