@@ -109,10 +109,10 @@ def test_an_agent_on_the_hfo_facade_plays_as_its_commands_do_in_process():
     assert sizes == {(server.session.game.specs[0].observation_size,)}
 
 
-def _high_level_agent(endpoint: str, decide, statuses: list, errors: list) -> None:
-    """An HFO agent on HFO's high-level actions: ``decide(state)`` gives HFO's action number and
-    its parameters, as HFO's ``act`` takes them."""
-    env = HFOEnvironment(connect=[endpoint], wait_s=30, action_set="high")
+def _behaviour_agent(endpoint: str, decide, statuses: list, errors: list, action_set: str = "high") -> None:
+    """An HFO agent on HFO's high- or mid-level actions: ``decide(state)`` gives HFO's action
+    number and its parameters, as HFO's ``act`` takes them."""
+    env = HFOEnvironment(connect=[endpoint], wait_s=30, action_set=action_set)
     env.connectToServer(team_name="base_left")
     try:
         status = IN_GAME
@@ -159,7 +159,7 @@ def test_a_high_level_hfo_agent_on_the_facade_plays_as_the_same_decisions_in_pro
     def decide(state):
         return (int(decider.decide(state).type),)
 
-    served = _serve(config, [None, teachers.make("goalie")], lambda e: _high_level_agent(e, decide, statuses, errors))
+    served = _serve(config, [None, teachers.make("goalie")], lambda e: _behaviour_agent(e, decide, statuses, errors))
     expected = run_trials(config, [ScriptedHighLevel(), teachers.make("goalie")], record_trajectories=True)
     _same_trials(served, expected)
     assert not errors and statuses[-1] == "SERVER_DOWN"
@@ -194,7 +194,7 @@ def test_pass_takes_hfos_uniform_number_and_a_wrong_one_is_refused_by_name():
         return (PASS, mate) if state[F.KICKABLE] > 0 else (MOVE,)
 
     lineup = [None, teachers.make("teacher"), teachers.make("goalie")]
-    served = _serve(config, lineup, lambda e: _high_level_agent(e, decide, statuses, errors))
+    served = _serve(config, lineup, lambda e: _behaviour_agent(e, decide, statuses, errors))
     expected = run_trials(config, [_PassToSecond(), *lineup[1:]], record_trajectories=True)
     _same_trials(served, expected)
     assert errors == [f"PASS takes HFO's uniform number of one of [{mate}], got [99.0]"]
@@ -218,22 +218,9 @@ def test_a_mid_level_hfo_agent_on_the_facade_plays_as_the_same_decisions_in_proc
     def decide(state):
         return (KICK_TO, 1.0 / 1.1, 0.0, 2.5) if state[F.KICKABLE] > 0 else (INTERCEPT,)
 
-    def agent(endpoint):
-        env = HFOEnvironment(connect=[endpoint], wait_s=30, action_set="mid")
-        env.connectToServer(team_name="base_left")
-        try:
-            status = IN_GAME
-            while status != SERVER_DOWN:
-                status = IN_GAME
-                while status == IN_GAME:
-                    env.act(*decide(env.getState()))
-                    errors.extend([env.last_error] if env.last_error else [])
-                    status = env.step()
-                statuses.append(env.statusToString(status))
-        finally:
-            env.close()
-
-    served = _serve(config, [None, teachers.make("goalie")], agent)
+    served = _serve(
+        config, [None, teachers.make("goalie")], lambda e: _behaviour_agent(e, decide, statuses, errors, "mid")
+    )
     expected = run_trials(config, [_KickToGoal(), teachers.make("goalie")], record_trajectories=True)
     _same_trials(served, expected)
     assert not errors and len(statuses) == config.trials + 1
