@@ -108,6 +108,8 @@ def sanitize(action) -> tuple[Action, str | None]:
             and -180.0 <= direction <= 180.0
         ):  # False for NaN
             return action, None
+    if isinstance(action, InvalidAction):  # an action already refused, with the reason (a seat's controller)
+        return NOOP, str(action)
     if isinstance(action, Exception):  # what a policy raised instead of answering
         return NOOP, f"the policy raised {type(action).__name__}: {action}"
     try:

@@ -251,3 +251,12 @@ def test_a_defenders_high_level_policy_plays_the_same_in_run_trials_and_the_env(
     assert all(record.invalid_actions == 0 for record in local)
     moved = [np.hypot(*(r.trajectory["players"][-1, 3] - r.trajectory["players"][0, 3])) for r in local]
     assert max(moved) > 3.0  # it followed an attacker it cannot see in its vector
+
+
+def test_an_action_of_the_other_teams_set_plays_noop_and_the_env_says_why():
+    env = hfo_v0.parallel_env(action_set="high")
+    env.reset(seed=1)
+    offense, goalie = env.possible_agents
+    _, _, _, _, infos = env.step({offense: HIGH_NOOP, goalie: SHOOT})
+    assert infos[goalie]["invalid_action"].startswith("defense high-level actions are MOVE 8")
+    assert env.game.invalid_actions == [0, 1] and env.game.last_commands[1][0] == ActionType.NOOP
