@@ -5,7 +5,11 @@ with ``--env touchline/HFOHigh-v0``, HFO's high-level actions as a ``Discrete`` 
 DRIBBLE, NOOP), where HFO's high-level random agent (``teachers.highlevel.RandomHighLevel``: SHOOT or
 DRIBBLE with the ball, MOVE without) is evaluated too.
 
-    python bench/ppo_hfo.py --minutes 5 --episodes 200 [--cpu] [--env touchline/HFOHigh-v0]
+    python bench/ppo_hfo.py --minutes 5 --episodes 200 [--cpu] [--env touchline/HFOHigh-v0] [--envs 2]
+
+``--envs N`` steps N copies of the env in worker processes (SB3's ``SubprocVecEnv``), so that both
+cores of a 2-core machine collect experience; its budget is wall-clock time (``--cpu`` would count
+the learner's process only).
 
 Prints the training steps and CPU seconds it got, and for each policy the goal rate, the other
 outcomes and the mean shaped return per trial (docs/ENVS.md quotes runs).
@@ -23,6 +27,8 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import SubprocVecEnv
 
 import teachers  # noqa: F401 - registers the Gymnasium ids
 from sim.hfo import OUTCOMES
@@ -90,18 +96,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=1, help="torch threads")
     parser.add_argument("--env", default=ENV_ID, choices=[ENV_ID, HIGH_ID], help="the env to train on")
+    parser.add_argument("--envs", type=int, default=1, help="env copies in worker processes (SubprocVecEnv)")
     args = parser.parse_args(argv)
-    if args.minutes <= 0 or args.episodes < 1 or args.threads < 1:
-        parser.error("--minutes must be > 0, --episodes and --threads >= 1")
+    if args.minutes <= 0 or args.episodes < 1 or args.threads < 1 or args.envs < 1:
+        parser.error("--minutes must be > 0, --episodes, --threads and --envs >= 1")
+    if args.envs > 1 and args.cpu:
+        parser.error("--cpu counts the learner's process only: with --envs > 1 the budget is wall-clock time")
     torch.set_num_threads(args.threads)
-    env = gym.make(args.env)
-    env.reset(seed=args.seed)
+    if args.envs > 1:
+        env = make_vec_env(args.env, n_envs=args.envs, seed=args.seed, vec_env_cls=SubprocVecEnv)
+    else:
+        env = gym.make(args.env)
+        env.reset(seed=args.seed)
     model = PPO("MlpPolicy", env, seed=args.seed, device="cpu", verbose=0)
     cpu, wall = time.process_time(), time.monotonic()
     model.learn(total_timesteps=10**9, callback=Budget(60.0 * args.minutes, args.cpu))
     print(
         f"PPO on {args.env}: {model.num_timesteps} steps in {time.monotonic() - wall:.0f} s wall, "
-        f"{time.process_time() - cpu:.0f} s CPU (pid {os.getpid()}, {args.threads} torch thread(s))"
+        f"{time.process_time() - cpu:.0f} s CPU (pid {os.getpid()}, {args.threads} torch thread(s), "
+        f"{args.envs} env process(es))"
     )
     space = env.action_space
     space.seed(args.seed)
@@ -110,11 +123,12 @@ def main(argv: list[str] | None = None) -> int:
     random = evaluate(args.env, lambda o: space.sample(), args.episodes, evaluation_seed)
     print(line("PPO", *learned, args.episodes))
     print(line("random", *random, args.episodes))
+    env.close()
     if args.env == HIGH_ID:
         act, reset = hfo_random_agent(evaluation_seed)
         print(line("HFO random", *evaluate(args.env, act, args.episodes, evaluation_seed, reset), args.episodes))
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == "__main__":  # the guard SubprocVecEnv's workers need
     raise SystemExit(main())

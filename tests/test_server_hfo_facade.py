@@ -137,6 +137,7 @@ def _serve(config, seats, agent) -> list:
         served = server.run()
     thread.join(30)
     assert not thread.is_alive()
+    assert server.agentless == {}  # the agent acted in every trial: nothing kept per trial for it
     return served
 
 

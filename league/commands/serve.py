@@ -182,7 +182,7 @@ def _report_errors(server: MatchServer) -> None:
     errors = {f"seat {s['seat']}": s["errors"] for s in server.status()["seats"] if s["errors"]}
     if errors:
         print(f"refused messages: {json.dumps(errors)}")
-    agentless = {trial: seats for trial, seats in server.agentless.items() if seats}
+    agentless = server.agentless
     if agentless:
         seats = sorted({seat for found in agentless.values() for seat in found})
         print(

@@ -108,7 +108,8 @@ class MatchServer:
         self.started = False
         self._seq = 0  # the sequence number of the latest message on the observation keys
         self._acted_this_trial: set[int] = set()
-        #: trial -> the remote seats that had no action of their agent accepted in it (agentless)
+        #: trial -> the remote seats that had no action of their agent accepted in it (agentless);
+        #: only trials that had such seats
         self.agentless: dict[int, list[int]] = {}
         #: with ``timing=True``: seconds from publishing an observation to each accepted action
         #: (bounded), and the main loop's seconds spent waiting for agents and stepping the game
@@ -468,7 +469,9 @@ class MatchServer:
                 if record is None:
                     break
                 self.trials_played += 1
-                self.agentless[trial] = [s.index for s in self.remote_seats if s.index not in self._acted_this_trial]
+                missing = [s.index for s in self.remote_seats if s.index not in self._acted_this_trial]
+                if missing:  # only these: an entry for every trial grew a long-running server ~130 B a trial
+                    self.agentless[trial] = missing
                 if self.keep_records:
                     records.append(record)
                 self._emit({"event": "trial_end", **record.summary()})
