@@ -86,10 +86,16 @@ def test_an_out_of_range_high_level_index_plays_noop_and_is_reported():
     assert info["invalid_action"] is None
 
 
-def test_the_other_seats_play_their_own_commands_in_the_high_level_env():
-    env = gym.make("touchline/HFOHigh-v0").unwrapped
+@pytest.mark.parametrize("env_id, learner_action", [("touchline/HFOHigh-v0", 3), ("touchline/HFOBox-v0", None)])
+def test_the_other_seats_play_their_own_commands(env_id, learner_action):
+    """The goalie's low-level commands are played as they are, whatever the learner's action set
+    (the Box env once handed them to the Box decoder, which refused every one: a goalie standing still)."""
+    env = gym.make(env_id).unwrapped
     env.reset(seed=0)
+    env.action_space.seed(0)
+    moved = False
     for _ in range(10):
-        env.step(3)  # NOOP for the learner
-    assert env.parallel.game.invalid_actions[1] == 0  # the goalie's low-level commands were played
-    assert np.any(env.parallel.game.last_actions[1] != (5, 0, 0)) or env.parallel.game.cycle <= 2
+        env.step(env.action_space.sample() if learner_action is None else learner_action)
+        moved |= bool(np.any(env.parallel.game.last_actions[1] != (5, 0, 0)))
+    assert env.parallel.game.invalid_actions[1] == 0
+    assert moved
