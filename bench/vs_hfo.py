@@ -18,7 +18,7 @@ Speed: HFO's sync-mode cycles per second (server cycles over the trial loop's wa
 player processes running) against Touchline's in-process and networked cycles per second, as ratios.
 
     python bench/vs_hfo.py --hfo-dir DIR [--trials 100] [--policy teacher --policy runs/agents/models/mlp.pt]
-                           [--seed 1 --seed 2] [--net-trials 100] [--fullstate] [--no-npc] [--json]
+                           [--seed 1 --seed 2] [--net-trials 100] [--fullstate] [--deterministic] [--no-npc] [--json]
 
 Without HFO (no ``--hfo-dir`` and no ``TOUCHLINE_HFO_DIR``) it prints why and exits 0. One HFO
 instance runs at a time. Each row goes to stderr as it finishes; the tables and tests come at the end.
@@ -155,6 +155,11 @@ def main(argv: list[str] | None = None) -> int:
         "--fullstate", action="store_true", help="HFO's --fullstate in both engines (no view cone, no noise in sight)"
     )
     parser.add_argument(
+        "--deterministic",
+        action="store_true",
+        help="HFO's --deterministic in both engines (no movement, kick or ball noise in the server)",
+    )
+    parser.add_argument(
         "--net-trials",
         type=int,
         default=100,
@@ -168,7 +173,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"bench/vs_hfo.py skipped: {error}")
         return 0
     seeds = args.seed or [1]
-    configs = [HFOConfig(trials=args.trials, seed=seed, fullstate=args.fullstate) for seed in seeds]
+    configs = [
+        HFOConfig(trials=args.trials, seed=seed, fullstate=args.fullstate, deterministic=args.deterministic)
+        for seed in seeds
+    ]
     rows, tests = [], []
 
     def add(row: dict) -> None:
@@ -193,12 +201,19 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         print(
             json.dumps(
-                {"trials": args.trials, "seeds": seeds, "fullstate": args.fullstate, "rows": rows, "tests": tests},
+                {
+                    "trials": args.trials,
+                    "seeds": seeds,
+                    "fullstate": args.fullstate,
+                    "deterministic": args.deterministic,
+                    "rows": rows,
+                    "tests": tests,
+                },
                 indent=1,
             )
         )
         return 0
-    sight = "full state" if args.fullstate else "noise on"
+    sight = ("full state" if args.fullstate else "noise on") + (", no server noise" if args.deterministic else "")
     print(
         f"1v1, {args.trials * len(seeds)} trials per row (seeds {', '.join(map(str, seeds))}), {sight}; "
         "Touchline in-process vs the real HFO (sync)"
