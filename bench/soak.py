@@ -8,8 +8,8 @@ Two runs, each after a warm-up (imports, compiled kernels, caches) that is not c
 
 Each prints the RSS after the warm-up and at the end, the growth in percent, the least-squares slope
 in bytes per trial over the samples, and the growth that slope gives over ``--target`` trials
-(100,000 by default), so that a shorter run is extrapolated plainly. The served run also prints the
-client's RSS. ``--collect`` runs a full garbage collection before each sample, which separates what
+(100,000 by default), so that a shorter run is extrapolated plainly. The served run also samples the
+client process's RSS the same way (its ``--collect`` does not reach the client). ``--collect`` runs a full garbage collection before each sample, which separates what
 the process holds from garbage waiting for the collector. Short trials (``--frames-per-trial``)
 play more trials a second: the per-trial work (placement, a fresh pymunk space, policy resets) is
 what a leak would come from.
@@ -48,7 +48,7 @@ def rss(process: psutil.Process) -> int:
 class Sampler:
     """RSS samples every ``every`` trials after ``warmup`` trials."""
 
-    def __init__(self, warmup: int, every: int, process: psutil.Process, collect: bool = False):
+    def __init__(self, warmup: int, every: int, process: psutil.Process | None, collect: bool = False):
         self.warmup, self.every, self.process, self.collect = warmup, every, process, collect
         self.trials, self.samples = 0, []
         self.started = time.perf_counter()
@@ -57,10 +57,11 @@ class Sampler:
         self.trials += 1
         counted = self.trials - self.warmup
         if counted == 0:
-            gc.collect()
+            if self.process.pid == os.getpid():
+                gc.collect()
             self.started = time.perf_counter()
         if counted >= 0 and counted % self.every == 0:
-            if self.collect:
+            if self.collect and self.process.pid == os.getpid():
                 gc.collect()
             self.samples.append((counted, rss(self.process)))
 
@@ -105,12 +106,12 @@ def served(args) -> bool:
     total = args.served_warmup + args.served_trials
     config = HFOConfig(seed=args.seed, frames_per_trial=args.frames_per_trial, trials=total)
     sampler = Sampler(args.served_warmup, args.served_every, psutil.Process(), args.collect)
-    agent: list = []  # the client's process and its RSS after the warm-up and at the end
+    agent = Sampler(args.served_warmup, args.served_every, None)  # the client's RSS, sampled alongside
 
     def on_trial(_record) -> None:
         sampler.trial_done()
-        if agent and sampler.trials in (args.served_warmup, total):
-            agent.append(rss(agent[0]))
+        if agent.process is not None:
+            agent.trial_done()
 
     options = ServeOptions(listen=(endpoint,), deadline_ms=30000)
     seats = [None, teachers.make("goalie")]
@@ -120,17 +121,13 @@ def served(args) -> bool:
             if not server.wait_for_seats(timeout=60):
                 print("served: the client did not join within 60 s:\n" + client.output)
                 return False
-            agent.append(psutil.Process(client.popen.pid))
+            agent.process = psutil.Process(client.popen.pid)
             server.run()
             client.finish(60)
         finally:
             client.kill()
     ok = sampler.report("served (server)", args.target, args.limit)
-    if len(agent) == 3:
-        start, end = agent[1:]
-        growth = 100.0 * (end - start) / start
-        print(f"served (client): RSS {start / 2**20:.1f} -> {end / 2**20:.1f} MiB ({growth:+.3f}%)")
-    return ok
+    return agent.report("served (client)", args.target, args.limit) and ok
 
 
 def main(argv: list[str] | None = None) -> int:

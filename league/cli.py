@@ -8,8 +8,10 @@ hfo --json | head``) ends the command quietly with 141 (128 + SIGPIPE), as Unix 
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import importlib
 import os
+import signal
 import sys
 from importlib import metadata
 
@@ -54,6 +56,8 @@ def main(argv: list[str] | None = None) -> int:
             module.add_arguments(sub)
             sub.set_defaults(handler=module.run)
     args = parser.parse_args(argv)
+    if hasattr(signal, "SIGUSR1"):  # `kill -USR1 PID` prints every thread's stack: a hung server or agent tells where
+        faulthandler.register(signal.SIGUSR1, all_threads=True)
     if not getattr(args, "handler", None):
         parser.print_help()
         return 0 if args.command is None else 2

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import queue
+import signal
 import socket
 import subprocess
 import sys
@@ -71,7 +72,9 @@ class Process:
         try:
             code = self.popen.wait(timeout)
         except subprocess.TimeoutExpired:
-            raise AssertionError(f"still running after {timeout} s:\n" + self.output) from None
+            self.popen.send_signal(signal.SIGUSR1)  # the CLI's faulthandler: every thread's stack
+            time.sleep(2)
+            raise AssertionError(f"still running after {timeout} s; its stacks at the end:\n" + self.output) from None
         self._reader.join(5)
         return code
 

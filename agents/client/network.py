@@ -455,10 +455,13 @@ class Client:
         timeout: float | None = None,
         mirror: Follower | None = None,
         inline: bool | None = None,
+        on_result: Callable[[dict], None] | None = None,
     ) -> list[dict]:
         """Play with ``policy`` until the match ends (or ``trials`` trials ended here). Returns one
         ``{"trial", "status", "cycles"}`` per trial that ended while connected (arenas add
-        ``result``). With ``mirror`` (arena seats), the mirror follows the served arena.
+        ``result``). With ``on_result``, each of those goes to it as its trial ends and none is kept
+        (the return is empty): a client of a long served run then grows by nothing per trial.
+        With ``mirror`` (arena seats), the mirror follows the served arena.
 
         ``inline=True`` decides and sends from zenoh's own thread, in the callback that received
         the observation: one thread hand-off fewer per cycle (bench/net_speed.py measures it), but
@@ -470,7 +473,7 @@ class Client:
             self.join()
         if inline is None:
             inline = self.seat.reply.get("mode", "sync") == "sync"
-        player = _Player(self, policy, trials, mirror)
+        player = _Player(self, policy, trials, mirror, on_result)
         if not inline:
             while not player.done.is_set():
                 player.handle(self.receive(timeout))
@@ -499,12 +502,21 @@ class Client:
 class _Player:
     """``Client.play``'s loop body: one message at a time, from the main thread or zenoh's."""
 
-    def __init__(self, client: Client, policy: Policy, trials: int | None, mirror: Follower | None):
+    def __init__(
+        self,
+        client: Client,
+        policy: Policy,
+        trials: int | None,
+        mirror: Follower | None,
+        on_result: Callable[[dict], None] | None = None,
+    ):
         if client.seat is not None and client.seat.action_set == "low":
             policy = low_level_of(policy)  # a high-level policy's actions expanded on the agent's side
         self.client, self.policy, self.trials, self.mirror = client, policy, trials, mirror
         self.decide = _decider(policy, client.seat)
         self.results: list[dict] = []
+        self.on_result = self.results.append if on_result is None else on_result
+        self.ended = 0  # trials that ended while connected
         self.current = None
         self.done = threading.Event()
         self.last = time.monotonic()
@@ -534,8 +546,9 @@ class _Player:
             result = {"trial": message.trial, "status": message.status, "cycles": message.cycle}
             if message.result is not None:
                 result["result"] = message.result
-            self.results.append(result)
-            if self.trials is not None and len(self.results) >= self.trials:
+            self.ended += 1
+            self.on_result(result)
+            if self.trials is not None and self.ended >= self.trials:
                 self.done.set()
             return
         if not client._inbox.empty():

@@ -102,10 +102,12 @@ class Team:
         trials: int | None = None,
         timeout: float | None = None,
         inline: bool | None = None,
+        on_result: Callable[[int, dict], None] | None = None,
     ) -> list[list[dict]]:
         """Play seat ``i`` with ``policies[i]`` until the match ends; each seat's trial results, as
         ``Client.play`` returns them. ``inline`` as for ``Client.play``; None (the default) is False
-        here: every seat decides in its own thread."""
+        here: every seat decides in its own thread. ``on_result(i, result)``, called from seat
+        ``i``'s thread, takes the results instead of the returned lists (which are then empty)."""
         inline = bool(inline)
         if len(policies) != len(self.roles):
             raise ValueError(f"this team plays {len(self.roles)} seat(s), got {len(policies)} policies")
@@ -117,7 +119,11 @@ class Team:
         def seat(number: int) -> None:
             try:
                 results[number] = self.clients[number].play(
-                    policies[number], trials=trials, timeout=timeout, inline=inline
+                    policies[number],
+                    trials=trials,
+                    timeout=timeout,
+                    inline=inline,
+                    on_result=None if on_result is None else lambda result: on_result(number, result),
                 )
             except BaseException as error:  # re-raised in the calling thread
                 failures.append(error)

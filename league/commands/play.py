@@ -11,6 +11,7 @@ import json
 import os
 import signal
 import sys
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -263,20 +264,24 @@ def _play_once(args, kind, policy, client: Client, token_path: Path | None) -> i
             f"{seat.spec.features}-level features",
             flush=True,
         )
-    results = client.play(policy, mirror=mirror, inline=args.inline)
-    counts: dict[str, int] = {}
-    for result in results:
-        counts[result["status"]] = counts.get(result["status"], 0) + 1
+    counts: Counter[str] = Counter()
+    steps: list[int] = []  # an arena's steps per round (a round is long; a trial of HFO is not kept)
+
+    def ended(result: dict) -> None:
+        counts[result["status"]] += 1
+        if "result" in result:
+            steps.append(result["result"]["steps"])
+
+    client.play(policy, mirror=mirror, inline=args.inline, on_result=ended)
     late = client.error_counts.get("late", 0)
     reason = client.end_reason or "ended"
     print(
-        f"touchline play: {reason}; {len(results)} trials here: "
+        f"touchline play: {reason}; {counts.total()} trials here: "
         f"{', '.join(f'{k} {v}' for k, v in sorted(counts.items())) or 'none'}; late actions: {late}"
         + (f"; dropped messages: {dict(client.rejected)}" if client.rejected else ""),
         flush=True,
     )
     if seat.kind == "arena":
-        steps = [result["result"]["steps"] for result in results if "result" in result]
         print(f"touchline play: steps per round: {' '.join(map(str, steps))}", flush=True)
     lost = reason.startswith(LOST_REASONS)
     if args.reconnect and (lost or reason.startswith("server shutdown")):
@@ -339,15 +344,13 @@ def _run_team(args: argparse.Namespace) -> int:
                 f"{seat.spec.features}-level features",
                 flush=True,
             )
-        results = client.play(policies, inline=args.inline)
+        counts: list[Counter[str]] = [Counter() for _ in seats]
+        client.play(policies, inline=args.inline, on_result=lambda n, result: counts[n].update((result["status"],)))
         reason = client.clients[0].end_reason or "ended"
-        for seat, member, played in zip(seats, client.clients, results, strict=True):
-            counts: dict[str, int] = {}
-            for result in played:
-                counts[result["status"]] = counts.get(result["status"], 0) + 1
+        for seat, member, seen in zip(seats, client.clients, counts, strict=True):
             print(
-                f"touchline play: seat {seat.index}: {len(played)} trials: "
-                f"{', '.join(f'{k} {v}' for k, v in sorted(counts.items())) or 'none'}; "
+                f"touchline play: seat {seat.index}: {seen.total()} trials: "
+                f"{', '.join(f'{k} {v}' for k, v in sorted(seen.items())) or 'none'}; "
                 f"late actions: {member.error_counts.get('late', 0)}"
                 + (f"; dropped messages: {dict(member.rejected)}" if member.rejected else ""),
                 flush=True,
