@@ -156,6 +156,8 @@ def server_commands(commands: np.ndarray, world) -> np.ndarray:
       (without the server's ``extra_stamina``) and to what keeps the speed at ``player_speed_max``
       (``setDash``, ``conserve_dash_power``), then rounded to 0.001.
     - KICK is not sent when the ball is not kickable (``PlayerAgent::doKick``): it becomes NOOP.
+      Its power is bounded to [0, max_power] (a negative power kicks with 0, not backwards: the
+      server's own range is [-100, 100]) and rounded to 0.001 (``setKick``).
     - CATCH has no direction: it aims at the ball turned by the catch area's diagonal
       (``setCatch``), whatever direction the action had.
 

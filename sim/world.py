@@ -644,6 +644,9 @@ def _hfo_commands(out, position, velocity, body_angle, stamina, effort, c):
             dx, dy = position[0, 0] - position[i + 1, 0], position[0, 1] - position[i + 1, 1]
             if dx * dx + dy * dy > reach * reach:
                 out[i, 0], out[i, 1], out[i, 2] = float(_NOOP), 0.0, 0.0
+            else:  # ActionEffector::setKick (action_effector.cpp:541-568): a negative power kicks with 0
+                power = min(max(out[i, 1], 0.0), c[MAX_POWER])
+                out[i, 1] = np.rint(power * 1000.0) * 0.001
         elif kind == _CATCH:  # ActionEffector::setCatch
             dx, dy = position[0, 0] - position[i + 1, 0], position[0, 1] - position[i + 1, 1]
             diagonal = math.degrees(math.atan2(c[CATCH_WIDTH] * 0.5, c[CATCH_LENGTH]))

@@ -60,7 +60,8 @@ def test_a_misfit_policy_never_takes_the_seat_and_an_agent_that_never_acts_frees
         _wait(lambda: any(e["event"] == "trial_end" for e in events[left:]), "a trial without an agent on seat 0")
         with Client([endpoint], team="offense", name="teacher") as client:
             assert client.join().index == 0 and not client.seat.reply["rejoined"]
-            played = client.play(teachers.make("teacher"), trials=2, timeout=30)
+            played: list[dict] = []  # taken as each trial ends; play keeps none (a long run's memory)
+            assert client.play(teachers.make("teacher"), trials=2, timeout=30, on_result=played.append) == []
         assert len(played) == 2
         server.popen.send_signal(signal.SIGTERM)
         assert server.finish(30) == 0, server.output

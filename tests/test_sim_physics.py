@@ -274,3 +274,17 @@ def test_hfos_catch_aims_at_the_ball_and_a_kick_out_of_reach_is_not_sent():
     assert command[1, 2] == pytest.approx(90 + math.degrees(math.atan2(0.5, 1.2)))
     keeper.step(command, None)
     assert keeper.caught_by == 1
+
+
+def test_hfos_kick_power_is_never_negative():
+    """librcsc's setKick bounds an HFO KICK's power to [0, max_power] and rounds it to 0.001: a
+    kick at -60 through HFO's API leaves the ball where it was (the server alone would kick it
+    backwards at 60), and 150 goes out as 100."""
+    world = world_with([(0.0, 0.0)], ball=(0.7, 0.0))
+    command = server_commands(np.array([[ActionType.KICK, -60.0, 0.0]]), world)
+    assert command[0, 1] == 0.0
+    world.step(command, None)
+    assert np.allclose(world.velocity[0], 0.0, atol=1e-9)
+    pair = world_with([(0.0, 0.0), (0.0, 0.2)], ball=(0.7, 0.0))
+    command = server_commands(np.array([[ActionType.KICK, 150.0, 0.0], [ActionType.KICK, 33.33349, 0.0]]), pair)
+    assert command[0, 1] == 100.0 and command[1, 1] == pytest.approx(33.333, abs=1e-9)
