@@ -8,10 +8,11 @@ Two runs, each after a warm-up (imports, compiled kernels, caches) that is not c
 
 Each prints the RSS after the warm-up and at the end, the growth in percent, the least-squares slope
 in bytes per trial over the samples, and the growth that slope gives over ``--target`` trials
-(100,000 by default), so that a shorter run is extrapolated plainly. The served run also samples the
-client process's RSS the same way (its ``--collect`` does not reach the client). ``--collect`` runs a full garbage collection before each sample, which separates what
-the process holds from garbage waiting for the collector. Short trials (``--frames-per-trial``)
-play more trials a second: the per-trial work (placement, a fresh pymunk space, policy resets) is
+(100,000 by default), so that a shorter run is extrapolated plainly. The served run samples the
+client process's RSS the same way, and fails on either process's growth. ``--collect`` runs a full
+garbage collection before each sample of this process (not the client's), which separates what it
+holds from garbage waiting for the collector. Short trials (``--frames-per-trial``) play more
+trials a second: the per-trial work (placement, policy resets, the trial's record) is
 what a leak would come from.
 
     python bench/soak.py --trials 100000 --frames-per-trial 20 --served-trials 2000

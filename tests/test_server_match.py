@@ -167,3 +167,37 @@ def test_a_join_before_the_server_is_up_waits_for_it(tmp_path):
         agent.kill()
         if server is not None:
             server.kill()
+
+
+STOP_IN_A_HANDLER = """
+import os, signal, sys, threading, time
+import teachers
+from sim.hfo import HFOConfig
+from sim.server import MatchServer, ServeOptions
+
+server = MatchServer(HFOConfig(trials=1), [None, teachers.make("goalie")], options=ServeOptions(listen=(sys.argv[1],)))
+server.open()
+signal.signal(signal.SIGUSR2, lambda number, frame: server.stop("signalled"))
+with server._acted._cond:  # as the match loop is, inside Event.wait or clear, when a signal comes
+    os.kill(os.getpid(), signal.SIGUSR2)
+    time.sleep(0.2)  # the handler runs here, in this thread, while the Event's lock is held
+assert server._acted.wait(10) and server.seats.changed.wait(10), "stop() did not wake the waits"
+assert server.run() == [] and server.stop_reason == "signalled"
+server.close()
+print("stopped")
+"""
+
+
+def test_stop_from_a_signal_handler_never_deadlocks_the_match_loop():
+    """``MatchServer.stop`` is what ``touchline serve``'s SIGTERM and SIGINT handlers call. A handler
+    runs in the main thread, maybe while it holds the lock of an Event it waits on: stop takes no
+    lock there (setting that Event from the handler hung the server for good), and the waits still
+    wake, and run ends at once."""
+    done = subprocess.run(
+        [sys.executable, "-c", STOP_IN_A_HANDLER, free_endpoint()],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0 and "stopped" in done.stdout, done.stdout + done.stderr

@@ -11,6 +11,7 @@ from __future__ import annotations
 import hmac
 import json
 import logging
+import os
 import threading
 import time
 from collections import deque
@@ -96,6 +97,7 @@ class MatchServer:
         self._own_session = session is None
         self._acted = threading.Event()  # every connected remote seat has acted this cycle
         self._stop_reason: str | None = None
+        self._stop_pipe: tuple[int, int] | None = None  # stop() writes, the waker thread reads (open to close)
         self._open_cycle: tuple[int, int] | None = None  # (trial, cycle) whose actions are accepted
         self._last_cycle: tuple[int, int] = (-1, -1)
         self._actions: list = [None] * len(self.seats.all)
@@ -154,6 +156,9 @@ class MatchServer:
             session.liveliness().declare_subscriber(f"{keys.agents_alive}/**", self._on_presence, history=True),
         ]
         self._alive = session.liveliness().declare_token(keys.server_alive)
+        if self._stop_pipe is None:
+            self._stop_pipe = os.pipe()
+            threading.Thread(target=self._wake_on_stop, args=(self._stop_pipe[0],), name="stop", daemon=True).start()
         self.session.warm_up()  # while the agents join
         return self
 
@@ -173,12 +178,32 @@ class MatchServer:
             if self._own_session:
                 self._session.close()
             self._session = None
+            if self._stop_pipe is not None:
+                os.close(self._stop_pipe[1])  # the waker reads the end of the pipe and leaves
+                self._stop_pipe = None
 
     def stop(self, reason: str = "stopped") -> None:
-        """Ask the session to end after the current cycle (safe from signal handlers and threads)."""
+        """Ask the session to end after the current cycle; safe from a signal handler and from any
+        thread. It takes no lock: a handler runs in the main thread between two of its bytecodes,
+        which may be inside ``threading.Event.wait`` or ``clear`` holding that Event's lock, so
+        setting the Event there deadlocked the server (a SIGTERM once hung ``touchline serve`` for
+        good). The waits are woken by a thread of their own, to which this writes a byte."""
         self._stop_reason = reason
-        self._acted.set()
-        self.seats.changed.set()
+        if self._stop_pipe is not None:
+            try:
+                os.write(self._stop_pipe[1], b"s")
+            except OSError:  # closed in the meantime: nothing waits any more
+                pass
+
+    def _wake_on_stop(self, fd: int) -> None:
+        """The waker: on ``stop``'s byte, wake every wait of the match loop."""
+        try:
+            while os.read(fd, 1):
+                if self._stop_reason is not None:
+                    self._acted.set()
+                    self.seats.changed.set()
+        finally:
+            os.close(fd)
 
     @property
     def stop_reason(self) -> str | None:
