@@ -12,7 +12,7 @@ MOVE without). Each HFO row is tested against the Touchline row (chi-square on t
 two-proportion z on goals) and the goal-rate difference is printed.
 
     python bench/highlevel_vs_hfo.py [--hfo-dir DIR] [--trials 300] [--policy scripted] [--goalie simple_goalie]
-                                     [--fullstate] [--json]
+                                     [--fullstate] [--shot-memory trial|run] [--json]
 
 Without HFO (no ``--hfo-dir`` and no ``TOUCHLINE_HFO_DIR``) it prints why and exits 0.
 """
@@ -27,7 +27,7 @@ import time
 from vs_hfo import _row, compare_rows, format_rows, format_tests  # bench/ is the script's directory
 
 import teachers
-from sim.hfo import HFOConfig, run_trials
+from sim.hfo import SHOT_MEMORIES, HFOConfig, run_trials
 from sim.reference.driver import run_trials_in_hfo
 from sim.reference.locate import HFONotFound, find_hfo
 from teachers.highlevel import RandomHighLevel, ScriptedHighLevel
@@ -43,6 +43,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--goalie", default="goalie", help="the goalie, a teachers name (default: goalie)")
     parser.add_argument("--fullstate", action="store_true", help="no view cone and no noise in sight, in both")
+    parser.add_argument(
+        "--shot-memory",
+        choices=SHOT_MEMORIES,
+        default="trial",
+        help="Touchline's HFOConfig.shot_memory: the course SHOOT kicks when it finds none, the trial's own "
+        "(the default) or, as HFO's agent process keeps it, the earlier trials' too (run)",
+    )
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     try:
@@ -50,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     except HFONotFound as error:
         print(f"bench/highlevel_vs_hfo.py skipped: {error}")
         return 0
-    config = HFOConfig(trials=args.trials, seed=args.seed, fullstate=args.fullstate)
+    config = HFOConfig(trials=args.trials, seed=args.seed, fullstate=args.fullstate, shot_memory=args.shot_memory)
     rows, tests = [], []
     for name in args.policy or ["scripted", "random"]:
         started = time.perf_counter()
@@ -67,7 +74,10 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps({"trials": args.trials, "seed": args.seed, "fullstate": args.fullstate, "rows": rows}))
         return 0
     sight = "full state" if args.fullstate else "noise on"
-    print(f"1v1 high-level policies, {args.trials} trials per row, seed {args.seed}, {sight}; Touchline vs HFO (sync)")
+    print(
+        f"1v1 high-level policies, {args.trials} trials per row, seed {args.seed}, {sight}, Touchline's shot memory "
+        f"{args.shot_memory}; Touchline vs HFO (sync)"
+    )
     print(format_rows(rows))
     print("\nEach HFO row against the Touchline row (goal HFO-T: the goal-rate difference; p > 0.01: not shown")
     print("different); speed: Touchline in-process over HFO's sync mode:")

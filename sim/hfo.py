@@ -51,6 +51,7 @@ class Outcome(IntEnum):
 OUTCOMES = (Outcome.GOAL, Outcome.CAPTURED_BY_DEFENSE, Outcome.OUT_OF_BOUNDS, Outcome.OUT_OF_TIME)
 FEATURE_SETS = ("low", "high")
 BODY_ANGLES = ("kickoff", "uniform")
+SHOT_MEMORIES = ("trial", "run")
 
 
 @dataclass(frozen=True)
@@ -79,6 +80,11 @@ class HFOConfig:
     #: cycles at a trial's start in which every seat plays NOOP, as HFO's Python API does after its
     #: first trial (``HFOEnvironment::step``); 0 for none
     start_noops: int = 2
+    #: the course SHOOT kicks when it finds none (HFO reads a cleared vector's stale first course):
+    #: "trial" (the trial's own last course: a trial depends on its seed alone) or "run" (also the
+    #: earlier trials' of this game, as HFO's agent process keeps it; a trial then depends on the
+    #: trials played before it in the same game; docs/FIDELITY.md, "High-level actions")
+    shot_memory: str = "trial"
 
     def __post_init__(self):
         problems = []
@@ -100,6 +106,8 @@ class HFOConfig:
             problems.append(f"body_angles must be one of {BODY_ANGLES}, got {self.body_angles!r}")
         if not 0 <= self.start_noops <= 10:
             problems.append(f"start_noops must be 0..10, got {self.start_noops}")
+        if self.shot_memory not in SHOT_MEMORIES:
+            problems.append(f"shot_memory must be one of {SHOT_MEMORIES}, got {self.shot_memory!r}")
         if self.features not in FEATURE_SETS:
             problems.append(f"features must be one of {FEATURE_SETS}, got {self.features!r}")
         if problems:
@@ -376,7 +384,7 @@ class HFOGame:
         self.perception.update(self.world)
         for controller, spec in zip(self.controllers, self.specs, strict=True):
             if controller is not None:
-                controller.reset(spec)
+                controller.reset(spec, keep_shot=c.shot_memory == "run")
         return self._observe()
 
     def _observe(self) -> list[np.ndarray]:

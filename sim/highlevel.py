@@ -516,11 +516,13 @@ class Shot(NamedTuple):
     angle: float  #: the ball's direction of travel (degrees, team frame)
 
 
-#: the course HFO's ``ShootGenerator`` vector usually holds when SHOOT finds none: its first course
-#: of an earlier chance (the agent's process keeps it from trial to trial), which is nearly always
-#: the first target, the post at -y moved in, at about 2.6 m/cycle (a shot from the penalty spot past
-#: a goalie on its line gets (52.5, -5.86) at 2.59); a trial starts with it (``Controller.reset``)
-STALE_SHOT = Shot(np.array([GOAL_X, -(POST_Y - 1.3)]), 2.6, False, False, False, 0.0)
+#: the course a trial's SHOOT kicks when it finds none before it has found any (``Controller.reset``):
+#: what HFO's ``ShootGenerator`` vector then usually holds, the first course of an earlier chance
+#: (the agent's process keeps it from trial to trial): with ``HFOConfig.shot_memory = "run"``,
+#: 529 of 645 such kicks in 300 trials (scripted high-level policy against the goalie, seed 4) were
+#: at ``ball_speed_max`` and nearly all at a target 5.0-5.64 m off the centre, mostly at -y (the
+#: first target, the post moved in)
+STALE_SHOT = Shot(np.array([GOAL_X, -(POST_Y - 1.5)]), 3.0, False, False, False, 0.0)
 
 
 class Controller:
@@ -536,10 +538,14 @@ class Controller:
         if spec is not None:
             self.reset(spec)
 
-    def reset(self, spec: SeatSpec) -> None:
+    def reset(self, spec: SeatSpec, keep_shot: bool = False) -> None:
+        """Ready for a new trial of seat ``spec``. ``keep_shot`` keeps the stale course SHOOT kicks
+        when it finds none (``_stale``) from the trials before, as HFO's agent process keeps it
+        (``HFOConfig.shot_memory = "run"``); else the trial starts from ``STALE_SHOT``."""
         self.spec = spec
         self._queue = []
-        self._stale = STALE_SHOT
+        if not keep_shot or not hasattr(self, "_stale"):
+            self._stale = STALE_SHOT
         offense, defense = (
             (spec.teammates + 1, spec.opponents) if spec.team == "offense" else (spec.opponents, spec.teammates + 1)
         )
@@ -710,7 +716,11 @@ class Controller:
                 last = speed > p.ball_speed_max - 0.001
                 speed = min(speed, p.ball_speed_max)
                 steps = self._ball_steps(distance, speed)
-                reach = [self._can_reach(o, ball, unit * speed, steps, o[0] == 1) for o in ahead] if steps > 1 else []
+                reach = (
+                    [self._can_reach(o, ball, unit * speed, steps, o[0] == 1, view.position) for o in ahead]
+                    if steps > 1
+                    else []
+                )
                 if all(r < 2 for r in reach):
                     goalie_maybe = any(r == 1 for r, o in zip(reach, ahead, strict=True) if o[0] == 1)
                     other_maybe = any(r == 1 for r, o in zip(reach, ahead, strict=True) if o[0] != 1)
@@ -741,36 +751,66 @@ class Controller:
             return 100
         return max(1, math.ceil(math.log(left) / math.log(decay) - 1e-9))
 
-    def _can_reach(self, opponent, ball, velocity, steps: int, goalie: bool) -> int:
-        """``ShootGenerator::maybeGoalieCatch`` (``goalie``) and ``opponentCanReach``: 2 when the
-        opponent (still, at its believed position, known this cycle) takes the ball in one of the
-        cycles before it arrives, 1 when it may just reach it, else 0. It takes it within its
-        control area (the catchable area in the penalty box for the goalie, else the kickable
-        area) and librcsc's 0.15 m buffer, or in ``n_step`` dashes over the distance less 0.9
-        control areas (``+ 2`` with a turn, needed when its body is more than 40 degrees off):
-        the goalie by ``cycle`` in the box and ``cycle - 1`` outside, others by ``cycle``; "may
-        reach" is one more cycle (in the box for the goalie)."""
+    def _can_reach(self, opponent, ball, velocity, steps: int, goalie: bool, me) -> int:
+        """``ShootGenerator::maybeGoalieCatch`` (``goalie``) and ``opponentCanReach``
+        (``shoot_generator.cpp``): 2 when the opponent (at its believed position, standing, seen
+        this cycle) takes the ball in one of the cycles before it arrives, 1 when it may just
+        reach it, else 0. Never when it stands over 1 m behind the ball's start along the course;
+        else from the cycle its top speed could first cover its distance off the course
+        (``FieldAnalyzer::estimate_min_reach_cycle``). The goalie: within its control area (the
+        catchable area in the penalty box, else the kickable area) and 0.15 m, its distance in
+        the box less 2% of its distance from the kicker ``me`` (``seen_dist_noise``), or in
+        ``n_step`` moves over the distance less 0.9 control areas by ``cycle`` in the box and
+        ``cycle - 1`` outside; "may reach" is ``cycle + 1`` in the box. Others: within the
+        kickable area, or over the distance less 0.8 of it by ``cycle - 1``; "may reach" is
+        ``cycle + 1``. ``n_step`` is the dashes (``cyclesToReachDistance``), plus a turn and a
+        cycle when the ball is more than ``max(15, asin(thr / distance))`` degrees off the body,
+        a backward dash counting as straight within 5 m (``predict_player_turn_cycle``)."""
         s = self.skills
         _, position, body = opponent
         px, py = float(position[0]), float(position[1])
         decay, table = s.params.ball_decay, s._dash_distances
         bx, by, vx, vy = float(ball[0]), float(ball[1]), float(velocity[0]), float(velocity[1])
+        speed = math.hypot(vx, vy)
+        ux, uy = (vx / speed, vy / speed) if speed > 0.0 else (1.0, 0.0)
+        along = (px - bx) * ux + (py - by) * uy
+        if along < -1.0:
+            return 0
+        first = max(1, math.floor(abs(-(px - bx) * uy + (py - by) * ux) / s.speed))
         box_x, box_y = PITCH.penalty_box_x, PITCH.penalty_box_half_width
+        seen_noise = 0.02 * math.hypot(px - float(me[0]), py - float(me[1])) if goalie else 0.0
+        back_dash = s.params.min_dash_power < -s.params.max_power + 1.0
         maybe = 0
-        for cycle in range(1, steps):
-            bx, by, vx, vy = bx + vx, by + vy, vx * decay, vy * decay
-            if bx > GOAL_X:
+        for cycle in range(first, steps):
+            grown = (1.0 - decay**cycle) / (1.0 - decay)
+            x, y = bx + vx * grown, by + vy * grown
+            if goalie and x > GOAL_X:
                 break
-            in_box = bx > box_x and abs(by) < box_y
-            control = s.catchable_area if goalie and in_box else s.kickable_area
-            distance = math.hypot(bx - px, by - py)
-            if distance - control - 0.15 < 0.001:
-                return 2
-            dash = (distance - control * 0.9) * 0.999 if cycle > 1 else distance
-            heading = math.degrees(math.atan2(by - py, bx - px))
-            turn = abs((heading - body + 180.0) % 360.0 - 180.0) > 40.0
-            n_step = bisect.bisect_left(table, dash) + (2 if turn else 0)
-            bonus = (0 if in_box else -1) if goalie else 0
+            in_box = x > box_x and abs(y) < box_y
+            distance = math.hypot(x - px, y - py)
+            if goalie:
+                control = s.catchable_area if in_box else s.kickable_area
+                if in_box:
+                    distance -= seen_noise
+                if distance - control - 0.15 < 0.001:
+                    return 2
+                dash = (distance - control * 0.9) * 0.999 if cycle > 1 else distance
+                threshold = control + 0.1
+            else:
+                control = s.kickable_area
+                if distance - control < 0.001:
+                    return 2
+                dash = distance - control * 0.8 if cycle > 1 else distance
+                threshold = control
+            n_dash = 0 if dash <= 0.001 else bisect.bisect_left(table, dash - 0.001)
+            if n_dash > cycle:
+                continue
+            off = abs((math.degrees(math.atan2(y - py, x - px)) - body + 180.0) % 360.0 - 180.0)
+            if back_dash and distance < 5.0 and off > 90.0:
+                off = abs(off - 180.0)
+            margin = 180.0 if threshold >= distance else max(15.0, math.degrees(math.asin(threshold / distance)))
+            n_step = n_dash + (2 if off > margin else 0)  # a standing player turns any angle at once
+            bonus = (0 if in_box else -1) if goalie else -1
             if n_step <= cycle + bonus:
                 return 2
             if n_step <= cycle + 1 and (in_box or not goalie):
@@ -813,9 +853,9 @@ class Controller:
         (``sim.smart_kick``: the first kick of a sequence of up to three, or ``Body_HoldBall2008``
         when none gets 99% of the speed; HFO ``src/agent.cpp:869-878``). With no
         course (every speed caught) HFO's code reads the empty list's ``end()``; here the ball is
-        kicked as the stale course says (``_stale``: the first course of the last non-empty list this
-        trial, or, before any, ``STALE_SHOT``; HFO keeps the last one of the whole run, which would
-        make a trial depend on the ones before it). NOOP without the ball."""
+        kicked as the stale course says (``_stale``: the first course of the last non-empty list
+        this trial, or with ``reset(keep_shot=True)`` of the trials before too, as HFO's agent
+        process keeps it; before any, ``STALE_SHOT``). NOOP without the ball."""
         if not view.kickable:
             return NOOP
         shot = self._shot(view, consider_distance=False)
