@@ -179,8 +179,8 @@ class MatchServer:
                 self._session.close()
             self._session = None
             if self._stop_pipe is not None:
-                os.close(self._stop_pipe[1])  # the waker reads the end of the pipe and leaves
-                self._stop_pipe = None
+                pipe, self._stop_pipe = self._stop_pipe, None  # stop() writes nowhere from here on
+                os.close(pipe[1])  # the waker reads the end of the pipe and leaves
 
     def stop(self, reason: str = "stopped") -> None:
         """Ask the session to end after the current cycle; safe from a signal handler and from any
@@ -189,9 +189,10 @@ class MatchServer:
         setting the Event there deadlocked the server (a SIGTERM once hung ``touchline serve`` for
         good). The waits are woken by a thread of their own, to which this writes a byte."""
         self._stop_reason = reason
-        if self._stop_pipe is not None:
+        pipe = self._stop_pipe
+        if pipe is not None:
             try:
-                os.write(self._stop_pipe[1], b"s")
+                os.write(pipe[1], b"s")
             except OSError:  # closed in the meantime: nothing waits any more
                 pass
 
