@@ -1,4 +1,4 @@
-"""HFO's SHOOT against Touchline's on a recorded run of the real HFO (tests/golden/shoot_1v1.npz,
+"""HFO's SHOOT against Touchline's on a recorded run of the real HFO (tests/golden/highlevel/shoot_1v1.npz,
 ``python -m sim.reference.record_shots``): the scripted high-level policy against Touchline's
 goalie, ``--fullstate``, 80 trials. Touchline's world is put into each recorded state in order and
 its controller plays the policy's decision there; where the decision is SHOOT, its kick is
@@ -15,7 +15,7 @@ from sim.actions import ActionType
 from sim.highlevel import SHOOT, STALE_SHOT, Controller
 from teachers.highlevel import ScriptedHighLevel
 
-GOLDEN = Path(__file__).parent / "golden" / "shoot_1v1.npz"
+GOLDEN = Path(__file__).parent / "golden" / "highlevel" / "shoot_1v1.npz"
 
 
 def _replay() -> tuple[int, int, int, int, int]:

@@ -35,7 +35,7 @@ from sim.reference.rcl import parse_rcl
 from teachers.highlevel import ScriptedHighLevel
 
 NEAR = 1.2  #: metres from the attacker's centre to the ball within which a show is kept
-DEFAULT_OUT = Path(__file__).resolve().parents[2] / "tests" / "golden" / "shoot_1v1.npz"
+DEFAULT_OUT = Path(__file__).resolve().parents[2] / "tests" / "golden" / "highlevel" / "shoot_1v1.npz"
 
 
 def extract(log_dir: Path) -> dict:
