@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import faulthandler
 import importlib
+import io
 import os
 import signal
 import sys
@@ -57,7 +58,10 @@ def main(argv: list[str] | None = None) -> int:
             sub.set_defaults(handler=module.run)
     args = parser.parse_args(argv)
     if hasattr(signal, "SIGUSR1"):  # `kill -USR1 PID` prints every thread's stack: a hung server or agent tells where
-        faulthandler.register(signal.SIGUSR1, all_threads=True)
+        try:
+            faulthandler.register(signal.SIGUSR1, all_threads=True)
+        except (AttributeError, ValueError, io.UnsupportedOperation):  # stderr without a file (called in-process)
+            pass
     if not getattr(args, "handler", None):
         parser.print_help()
         return 0 if args.command is None else 2
