@@ -519,9 +519,9 @@ class Shot(NamedTuple):
 #: the course a trial's SHOOT kicks when it finds none before it has found any (``Controller.reset``):
 #: what HFO's ``ShootGenerator`` vector then usually holds, the first course of an earlier chance
 #: (the agent's process keeps it from trial to trial): with ``HFOConfig.shot_memory = "run"``,
-#: 529 of 645 such kicks in 300 trials (scripted high-level policy against the goalie, seed 4) were
-#: at ``ball_speed_max`` and nearly all at a target 5.0-5.64 m off the centre, mostly at -y (the
-#: first target, the post moved in)
+#: 535 of 646 such kicks in 300 trials (scripted high-level policy against the goalie, seed 4;
+#: ``python bench/stale_shots.py``) were at ``ball_speed_max``, 88% at a target 5.0-5.64 m off the
+#: centre, mostly at -y (the first target, the post moved in)
 STALE_SHOT = Shot(np.array([GOAL_X, -(POST_Y - 1.5)]), 3.0, False, False, False, 0.0)
 
 
