@@ -431,8 +431,9 @@ class Skills:
         return self._dash_distances[steps] if steps < len(self._dash_distances) else math.inf
 
     def steps_to(self, distance: float) -> int:
-        """Dashes to cover ``distance`` from rest (``PlayerType::cyclesToReachDistance``)."""
-        return bisect.bisect_left(self._dash_distances, distance)
+        """Dashes to cover ``distance`` from rest (``PlayerType::cyclesToReachDistance``: none up to
+        1 mm, and 1 mm of slack on the table)."""
+        return 0 if distance <= 0.001 else bisect.bisect_left(self._dash_distances, distance - 0.001)
 
     def reach_cycles(self, position, ball, velocity, control: float, turn: bool = False, limit: int = 30) -> int:
         """The first cycle at which a player at ``position`` can have a ball that moves freely from
@@ -769,7 +770,7 @@ class Controller:
         s = self.skills
         _, position, body = opponent
         px, py = float(position[0]), float(position[1])
-        decay, table = s.params.ball_decay, s._dash_distances
+        decay = s.params.ball_decay
         bx, by, vx, vy = float(ball[0]), float(ball[1]), float(velocity[0]), float(velocity[1])
         speed = math.hypot(vx, vy)
         ux, uy = (vx / speed, vy / speed) if speed > 0.0 else (1.0, 0.0)
@@ -802,7 +803,7 @@ class Controller:
                     return 2
                 dash = distance - control * 0.8 if cycle > 1 else distance
                 threshold = control
-            n_dash = 0 if dash <= 0.001 else bisect.bisect_left(table, dash - 0.001)
+            n_dash = s.steps_to(dash)
             if n_dash > cycle:
                 continue
             off = abs((math.degrees(math.atan2(y - py, x - px)) - body + 180.0) % 360.0 - 180.0)
