@@ -64,9 +64,10 @@ def test_shoot_sends_the_kick_hfos_agent_sent_in_the_same_state():
     """Measured at this commit: 164 of 204 kicks the same (80.4%); before ShootGenerator's goalie
     check was rewritten line by line (seen_dist_noise, estimate_min_reach_cycle, the back dash
     and turn margin of predict_player_turn_cycle) 54.6% (with the carried course too; a one-off
-    script at ec6e57f over the states after the run's first trial). A
-    controller without the stale course of earlier trials sends 112 (54.9%; 45 of the 78 first
-    kicks of a shot; it starts from STALE_SHOT): when the goalie blocks every course, HFO kicks one it found trials before."""
+    script at ec6e57f over the states after the run's first trial). A controller without the
+    stale course of earlier trials sends 112 (54.9%; 45 of the 78 first kicks of a shot; it
+    starts from STALE_SHOT): when the goalie blocks every course, HFO kicks one it found trials
+    before."""
     compared, same, fresh_same, firsts, fresh_firsts = _replay()
     assert compared > 150
     assert same / compared >= 0.78, f"{same} of {compared} kicks as HFO's"
