@@ -389,6 +389,35 @@ def attacks(repeats: int, kinds: tuple[str, ...] = ATTACKS) -> None:
     print(f"# load average during the run: {os.getloadavg()[0]:.1f} (other work on the machine skews all figures)")
 
 
+def variants(args, config: HFOConfig, config4: HFOConfig) -> dict:
+    """name -> what one repeat runs; interleaved, so that a busy spell of the machine hits all of them."""
+    return {
+        "inprocess_1v1": lambda: in_process(config),
+        "net_1v1": lambda: networked(config),
+        "net_1v1_queued": lambda: networked(config, ("--queued",)),
+        "net_1v1_base64": lambda: networked(config, ("--observation-encoding", "f64-base64")),
+        "net_1v1_unixsock": lambda: networked(config, endpoint=unix_endpoint()),
+        "pingpong_1peer": lambda: pingpong(1, args.rounds),
+        "pingpong_2peers": lambda: pingpong(2, args.rounds),
+        "pingpong_2peers_indirect": lambda: pingpong(2, args.rounds, direct=False),
+        "pingpong_2peers_unixsock": lambda: pingpong(2, args.rounds, unix_endpoint()),
+        "inprocess_4v4": lambda: in_process(config4),
+        "net_4v4": lambda: networked(config4),
+        "net_4v4_seat_processes": lambda: networked(config4, team_clients=False),
+    }
+
+
+def in_child(name: str, args) -> dict:
+    """Run ``name`` in a fresh process whose zenoh runs on its stock runtimes (``ZENOH_RUNTIME="()"``,
+    inherited by the agents it starts), not on the one pool that ``zenoh_config`` asks for."""
+    command = [sys.executable, __file__, "--one", name, "--trials", str(args.trials), "--seed", str(args.seed)]
+    command += ["--rounds", str(args.rounds), "--trials-4v4", str(args.trials_4v4)]
+    done = subprocess.run(
+        command, cwd=ROOT, env=dict(os.environ, ZENOH_RUNTIME="()"), capture_output=True, text=True, check=True
+    )
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=30)
@@ -408,6 +437,7 @@ def main() -> None:
         help=f"the victim's cycles/s under each attack (default all: {', '.join(ATTACKS)})",
     )
     parser.add_argument("--attack", nargs=2, metavar=("KIND", "ENDPOINT"), help=argparse.SUPPRESS)
+    parser.add_argument("--one", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.pong:
         pong(args.pong[0], int(args.pong[1]), args.pong[2] == "1")
@@ -424,25 +454,21 @@ def main() -> None:
         return
     config = HFOConfig(trials=args.trials, seed=args.seed)
     config4 = HFOConfig(offense=4, defense=4, trials=args.trials_4v4, seed=args.seed)
+    runs = variants(args, config, config4)
+    if args.one:  # a child of the stock_runtime variants: one run, its figures as JSON on stdout
+        result = runs[args.one]()
+        print(json.dumps({k: v for k, v in result.items() if k != "records"}))
+        return
     for warm in (config, config4):  # compile, warm caches
         in_process(warm.replace(trials=2))
     gc.collect()
     gc.freeze()  # as `touchline serve` and `touchline play` do; the in-process runs get it too
-    # name -> what one repeat runs; interleaved, so that a busy spell of the machine hits all of them
-    runs = {
-        "inprocess_1v1": lambda: in_process(config),
-        "net_1v1": lambda: networked(config),
-        "net_1v1_queued": lambda: networked(config, ("--queued",)),
-        "net_1v1_base64": lambda: networked(config, ("--observation-encoding", "f64-base64")),
-        "net_1v1_unixsock": lambda: networked(config, endpoint=unix_endpoint()),
-        "pingpong_1peer": lambda: pingpong(1, args.rounds),
-        "pingpong_2peers": lambda: pingpong(2, args.rounds),
-        "pingpong_2peers_indirect": lambda: pingpong(2, args.rounds, direct=False),
-        "pingpong_2peers_unixsock": lambda: pingpong(2, args.rounds, unix_endpoint()),
-        "inprocess_4v4": lambda: in_process(config4),
-        "net_4v4": lambda: networked(config4),
-        "net_4v4_seat_processes": lambda: networked(config4, team_clients=False),
-    }
+    runs.update(
+        {  # the same runs in a process of zenoh's stock runtimes (and its agents, which inherit them)
+            "net_1v1_stock_runtime": lambda: in_child("net_1v1", args),
+            "pingpong_2peers_stock_runtime": lambda: in_child("pingpong_2peers", args),
+        }
+    )
     if args.only:
         unknown = set(args.only.split(",")) - set(runs)
         if unknown:
@@ -485,7 +511,7 @@ def main() -> None:
             ("server_step_per_cycle_us", f"{median(n['step_us'] for n in net):.0f}"),
             ("server_cpu_per_cycle_us", f"{median(n['server_cpu_us'] for n in net):.0f}"),
         ]
-        for other in ("net_1v1_queued", "net_1v1_base64", "net_1v1_unixsock"):
+        for other in ("net_1v1_queued", "net_1v1_base64", "net_1v1_unixsock", "net_1v1_stock_runtime"):
             if other in got:  # per repeat, then the median: both runs of a repeat share the machine's state
                 ratios = [n["rate"] / o["rate"] for n, o in zip(net, got[other], strict=True)]
                 lines.append((f"net_1v1_to_{other[8:]}_ratio", f"{median(ratios):.2f}"))
@@ -493,6 +519,13 @@ def main() -> None:
             if ceiling in got:
                 ratios = [n["rate"] / b["rate"] for n, b in zip(net, got[ceiling], strict=True)]
                 lines.append((f"net_to_{ceiling}_ratio", f"{median(ratios):.2f}"))
+    for label, top, bottom in (
+        ("net_to_pingpong_2peers_ratio_stock_runtime", "net_1v1_stock_runtime", "pingpong_2peers_stock_runtime"),
+        ("pingpong_2peers_to_stock_runtime_ratio", "pingpong_2peers", "pingpong_2peers_stock_runtime"),
+    ):
+        if top in got and bottom in got:
+            ratios = [n["rate"] / b["rate"] for n, b in zip(got[top], got[bottom], strict=True)]
+            lines.append((label, f"{median(ratios):.2f}"))
     if "net_4v4" in got and "net_4v4_seat_processes" in got:
         ratios = [t["rate"] / o["rate"] for t, o in zip(got["net_4v4"], got["net_4v4_seat_processes"], strict=True)]
         lines.append(("net_4v4_team_to_seat_processes_ratio", f"{median(ratios):.2f}"))

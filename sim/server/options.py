@@ -5,6 +5,7 @@ and the clients open."""
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 
@@ -14,6 +15,17 @@ from sim.config import ConfigError, from_mapping
 from sim.server.protocol import DEFAULT_ENDPOINT, JOIN_GRACE_S
 
 MODES = ("sync", "realtime")
+
+#: zenoh's runtimes (its tokio thread pools) for a process of Touchline's: every one handed over to
+#: the application runtime, two worker threads in all. zenoh's stock runtimes (``ZENOH_RUNTIME="()"``)
+#: start a pool each for accepting, receiving (two threads), sending, the network and the
+#: application, and a message crosses several of them on its way: on two cores every crossing is a
+#: wake-up of a sleeping thread. Measured in ``bench/net_speed.py`` (``net_1v1_stock_runtime``,
+#: docs/PROTOCOL.md "Speed"). The environment variable is read once, when a process first opens a
+#: zenoh session; a ``ZENOH_RUNTIME`` of the user's own wins.
+ZENOH_RUNTIME = (
+    "(app: (worker_threads: 2), rx: (handover: app), tx: (handover: app), acc: (handover: app), net: (handover: app))"
+)
 
 
 @dataclass(frozen=True)
@@ -77,7 +89,9 @@ def zenoh_config(
     socket and nothing off the machine unless an endpoint says so. ``mode`` defaults to "peer"
     when listening and "client" otherwise. With ``file`` (a zenoh JSON5 config: TLS, user/password,
     access control; docs/DEPLOY.md) that file is the base, and only the endpoints given here and
-    the mode override it."""
+    the mode override it. Before the process's first session opens, it sets ``ZENOH_RUNTIME`` (above)
+    unless the environment has one."""
+    os.environ.setdefault("ZENOH_RUNTIME", ZENOH_RUNTIME)
     if file:
         try:
             config = zenoh.Config.from_file(str(file))
@@ -95,4 +109,4 @@ def zenoh_config(
     return config
 
 
-__all__ = ["MODES", "ServeOptions", "zenoh_config"]
+__all__ = ["MODES", "ZENOH_RUNTIME", "ServeOptions", "zenoh_config"]
