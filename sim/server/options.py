@@ -16,16 +16,17 @@ from sim.server.protocol import DEFAULT_ENDPOINT, JOIN_GRACE_S
 
 MODES = ("sync", "realtime")
 
-#: zenoh's runtimes (its tokio thread pools) for a process of Touchline's: every one handed over to
-#: the application runtime, two worker threads in all. zenoh's stock runtimes (``ZENOH_RUNTIME="()"``)
-#: start a pool each for accepting, receiving (two threads), sending, the network and the
-#: application, and a message crosses several of them on its way: on two cores every crossing is a
-#: wake-up of a sleeping thread. Measured in ``bench/net_speed.py`` (``net_1v1_stock_runtime``,
-#: docs/PROTOCOL.md "Speed"). The environment variable is read once, when a process first opens a
-#: zenoh session; a ``ZENOH_RUNTIME`` of the user's own wins.
-ZENOH_RUNTIME = (
-    "(app: (worker_threads: 2), rx: (handover: app), tx: (handover: app), acc: (handover: app), net: (handover: app))"
-)
+#: zenoh's runtimes (its tokio thread pools) for a process of Touchline's: receiving, accepting links
+#: and the network handed over to the application pool (two threads), sending kept on a pool of its
+#: own. zenoh's stock runtimes (``ZENOH_RUNTIME="()"``) start a pool each for accepting, receiving
+#: (two threads), sending, the network and the application, and a message crosses several of them:
+#: on two cores every crossing wakes a sleeping thread. Sending must keep its own pool: with it
+#: handed over too, a receiving task that waits for room in a congested outgoing queue holds a thread
+#: of the pool the sender needs, and a match under an eavesdropper's replays ran 6x slower
+#: (tests/test_server_security.py, 72 s against 12 s). Measured in ``bench/net_speed.py``
+#: (``net_1v1_stock_runtime``; docs/PROTOCOL.md, "Speed"). The environment variable is read once,
+#: when a process first opens a zenoh session; a ``ZENOH_RUNTIME`` of the user's own wins.
+ZENOH_RUNTIME = "(app: (worker_threads: 2), rx: (handover: app), acc: (handover: app), net: (handover: app))"
 
 
 @dataclass(frozen=True)
