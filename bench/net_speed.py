@@ -14,7 +14,11 @@ server publishing an observation to the agent's action arriving; it includes the
 time); the server's own per-cycle overhead (everything in the main loop but waiting for agents and
 stepping the game) and its process's CPU time per cycle; ``inprocess_4v4`` and
 ``net_4v4_cycles_per_s`` (teacher x4 against goalie + defender x3, one team client per team:
-``--policy`` once per seat) and ``net_4v4_seat_processes`` (one process per seat).
+``--policy`` once per seat, each team's seats in one bundle), ``net_4v4_unbundled`` (the same team
+clients with ``--no-bundle``: every seat on its own keys) and ``net_4v4_seat_processes`` (one
+process per seat); ``net_1v1_stock_runtime`` and ``pingpong_2peers_stock_runtime``: the same runs
+in a child process on zenoh's stock thread pools (``ZENOH_RUNTIME="()"``, inherited by its agents)
+instead of the fewer pools that ``sim.server.options.ZENOH_RUNTIME`` asks for.
 
 The transport's own limit, measured the same way in each repeat: a bare zenoh ping-pong with the
 server's structure and nothing else (the pinging process publishes a message the size of an
@@ -403,6 +407,7 @@ def variants(args, config: HFOConfig, config4: HFOConfig) -> dict:
         "pingpong_2peers_unixsock": lambda: pingpong(2, args.rounds, unix_endpoint()),
         "inprocess_4v4": lambda: in_process(config4),
         "net_4v4": lambda: networked(config4),
+        "net_4v4_unbundled": lambda: networked(config4, ("--no-bundle",)),
         "net_4v4_seat_processes": lambda: networked(config4, team_clients=False),
     }
 
@@ -526,9 +531,10 @@ def main() -> None:
         if top in got and bottom in got:
             ratios = [n["rate"] / b["rate"] for n, b in zip(got[top], got[bottom], strict=True)]
             lines.append((label, f"{median(ratios):.2f}"))
-    if "net_4v4" in got and "net_4v4_seat_processes" in got:
-        ratios = [t["rate"] / o["rate"] for t, o in zip(got["net_4v4"], got["net_4v4_seat_processes"], strict=True)]
-        lines.append(("net_4v4_team_to_seat_processes_ratio", f"{median(ratios):.2f}"))
+    for other in ("net_4v4_unbundled", "net_4v4_seat_processes"):
+        if "net_4v4" in got and other in got:
+            ratios = [t["rate"] / o["rate"] for t, o in zip(got["net_4v4"], got[other], strict=True)]
+            lines.append((f"net_4v4_to_{other[8:]}_ratio", f"{median(ratios):.2f}"))
     for key, value in lines:
         print(f"{key} {value}")
     for name, values in got.items():

@@ -59,8 +59,9 @@ def _join(session, **fields) -> tuple[str, dict]:
 
 
 def _dropped(output: str) -> int:
-    found = re.search(r"dropped messages: (\{.*\})", output)
-    return sum(json.loads(found.group(1).replace("'", '"')).values()) if found else 0
+    """Every ``dropped messages`` count of an agent's output (a team client's: of all its seats), summed."""
+    found = re.findall(r"dropped messages: (\{.*?\})", output)
+    return sum(sum(json.loads(counts.replace("'", '"')).values()) for counts in found)
 
 
 def test_an_eavesdropper_who_reads_everything_cannot_act_or_feed_the_agents(tmp_path):
@@ -131,6 +132,67 @@ def test_an_eavesdropper_who_reads_everything_cannot_act_or_feed_the_agents(tmp_
     for agent in (offense, goalie):
         assert "late actions: 0" in agent.output and "match over" in agent.output
         assert _dropped(agent.output) > 100, agent.output
+
+
+def test_an_eavesdropper_cannot_forge_or_replay_a_teams_bundle(tmp_path):
+    """Two team clients, each team's seats in one bundle (one message a cycle each way), and an
+    attacker who reads every bundle message: each action bundle again, altered under its MACs, and
+    its first line alone under the second seat's MAC; each observation bundle again and with a newer
+    seq under its MACs. Not one is played or accepted: the served trials are the in-process ones."""
+    hfo = {"offense": 2, "defense": 2, "trials": 3, "seed": 8, "frames_per_trial": 150}
+    layout = {"offense": ["remote", "remote"], "defense": ["remote", "remote"]}
+    config = write_config(tmp_path / "serve.toml", hfo=hfo, serve={"deadline_ms": 30000}, **layout)
+    endpoint = free_endpoint()
+    server = start_server(config, endpoint, "--results", str(tmp_path / "results.jsonl"))
+    spy, attacker = open_session(endpoint), open_session(endpoint)
+    handled: set[bytes] = set()
+    sent = {"actions": 0, "observations": 0}
+
+    def attack(sample: zenoh.Sample) -> None:
+        key, payload = str(sample.key_expr), sample.payload.to_bytes()
+        attachment = sample.attachment.to_bytes() if sample.attachment is not None else b""
+        if not attachment or payload + attachment in handled:
+            return
+        handled.add(payload + attachment)
+        end = 1 + 32 * attachment[0]  # the MACs end, the header (or the seat list) begins
+        if key.endswith("/act") and attachment[0] == 2:
+            attacker.put(key, payload, attachment=attachment)  # the team's own message again
+            altered = re.sub(rb'"action": \[[^\]]*\]', b'"action": [3, 100.0, 180.0]', payload)
+            attacker.put(key, altered, attachment=attachment)  # other actions under the team's MACs
+            first = attachment[end:].split(b",")[0]
+            attacker.put(key, payload.split(b"\n")[0], attachment=bytes((1,)) + attachment[33:65] + first)
+            sent["actions"] += 3
+        elif key.endswith("/obs") and attachment[end:].startswith(b'{"type":"obs"'):
+            attacker.put(key, payload, attachment=attachment)  # a replay: valid MACs, an old seq
+            newer = re.sub(rb'"seq":\d+', b'"seq":999999999', attachment[end:])
+            attacker.put(key, payload, attachment=attachment[:end] + newer)  # a newer seq under the old MACs
+            sent["observations"] += 2
+
+    spying = spy.declare_subscriber(f"{KEYS.base}/team/**", attack)
+    offense = start_agent(endpoint, "teacher", "offense", "--policy", "teacher")
+    defense = start_agent(endpoint, "goalie", "defense", "--policy", "defender", "--role", "goalie")
+    try:
+        assert server.finish(180) == 0, server.output
+        for team in (offense, defense):
+            assert team.finish(30) == 0, team.output
+    finally:
+        spying.undeclare()
+        spy.close()
+        attacker.close()
+        for process in (server, offense, defense):
+            process.kill()
+    assert min(sent.values()) > 100, sent
+    policies = [teachers.make(name) for name in ("teacher", "teacher", "goalie", "defender")]
+    expected = run_trials(HFOConfig(**hfo), policies)
+    served = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
+    assert served == [record.summary() for record in expected]
+    refused = json.loads(re.search(r"refused messages: (\{.*\})", server.output).group(1))
+    for seat in ("seat 0", "seat 1", "seat 2", "seat 3"):
+        assert refused[seat]["unauthenticated"] > 50 and refused[seat]["replayed"] > 50, refused
+        assert set(refused[seat]) <= {"unauthenticated", "replayed", "late"}, refused  # nothing was answered
+    for team in (offense, defense):
+        assert "in one bundle" in team.output and "late actions: 0" in team.output, team.output
+        assert "match over" in team.output and _dropped(team.output) > 100, team.output
 
 
 def test_squatted_seats_are_freed_in_time_and_a_real_agent_still_joins(tmp_path):

@@ -16,8 +16,9 @@ from sim.hfo import HFOConfig, run_trials
 from sim.server import MatchServer, ServeOptions
 
 
-def _served(tmp_path, hfo: dict, agents: list[list[str]], **layout) -> list[dict]:
-    """The trial summaries of a served match whose agents are ``touchline play`` processes."""
+def _served(tmp_path, hfo: dict, agents: list[list[str]], outputs: list | None = None, **layout) -> list[dict]:
+    """The trial summaries of a served match whose agents are ``touchline play`` processes (their
+    outputs appended to ``outputs``)."""
     config = write_config(tmp_path / "serve.toml", hfo=hfo, serve={"deadline_ms": 30000}, **layout)
     endpoint = free_endpoint()
     server = start_server(config, endpoint, "--results", str(tmp_path / "results.jsonl"))
@@ -27,25 +28,33 @@ def _served(tmp_path, hfo: dict, agents: list[list[str]], **layout) -> list[dict
         for player in players:
             assert player.finish(30) == 0, player.output
             assert "late actions: 0" in player.output, player.output
+            if outputs is not None:
+                outputs.append(player.output)
     finally:
         for process in (server, *players):
             process.kill()
     return [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
 
 
-def test_two_team_clients_play_the_in_process_2v2_trials(tmp_path):
-    """Each team one process: ``--policy`` once per seat; the goalie's seat goes to the first policy."""
+@pytest.mark.parametrize("bundle", [True, False], ids=["bundled", "seat_by_seat"])
+def test_two_team_clients_play_the_in_process_2v2_trials(tmp_path, bundle):
+    """Each team one process: ``--policy`` once per seat; the goalie's seat goes to the first policy.
+    Bundled (the default: one message a cycle each way per team) or each seat on its own keys."""
     hfo = {"offense": 2, "defense": 2, "trials": 4, "seed": 5, "frames_per_trial": 150}
+    extra = [] if bundle else ["--no-bundle"]
+    outputs: list[str] = []
     served = _served(
         tmp_path,
         hfo,
         [
-            ["teacher", "offense", "--policy", "teacher"],
-            ["goalie", "defense", "--policy", "defender", "--role", "goalie"],
+            ["teacher", "offense", "--policy", "teacher", *extra],
+            ["goalie", "defense", "--policy", "defender", "--role", "goalie", *extra],
         ],
+        outputs=outputs,
         offense=["remote", "remote"],
         defense=["remote", "remote"],
     )
+    assert all(("in one bundle" in output) == bundle for output in outputs), outputs
     policies = ["teacher", "teacher", "goalie", "defender"]
     expected = run_trials(HFOConfig(**hfo), [teachers.make(name) for name in policies])
     assert served == [record.summary() for record in expected]

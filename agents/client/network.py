@@ -144,6 +144,7 @@ class Client:
         zenoh_config_file: str | None = None,
         session: zenoh.Session | None = None,
         direct: bool = True,
+        bundle: str | None = None,
     ):
         self.connect, self.keys = tuple(connect), Keys(server, match)
         self.request = {
@@ -156,6 +157,8 @@ class Client:
         }
         if action_set != "low":  # the default is left out: a server without action sets takes the join
             self.request["action_set"] = action_set
+        if bundle is not None:  # a team's seats in one message a cycle (``agents.client.Team``)
+            self.request["bundle"] = bundle
         self.rejoin = rejoin  #: ``{"seat", "key"}`` of an earlier join: rejoin that seat
         self.wait_s = wait_s
         self.zenoh_config_file = zenoh_config_file  #: a zenoh JSON5 config (TLS, user/password): docs/DEPLOY.md
@@ -184,6 +187,9 @@ class Client:
         self._presence = ""
         self._handler: Callable[[Message], None] | None = None  # play(inline=True)'s
         self._lock_inbox = threading.Lock()
+        #: per thread: where ``send_raw`` puts its payloads instead of sending them (a team's bundle
+        #: collects its seats' actions into one message)
+        self._outbox = threading.local()
 
     def __enter__(self) -> Client:
         return self
@@ -337,6 +343,23 @@ class Client:
         if message is not None:
             handler(message)
 
+    def deliver(self, message: Message, seq: int) -> bool:
+        """A message verified elsewhere (a team's bundle) to this seat, as if it had come on its
+        key; False (dropped) when ``seq`` is not newer than the last one delivered."""
+        if seq <= self._last_seq:
+            self.rejected["replayed"] += 1
+            return False
+        self._last_seq = seq
+        handler = self._handler
+        if handler is None:
+            with self._lock_inbox:
+                handler = self._handler
+                if handler is None:
+                    self._inbox.put((message, b""))
+                    return True
+        handler(message)
+        return True
+
     def _on_error(self, sample: zenoh.Sample) -> None:
         payload, attachment = sample.payload.to_bytes(), sample.attachment
         if verify(self._key, ERR, payload, None if attachment is None else attachment.to_bytes()) is None:
@@ -390,6 +413,8 @@ class Client:
 
     def _decode(self, raw: bytes | None, header: bytes) -> Message | None:
         """A verified message as a ``Message`` (None: an ``end`` for another connection of the seat)."""
+        if isinstance(raw, Message):  # decoded already (a bundle's part: ``deliver``)
+            return raw
         if raw is None:
             return Message("end", reason="server down")
         if header:  # the payload is the observation's bytes, the JSON head rides beside it
@@ -444,7 +469,12 @@ class Client:
         self.send_raw(json.dumps({"trial": trial, "cycle": cycle, "action": values}).encode())
 
     def send_raw(self, payload: bytes) -> None:
-        """Put ``payload`` on the seat's action key, signed with the seat key."""
+        """Put ``payload`` on the seat's action key, signed with the seat key (or, while a team's
+        bundle collects this thread's actions, into the bundle's message)."""
+        collected = getattr(self._outbox, "parts", None)
+        if collected is not None:
+            collected.append((self, payload))
+            return
         self._publisher.put(payload, attachment=sign(self.seat.key, ACT, payload))
 
     def play(

@@ -9,21 +9,32 @@ RoboCup team is one program.
         results = team.play([teachers.make("goalie"), teachers.make("defender"), teachers.make("defender")])
 
 Each seat is an ordinary ``Client`` (its own join, seat key, signatures and keys: docs/PROTOCOL.md);
-what they share is the process and the zenoh session, so a cycle of the team costs one process's
-wake-ups instead of one per seat, and zenoh's one link carries every seat's messages. Each seat
-decides in a thread of its own, on the newest observation handed to it (``Client.play(inline=False)``):
-deciding in zenoh's receiving thread, the default of a single seat in sync mode, made a 4v4 team
-several times slower (bench/net_speed.py; docs/PROTOCOL.md, "Speed").
+what they share is the process and the zenoh session. With ``bundle=True`` (the default for two
+seats or more) the seats join as one bundle: the server sends the team one observation message a
+cycle, every seat's vector in it, and the team sends one action message back, each part signed
+with its seat's key (docs/PROTOCOL.md, "Bundles"); every seat decides in turn in the callback that
+received the bundle. With ``bundle=False`` each seat gets its own messages and decides in a thread
+of its own, on the newest observation handed to it (``Client.play(inline=False)``): deciding in
+zenoh's receiving thread there made a 4v4 team several times slower (bench/net_speed.py;
+docs/PROTOCOL.md, "Speed").
 """
 
 from __future__ import annotations
 
+import hmac
+import json
+import secrets
 import threading
+import time
 from collections.abc import Callable, Sequence
 
-from agents.client.network import Client, Seat
+import numpy as np
+import zenoh
+
+from agents.client.network import Client, JoinError, Message, Seat
 from sim.policy import Policy
-from sim.server import DEFAULT_ENDPOINT
+from sim.server import DEFAULT_ENDPOINT, Keys
+from sim.server.protocol import BUNDLE_ACT, BUNDLE_OBS, bundle_attachment, direct, sign, split_bundle_attachment
 
 
 class Team:
@@ -45,6 +56,7 @@ class Team:
         observation_encoding: str = "f64",
         action_sets: Sequence[str] | None = None,
         on_waiting=None,
+        bundle: bool | None = None,
     ):
         if not roles:
             raise ValueError("a team plays at least one seat: give one role per seat")
@@ -62,6 +74,15 @@ class Team:
         }
         self.name, self.on_waiting = name, on_waiting
         self.clients: list[Client] = []
+        #: one observation and one action message a cycle for all seats (None: with two seats or more)
+        self.bundle = (len(self.roles) > 1 and observation_encoding == "f64") if bundle is None else bundle
+        if self.bundle and observation_encoding != "f64":
+            raise ValueError("a bundle carries observations in the 'f64' encoding only")
+        self.bundle_id = secrets.token_hex(12) if self.bundle else None
+        self._keys = Keys(server, match)
+        self._bundle_entities: list = []
+        self._by_seat: dict[int, Client] = {}
+        self.rejected = 0  #: bundle messages dropped: not signed by a seat of this team, or malformed
 
     def __enter__(self) -> Team:
         return self
@@ -74,6 +95,7 @@ class Team:
         ``check(number, seat)`` runs before each seat is taken, as ``Client.join``'s ``check``."""
         if self.clients:
             raise RuntimeError("this team has joined already")
+        last = len(self.roles) - 1
         for number, role in enumerate(self.roles):
             shared = self.clients[0].session if self.clients else None
             client = Client(
@@ -85,11 +107,78 @@ class Team:
                 action_set=self.action_sets[number],
                 direct=False,  # each seat decides in a thread of its own: zenoh's Python thread hands over
                 on_waiting=self.on_waiting if not self.clients else None,
+                bundle=self.bundle_id,
                 **self._options,
             )
             self.clients.append(client)
-            client.join(check=None if check is None else lambda seat, n=number: check(n, seat))
+
+            def checked(seat: Seat, n: int = number, c: Client = client) -> None:
+                if check is not None:
+                    check(n, seat)
+                if self.bundle and n == last:  # before the last token starts the match: the bundle is ready
+                    self._open_bundle(c)
+
+            client.join(check=checked)
+            self._by_seat[client.seat.index] = client
         return [client.seat for client in self.clients]
+
+    def _open_bundle(self, client: Client) -> None:
+        """Subscribe to the bundle's observations and wait until the server listens on its action key
+        (it declares the bundle's keys when the bundle's first seat connects)."""
+        observation, action = self._keys.bundle(self.team, self.bundle_id)
+        session = client.session
+        self._publisher = session.declare_publisher(
+            action, express=True, congestion_control=zenoh.CongestionControl.BLOCK
+        )
+        self._bundle_entities = [self._publisher, session.declare_subscriber(observation, direct(self._on_bundle))]
+        deadline = time.monotonic() + 10.0
+        while not self._publisher.matching_status.matching:
+            if time.monotonic() > deadline:
+                raise JoinError(f"the server did not declare the bundle's action key {action}")
+            time.sleep(0.001)
+
+    def _on_bundle(self, sample: zenoh.Sample) -> None:
+        """A bundle's observation message, in zenoh's receiving thread: each seat of this team
+        verifies its own part, decides and puts its action into one message, sent once."""
+        attachment = sample.attachment
+        split = split_bundle_attachment(attachment.to_bytes()) if attachment is not None else None
+        if split is None:
+            self.rejected += 1
+            return
+        macs, header = split
+        try:
+            head = json.loads(header)
+            seats, seeds, sizes = head["seats"], head["seed"], head["sizes"]
+            if not len(seats) == len(seeds) == len(sizes) == len(macs):
+                raise ValueError("lengths")
+        except (ValueError, KeyError, TypeError):
+            self.rejected += 1
+            return
+        data = sample.payload.to_bytes()
+        collected: list = []
+        offset = 0
+        for index, seed, size, mac in zip(seats, seeds, sizes, macs, strict=True):
+            part = data[offset : offset + 8 * size]
+            offset += 8 * size
+            client = self._by_seat.get(index)
+            if client is None:
+                continue  # a seat of the bundle this team does not hold
+            if not hmac.compare_digest(mac, sign(client.seat.key, BUNDLE_OBS, part, header)):
+                client.rejected["bad_mac"] += 1
+                continue
+            observation = np.frombuffer(part, dtype="<f8").astype(np.float64)
+            message = Message("obs", head["trial"], head["cycle"], head["status"], seed, observation)
+            client._outbox.parts = collected
+            try:
+                client.deliver(message, head["seq"])
+            finally:
+                client._outbox.parts = None
+        if not collected:
+            return
+        listed = ",".join(str(client.seat.index) for client, _ in collected).encode()
+        payload = b"\n".join(part for _, part in collected)
+        macs = [sign(client.seat.key, BUNDLE_ACT, payload, listed) for client, _ in collected]
+        self._publisher.put(payload, attachment=bundle_attachment(macs, listed))
 
     @property
     def seats(self) -> list[Seat]:
@@ -106,9 +195,11 @@ class Team:
     ) -> list[list[dict]]:
         """Play seat ``i`` with ``policies[i]`` until the match ends; each seat's trial results, as
         ``Client.play`` returns them. ``inline`` as for ``Client.play``; None (the default) is False
-        here: every seat decides in its own thread. ``on_result(i, result)``, called from seat
-        ``i``'s thread, takes the results instead of the returned lists (which are then empty)."""
-        inline = bool(inline)
+        here: every seat decides in its own thread (in a bundle every seat decides in zenoh's
+        thread, in turn, whatever ``inline`` says). ``on_result(i, result)``, called from seat
+        ``i``'s thread (or zenoh's), takes the results instead of the returned lists (which are
+        then empty)."""
+        inline = True if self.bundle else bool(inline)
         if len(policies) != len(self.roles):
             raise ValueError(f"this team plays {len(self.roles)} seat(s), got {len(policies)} policies")
         if not self.clients:
@@ -140,6 +231,12 @@ class Team:
 
     def close(self) -> None:
         """Leave every seat; the session goes last, with the client that opened it."""
+        for entity in reversed(self._bundle_entities):
+            try:
+                entity.undeclare()
+            except Exception:
+                pass
+        self._bundle_entities = []
         for client in reversed(self.clients):
             client.close()
         self.clients = []

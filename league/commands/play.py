@@ -71,6 +71,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the server to come up")
     parser.add_argument(
+        "--no-bundle",
+        action="store_true",
+        help="several --policy: each seat gets its own messages and decides in a thread of its own, instead of "
+        'one observation and one action message a cycle for the team (docs/PROTOCOL.md, "Bundles")',
+    )
+    parser.add_argument(
         "--reconnect",
         action="store_true",
         help="when the server is lost or shut down, wait up to --wait seconds for it to come back and join again",
@@ -321,6 +327,7 @@ def _run_team(args: argparse.Namespace) -> int:
         observation_encoding=args.observation_encoding,
         action_sets=[_action_set(args.action_set, policy) for policy in policies],
         on_waiting=lambda what: print(f"touchline play: waiting for the server ({what})", flush=True),
+        bundle=False if args.no_bundle else None,
     )
     signal.signal(signal.SIGTERM, _interrupt)
 
@@ -344,6 +351,8 @@ def _run_team(args: argparse.Namespace) -> int:
                 f"{seat.spec.features}-level features",
                 flush=True,
             )
+        if client.bundle:
+            print(f"touchline play: seats {', '.join(str(s.index) for s in seats)} in one bundle", flush=True)
         counts: list[Counter[str]] = [Counter() for _ in seats]
         client.play(policies, inline=args.inline, on_result=lambda n, result: counts[n].update((result["status"],)))
         reason = client.clients[0].end_reason or "ended"
@@ -355,6 +364,8 @@ def _run_team(args: argparse.Namespace) -> int:
                 + (f"; dropped messages: {dict(member.rejected)}" if member.rejected else ""),
                 flush=True,
             )
+        if client.rejected:
+            print(f"touchline play: dropped bundle messages: {client.rejected}", flush=True)
         print(f"touchline play: {reason}", flush=True)
         return LOST if reason.startswith(LOST_REASONS) else 0
     except Misfit as error:

@@ -8,6 +8,7 @@ from __future__ import annotations
 import hmac
 import json
 import re
+from collections.abc import Sequence
 
 import zenoh
 
@@ -31,10 +32,14 @@ JOIN_FIELDS = (
     "name",
     "observation_encoding",
     "action_set",
+    "bundle",
 )
 ROLES = (None, "player", "goalie", "any")
 NAME_CHARS = 64  #: characters of a join request's ``name`` the server keeps
 JOIN_ID = re.compile(r"[A-Za-z0-9_-]{8,64}")
+#: a bundle id (join field ``bundle``): the seats of one team joined with the same id get one
+#: observation message and send one action message per cycle (docs/PROTOCOL.md, "Bundles")
+BUNDLE_ID = re.compile(r"[A-Za-z0-9_-]{16,64}")
 #: an action message has exactly these fields
 ACTION_FIELDS = {"trial", "cycle", "action"}
 
@@ -42,6 +47,8 @@ ACTION_FIELDS = {"trial", "cycle", "action"}
 KEY_BYTES = 32  #: a seat key: 32 random bytes, given once, in the join reply (64 hex digits)
 MAC_BYTES = 32  #: HMAC-SHA256: the first bytes of every signed message's attachment
 ACT, OBS, ERR, REJOIN = b"act", b"obs", b"err", b"rejoin"  #: what a MAC is for: the first bytes it covers
+BUNDLE_OBS, BUNDLE_ACT = b"bobs", b"bact"  #: a bundle's observation and action messages (one MAC per seat)
+MAX_BUNDLE = 11  #: seats in one bundle at most (a team)
 
 
 def sign(key: bytes, label: bytes, payload: bytes, header: bytes = b"") -> bytes:
@@ -97,6 +104,11 @@ class Keys:
 
     def error(self, index: int) -> str:
         return f"{self.seat(index)}/error"
+
+    def bundle(self, team: str, bundle: str) -> tuple[str, str]:
+        """A bundle's observation and action keys (under the team, so that an ACL rule per team covers them)."""
+        base = f"{self.base}/team/{team}/bundle/{bundle}"
+        return f"{base}/obs", f"{base}/act"
 
     def agent_alive(self, index: int, presence: str) -> str:
         return f"{self.agents_alive}/{index}/{presence}"
@@ -184,7 +196,29 @@ def check_join(request) -> dict:
         raise BadMessage("wrong_type", f"seat must be an integer, got {seat!r:.40}")
     if proof is not None and not isinstance(proof, str):
         raise BadMessage("wrong_type", f"proof must be a hex string, got {proof!r:.40}")
+    bundle = request.get("bundle")
+    if bundle is not None and (not isinstance(bundle, str) or not BUNDLE_ID.fullmatch(bundle)):
+        raise BadMessage(
+            "wrong_schema", f"bundle must be 16-64 letters, digits, '-' or '_' (or absent), got {bundle!r:.40}"
+        )
     return {name: request.get(name) for name in JOIN_FIELDS}
+
+
+def bundle_attachment(macs: Sequence[bytes], header: bytes) -> bytes:
+    """A bundle message's attachment: the number of MACs (one byte), the MACs (one per seat, in the
+    order of the header's seats) and the header (JSON)."""
+    return bytes((len(macs),)) + b"".join(macs) + header
+
+
+def split_bundle_attachment(attachment: bytes) -> tuple[list[bytes], bytes] | None:
+    """``(macs, header)`` of a bundle message's attachment, or None when it cannot be one."""
+    if not attachment:
+        return None
+    count = attachment[0]
+    end = 1 + count * MAC_BYTES
+    if not 1 <= count <= MAX_BUNDLE or len(attachment) <= end:
+        return None
+    return [attachment[1 + k * MAC_BYTES : 1 + (k + 1) * MAC_BYTES] for k in range(count)], attachment[end:]
 
 
 # -- what the server sends --------------------------------------------------------------------------
@@ -221,12 +255,16 @@ def end_message(seq: int, reason: str, trials: int, presence: str | None = None)
 __all__ = [
     "ACT",
     "ACTION_FIELDS",
+    "BUNDLE_ACT",
+    "BUNDLE_ID",
+    "BUNDLE_OBS",
     "DEFAULT_ENDPOINT",
     "ERR",
     "JOIN_GRACE_S",
     "KEY_BYTES",
     "KEY_ROOT",
     "MAC_BYTES",
+    "MAX_BUNDLE",
     "MAX_PENDING_JOINS",
     "OBS",
     "PLAYING",
@@ -234,6 +272,7 @@ __all__ = [
     "ROLES",
     "BadMessage",
     "Keys",
+    "bundle_attachment",
     "check_join",
     "decode_json",
     "direct",
@@ -244,6 +283,7 @@ __all__ = [
     "observation_head",
     "rejoin_proof",
     "sign",
+    "split_bundle_attachment",
     "verify",
     "whole_ms",
 ]

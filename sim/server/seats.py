@@ -61,6 +61,7 @@ class Seat:
     publisher_error: object = None
     encoding: str = ""  #: how the session encodes this seat's observations (granted at the join)
     action_set: str = ""  #: the action set the holder plays in (granted at the join; "" where there is one)
+    bundle: str = ""  #: the holder's bundle id ("": its observations and actions go on the seat's own keys)
     accepted: deque = field(default_factory=lambda: deque(maxlen=REPLAY_MEMORY))
     accepted_set: set = field(default_factory=set)
     seen_this_cycle: set = field(default_factory=set)  #: MACs of the signed messages of this cycle
@@ -94,6 +95,7 @@ class Reservation:
     name: str
     rejoin: bool
     made: float
+    bundle: str = ""
     reply: str | None = None  #: the join reply, as sent: the same request gets it again
 
 
@@ -160,6 +162,13 @@ class SeatTable:
         if unum is not None and (isinstance(unum, bool) or not isinstance(unum, int)):
             raise BadMessage("wrong_type", f"unum must be an integer, got {unum!r:.40}")
         name = str(request["name"] or "")[:NAME_CHARS]
+        bundle = request["bundle"] or ""
+        if bundle and (session.kind != "hfo" or encoding != "f64"):
+            raise BadMessage(
+                "wrong_schema",
+                "bundle needs observation_encoding 'f64' in an HFO match "
+                f"(this is a {session.kind} session, encoding {encoding!r})",
+            )
         with self.lock:
             if request["seat"] is not None:
                 seat = self._rejoined(request["seat"], join_id, request["proof"])
@@ -170,7 +179,17 @@ class SeatTable:
             while len(self.pending) >= MAX_PENDING_JOINS:
                 self.pending.popitem(last=False)
             reservation = Reservation(
-                join_id, request, seat, key, secrets.token_hex(8), encoding, action_set, name, rejoin, time.monotonic()
+                join_id,
+                request,
+                seat,
+                key,
+                secrets.token_hex(8),
+                encoding,
+                action_set,
+                name,
+                rejoin,
+                time.monotonic(),
+                bundle,
             )
             self.pending[join_id] = reservation
         return reservation
@@ -256,7 +275,7 @@ class SeatTable:
                 seat.key, seat.presence, seat.name = reservation.key, presence, reservation.name or seat.name
                 seat.taken = seat.connected = True
                 seat.rejoin, seat.encoding = reservation.rejoin, reservation.encoding
-                seat.action_set = reservation.action_set
+                seat.action_set, seat.bundle = reservation.action_set, reservation.bundle
                 seat.acted = seat.acted and reservation.rejoin  # a fresh holder has not acted yet
                 return "connected", seat, evicted
             if not seat.remote or not seat.connected or seat.presence != presence:

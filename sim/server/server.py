@@ -29,6 +29,8 @@ from sim.server.options import ServeOptions, zenoh_config
 from sim.server.protocol import (
     ACT,
     ACTION_FIELDS,
+    BUNDLE_ACT,
+    BUNDLE_OBS,
     ERR,
     MAC_BYTES,
     OBS,
@@ -36,6 +38,7 @@ from sim.server.protocol import (
     PROTOCOL_VERSION,
     BadMessage,
     Keys,
+    bundle_attachment,
     decode_json,
     end_message,
     error_reply,
@@ -43,6 +46,7 @@ from sim.server.protocol import (
     join_error,
     observation_head,
     sign,
+    split_bundle_attachment,
     whole_ms,
 )
 from sim.server.seats import Reservation, Seat, SeatTable
@@ -104,6 +108,8 @@ class MatchServer:
         self._awaited: set[int] = set()  # connected remote seats that have not acted this cycle
         self._watchers = False  # somebody subscribes to the monitor key
         self._declared: list = []
+        #: (team, bundle id) -> its publisher and subscriber, while a connected seat is in it
+        self._bundles: dict[tuple[str, str], _Bundle] = {}
         self.trial = first_trial
         self.cycle = 0
         self.trials_played = 0
@@ -168,6 +174,9 @@ class MatchServer:
             return
         try:
             self._alive.undeclare()
+            for bundle in list(self._bundles.values()):
+                bundle.undeclare()
+            self._bundles = {}
             for entity in reversed(self._declared):
                 try:
                     entity.undeclare()
@@ -263,7 +272,7 @@ class MatchServer:
             "rejoined": reservation.rejoin,
             "liveliness": self.keys.agent_alive(seat.index, reservation.presence),
             "join_grace_s": whole_ms(options.join_grace_s),
-            "keys": self.keys.seat_keys(seat.index),
+            "keys": self.keys.seat_keys(seat.index) | self._bundle_keys(seat.team, reservation.bundle),
             **session.join_fields(seat.index, reservation.action_set),
             "mode": options.mode,
             "deadline_ms": whole_ms(options.deadline_ms),
@@ -276,6 +285,30 @@ class MatchServer:
             "seq": self._seq,
             "observation_encoding": reservation.encoding,
         }
+
+    def _bundle_keys(self, team: str, bundle: str) -> dict:
+        if not bundle:
+            return {}
+        observation, action = self.keys.bundle(team, bundle)
+        return {"bundle_observation": observation, "bundle_action": action}
+
+    def _bundle_membership(self, seat: Seat, connected: bool) -> None:
+        """A seat of a bundle connected (its bundle's keys declared, if they were not) or left (the
+        bundle's keys undeclared when it was the last one connected)."""
+        if not seat.bundle:
+            return
+        name = (seat.team, seat.bundle)
+        if connected and name not in self._bundles:
+            observation, action = self.keys.bundle(*name)
+            bundle = _Bundle(*name)
+            bundle.publisher = self._session.declare_publisher(
+                observation, express=True, congestion_control=zenoh.CongestionControl.BLOCK
+            )
+            bundle.subscriber = self._session.declare_subscriber(action, self._bundle_callback(bundle))
+            self._bundles[name] = bundle
+        elif not connected and name in self._bundles:
+            if not any(s.connected and (s.team, s.bundle) == name for s in self.remote_seats):
+                self._bundles.pop(name).undeclare()
 
     def _on_presence(self, sample: zenoh.Sample) -> None:
         change = self.seats.presence(str(sample.key_expr), sample.kind == zenoh.SampleKind.PUT, self.started)
@@ -290,6 +323,7 @@ class MatchServer:
                 presence=detail.presence,
             )
             return
+        self._bundle_membership(seat, what == "connected")
         if what == "connected":
             if detail is not None:
                 self._put_end(seat, seat.key, "replaced by a rejoin of this seat", presence=detail)
@@ -362,7 +396,7 @@ class MatchServer:
         """The seat's action subscriber. Checks in this order, cheapest first: the signature's
         presence, size, the signature, replay, flood (none of these decodes the message, and only a
         signed one is ever answered), then the message itself (``_accept``)."""
-        limit, most = self.options.max_message_bytes, self.options.max_messages_per_cycle
+        limit = self.options.max_message_bytes
         digest, compare = hmac.digest, hmac.compare_digest
         errors = seat.errors
 
@@ -380,31 +414,86 @@ class MatchServer:
             if not compare(mac, digest(key, ACT + data, "sha256")):
                 errors["unauthenticated"] = errors.get("unauthenticated", 0) + 1
                 return
-            seen = seat.seen_this_cycle
-            if mac in seat.accepted_set or mac in seen:  # a message sent again: not the agent's doing
-                errors["replayed"] = errors.get("replayed", 0) + 1
-                return
-            seen.add(mac)
-            seat.messages_this_cycle += 1
-            if seat.messages_this_cycle > most:
-                self._count(seat, "flood")
-                if not seat.flood_reported:
-                    seat.flood_reported = True
-                    self._send_error(
-                        seat,
-                        "flood",
-                        f"more than {most} signed messages on this seat's action key in one cycle: "
-                        "the rest of this cycle's are dropped unread and unanswered",
-                    )
-                return
-            try:
-                self._accept(seat, data, mac)
-            except BadMessage as error:
-                self._refuse(seat, error.code, error.detail)
-            except Exception as error:  # a bug must not kill the subscriber
-                self._refuse(seat, "internal", repr(error))
+            self._signed(seat, data, mac)
 
         return on_action
+
+    def _signed(self, seat: Seat, data: bytes, mac: bytes) -> None:
+        """A message signed with the seat's key: replay and flood checks (still unread), then ``_accept``."""
+        errors = seat.errors
+        seen = seat.seen_this_cycle
+        if mac in seat.accepted_set or mac in seen:  # a message sent again: not the agent's doing
+            errors["replayed"] = errors.get("replayed", 0) + 1
+            return
+        seen.add(mac)
+        seat.messages_this_cycle += 1
+        most = self.options.max_messages_per_cycle
+        if seat.messages_this_cycle > most:
+            self._count(seat, "flood")
+            if not seat.flood_reported:
+                seat.flood_reported = True
+                self._send_error(
+                    seat,
+                    "flood",
+                    f"more than {most} signed messages on this seat's action key in one cycle: "
+                    "the rest of this cycle's are dropped unread and unanswered",
+                )
+            return
+        try:
+            self._accept(seat, data, mac)
+        except BadMessage as error:
+            self._refuse(seat, error.code, error.detail)
+        except Exception as error:  # a bug must not kill the subscriber
+            self._refuse(seat, "internal", repr(error))
+
+    def _bundle_callback(self, bundle: _Bundle) -> Callable[[zenoh.Sample], None]:
+        """A bundle's action subscriber: one message, one action per listed seat, each part signed by
+        its seat (docs/PROTOCOL.md, "Bundles"). Every listed seat must be a connected member of the
+        bundle and every MAC right, else nothing of the message is read; then each seat's part goes
+        through the seat's own checks (``_signed``) as if it had come on the seat's key."""
+        limit, seats = self.options.max_message_bytes, self.seats.all
+        digest, compare = hmac.digest, hmac.compare_digest
+
+        def on_bundle(sample: zenoh.Sample) -> None:
+            attachment = sample.attachment
+            split = split_bundle_attachment(attachment.to_bytes()) if attachment is not None else None
+            if split is None or len(split[1]) > 64:
+                bundle.errors["unauthenticated"] = bundle.errors.get("unauthenticated", 0) + 1
+                return
+            macs, listed = split
+            if len(sample.payload) > limit * len(macs):
+                bundle.errors["too_large"] = bundle.errors.get("too_large", 0) + 1
+                return
+            try:
+                indices = [int(i) for i in listed.split(b",")]
+                members = [seats[i] for i in indices]
+            except (ValueError, IndexError):
+                members = []
+            if (
+                len(members) != len(macs)
+                or len(set(indices)) != len(indices)
+                or not all(m.connected and m.key and (m.team, m.bundle) == bundle.name for m in members)
+            ):
+                bundle.errors["unauthenticated"] = bundle.errors.get("unauthenticated", 0) + 1
+                return
+            data = sample.payload.to_bytes()
+            signed = BUNDLE_ACT + listed + data
+            for seat, mac in zip(members, macs, strict=True):
+                if not compare(mac, digest(seat.key, signed, "sha256")):
+                    for member in members:
+                        member.errors["unauthenticated"] = member.errors.get("unauthenticated", 0) + 1
+                    return
+            parts = data.split(b"\n")
+            if len(parts) != len(members):
+                for seat in members:
+                    self._refuse(
+                        seat, "wrong_schema", f"a bundle action lists {len(members)} seats and holds {len(parts)} lines"
+                    )
+                return
+            for seat, part, mac in zip(members, parts, macs, strict=True):
+                self._signed(seat, part, mac)
+
+        return on_bundle
 
     def _accept(self, seat: Seat, payload: bytes, mac: bytes) -> None:
         """A signed action message: decoded, checked and, for the open cycle, kept."""
@@ -574,10 +663,27 @@ class MatchServer:
             head = observation_head(self._seq, trial, cycle, status)
         encode = self.session.encode
         self._published_at = time.perf_counter()
+        bundled: dict = {}
         for seat in self.remote_seats:
             if seat.connected:
+                if seat.bundle:
+                    bundled.setdefault((seat.team, seat.bundle), []).append(seat)
+                    continue
                 payload, header = encode(seat, head, seed, observations[seat.index])
                 seat.publisher_obs.put(payload, attachment=sign(seat.key, OBS, payload, header) + header)
+        for name, members in bundled.items():
+            bundle = self._bundles.get(name)
+            if bundle is None:  # its seat connected a moment ago: its keys are being declared
+                continue
+            # one message: every seat's vector, one after the other; one MAC per seat over the header
+            # and its own part; the header lists the seats, their seeds and their vectors' lengths
+            indices = ",".join(str(seat.index) for seat in members)
+            seeds = ",".join(str(seed + seat.index) for seat in members)
+            parts = [observations[seat.index].astype("<f8", copy=False).tobytes() for seat in members]
+            sizes = ",".join(str(len(part) // 8) for part in parts)
+            header = f'{head}[{seeds}],"seats":[{indices}],"sizes":[{sizes}]}}'.encode()
+            macs = [sign(seat.key, BUNDLE_OBS, part, header) for seat, part in zip(members, parts, strict=True)]
+            bundle.publisher.put(b"".join(parts), attachment=bundle_attachment(macs, header))
 
     def _collect(self, observations) -> tuple[list | None, list[int]]:
         """This cycle's actions: local policies in-process while remote agents think, then the
@@ -648,6 +754,22 @@ class MatchServer:
                     {key: value.tolist() if isinstance(value, np.ndarray) else value for key, value in record.items()}
                 )
             )
+
+
+class _Bundle:
+    """A bundle's keys on the server: its observation publisher and action subscriber."""
+
+    def __init__(self, team: str, bundle: str):
+        self.name = (team, bundle)
+        self.publisher = self.subscriber = None
+        self.errors: dict = {}  #: messages on its action key that no member signed
+
+    def undeclare(self) -> None:
+        for entity in (self.subscriber, self.publisher):
+            try:
+                entity.undeclare()
+            except Exception:  # already gone with the session
+                pass
 
 
 def serve(config: HFOConfig | Session, seats: Sequence[Policy | None], **kwargs) -> list:
