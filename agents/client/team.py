@@ -134,7 +134,11 @@ class Team:
         deadline = time.monotonic() + 10.0
         while not self._publisher.matching_status.matching:
             if time.monotonic() > deadline:
-                raise JoinError(f"the server did not declare the bundle's action key {action}")
+                raise JoinError(
+                    f"the server did not declare the bundle's action key {action} within 10 s (under access "
+                    "control the team's user needs its bundle keys, docs/DEPLOY.md; or play without a bundle: "
+                    "touchline play --no-bundle)"
+                )
             time.sleep(0.001)
 
     def _on_bundle(self, sample: zenoh.Sample) -> None:
