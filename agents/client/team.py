@@ -152,7 +152,9 @@ class Team:
         macs, header = split
         try:
             head = json.loads(header)
-            seats, seeds, sizes = head["seats"], head["seed"], head["sizes"]
+            seats, sizes = [int(n) for n in head["seats"]], [int(n) for n in head["sizes"]]
+            seeds, seq = head["seed"], int(head["seq"])
+            trial, cycle, status = head["trial"], head["cycle"], head["status"]
             if not len(seats) == len(seeds) == len(sizes) == len(macs):
                 raise ValueError("lengths")
         except (ValueError, KeyError, TypeError):
@@ -171,10 +173,10 @@ class Team:
                 client.rejected["bad_mac"] += 1
                 continue
             observation = np.frombuffer(part, dtype="<f8").astype(np.float64)
-            message = Message("obs", head["trial"], head["cycle"], head["status"], seed, observation)
+            message = Message("obs", trial, cycle, status, seed, observation)
             client._outbox.parts = collected
             try:
-                client.deliver(message, head["seq"])
+                client.deliver(message, seq)
             finally:
                 client._outbox.parts = None
         if not collected:

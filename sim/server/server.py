@@ -466,9 +466,9 @@ class MatchServer:
                 return
             try:
                 indices = [int(i) for i in listed.split(b",")]
-                members = [seats[i] for i in indices]
+                members = [seats[i] for i in indices if i >= 0]
             except (ValueError, IndexError):
-                members = []
+                indices, members = [], []
             if (
                 len(members) != len(macs)
                 or len(set(indices)) != len(indices)
@@ -664,16 +664,19 @@ class MatchServer:
         encode = self.session.encode
         self._published_at = time.perf_counter()
         bundled: dict = {}
+        bundles = self._bundles
         for seat in self.remote_seats:
             if seat.connected:
-                if seat.bundle:
+                # a bundle declared: its seats go in its message; else (its first seat connected a
+                # moment ago) on their own keys, where a bundled client reads them too
+                if seat.bundle and (seat.team, seat.bundle) in bundles:
                     bundled.setdefault((seat.team, seat.bundle), []).append(seat)
                     continue
                 payload, header = encode(seat, head, seed, observations[seat.index])
                 seat.publisher_obs.put(payload, attachment=sign(seat.key, OBS, payload, header) + header)
         for name, members in bundled.items():
-            bundle = self._bundles.get(name)
-            if bundle is None:  # its seat connected a moment ago: its keys are being declared
+            bundle = bundles.get(name)
+            if bundle is None:  # its last seat left a moment ago
                 continue
             # one message: every seat's vector, one after the other; one MAC per seat over the header
             # and its own part; the header lists the seats, their seeds and their vectors' lengths
@@ -683,7 +686,10 @@ class MatchServer:
             sizes = ",".join(str(len(part) // 8) for part in parts)
             header = f'{head}[{seeds}],"seats":[{indices}],"sizes":[{sizes}]}}'.encode()
             macs = [sign(seat.key, BUNDLE_OBS, part, header) for seat, part in zip(members, parts, strict=True)]
-            bundle.publisher.put(b"".join(parts), attachment=bundle_attachment(macs, header))
+            try:
+                bundle.publisher.put(b"".join(parts), attachment=bundle_attachment(macs, header))
+            except zenoh.ZError:  # undeclared in the meantime: its last seat left
+                pass
 
     def _collect(self, observations) -> tuple[list | None, list[int]]:
         """This cycle's actions: local policies in-process while remote agents think, then the
