@@ -18,7 +18,8 @@ stepping the game) and its process's CPU time per cycle; ``inprocess_4v4`` and
 clients with ``--no-bundle``: every seat on its own keys) and ``net_4v4_seat_processes`` (one
 process per seat); ``net_1v1_stock_runtime`` and ``pingpong_2peers_stock_runtime``: the same runs
 in a child process on zenoh's stock thread pools (``ZENOH_RUNTIME="()"``, inherited by its agents)
-instead of the fewer pools that ``sim.server.options.ZENOH_RUNTIME`` asks for.
+instead of the fewer pools that ``sim.server.options.ZENOH_RUNTIME`` asks for; ``net_1v1_express``:
+the match with zenoh's express messages on every per-cycle publisher (``TOUCHLINE_ZENOH_EXPRESS=1``).
 
 The transport's own limit, measured the same way in each repeat: a bare zenoh ping-pong with the
 server's structure and nothing else (the pinging process publishes a message the size of an
@@ -412,14 +413,14 @@ def variants(args, config: HFOConfig, config4: HFOConfig) -> dict:
     }
 
 
-def in_child(name: str, args) -> dict:
-    """Run ``name`` in a fresh process whose zenoh runs on its stock runtimes (``ZENOH_RUNTIME="()"``,
-    inherited by the agents it starts), not on the one pool that ``zenoh_config`` asks for."""
+def in_child(name: str, args, env: dict | None = None) -> dict:
+    """Run ``name`` in a fresh process (its agents inherit its environment) with ``env`` on top of
+    this one's; by default zenoh's stock runtimes (``ZENOH_RUNTIME="()"``), not the fewer pools that
+    ``zenoh_config`` asks for."""
     command = [sys.executable, __file__, "--one", name, "--trials", str(args.trials), "--seed", str(args.seed)]
     command += ["--rounds", str(args.rounds), "--trials-4v4", str(args.trials_4v4)]
-    done = subprocess.run(
-        command, cwd=ROOT, env=dict(os.environ, ZENOH_RUNTIME="()"), capture_output=True, text=True, check=True
-    )
+    env = dict(os.environ, **(env if env is not None else {"ZENOH_RUNTIME": "()"}))
+    done = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
@@ -472,6 +473,8 @@ def main() -> None:
         {  # the same runs in a process of zenoh's stock runtimes (and its agents, which inherit them)
             "net_1v1_stock_runtime": lambda: in_child("net_1v1", args),
             "pingpong_2peers_stock_runtime": lambda: in_child("pingpong_2peers", args),
+            # every per-cycle publisher express (sim.server.protocol.EXPRESS), server and agents alike
+            "net_1v1_express": lambda: in_child("net_1v1", args, {"TOUCHLINE_ZENOH_EXPRESS": "1"}),
         }
     )
     if args.only:
@@ -516,7 +519,8 @@ def main() -> None:
             ("server_step_per_cycle_us", f"{median(n['step_us'] for n in net):.0f}"),
             ("server_cpu_per_cycle_us", f"{median(n['server_cpu_us'] for n in net):.0f}"),
         ]
-        for other in ("net_1v1_queued", "net_1v1_base64", "net_1v1_unixsock", "net_1v1_stock_runtime"):
+        others = ("net_1v1_queued", "net_1v1_base64", "net_1v1_unixsock", "net_1v1_stock_runtime", "net_1v1_express")
+        for other in others:
             if other in got:  # per repeat, then the median: both runs of a repeat share the machine's state
                 ratios = [n["rate"] / o["rate"] for n, o in zip(net, got[other], strict=True)]
                 lines.append((f"net_1v1_to_{other[8:]}_ratio", f"{median(ratios):.2f}"))

@@ -55,7 +55,7 @@ from sim.highlevel import (
 )
 from sim.policy import Policy, SeatSpec
 from sim.server import DEFAULT_ENDPOINT, PROTOCOL_VERSION, Keys, zenoh_config
-from sim.server.protocol import ACT, ERR, OBS, direct, rejoin_proof, sign, verify
+from sim.server.protocol import ACT, ERR, OBS, PER_CYCLE, direct, rejoin_proof, sign, verify
 
 SEQ = re.compile(rb'"seq": ?(\d+)')
 ZENOH_SOURCE = re.compile(r"\s+at /\S+\.rs:\d+\.?")  #: where in zenoh's Rust sources an error was raised
@@ -295,9 +295,7 @@ class Client:
         self._key = key
         # BLOCK: under load zenoh's default (DROP) loses a burst of puts before they leave this process,
         # and a lost action costs the seat a cycle
-        self._publisher = session.declare_publisher(
-            keys["action"], express=True, congestion_control=zenoh.CongestionControl.BLOCK
-        )
+        self._publisher = session.declare_publisher(keys["action"], **PER_CYCLE)
         self._seat_entities = [
             self._publisher,
             # in zenoh's receiving thread (no hand-off to a Python thread of zenoh's): one fewer per cycle

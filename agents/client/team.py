@@ -34,7 +34,15 @@ import zenoh
 from agents.client.network import Client, JoinError, Message, Seat
 from sim.policy import Policy
 from sim.server import DEFAULT_ENDPOINT, Keys
-from sim.server.protocol import BUNDLE_ACT, BUNDLE_OBS, bundle_attachment, direct, sign, split_bundle_attachment
+from sim.server.protocol import (
+    BUNDLE_ACT,
+    BUNDLE_OBS,
+    PER_CYCLE,
+    bundle_attachment,
+    direct,
+    sign,
+    split_bundle_attachment,
+)
 
 
 class Team:
@@ -127,9 +135,7 @@ class Team:
         (it declares the bundle's keys when the bundle's first seat connects)."""
         observation, action = self._keys.bundle(self.team, self.bundle_id)
         session = client.session
-        self._publisher = session.declare_publisher(
-            action, express=True, congestion_control=zenoh.CongestionControl.BLOCK
-        )
+        self._publisher = session.declare_publisher(action, **PER_CYCLE)
         self._bundle_entities = [self._publisher, session.declare_subscriber(observation, direct(self._on_bundle))]
         deadline = time.monotonic() + 10.0
         while not self._publisher.matching_status.matching:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import hmac
 import json
+import os
 import re
 from collections.abc import Sequence
 
@@ -42,6 +43,14 @@ JOIN_ID = re.compile(r"[A-Za-z0-9_-]{8,64}")
 BUNDLE_ID = re.compile(r"[A-Za-z0-9_-]{16,64}")
 #: an action message has exactly these fields
 ACTION_FIELDS = {"trial", "cycle", "action"}
+
+#: the per-cycle publishers (observations, actions, bundles) send zenoh's "express" messages (each
+#: at once, never batched) only with ``TOUCHLINE_ZENOH_EXPRESS=1`` in the environment: without, a 1v1
+#: match was faster on this project's 2-core machine (bench/net_speed.py's ``net_1v1_express``;
+#: docs/PROTOCOL.md, "Speed", item 5)
+EXPRESS = os.environ.get("TOUCHLINE_ZENOH_EXPRESS", "") == "1"
+PER_CYCLE = {"express": EXPRESS, "congestion_control": zenoh.CongestionControl.BLOCK}
+
 
 # -- signing ----------------------------------------------------------------------------------------
 KEY_BYTES = 32  #: a seat key: 32 random bytes, given once, in the join reply (64 hex digits)
@@ -259,6 +268,7 @@ __all__ = [
     "BUNDLE_ID",
     "BUNDLE_OBS",
     "DEFAULT_ENDPOINT",
+    "EXPRESS",
     "ERR",
     "JOIN_GRACE_S",
     "KEY_BYTES",
@@ -267,6 +277,7 @@ __all__ = [
     "MAX_BUNDLE",
     "MAX_PENDING_JOINS",
     "OBS",
+    "PER_CYCLE",
     "PLAYING",
     "PROTOCOL_VERSION",
     "ROLES",

@@ -34,6 +34,7 @@ from sim.server.protocol import (
     ERR,
     MAC_BYTES,
     OBS,
+    PER_CYCLE,
     PLAYING,
     PROTOCOL_VERSION,
     BadMessage,
@@ -140,9 +141,8 @@ class MatchServer:
                 )
             )
         session, keys = self._session, self.keys
-        express = {"express": True, "congestion_control": zenoh.CongestionControl.BLOCK}
         for seat in self.remote_seats:
-            seat.publisher_obs = session.declare_publisher(keys.observation(seat.index), **express)
+            seat.publisher_obs = session.declare_publisher(keys.observation(seat.index), **PER_CYCLE)
             seat.publisher_error = session.declare_publisher(keys.error(seat.index), express=True)
             self._declared += [
                 seat.publisher_obs,
@@ -301,9 +301,7 @@ class MatchServer:
         if connected and name not in self._bundles:
             observation, action = self.keys.bundle(*name)
             bundle = _Bundle(*name)
-            bundle.publisher = self._session.declare_publisher(
-                observation, express=True, congestion_control=zenoh.CongestionControl.BLOCK
-            )
+            bundle.publisher = self._session.declare_publisher(observation, **PER_CYCLE)
             bundle.subscriber = self._session.declare_subscriber(action, self._bundle_callback(bundle))
             self._bundles[name] = bundle
         elif not connected and name in self._bundles:
