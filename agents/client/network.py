@@ -55,7 +55,7 @@ from sim.highlevel import (
 )
 from sim.policy import Policy, SeatSpec
 from sim.server import DEFAULT_ENDPOINT, PROTOCOL_VERSION, Keys, zenoh_config
-from sim.server.protocol import ACT, ERR, OBS, PER_CYCLE, direct, rejoin_proof, sign, verify
+from sim.server.protocol import ACT, ERR, OBS, PER_CYCLE, direct, rejoin_proof, sign, undeclare_all, verify
 
 SEQ = re.compile(rb'"seq": ?(\d+)')
 ZENOH_SOURCE = re.compile(r"\s+at /\S+\.rs:\d+\.?")  #: where in zenoh's Rust sources an error was raised
@@ -373,11 +373,7 @@ class Client:
     def leave(self) -> None:
         """Leave the seat (the liveliness token goes first: the server sees the seat empty) and
         keep the session, to join again."""
-        for entity in reversed(self._seat_entities):
-            try:
-                entity.undeclare()
-            except Exception:
-                pass
+        undeclare_all(self._seat_entities)
         self._seat_entities = []
         self.seat = None
         self._inbox = queue.SimpleQueue()
@@ -387,11 +383,7 @@ class Client:
         if self.session is None:
             return
         self.leave()
-        for entity in reversed(self._entities):
-            try:
-                entity.undeclare()
-            except Exception:
-                pass
+        undeclare_all(self._entities)
         self._entities = []
         if self._own_session:
             self.session.close()

@@ -42,6 +42,7 @@ from sim.server.protocol import (
     direct,
     sign,
     split_bundle_attachment,
+    undeclare_all,
 )
 
 
@@ -243,11 +244,7 @@ class Team:
 
     def close(self) -> None:
         """Leave every seat; the session goes last, with the client that opened it."""
-        for entity in reversed(self._bundle_entities):
-            try:
-                entity.undeclare()
-            except Exception:
-                pass
+        undeclare_all(self._bundle_entities)
         self._bundle_entities = []
         for client in reversed(self.clients):
             client.close()

@@ -77,6 +77,16 @@ def verify(key: bytes, label: bytes, payload: bytes, attachment: bytes | None) -
     return header
 
 
+def undeclare_all(entities) -> None:
+    """Undeclare zenoh entities (publishers, subscribers, tokens, queryables), the last declared
+    first; one already gone with its session or publisher is skipped."""
+    for entity in reversed(list(entities)):
+        try:
+            entity.undeclare()
+        except Exception:
+            pass
+
+
 def direct(callback):
     """``callback`` as a zenoh handler run in the thread that received the sample: zenoh-python runs a
     plain Python callback in a Python thread of its own, fed by the receiving thread, which costs a
@@ -295,6 +305,7 @@ __all__ = [
     "rejoin_proof",
     "sign",
     "split_bundle_attachment",
+    "undeclare_all",
     "verify",
     "whole_ms",
 ]

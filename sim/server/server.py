@@ -48,6 +48,7 @@ from sim.server.protocol import (
     observation_head,
     sign,
     split_bundle_attachment,
+    undeclare_all,
     whole_ms,
 )
 from sim.server.seats import Reservation, Seat, SeatTable
@@ -177,11 +178,7 @@ class MatchServer:
             for bundle in list(self._bundles.values()):
                 bundle.undeclare()
             self._bundles = {}
-            for entity in reversed(self._declared):
-                try:
-                    entity.undeclare()
-                except Exception:  # already gone with its publisher
-                    pass
+            undeclare_all(self._declared)
             self._declared = []
         finally:
             if self._own_session:
@@ -769,11 +766,7 @@ class _Bundle:
         self.errors: dict = {}  #: messages on its action key that no member signed
 
     def undeclare(self) -> None:
-        for entity in (self.subscriber, self.publisher):
-            try:
-                entity.undeclare()
-            except Exception:  # already gone with the session
-                pass
+        undeclare_all(entity for entity in (self.publisher, self.subscriber) if entity is not None)
 
 
 def serve(config: HFOConfig | Session, seats: Sequence[Policy | None], **kwargs) -> list:
