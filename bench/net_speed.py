@@ -461,7 +461,7 @@ def main() -> None:
     config = HFOConfig(trials=args.trials, seed=args.seed)
     config4 = HFOConfig(offense=4, defense=4, trials=args.trials_4v4, seed=args.seed)
     runs = variants(args, config, config4)
-    if args.one:  # a child of the stock_runtime variants: one run, its figures as JSON on stdout
+    if args.one:  # a child of in_child: one run, its figures as JSON on stdout
         result = runs[args.one]()
         print(json.dumps({k: v for k, v in result.items() if k != "records"}))
         return

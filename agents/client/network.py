@@ -328,8 +328,9 @@ class Client:
         self._last_seq = seq
         self._deliver(payload, header)
 
-    def _deliver(self, payload: bytes | None, header: bytes) -> None:
-        """A verified message to the inbox, or straight to the player of ``play(inline=True)``."""
+    def _deliver(self, payload: bytes | Message | None, header: bytes) -> None:
+        """A verified message (raw, or a ``Message`` already) to the inbox, or straight to the
+        player of ``play(inline=True)``."""
         handler = self._handler
         if handler is None:
             with self._lock_inbox:
@@ -348,14 +349,7 @@ class Client:
             self.rejected["replayed"] += 1
             return False
         self._last_seq = seq
-        handler = self._handler
-        if handler is None:
-            with self._lock_inbox:
-                handler = self._handler
-                if handler is None:
-                    self._inbox.put((message, b""))
-                    return True
-        handler(message)
+        self._deliver(message, b"")
         return True
 
     def _on_error(self, sample: zenoh.Sample) -> None:

@@ -124,11 +124,11 @@ class Team:
             def checked(seat: Seat, n: int = number, c: Client = client) -> None:
                 if check is not None:
                     check(n, seat)
+                self._by_seat[seat.index] = c  # before its token: the bundle may carry it from then on
                 if self.bundle and n == last:  # before the last token starts the match: the bundle is ready
                     self._open_bundle(c)
 
             client.join(check=checked)
-            self._by_seat[client.seat.index] = client
         return [client.seat for client in self.clients]
 
     def _open_bundle(self, client: Client) -> None:
