@@ -11,7 +11,8 @@ The modules, one job each:
 
 - ``network``: ``Client`` (join a seat, receive observations, send actions, ``play`` a policy),
   ``Seat`` (what the join granted), ``Message``, ``JoinError``;
-- ``team``: ``Team``, several seats of one team played from one process over one zenoh session;
+- ``team``: ``Team``, several seats of one team played from one process over one zenoh session,
+  by default in one bundle (one observation and one action message a cycle for the team);
 - ``arena_mirror``: ``ArenaMirror``, the served arena copied on the agent's side for policies that
   read its state rather than its frames (the navigation teachers), and ``MirrorDiverged``;
 - ``hfo_facade``: ``HFOEnvironment``, HFO's Python agent API (``connectToServer``, ``getState``,
