@@ -394,6 +394,9 @@ def attacks(repeats: int, kinds: tuple[str, ...] = ATTACKS) -> None:
     print(f"# load average during the run: {os.getloadavg()[0]:.1f} (other work on the machine skews all figures)")
 
 
+STOCK_RUNTIME = {"ZENOH_RUNTIME": "()"}  #: zenoh's stock thread pools, not sim.server.options.ZENOH_RUNTIME's
+
+
 def variants(args, config: HFOConfig, config4: HFOConfig) -> dict:
     """name -> what one repeat runs; interleaved, so that a busy spell of the machine hits all of them."""
     return {
@@ -413,14 +416,12 @@ def variants(args, config: HFOConfig, config4: HFOConfig) -> dict:
     }
 
 
-def in_child(name: str, args, env: dict | None = None) -> dict:
+def in_child(name: str, args, env: dict) -> dict:
     """Run ``name`` in a fresh process (its agents inherit its environment) with ``env`` on top of
-    this one's; by default zenoh's stock runtimes (``ZENOH_RUNTIME="()"``), not the fewer pools that
-    ``zenoh_config`` asks for."""
+    this one's."""
     command = [sys.executable, __file__, "--one", name, "--trials", str(args.trials), "--seed", str(args.seed)]
     command += ["--rounds", str(args.rounds), "--trials-4v4", str(args.trials_4v4)]
-    env = dict(os.environ, **(env if env is not None else {"ZENOH_RUNTIME": "()"}))
-    done = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True, check=True)
+    done = subprocess.run(command, cwd=ROOT, env=dict(os.environ, **env), capture_output=True, text=True, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
@@ -471,8 +472,8 @@ def main() -> None:
     gc.freeze()  # as `touchline serve` and `touchline play` do; the in-process runs get it too
     runs.update(
         {  # the same runs in a process of zenoh's stock runtimes (and its agents, which inherit them)
-            "net_1v1_stock_runtime": lambda: in_child("net_1v1", args),
-            "pingpong_2peers_stock_runtime": lambda: in_child("pingpong_2peers", args),
+            "net_1v1_stock_runtime": lambda: in_child("net_1v1", args, STOCK_RUNTIME),
+            "pingpong_2peers_stock_runtime": lambda: in_child("pingpong_2peers", args, STOCK_RUNTIME),
             # every per-cycle publisher express (sim.server.protocol.EXPRESS), server and agents alike
             "net_1v1_express": lambda: in_child("net_1v1", args, {"TOUCHLINE_ZENOH_EXPRESS": "1"}),
         }

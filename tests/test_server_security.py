@@ -161,7 +161,8 @@ def test_an_eavesdropper_cannot_forge_or_replay_a_teams_bundle(tmp_path):
             attacker.put(key, altered, attachment=attachment)  # other actions under the team's MACs
             first = attachment[end:].split(b",")[0]
             attacker.put(key, payload.split(b"\n")[0], attachment=bytes((1,)) + attachment[33:65] + first)
-            sent["actions"] += 3
+            attacker.put(key, payload, attachment=bytes((1,)) + b"m" * 32 + b"99")  # a seat of no bundle
+            sent["actions"] += 4
         elif key.endswith("/obs") and attachment[end:].startswith(b'{"type":"obs"'):
             attacker.put(key, payload, attachment=attachment)  # a replay: valid MACs, an old seq
             newer = re.sub(rb'"seq":\d+', b'"seq":999999999', attachment[end:])
@@ -187,6 +188,8 @@ def test_an_eavesdropper_cannot_forge_or_replay_a_teams_bundle(tmp_path):
     served = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
     assert served == [record.summary() for record in expected]
     refused = json.loads(re.search(r"refused messages: (\{.*\})", server.output).group(1))
+    unread = json.loads(re.search(r"refused bundle messages: (\{.*\})", server.output).group(1))
+    assert unread["unauthenticated"] > 50, unread  # the messages for seat 99: nobody's, counted apart
     for seat in ("seat 0", "seat 1", "seat 2", "seat 3"):
         assert refused[seat]["unauthenticated"] > 50 and refused[seat]["replayed"] > 50, refused
         assert set(refused[seat]) <= {"unauthenticated", "replayed", "late"}, refused  # nothing was answered

@@ -179,9 +179,12 @@ def _marked(summary: dict, server: MatchServer) -> dict:
 
 
 def _report_errors(server: MatchServer) -> None:
-    errors = {f"seat {s['seat']}": s["errors"] for s in server.status()["seats"] if s["errors"]}
+    status = server.status()
+    errors = {f"seat {s['seat']}": s["errors"] for s in status["seats"] if s["errors"]}
     if errors:
         print(f"refused messages: {json.dumps(errors)}")
+    if status["bundle_errors"]:
+        print(f"refused bundle messages: {json.dumps(status['bundle_errors'])}")
     agentless = server.agentless
     if agentless:
         seats = sorted({seat for found in agentless.values() for seat in found})

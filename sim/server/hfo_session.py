@@ -100,13 +100,21 @@ class HFOSession(Session):
         return result.observations, result.status.name, result.events
 
     def encode(self, seat, head: str, seed: int, observation) -> tuple[bytes, bytes]:
-        encoding = seat.encoding
+        encoding, seat_seed = seat.encoding, seed + seat.index  # what TrialLoop.reset_policy gives a local policy
         if encoding == "f64":  # the vector's bytes are the payload, the JSON head rides in the attachment
-            return observation.astype("<f8", copy=False).tobytes(), f"{head}{seed + seat.index}}}".encode()
+            return observation.astype("<f8", copy=False).tobytes(), f"{head}{seat_seed}}}".encode()
         if encoding == "f64-base64":  # ~1 us instead of ~60 us for json.dumps of 68 floats
             text = base64.b64encode(observation.astype("<f8", copy=False).tobytes()).decode("ascii")
-            return f'{head}{seed + seat.index},"obs_f64":"{text}"}}'.encode(), b""
-        return f'{head}{seed + seat.index},"obs":{json.dumps(observation.tolist())}}}'.encode(), b""
+            return f'{head}{seat_seed},"obs_f64":"{text}"}}'.encode(), b""
+        return f'{head}{seat_seed},"obs":{json.dumps(observation.tolist())}}}'.encode(), b""
+
+    def encode_bundle(self, seats, head: str, seed: int, observations) -> tuple[list, bytes]:
+        # every seat's "f64" vector; the header lists the seats, their seeds and their vectors' lengths
+        parts = [observations[seat.index].astype("<f8", copy=False).tobytes() for seat in seats]
+        indices = ",".join(str(seat.index) for seat in seats)
+        seeds = ",".join(str(seed + seat.index) for seat in seats)
+        sizes = ",".join(str(len(part) // 8) for part in parts)
+        return parts, f'{head}[{seeds}],"seats":[{indices}],"sizes":[{sizes}]}}'.encode()
 
     def record(self, trial: int, seed: int) -> TrialRecord:
         if (trial, seed) != (self.loop.trial, self.loop.seed):

@@ -33,6 +33,7 @@ from sim.server.protocol import (
     BUNDLE_OBS,
     ERR,
     MAC_BYTES,
+    MAX_BUNDLE,
     OBS,
     PER_CYCLE,
     PLAYING,
@@ -112,6 +113,8 @@ class MatchServer:
         self._declared: list = []
         #: (team, bundle id) -> its publisher and subscriber, while a connected seat is in it
         self._bundles: dict[tuple[str, str], _Bundle] = {}
+        #: messages on bundles' action keys that no member signed (by code): counted, never answered
+        self.bundle_errors: dict[str, int] = {}
         self.trial = first_trial
         self.cycle = 0
         self.trials_played = 0
@@ -370,6 +373,7 @@ class MatchServer:
             "started": self.started,
             "trials_played": self.trials_played,
             "seats": self.seats.rows(),
+            "bundle_errors": dict(self.bundle_errors),
         }
 
     def wait_for_seats(self, timeout: float | None = None) -> bool:
@@ -446,18 +450,18 @@ class MatchServer:
         its seat (docs/PROTOCOL.md, "Bundles"). Every listed seat must be a connected member of the
         bundle and every MAC right, else nothing of the message is read; then each seat's part goes
         through the seat's own checks (``_signed``) as if it had come on the seat's key."""
-        limit, seats = self.options.max_message_bytes, self.seats.all
+        limit, seats, errors = self.options.max_message_bytes, self.seats.all, self.bundle_errors
         digest, compare = hmac.digest, hmac.compare_digest
 
         def on_bundle(sample: zenoh.Sample) -> None:
             attachment = sample.attachment
             split = split_bundle_attachment(attachment.to_bytes()) if attachment is not None else None
-            if split is None or len(split[1]) > 64:
-                bundle.errors["unauthenticated"] = bundle.errors.get("unauthenticated", 0) + 1
+            if split is None or len(split[1]) > 3 * MAX_BUNDLE:  # the seat list: "0,1,...", 2 digits a seat
+                errors["unauthenticated"] = errors.get("unauthenticated", 0) + 1
                 return
             macs, listed = split
             if len(sample.payload) > limit * len(macs):
-                bundle.errors["too_large"] = bundle.errors.get("too_large", 0) + 1
+                errors["too_large"] = errors.get("too_large", 0) + 1
                 return
             try:
                 indices = [int(i) for i in listed.split(b",")]
@@ -469,7 +473,7 @@ class MatchServer:
                 or len(set(indices)) != len(indices)
                 or not all(m.connected and m.key and (m.team, m.bundle) == bundle.name for m in members)
             ):
-                bundle.errors["unauthenticated"] = bundle.errors.get("unauthenticated", 0) + 1
+                errors["unauthenticated"] = errors.get("unauthenticated", 0) + 1
                 return
             data = sample.payload.to_bytes()
             signed = BUNDLE_ACT + listed + data
@@ -673,13 +677,8 @@ class MatchServer:
             bundle = bundles.get(name)
             if bundle is None:  # its last seat left a moment ago
                 continue
-            # one message: every seat's vector, one after the other; one MAC per seat over the header
-            # and its own part; the header lists the seats, their seeds and their vectors' lengths
-            indices = ",".join(str(seat.index) for seat in members)
-            seeds = ",".join(str(seed + seat.index) for seat in members)
-            parts = [observations[seat.index].astype("<f8", copy=False).tobytes() for seat in members]
-            sizes = ",".join(str(len(part) // 8) for part in parts)
-            header = f'{head}[{seeds}],"seats":[{indices}],"sizes":[{sizes}]}}'.encode()
+            # one message: every seat's part, one after the other; one MAC per seat over the header and its part
+            parts, header = self.session.encode_bundle(members, head, seed, observations)
             macs = [sign(seat.key, BUNDLE_OBS, part, header) for seat, part in zip(members, parts, strict=True)]
             try:
                 bundle.publisher.put(b"".join(parts), attachment=bundle_attachment(macs, header))
@@ -763,7 +762,6 @@ class _Bundle:
     def __init__(self, team: str, bundle: str):
         self.name = (team, bundle)
         self.publisher = self.subscriber = None
-        self.errors: dict = {}  #: messages on its action key that no member signed
 
     def undeclare(self) -> None:
         undeclare_all(entity for entity in (self.publisher, self.subscriber) if entity is not None)

@@ -107,6 +107,12 @@ class Session(ABC):
         message's start, ``{"type":"obs","seq":N,"trial":T,"cycle":C,"status":"S","seed":`` (the
         seed is the session's to add). The server signs and publishes it."""
 
+    def encode_bundle(self, seats: Sequence[SeatChannel], head: str, seed: int, observations) -> tuple[list, bytes]:
+        """A bundle's observation message (docs/PROTOCOL.md, "Bundles"): each seat's part, in the
+        order of ``seats``, and the header they share. Only sessions that take the ``bundle`` join
+        field have one."""
+        raise NotImplementedError(f"a {self.kind} session has no bundles")
+
     @abstractmethod
     def record(self, trial: int, seed: int):
         """What the trial that just ended leaves: an object with ``summary() -> dict``."""
