@@ -12,7 +12,7 @@ MOVE without). Each HFO row is tested against the Touchline row (chi-square on t
 two-proportion z on goals) and the goal-rate difference is printed.
 
     python bench/highlevel_vs_hfo.py [--hfo-dir DIR] [--trials 300] [--policy scripted] [--goalie simple_goalie]
-                                     [--fullstate] [--shot-memory trial|run] [--json]
+                                     [--fullstate] [--carry trial|run] [--json]
 
 Without HFO (no ``--hfo-dir`` and no ``TOUCHLINE_HFO_DIR``) it prints why and exits 0.
 """
@@ -27,7 +27,7 @@ import time
 from vs_hfo import _row, compare_rows, format_rows, format_tests  # bench/ is the script's directory
 
 import teachers
-from sim.hfo import SHOT_MEMORIES, HFOConfig, run_trials
+from sim.hfo import CARRIES, HFOConfig, run_trials
 from sim.reference.driver import run_trials_in_hfo
 from sim.reference.locate import HFONotFound, find_hfo
 from teachers.highlevel import RandomHighLevel, ScriptedHighLevel
@@ -44,11 +44,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--goalie", default="goalie", help="the goalie, a teachers name (default: goalie)")
     parser.add_argument("--fullstate", action="store_true", help="no view cone and no noise in sight, in both")
     parser.add_argument(
-        "--shot-memory",
-        choices=SHOT_MEMORIES,
+        "--carry",
+        choices=CARRIES,
         default="trial",
-        help="Touchline's HFOConfig.shot_memory: the course SHOOT kicks when it finds none, the trial's own "
-        "(the default) or, as HFO's agent process keeps it, the earlier trials' too (run)",
+        help="Touchline's HFOConfig.carry: a trial from its seed alone (trial, the default) or carrying what "
+        "HFO's server and agent processes carry from the trials before (run: angles, beliefs, SHOOT's stale course)",
     )
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
@@ -57,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     except HFONotFound as error:
         print(f"bench/highlevel_vs_hfo.py skipped: {error}")
         return 0
-    config = HFOConfig(trials=args.trials, seed=args.seed, fullstate=args.fullstate, shot_memory=args.shot_memory)
+    config = HFOConfig(trials=args.trials, seed=args.seed, fullstate=args.fullstate, carry=args.carry)
     rows, tests = [], []
     for name in args.policy or ["scripted", "random"]:
         started = time.perf_counter()
@@ -75,8 +75,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     sight = "full state" if args.fullstate else "noise on"
     print(
-        f"1v1 high-level policies, {args.trials} trials per row, seed {args.seed}, {sight}, Touchline's shot memory "
-        f"{args.shot_memory}; Touchline vs HFO (sync)"
+        f"1v1 high-level policies, {args.trials} trials per row, seed {args.seed}, {sight}, Touchline's carry "
+        f"{args.carry}; Touchline vs HFO (sync)"
     )
     print(format_rows(rows))
     print("\nEach HFO row against the Touchline row (goal HFO-T: the goal-rate difference; p > 0.01: not shown")

@@ -1,12 +1,12 @@
 """The stale courses SHOOT kicks when it finds none: their speeds and targets.
 
 HFO's SHOOT with every course blocked kicks the first course of the agent process's last non-empty
-list (docs/FIDELITY.md, "High-level actions"); with ``HFOConfig.shot_memory = "run"`` Touchline
+list (docs/FIDELITY.md, "High-level actions"); with ``HFOConfig.carry = "run"`` Touchline
 does the same. This plays the scripted high-level policy against the goalie and counts, at every
 SHOOT that found no course, the course kicked instead: the figure behind ``sim.highlevel.STALE_SHOT``
 (what a trial kicks before it has found any course).
 
-    python bench/stale_shots.py [--trials 300] [--seed 4] [--shot-memory run] [--policy scripted]
+    python bench/stale_shots.py [--trials 300] [--seed 4] [--carry run] [--policy scripted]
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import collections
 import numpy as np
 
 import teachers
-from sim.hfo import SHOT_MEMORIES, HFOConfig, run_trials
+from sim.hfo import CARRIES, HFOConfig, run_trials
 from sim.highlevel import STALE_SHOT, Controller
 from teachers.highlevel import RandomHighLevel, ScriptedHighLevel
 
@@ -28,7 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=300)
     parser.add_argument("--seed", type=int, default=4)
-    parser.add_argument("--shot-memory", choices=SHOT_MEMORIES, default="run")
+    parser.add_argument("--carry", choices=CARRIES, default="run")
     parser.add_argument("--policy", choices=sorted(POLICIES), default="scripted")
     parser.add_argument("--goalie", default="goalie")
     args = parser.parse_args(argv)
@@ -43,13 +43,13 @@ def main(argv: list[str] | None = None) -> int:
 
     Controller.shoot = counting_shoot
     try:
-        config = HFOConfig(trials=args.trials, seed=args.seed, shot_memory=args.shot_memory)
+        config = HFOConfig(trials=args.trials, seed=args.seed, carry=args.carry)
         run_trials(config, [POLICIES[args.policy](), teachers.make(args.goalie)])
     finally:
         Controller.shoot = shoot
     print(
         f"{args.policy} against {args.goalie}, {args.trials} trials, seed {args.seed}, shot memory "
-        f"{args.shot_memory}: {len(kicked)} SHOOTs without a course, "
+        f"{args.carry}: {len(kicked)} SHOOTs without a course, "
         f"{sum(k[2] for k in kicked)} of them before any course (STALE_SHOT)"
     )
     if kicked:

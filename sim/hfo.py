@@ -30,7 +30,7 @@ from sim.actions import NOOP, InvalidAction, sanitize, server_commands
 from sim.config import ConfigError, from_mapping, load_toml
 from sim.features import high_level_size, low_level_size
 from sim.geometry import PITCH
-from sim.highlevel import Controller, HighLevelAction, MidLevelAction, believed_players
+from sim.highlevel import Controller, HighLevelAction, MidLevelAction, believed_players, last_ball_position
 from sim.params import ServerParams
 from sim.perception import Perception
 from sim.policy import Policy, SeatSpec
@@ -51,7 +51,7 @@ class Outcome(IntEnum):
 OUTCOMES = (Outcome.GOAL, Outcome.CAPTURED_BY_DEFENSE, Outcome.OUT_OF_BOUNDS, Outcome.OUT_OF_TIME)
 FEATURE_SETS = ("low", "high")
 BODY_ANGLES = ("kickoff", "uniform")
-SHOT_MEMORIES = ("trial", "run")
+CARRIES = ("trial", "run")
 
 
 @dataclass(frozen=True)
@@ -80,11 +80,12 @@ class HFOConfig:
     #: cycles at a trial's start in which every seat plays NOOP, as HFO's Python API does after its
     #: first trial (``HFOEnvironment::step``); 0 for none
     start_noops: int = 2
-    #: the course SHOOT kicks when it finds none (HFO reads a cleared vector's stale first course):
-    #: "trial" (the trial's own last course: a trial depends on its seed alone) or "run" (also the
-    #: earlier trials' of this game, as HFO's agent process keeps it; a trial then depends on the
-    #: trials played before it in the same game; docs/FIDELITY.md, "High-level actions")
-    shot_memory: str = "trial"
+    #: what a trial takes from the trials before it in the same game: "trial" (nothing: a trial
+    #: depends on its seed alone) or "run" (what HFO's server and agent processes carry from one
+    #: trial into the next: from the second trial on, every player's body and neck angles, each
+    #: seat's beliefs and view, SHOOT's stale course and DRIBBLE's action-chain graph; a trial then
+    #: depends on the trials played before it in the same game; docs/FIDELITY.md, "Placement")
+    carry: str = "trial"
 
     def __post_init__(self):
         problems = []
@@ -106,8 +107,8 @@ class HFOConfig:
             problems.append(f"body_angles must be one of {BODY_ANGLES}, got {self.body_angles!r}")
         if not 0 <= self.start_noops <= 10:
             problems.append(f"start_noops must be 0..10, got {self.start_noops}")
-        if self.shot_memory not in SHOT_MEMORIES:
-            problems.append(f"shot_memory must be one of {SHOT_MEMORIES}, got {self.shot_memory!r}")
+        if self.carry not in CARRIES:
+            problems.append(f"carry must be one of {CARRIES}, got {self.carry!r}")
         if self.features not in FEATURE_SETS:
             problems.append(f"features must be one of {FEATURE_SETS}, got {self.features!r}")
         if problems:
@@ -340,8 +341,10 @@ class HFOGame:
         Body angles face the other team's goal (``body_angles="kickoff"``: HFO's first trial; the
         server keeps each player's angle from the end of the previous trial, but a Touchline trial
         draws everything from its own seed, ``sim.trial``, so the angle it would inherit is not known:
-        docs/FIDELITY.md, "Placement"). In the trial's first ``start_noops`` cycles ``step`` executes
-        NOOP for every seat, whatever the policies chose, as HFO's Python API does after a trial's end."""
+        docs/FIDELITY.md, "Placement"), unless ``carry="run"`` and a trial was played before: then
+        the angles, necks and beliefs are the last trial's, as in HFO. In the trial's first
+        ``start_noops`` cycles ``step`` executes NOOP for every seat, whatever the policies chose, as
+        HFO's Python API does after a trial's end."""
         c, g = self.config, PITCH
         self.rng = np.random.default_rng(seed)
         rng = self.rng
@@ -369,7 +372,10 @@ class HFOGame:
                 players[c.offense] = g.half_length, 0.0
             else:
                 players[c.offense + k] = rng.uniform(g.defense_x_min, g.half_length), rng.uniform(-y_limit, y_limit)
-        if c.body_angles == "uniform":
+        carried = c.carry == "run" and self.perception.cycles > 0
+        if carried:
+            angles = self.world.body_angle.copy()
+        elif c.body_angles == "uniform":
             angles = rng.uniform(-180.0, 180.0, c.num_players)
         else:  # facing the other team's goal, as rcssserver seats teams for the kick-off
             angles = np.array([0.0] * c.offense + [180.0] * c.defense)
@@ -380,11 +386,11 @@ class HFOGame:
         self.last_touch = None
         self.invalid_actions = [0] * c.num_players
         self.last_invalid = [None] * c.num_players
-        self.perception.reset(seed)
+        self.perception.reset(seed, keep=carried)
         self.perception.update(self.world)
         for controller, spec in zip(self.controllers, self.specs, strict=True):
             if controller is not None:
-                controller.reset(spec, keep_shot=c.shot_memory == "run")
+                controller.reset(spec, carry=c.carry == "run")
         return self._observe()
 
     def _observe(self) -> list[np.ndarray]:
@@ -435,7 +441,10 @@ class HFOGame:
             controller = self.controllers[index] = Controller(self.specs[index], self.params)
         believed = believed_players(self.perception, index) if index >= self.config.offense else None
         try:
-            return controller.command(action, view, believed)
+            command = controller.command(action, view, believed, last_ball_position(self.perception, index))
+            if controller.look != (-1, -1):
+                self.perception.request_look(index, *controller.look)
+            return command
         except ValueError as error:
             return InvalidAction(str(error))
 

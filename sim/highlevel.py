@@ -44,6 +44,7 @@ from sim import features as F
 from sim.actions import NOOP, Action, Catch, Dash, Kick, Tackle, Turn
 from sim.geometry import PITCH
 from sim.params import ServerParams
+from sim.perception import BALL_POS_VALID, NECK_STILL, NEVER_SEEN
 from sim.policy import Policy, SeatSpec
 from sim.smart_kick import Kicker, Situation
 from sim.world import normalize_angle
@@ -265,9 +266,18 @@ class View:
     """Readable accessors over one low-level vector (team frame: attacking x = +52.5). Positions
     are numpy pairs; everything is computed from the vector alone."""
 
-    def __init__(self, observation: np.ndarray, spec: SeatSpec, believed: dict | None = None):
+    def __init__(
+        self,
+        observation: np.ndarray,
+        spec: SeatSpec,
+        believed: dict | None = None,
+        last_ball: tuple[np.ndarray, int] | None = None,
+    ):
         self.o = o = observation
         self.believed = believed
+        #: where the seat last believed the ball (team frame) and how many cycles ago it saw it
+        #: (``last_ball_position``), kept after the vector calls the ball invalid
+        self.last_ball = last_ball
         self.layout = F.LowLevelLayout(spec.teammates, spec.opponents)
         self.body = math.degrees(math.atan2(o[F.SELF_BODY_SIN], o[F.SELF_BODY_COS]))
         # own position, from the direction and distance of the pitch centre
@@ -318,6 +328,9 @@ class View:
 
     @property
     def ball(self) -> np.ndarray:
+        """The ball's position: from the vector, or the last believed one when the vector has none."""
+        if self.last_ball is not None and not self.ball_known:
+            return self.last_ball[0]
         return self.where(F.BALL_ANGLE_SIN, F.BALL_PROXIMITY)
 
     @property
@@ -391,6 +404,17 @@ def believed_players(perception, seat: int) -> dict:
         body = (perception.memory_body[seat, j] + flip + 180.0) % 360.0 - 180.0
         found[group].append((int(perception.unums[j - 1]), position, float(body)))
     return found
+
+
+def last_ball_position(perception, seat: int) -> tuple[np.ndarray, int] | None:
+    """Where seat ``seat`` last believed the ball, in its team's frame, and its count (cycles since
+    it saw it; 1000 once a ghost is forgotten), however long ago (None if it never saw it):
+    librcsc's ``BallObject`` keeps its position when its count runs past the validity window
+    (``BallObject::setGhost`` sets only the count), and HFO's MOVE goes by it (``Bhv_BasicMove``)."""
+    age = int(perception.memory_age[seat, 0])
+    if age >= NEVER_SEEN:
+        return None
+    return (-1.0 if seat >= perception.offense else 1.0) * perception.memory_position[seat, 0], age
 
 
 def _length(vector) -> float:
@@ -519,7 +543,7 @@ class Shot(NamedTuple):
 
 #: the course a trial's SHOOT kicks when it finds none before it has found any (``Controller.reset``):
 #: what HFO's ``ShootGenerator`` vector then usually holds, the first course of an earlier chance
-#: (the agent's process keeps it from trial to trial): with ``HFOConfig.shot_memory = "run"``,
+#: (the agent's process keeps it from trial to trial): with ``HFOConfig.carry = "run"``,
 #: 535 of 646 such kicks in 300 trials (scripted high-level policy against the goalie, seed 4;
 #: ``python bench/stale_shots.py``) were at ``ball_speed_max``, 88% at a target 5.0-5.64 m off the
 #: centre, mostly at -y (the first target, the post moved in)
@@ -539,14 +563,17 @@ class Controller:
         if spec is not None:
             self.reset(spec)
 
-    def reset(self, spec: SeatSpec, keep_shot: bool = False) -> None:
-        """Ready for a new trial of seat ``spec``. ``keep_shot`` keeps the stale course SHOOT kicks
-        when it finds none (``_stale``) from the trials before, as HFO's agent process keeps it
-        (``HFOConfig.shot_memory = "run"``); else the trial starts from ``STALE_SHOT``."""
+    def reset(self, spec: SeatSpec, carry: bool = False) -> None:
+        """Ready for a new trial of seat ``spec``. ``carry`` keeps what HFO's agent process keeps
+        from the trials before (``HFOConfig.carry = "run"``): the stale course SHOOT kicks when it
+        finds none (``_stale``), else ``STALE_SHOT``, and whether its action-chain graph exists
+        (``_chain_ready``: made by its first DRIBBLE)."""
         self.spec = spec
         self._queue = []
-        if not keep_shot or not hasattr(self, "_stale"):
+        self.look = (-1, -1)  #: the view and neck this cycle's behaviour asks for (``Perception.request_look``)
+        if not carry or not hasattr(self, "_stale"):
             self._stale = STALE_SHOT
+            self._chain_ready = False
         offense, defense = (
             (spec.teammates + 1, spec.opponents) if spec.team == "offense" else (spec.opponents, spec.teammates + 1)
         )
@@ -557,10 +584,13 @@ class Controller:
         self.mate_numbers = dict(enumerate(mine, start=1))
         self.opponent_numbers = dict(enumerate(theirs, start=1))
 
-    def command(self, action, observation: np.ndarray, believed: dict | None = None) -> Action:
+    def command(
+        self, action, observation: np.ndarray, believed: dict | None = None, last_ball: tuple | None = None
+    ) -> Action:
         """The low-level command that plays ``action`` this cycle from ``observation`` (the seat's
         low-level feature vector) and, when given, the seat's ``believed_players`` (else the
-        players the vector lists). Raises ``ValueError`` for an action the seat cannot take."""
+        players the vector lists) and ``last_ball`` (``last_ball_position``: MOVE goes by it when
+        the vector has no ball). Raises ``ValueError`` for an action the seat cannot take."""
         if self.spec is None:
             raise RuntimeError("the controller has no seat: call reset(spec) first")
         if is_mid_level(action):
@@ -569,16 +599,21 @@ class Controller:
             return self.mid_level(action, View(np.asarray(observation, dtype=np.float64), self.spec, believed))
         action = as_high_level(action, self.spec)
         queued, self._queue = self._queue, []
-        view = View(np.asarray(observation, dtype=np.float64), self.spec, believed)
+        self.look = (-1, -1)
+        view = View(np.asarray(observation, dtype=np.float64), self.spec, believed, last_ball)
         kind = action.type
         if kind == HighLevelType.NOOP:
             return NOOP  # HFO's NOOP: no body command
         if kind == HighLevelType.REORIENT:
             return self.reorient(view)
-        if not view.ball_known:  # every other behaviour needs the ball (HFO's "Applicable Actions")
-            return NOOP
-        if kind == HighLevelType.MOVE:
+        if kind == HighLevelType.MOVE and (view.ball_known or last_ball is not None):
+            # HFO's MOVE is Bhv_BasicMove whatever the ball's validity (agent.cpp actionImpl, doMove):
+            # it goes by librcsc's ball position, stale or not
             return self.move(view)
+        if kind == HighLevelType.DRIBBLE:
+            self._chain_ready = True  # doDribble's ActionChainHolder::update, whatever it then does (agent.cpp 922)
+        if not view.ball_known:  # the other behaviours need the ball (HFO's "Applicable Actions")
+            return NOOP
         if kind == HighLevelType.SHOOT:
             return self.shoot(view)
         if kind == HighLevelType.PASS:
@@ -855,7 +890,7 @@ class Controller:
         when none gets 99% of the speed; HFO ``src/agent.cpp:869-878``). With no
         course (every speed caught) HFO's code reads the empty list's ``end()``; here the ball is
         kicked as the stale course says (``_stale``: the first course of the last non-empty list
-        this trial, or with ``reset(keep_shot=True)`` of the trials before too, as HFO's agent
+        this trial, or with ``reset(carry=True)`` of the trials before too, as HFO's agent
         process keeps it; before any, ``STALE_SHOT``). NOOP without the ball."""
         if not view.kickable:
             return NOOP
@@ -966,6 +1001,20 @@ class Controller:
         (``Body_GoToPoint`` with ``dist_thr = max(1, 0.1 * ball distance)``), or turn to the ball
         when there. The formation is a fixed offset from the ball here (``home``)."""
         s = self.skills
+        if not view.ball_known and view.last_ball is not None and view.last_ball[1] >= BALL_POS_VALID:
+            # no valid ball: librcsc's intercept table is empty (InterceptTable::update), every reach
+            # 1000, so Bhv_BasicMove intercepts, and Body_Intercept2009 without a solution goes to the
+            # ball's final point (body_intercept2009.cpp 77: Body_GoToPoint(final, 2.0, max power)),
+            # doing nothing once there. Its neck and view are Neck_OffensiveInterceptNeck's: no neck
+            # command until the agent process has its action-chain graph (ActionChainHolder::
+            # initialized(), made by its first DRIBBLE), then with the ball invalid a normal view, wide
+            # when the ball is more than max_neck + 42 degrees off the body, and Neck_ScanField
+            # (neck_offensive_intercept_neck.cpp 149-190 and 243-268; Neck_TurnToBallOrScan)
+            if self._chain_ready:
+                self.look = (2 if abs(view.direction_to(view.ball)) - 90.0 > 42.0 else 1, -1)
+            else:
+                self.look = (-1, int(NECK_STILL))
+            return s.go_to_point(view, view.ball, 2.0) or NOOP
         ball, velocity, me = view.ball, view.ball_velocity, view.position
         opponents = view.players("opponents")
         mates = view.players("teammates")

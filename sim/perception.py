@@ -52,7 +52,7 @@ from sim.world import normalize_angle
 _LANDMARKS = np.array([(x, y) for _, x, y in F.LANDMARKS], dtype=np.float64)
 _HALF_LENGTH, _HALF_WIDTH = PITCH.half_length, PITCH.half_width
 _GOAL = np.array([_HALF_LENGTH, 0.0])
-_NEVER = np.iinfo(np.int64).max // 2  # memory age of an object never seen
+NEVER_SEEN = np.iinfo(np.int64).max // 2  #: memory age of an object never seen
 
 
 def quantize(values: np.ndarray, step: float) -> np.ndarray:
@@ -85,15 +85,17 @@ class Perception:
         self.memory_body = np.zeros((n, objects))
         # cycles since each object's position and velocity were last seen (one array: the compiled
         # kernels' calls cost per argument)
-        self.ages = np.full((2, n, objects), _NEVER, dtype=np.int64)
+        self.ages = np.full((2, n, objects), NEVER_SEEN, dtype=np.int64)
         self.memory_age, self.velocity_age = self.ages[0], self.ages[1]
         self.identified = np.zeros((n, objects), dtype=np.bool_)
         self.visible = np.zeros((n, objects), dtype=np.bool_)
         # the view of HFO's agents: neck angle (relative to the body), how many looks in a row should
         # have shown the ball where it was believed and did not (librcsc's ghost count), view mode
-        # (0 narrow, 1 normal, 2 wide) and rcssserver's counter of visual ticks since the last see
-        self.view = np.zeros((4, n))
-        self.neck, self.ball_ghost, self.view_mode, self.see_count = self.view
+        # (0 narrow, 1 normal, 2 wide), rcssserver's counter of visual ticks since the last see, and
+        # this cycle's look asked for by the seat's behaviour (``request_look``; -1: none)
+        self.view = np.zeros((6, n))
+        self.neck, self.ball_ghost, self.view_mode, self.see_count = self.view[:4]
+        self.view[4:] = -1.0
         #: librcsc's direction counts: per 5-degree sector (team's frame), cycles since a look covered it
         self.dir_counts = np.zeros((n, DIR_DIVS), dtype=np.int64)
         self.cycles = 0  #: cycles since the reset (the visual sender's ticks follow them)
@@ -138,6 +140,7 @@ class Perception:
             ]
         )
         self._kicked = np.zeros(n, dtype=np.bool_)
+        self._requested = False
 
     #: views of ``ages`` and ``view``: a copy (pickle, deepcopy) rebuilds them, so they stay views
     _VIEWS = ("memory_age", "velocity_age", "neck", "ball_ghost", "view_mode", "see_count")
@@ -148,11 +151,17 @@ class Perception:
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self.memory_age, self.velocity_age = self.ages
-        self.neck, self.ball_ghost, self.view_mode, self.see_count = self.view
+        self.neck, self.ball_ghost, self.view_mode, self.see_count = self.view[:4]
 
-    def reset(self, seed: int = 0) -> None:
-        """Forget everything (a new trial); ``seed`` seeds the draws of what a look reports."""
-        self.ages[:] = _NEVER
+    def reset(self, seed: int = 0, keep: bool = False) -> None:
+        """A new trial: forget everything, or with ``keep`` only learn that each player was placed
+        (the beliefs, necks and views carried on, as an HFO agent process carries its world model);
+        ``seed`` seeds the draws of what a look reports."""
+        self._key = int(np.random.SeedSequence((seed, 1)).generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
+        if keep and self.cycles:
+            self.localisation[:, _POS_COUNT] = _PLACED_CARRIED
+            return
+        self.ages[:] = NEVER_SEEN
         self.identified[:] = False
         self.localisation[:, _POS_COUNT] = -1.0  # placed: it knows where (until its first look)
         self.localisation[:, _NECK_BELIEF] = 0.0
@@ -162,11 +171,9 @@ class Perception:
         self.view_mode[:] = 2
         self.see_count[:] = 8
         self.ball_ghost[:] = 0.0
+        self.view[4:] = -1.0
         self.dir_counts[:] = 1000  # (WorldModel's constructor: nothing seen yet)
         self.cycles = 0
-        # the draws of what a look reports: a hash of (this key, cycle, viewer, object), so that
-        # a trial's sights depend on its seed alone
-        self._key = int(np.random.SeedSequence((seed, 1)).generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
 
     def update(self, world) -> None:
         """One cycle: memories drift on, each player turns its neck, looks when rcssserver sends it a
@@ -200,6 +207,17 @@ class Perception:
             self._scalars,
             self.fullstate,
         )
+        if self._requested:
+            self.view[4:] = -1.0
+            self._requested = False
+
+    def request_look(self, player: int, view_mode: int = -1, neck: int = -1) -> None:
+        """The look ``player``'s behaviour asks for in this cycle, instead of HFO's defaults
+        (``Agent::actionImpl``: View_Tactical, and the neck to the ball or scanning): ``view_mode``
+        0 narrow, 1 normal, 2 wide (-1: View_Tactical's); ``neck`` ``NECK_STILL`` for no neck
+        command (-1: the default). It holds for the next ``update`` only."""
+        self.view[4, player], self.view[5, player] = view_mode, neck
+        self._requested = True
 
     def percept(self, world, player: int) -> list[dict]:
         """What ``player`` sees this cycle, as rcssserver's see message would say it: for each visible
@@ -422,6 +440,7 @@ BALL_POS_VALID = 10  #: ... its global position (the high-level set, the agent's
 BALL_VEL_VALID = 10  #: ... its velocity
 PLAYER_VEL_VALID = 5  #: ... a player's velocity (its position: ``ServerParams.memory_cycles``, 30)
 MAX_NECK = 90.0  #: rcssserver's max_neck_angle
+NECK_STILL = 1.0  #: ``Perception.request_look``'s neck: no turn_neck command this cycle
 #: rcssserver's unum_far_length and unum_too_far_length: beyond the first a player's number and an
 #: object's velocity come with falling probability, beyond the second never
 UNUM_FAR, UNUM_TOO_FAR = 20.0, 40.0
@@ -671,6 +690,7 @@ def _look(
         loc = localisation[i]
         turned = 0.0  # how far its body turned in the last step (the neck decision's current face)
         placed = loc[_POS_COUNT] < 0.0
+        first_look = loc[_POS_COUNT] == -1.0  # a fresh trial's: the neck ahead (a carried one keeps its rule)
         if placed:
             estimate[i, 0], estimate[i, 1] = ox, oy
             estimate[i, 2], estimate[i, 3] = velocity[i + 1, 0], velocity[i + 1, 1]
@@ -692,7 +712,7 @@ def _look(
         # what it knew moves on one cycle (librcsc's BallObject/PlayerObject::update)
         for j in range(n + 1):
             visible[i, j] = False
-            if j == i + 1 or memory_age[i, j] >= _NEVER:
+            if j == i + 1 or memory_age[i, j] >= NEVER_SEEN:
                 continue
             decay = scalars[3] if j == 0 else scalars[4]
             memory_position[i, j, 0] += memory_velocity[i, j, 0]
@@ -700,14 +720,16 @@ def _look(
             memory_velocity[i, j, 0] *= decay
             memory_velocity[i, j, 1] *= decay
             memory_age[i, j] += 1
-            velocity_age[i, j] = min(velocity_age[i, j] + 1, _NEVER)
-        if kicked[i] and memory_age[i, 0] < _NEVER:
+            velocity_age[i, j] = min(velocity_age[i, j] + 1, NEVER_SEEN)
+        if kicked[i] and memory_age[i, 0] < NEVER_SEEN:
             # a player that kicked the ball knows where its kick sent it (librcsc's BallObject::update
             # with the kick it queued; the server's kick noise aside)
             memory_position[i, 0, 0] = ox + position[0, 0] - true_x
             memory_position[i, 0, 1] = oy + position[0, 1] - true_y
             memory_velocity[i, 0, 0], memory_velocity[i, 0, 1] = velocity[0, 0], velocity[0, 1]
             velocity_age[i, 0] = 0
+        if view[4, i] >= 0.0:  # the view this cycle's behaviour asked for (request_look)
+            view_mode[i] = view[4, i]
         half = normal_half * (0.5 if view_mode[i] == 0 else (1.0 if view_mode[i] == 1 else 2.0))
         # the neck, as HFO's agent turns it each cycle (Agent::actionImpl, from what it knew after
         # the last cycle's look: the ball's count there is one less than its age here), in its
@@ -715,7 +737,9 @@ def _look(
         sign, flip = (1.0, 0.0) if team[i] == 0 else (-1.0, 180.0)
         counts = dir_counts[i]
         wanted = 0.0  # a trial's first look: ahead (no cycle before it to decide in)
-        if not placed:
+        if view[5, i] == NECK_STILL:  # no neck command this cycle: the neck stays
+            wanted = loc[_NECK_BELIEF]
+        elif not first_look:
             wanted = _neck_target(
                 sign * ox,
                 sign * oy,
@@ -824,7 +848,7 @@ def _look(
                 cos_h, sin_h = math.cos(heading), math.sin(heading)
                 memory_position[i, j, 0] = ox + middle * cos_h
                 memory_position[i, j, 1] = oy + middle * sin_h
-                if memory_age[i, j] >= _NEVER:  # first sight: no velocity known yet
+                if memory_age[i, j] >= NEVER_SEEN:  # first sight: no velocity known yet
                     memory_velocity[i, j, 0], memory_velocity[i, j, 1] = 0.0, 0.0
                 memory_age[i, j] = 0
                 far = min(max((quantized - UNUM_FAR) / (UNUM_TOO_FAR - UNUM_FAR), 0.0), 1.0)
@@ -991,7 +1015,7 @@ def _opponent_controls_ball(sx, sy, opponents, memory_position, memory_age, froz
     best, nearest = np.inf, -1
     for k in range(opponents.shape[0]):
         j = opponents[k]
-        if memory_age[i, j] >= _NEVER:
+        if memory_age[i, j] >= NEVER_SEEN:
             continue
         gap = math.sqrt((memory_position[i, j, 0] - bx) ** 2 + (memory_position[i, j, 1] - by) ** 2)
         if frozen[j - 1] > 0 or memory_age[i, j] > ball_age + 1:
@@ -1235,6 +1259,7 @@ FILTER_MARKERS = 30  #: ... and at most 30 markers after the nearest filter them
 # cycles since the position was seen, the true position and body of the last cycle (for the dead
 # reckoning between sights), the neck it believes and the server's neck in radians
 _ERR_X, _ERR_Y, _POS_COUNT, _PREV_X, _PREV_Y, _PREV_BODY, _NECK_BELIEF, _NECK_RADIANS = range(8)
+_PLACED_CARRIED = -2.0  #: ``_POS_COUNT`` of a player placed for a carried trial (-1: a fresh trial's)
 
 
 @njit(cache=True)

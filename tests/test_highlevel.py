@@ -8,8 +8,9 @@ import pytest
 from scenarios import place, scenario
 
 import teachers
+from sim import features as F
 from sim import hfo_v0
-from sim.actions import ActionType
+from sim.actions import NOOP, ActionType
 from sim.hfo import HFOConfig, Outcome, run_trials
 from sim.highlevel import (
     CATCH,
@@ -29,6 +30,7 @@ from sim.highlevel import (
     mark,
     pass_to,
 )
+from sim.perception import NECK_STILL
 from teachers.highlevel import RandomHighLevel, ScriptedHighLevel, UniformHighLevel
 
 
@@ -125,6 +127,33 @@ def test_move_intercepts_a_rolling_ball():
             break
         game.step([controller.command(MOVE, game.perception.low_level(game.world)[0])])
     assert game.world.kickable()[0]
+
+
+def test_move_without_a_valid_ball_goes_where_the_ball_was_last_believed():
+    """HFO's MOVE is Bhv_BasicMove whatever the ball's validity: with no valid ball librcsc's
+    intercept table is empty, so it intercepts, and Body_Intercept2009 goes to the last believed
+    ball (2 m); Neck_OffensiveInterceptNeck gives no neck command until the agent has played
+    DRIBBLE (its action-chain graph), then asks for a normal view, or wide when the ball is behind."""
+    game = scenario(1, 0)
+    place(game, ball=(0.0, 0.0), players=[(-10.0, 0.0)])
+    observation = game.perception.low_level(game.world)[0].copy()
+    observation[F.BALL_POSITION_VALID] = -1.0  # the vector has no ball
+    controller = Controller(game.specs[0])
+    assert controller.command(MOVE, observation) == NOOP  # never seen: nothing to go by
+    ahead, behind = (np.array([10.0, 0.0]), 12), (np.array([-30.0, 0.0]), 12)
+    command = controller.command(MOVE, observation, None, ahead)
+    assert command.type == ActionType.DASH and abs(command.direction) < 1.0
+    assert controller.look == (-1, int(NECK_STILL))  # no DRIBBLE yet: the neck stays
+    controller.command(DRIBBLE, observation)
+    controller.command(MOVE, observation, None, ahead)
+    assert controller.look == (1, -1)  # normal view, the neck scanning
+    assert controller.command(MOVE, observation, None, behind).type == ActionType.TURN
+    assert controller.look == (2, -1)  # the ball behind: wide
+    there = (np.array([-9.0, 0.5]), 1000)  # within 2 m (a forgotten ghost: its count 1000)
+    assert controller.command(MOVE, observation, None, there) == NOOP
+    # with the ball valid in the vector the last position plays no part
+    valid = game.perception.low_level(game.world)[0]
+    assert controller.command(MOVE, valid, None, behind) == controller.command(MOVE, valid)
 
 
 def test_go_to_ball_closes_the_distance():

@@ -7,10 +7,11 @@ import pytest
 from scenarios import place, scenario
 
 import teachers
-from sim.actions import NOOP, Dash
+from sim.actions import NOOP, Dash, Turn
 from sim.geometry import PITCH
 from sim.hfo import TURNOVER_TIME, HFOConfig, HFOGame, Outcome, Referee, judge_states, run_trials, trial_seed
 from sim.params import ConfigError, ServerParams
+from sim.perception import NEVER_SEEN
 
 FAR = (20.0, -20.0)  #: a player far from everything
 REACH = ServerParams().player_size + ServerParams().ball_size + ServerParams().kickable_margin  #: 1.085 m
@@ -249,6 +250,39 @@ def test_players_start_facing_the_other_goal_or_at_uniform_angles():
     assert np.histogram(angles, bins=8, range=(-180, 180))[0].min() > 60
     with pytest.raises(ConfigError, match="body_angles"):
         HFOConfig(body_angles="random")
+
+
+def test_a_run_carries_angles_and_beliefs_into_the_next_trial_as_hfo_does():
+    """``carry="run"``: from the second trial on every player keeps its body and neck angles and each
+    seat its beliefs (``Player::place`` moves a player and leaves its angles; the agent process
+    keeps its world model); ``carry="trial"`` starts every trial afresh, from its seed alone."""
+
+    def end_of_first_trial(carry):
+        game = HFOGame(HFOConfig(carry=carry, start_noops=0))
+        game.reset(1)
+        for _ in range(15):
+            game.step([Turn(30.0), Turn(-20.0)])
+        return game, game.world.body_angle.copy(), game.perception.neck.copy()
+
+    game, angles, necks = end_of_first_trial("run")
+    assert not np.allclose(angles, [0.0, 180.0]) and not np.allclose(necks, 0.0)
+    cycles = game.perception.cycles
+    game.reset(2)
+    assert np.array_equal(game.world.body_angle, angles)
+    assert game.perception.cycles == cycles + 1  # the visual sender's phase goes on
+    # neither seat sees the new ball in the new trial's first look (seed 2): both still believe the
+    # old one, seen one and two cycles before
+    assert not game.perception.visible[:, 0].any()
+    assert game.perception.memory_age[:, 0].tolist() == [1, 2]
+    assert not np.allclose(game.perception.neck, [0.0, 0.0])  # the necks turned by their rule, not set ahead
+    game, angles, _ = end_of_first_trial("trial")
+    game.reset(2)
+    assert game.world.body_angle.tolist() == [0.0, 180.0]
+    assert game.perception.cycles == 1
+    assert np.array_equal(game.perception.neck, [0.0, 0.0])  # a fresh trial's first look: ahead
+    assert game.perception.memory_age[0, 0] >= NEVER_SEEN  # seat 0 does not see it: it knows of no ball
+    with pytest.raises(ConfigError, match="carry"):
+        HFOConfig(carry="always")
 
 
 def test_the_first_cycles_of_a_trial_are_noops_as_hfos_api_plays_them():
