@@ -30,7 +30,7 @@ from sim.actions import NOOP, InvalidAction, sanitize, server_commands
 from sim.config import ConfigError, from_mapping, load_toml
 from sim.features import high_level_size, low_level_size
 from sim.geometry import PITCH
-from sim.highlevel import Controller, HighLevelAction, MidLevelAction, believed_players, last_ball_position
+from sim.highlevel import NO_LOOK, Controller, HighLevelAction, MidLevelAction, believed_players, last_ball_position
 from sim.params import ServerParams
 from sim.perception import Perception
 from sim.policy import Policy, SeatSpec
@@ -442,7 +442,7 @@ class HFOGame:
         believed = believed_players(self.perception, index) if index >= self.config.offense else None
         try:
             command = controller.command(action, view, believed, last_ball_position(self.perception, index))
-            if controller.look != (-1, -1):
+            if controller.look != NO_LOOK:
                 self.perception.request_look(index, *controller.look)
             return command
         except ValueError as error:

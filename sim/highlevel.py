@@ -541,6 +541,9 @@ class Shot(NamedTuple):
     angle: float  #: the ball's direction of travel (degrees, team frame)
 
 
+#: ``Controller.look`` when the behaviour asks for no view or neck of its own (HFO's defaults)
+NO_LOOK = (-1, -1)
+
 #: the course a trial's SHOOT kicks when it finds none before it has found any (``Controller.reset``):
 #: what HFO's ``ShootGenerator`` vector then usually holds, the first course of an earlier chance
 #: (the agent's process keeps it from trial to trial): with ``HFOConfig.carry = "run"``,
@@ -570,7 +573,7 @@ class Controller:
         (``_chain_ready``: made by its first DRIBBLE)."""
         self.spec = spec
         self._queue = []
-        self.look = (-1, -1)  #: the view and neck this cycle's behaviour asks for (``Perception.request_look``)
+        self.look = NO_LOOK  #: the view and neck this cycle's behaviour asks for (``Perception.request_look``)
         if not carry or not hasattr(self, "_stale"):
             self._stale = STALE_SHOT
             self._chain_ready = False
@@ -585,7 +588,11 @@ class Controller:
         self.opponent_numbers = dict(enumerate(theirs, start=1))
 
     def command(
-        self, action, observation: np.ndarray, believed: dict | None = None, last_ball: tuple | None = None
+        self,
+        action,
+        observation: np.ndarray,
+        believed: dict | None = None,
+        last_ball: tuple[np.ndarray, int] | None = None,
     ) -> Action:
         """The low-level command that plays ``action`` this cycle from ``observation`` (the seat's
         low-level feature vector) and, when given, the seat's ``believed_players`` (else the
@@ -599,7 +606,7 @@ class Controller:
             return self.mid_level(action, View(np.asarray(observation, dtype=np.float64), self.spec, believed))
         action = as_high_level(action, self.spec)
         queued, self._queue = self._queue, []
-        self.look = (-1, -1)
+        self.look = NO_LOOK
         view = View(np.asarray(observation, dtype=np.float64), self.spec, believed, last_ball)
         kind = action.type
         if kind == HighLevelType.NOOP:

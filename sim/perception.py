@@ -157,6 +157,8 @@ class Perception:
         """A new trial: forget everything, or with ``keep`` only learn that each player was placed
         (the beliefs, necks and views carried on, as an HFO agent process carries its world model);
         ``seed`` seeds the draws of what a look reports."""
+        # the draws of what a look reports: a hash of (this key, cycle, viewer, object), so that a
+        # trial's sights depend on its seed (and, carried, on the cycle count it starts at) alone
         self._key = int(np.random.SeedSequence((seed, 1)).generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
         if keep and self.cycles:
             self.localisation[:, _POS_COUNT] = _PLACED_CARRIED
