@@ -346,13 +346,6 @@ class HFOGame:
         ``start_noops`` cycles ``step`` executes NOOP for every seat, whatever the policies chose, as
         HFO's Python API does after a trial's end."""
         c, g = self.config, PITCH
-        carried = c.carry == "run" and self.perception.cycles > 0
-        if carried:
-            # the frame HFO's referee waits after an outcome before it places the next trial
-            # (HFORef::analyse: the reset once a cycle has passed), in which HFO's API plays NOOP
-            # for every agent (HFOEnvironment::step's NOOPs after an episode's end)
-            self.world.step(server_commands(self._noops, self.world), None if c.deterministic else self.rng)
-            self.perception.update(self.world)
         self.rng = np.random.default_rng(seed)
         rng = self.rng
         ball = np.array(
@@ -379,6 +372,7 @@ class HFOGame:
                 players[c.offense] = g.half_length, 0.0
             else:
                 players[c.offense + k] = rng.uniform(g.defense_x_min, g.half_length), rng.uniform(-y_limit, y_limit)
+        carried = c.carry == "run" and self.perception.cycles > 0
         if carried:
             angles = self.world.body_angle.copy()
         elif c.body_angles == "uniform":

@@ -255,8 +255,7 @@ def test_players_start_facing_the_other_goal_or_at_uniform_angles():
 def test_a_run_carries_angles_and_beliefs_into_the_next_trial_as_hfo_does():
     """``carry="run"``: from the second trial on every player keeps its body and neck angles and each
     seat its beliefs (``Player::place`` moves a player and leaves its angles; the agent process
-    keeps its world model), after the NOOP frame HFO's referee waits before the placement;
-    ``carry="trial"`` starts every trial afresh, from its seed alone."""
+    keeps its world model); ``carry="trial"`` starts every trial afresh, from its seed alone."""
 
     def end_of_first_trial(carry):
         game = HFOGame(HFOConfig(carry=carry, start_noops=0))
@@ -270,11 +269,11 @@ def test_a_run_carries_angles_and_beliefs_into_the_next_trial_as_hfo_does():
     cycles = game.perception.cycles
     game.reset(2)
     assert np.array_equal(game.world.body_angle, angles)
-    assert game.perception.cycles == cycles + 2  # the waited frame, the placement: the sender's phase goes on
-    # in the new trial's first look (seed 2) the goalie sees the new ball; the attacker does not and
-    # still believes the old one, seen two cycles before
-    assert game.perception.visible[:, 0].tolist() == [False, True]
-    assert game.perception.memory_age[:, 0].tolist() == [2, 0]
+    assert game.perception.cycles == cycles + 1  # the visual sender's phase goes on
+    # neither seat sees the new ball in the new trial's first look (seed 2): both still believe the
+    # old one, seen one and two cycles before
+    assert not game.perception.visible[:, 0].any()
+    assert game.perception.memory_age[:, 0].tolist() == [1, 2]
     assert not np.allclose(game.perception.neck, [0.0, 0.0])  # the necks turned by their rule, not set ahead
     game, angles, _ = end_of_first_trial("trial")
     game.reset(2)
