@@ -105,7 +105,7 @@ def touchline(config: HFOConfig, policy: str) -> list[dict]:
         if game.cycle == LATER:
             state["off_later"] = _ball_off_body(world.position[0], world.position[1], world.body_angle[0])
             state["turn"] = abs(_angle(world.body_angle[0] - state["body"]))
-        if game.cycle == config.start_noops + 1:
+        if game.cycle == config.start_noops:  # the state the first decision's vector shows
             state["ball_at_decision"] = world.position[0].copy()
         return result
 
@@ -143,7 +143,8 @@ def hfo(config: HFOConfig, policy: str, hfo_dir: Path) -> list[dict]:
         rows = [log.index(c) for c in range(episode.start, episode.end + 1) if (log.times == c).any()]
         if len(rows) <= LATER:
             continue
-        first, later, decision = rows[0], rows[LATER], rows[config.start_noops + 1]
+        # the placement's show, LATER cycles on, and the show the first decision's vector is made from
+        first, later, decision = rows[0], rows[LATER], rows[config.start_noops]
         body = track.body[first]
         entry = {
             "off": _ball_off_body(log.ball[first], track.position[first], body),
