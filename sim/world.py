@@ -204,11 +204,19 @@ class World:
         """Execute one server command per player, ``actions[i] = (type, power, direction)`` with
         rcssserver's meaning (TURN's direction is the moment), and advance one cycle.
         ``rng=None`` means deterministic mode: no noise at all."""
-        n = self.num_players
-        if rng is None:
-            draws = self._no_noise
-        else:  # the same number of draws every cycle, whatever the players do
-            draws = rng.random((n + 1, DRAWS))
+        draws = self.draws(rng)
+        self.actuate(actions, draws, rng is not None)
+        self.advance(draws, rng is not None)
+
+    def draws(self, rng: np.random.Generator | None) -> np.ndarray:
+        """The cycle's uniform numbers, ``DRAWS`` per object (zeros without ``rng``): the same
+        number of draws every cycle, whatever the players do."""
+        return self._no_noise if rng is None else rng.random((self.num_players + 1, DRAWS))
+
+    def actuate(self, actions: np.ndarray, draws: np.ndarray, noisy: bool) -> None:
+        """The first half of ``step``: every player's command takes effect (rcssserver executes a
+        command when it arrives, before the cycle's movement): accelerations, turns, catches.
+        ``kicked_by`` and ``caught_by`` say who touched the ball."""
         if type(actions) is not np.ndarray or actions.dtype != np.float64 or not actions.flags.c_contiguous:
             actions = np.ascontiguousarray(actions, dtype=np.float64)
         caught_by, kicked, catch_now = _actuate(
@@ -225,7 +233,7 @@ class World:
             self.goalies,
             self.caught_by,
             draws,
-            rng is not None,
+            noisy,
             self._scalars,
             self._kicked,
         )
@@ -233,10 +241,18 @@ class World:
         self.kicked_by = self._kicked[:kicked].tolist() if kicked else []
         if catch_now:  # Stadium::ballCaught resolves the overlaps right after the goalie moved
             self._resolve_collisions()
-        _move(self.position, self.velocity, self._accel, self._radii, draws, rng is not None, self._scalars)
-        if _may_overlap(self.position, self._radii):
-            self.collided_with_ball = self._resolve_collisions()
-        else:  # nothing near anything: no pass at all
+
+    def advance(self, draws: np.ndarray, noisy: bool, move: bool = True) -> None:
+        """The second half of ``step``: movement (unless ``move`` is False, as before a kick-off,
+        when rcssserver only turns the players), the overlaps resolved, stamina recovered."""
+        if move:
+            _move(self.position, self.velocity, self._accel, self._radii, draws, noisy, self._scalars)
+            if _may_overlap(self.position, self._radii):
+                self.collided_with_ball = self._resolve_collisions()
+            else:  # nothing near anything: no pass at all
+                self.collided_with_ball, self.collision_passes = [], 0
+        else:
+            self._accel[:] = 0.0
             self.collided_with_ball, self.collision_passes = [], 0
         _recover(self.stamina, self.effort, self.recovery, self.catch_ban, self._scalars)
 
