@@ -17,8 +17,8 @@ extra halves, time over), ``BallStuckRef`` (a drop ball when the ball stays in a
 9.15 m away, free-kick faults, goal kicks), ``TouchRef`` (goals, kick-ins, corner kicks, goal
 kicks), ``CatchRef`` (the goalie's catch: its area and the back-pass rule). They hear of every
 kick, tackle, catch and touch of the ball as the world executes it and judge the state after each
-cycle. Not built (docs/MATCHES.md): ``FoulRef`` (tackle fouls and cards), ``PenaltyRef``
-(penalty shoot-outs) and the heterogeneous player types.
+cycle; ``FoulRef`` (a tackle that charges an opponent on the ball). Not built (docs/MATCHES.md):
+intentional fouls and cards, ``PenaltyRef`` (penalty shoot-outs), heterogeneous player types.
 """
 
 from __future__ import annotations
@@ -229,6 +229,7 @@ class MatchRules:
     offside_kick_margin: float = ranged(9.15, ">= 0")
     corner_kick_margin: float = ranged(1.0, ">= 0")
     kick_off_wait: int = ranged(100, ">= 0")  #: cycles before a kick-off (auto mode's ``kick_off_wait``)
+    foul_detect_probability: float = ranged(0.5, "[0, 1]")
 
     def __post_init__(self):
         problems = check_ranges(self)
@@ -382,6 +383,7 @@ class Match:
         self.kick_off_side = LEFT
         self.ball_catcher: int | None = None  #: the goalie holding the ball (``M_ball_catcher``)
         self.dash_count = np.zeros(n, dtype=np.int64)
+        self.last_dash = np.full(n, -10, dtype=np.int64)  #: the clock at each player's last dash
         self.move_count = np.zeros(n, dtype=np.int64)
         self.goalie_moves = np.zeros(n, dtype=np.int64)  #: moves since its last catch
         self.calls: list[Call] = []
@@ -395,6 +397,7 @@ class Match:
             FreeKickRef(self),
             TouchRef(self),
             CatchRef(self),
+            FoulRef(self),
         ]
         self.place_initial()
 
@@ -473,7 +476,11 @@ class Match:
 
     def place_players_in_field(self) -> None:
         """``Stadium::placePlayersInField``: nobody beyond the pitch's 5 m margin."""
-        left, right, top, bottom = _rect((0.0, 0.0), (PITCH_LENGTH + 2 * PITCH_MARGIN, PITCH_WIDTH + 2 * PITCH_MARGIN))
+        limits = np.array([PITCH_LENGTH / 2 + PITCH_MARGIN, PITCH_WIDTH / 2 + PITCH_MARGIN])
+        players = self.world.position[1:]
+        if np.all(np.abs(players) <= limits):
+            return
+        left, right, top, bottom = -limits[0], limits[0], -limits[1], limits[1]
         for seat in range(self.num_players):
             p = self.player(seat)
             if not _in_rect(p, left, right, top, bottom):
@@ -495,7 +502,11 @@ class Match:
     def tackle_taken(self, seat: int) -> None:
         self.ball_catcher = None
         for referee in self.referees:
-            referee.kick_taken(seat)  # every referee here treats a tackle as a kick (``tackleTaken``)
+            referee.tackle_taken(seat)
+
+    def dashed(self, seat: int) -> bool:
+        """``Player::dashed``: a dash this cycle or the last."""
+        return self.time - self.last_dash[seat] <= 1
 
     def failed_tackle_taken(self, seat: int) -> None:
         for referee in self.referees:
@@ -552,8 +563,8 @@ class Match:
         world, mode = self.world, self.mode
         commands = np.array(commands, dtype=np.float64)
         kinds = commands[:, 0].astype(np.int64)
-        if mode in NO_KICK:
-            commands[kinds == ActionType.KICK] = (ActionType.NOOP, 0.0, 0.0)
+        if mode in NO_KICK:  # Player::kick fails, Player::tackle leaves the ball alone
+            commands[(kinds == ActionType.KICK) | (kinds == ActionType.TACKLE)] = (ActionType.NOOP, 0.0, 0.0)
         if mode != M.PLAY_ON:
             commands[kinds == ActionType.CATCH] = (ActionType.NOOP, 0.0, 0.0)
         if mode in (M.BEFORE_KICK_OFF, M.TIME_OVER):  # nothing moves: only turns take effect
@@ -562,7 +573,9 @@ class Match:
         active = world.frozen == 0
         world.caught_by = -1  # the held ball is this class's (ball_catcher), not the world's
         world.actuate(commands, draws, not self.deterministic)
-        self.dash_count += (kinds == ActionType.DASH) & active
+        dashing = (kinds == ActionType.DASH) & active & (commands[:, 0] == ActionType.DASH)
+        self.dash_count += dashing
+        self.last_dash[dashing] = self.time
         touched = set(world.kicked_by)
         caught = world.caught_by
         world.caught_by = -1
@@ -674,6 +687,9 @@ class Referee:
     def kick_taken(self, seat: int) -> None: ...
 
     def failed_kick_taken(self, seat: int) -> None: ...
+
+    def tackle_taken(self, seat: int) -> None:
+        self.kick_taken(seat)  # rcssserver's referees but the foul ref treat a tackle as a kick
 
     def ball_touched(self, seat: int) -> None: ...
 
@@ -1377,6 +1393,81 @@ class CatchRef(Referee):
         match.clear_ball_catcher()
         match.place_ball(-side, pos, M.CATCH_FAULT_L if side == LEFT else M.CATCH_FAULT_R)
         self.after_catch_fault_time = 0
+
+
+class FoulRef(Referee):
+    """``FoulRef`` for the tackles Touchline's actions can make (no intentional-foul flag): a
+    successful tackle on an opponent who has the ball within its kickable area, dashed this cycle
+    or the last, stands between the tackler and the ball and faces it, is called a charge with
+    probability ``foul_detect_probability`` (``Referee::checkFoul``); the ball goes to the
+    tackler's place (out of the goal areas and the fouled side's penalty area), then after 30
+    cycles the fouled side's free kick, indirect in its opponent's penalty area."""
+
+    def __init__(self, match: Match):
+        super().__init__(match)
+        self.after_foul_time = 0
+
+    def tackle_taken(self, seat: int) -> None:
+        match = self.match
+        side = match.side_of(seat)
+        params = match.params
+        tackler, ball = match.player(seat), match.ball
+        ball_dist2 = float(np.sum((ball - tackler) ** 2))
+        ball_angle = math.atan2(ball[1] - tackler[1], ball[0] - tackler[0])
+        reach = params.player_size + params.ball_size + params.kickable_margin
+        charge = False
+        for other in match.seats(-side):
+            p = match.player(other)
+            if float(np.sum((ball - p) ** 2)) > reach**2 or not match.dashed(other):
+                continue
+            rel = p - tackler
+            if float(np.sum(rel**2)) > ball_dist2:
+                continue  # further than the ball
+            along = rel[0] * math.cos(-ball_angle) - rel[1] * math.sin(-ball_angle)
+            across = rel[0] * math.sin(-ball_angle) + rel[1] * math.cos(-ball_angle)
+            if along < 0.0 or abs(across) > 2 * params.player_size:
+                continue
+            body = math.radians(match.world.body_angle[other])
+            if abs(math.remainder(body - ball_angle, 2 * math.pi)) > math.pi / 2:
+                continue
+            if match.rng.random() < match.rules.foul_detect_probability:
+                charge = True
+        if charge:
+            self._call_foul(seat)
+
+    def _call_foul(self, seat: int) -> None:
+        match = self.match
+        side = match.side_of(seat)
+        pos = move_out_of_goal_area(NEUTRAL, truncate_to_pitch(match.player(seat)))
+        match.clear_ball_catcher()
+        pos = move_out_of_penalty(-side, pos)
+        match.place_ball(-side, pos, M.FOUL_CHARGE_L if side == LEFT else M.FOUL_CHARGE_R)
+        self.after_foul_time = 0
+
+    def analyse(self) -> None:
+        match = self.match
+        for foul, side in (
+            (M.FOUL_CHARGE_L, LEFT),
+            (M.FOUL_PUSH_L, LEFT),
+            (M.FOUL_CHARGE_R, RIGHT),
+            (M.FOUL_PUSH_R, RIGHT),
+        ):
+            if match.mode == foul:
+                self.after_foul_time += 1
+                if self.after_foul_time > AFTER_STOP_WAIT - CLEAR_PLAYER_TIME:
+                    self.clear_players_from_ball(side)
+                if self.after_foul_time > AFTER_STOP_WAIT:
+                    in_box = in_penalty_area(side, match.ball, match.params.ball_size)
+                    fouled = -side
+                    if fouled == LEFT:
+                        match.change_mode(M.INDIRECT_FREE_KICK_L if in_box else M.FREE_KICK_L)
+                    else:
+                        match.change_mode(M.INDIRECT_FREE_KICK_R if in_box else M.FREE_KICK_R)
+                return
+
+    def play_mode_change(self, mode: PlayMode) -> None:
+        if mode in (M.FOUL_CHARGE_L, M.FOUL_CHARGE_R, M.FOUL_PUSH_L, M.FOUL_PUSH_R):
+            self.after_foul_time = 0
 
 
 __all__ = [
