@@ -18,7 +18,8 @@ extra halves, time over), ``BallStuckRef`` (a drop ball when the ball stays in a
 kicks), ``CatchRef`` (the goalie's catch: its area and the back-pass rule). They hear of every
 kick, tackle, catch and touch of the ball as the world executes it and judge the state after each
 cycle; ``FoulRef`` (a tackle that charges an opponent on the ball). Not built (docs/MATCHES.md):
-intentional fouls and cards, ``PenaltyRef`` (penalty shoot-outs), heterogeneous player types.
+yellow and red cards, ``PenaltyRef`` (penalty shoot-outs), heterogeneous player types, and a foul
+flag in Touchline's action set (the referee takes one: ``Match.tackle_taken(seat, foul=True)``).
 """
 
 from __future__ import annotations
@@ -499,10 +500,13 @@ class Match:
         for referee in self.referees:
             referee.failed_kick_taken(seat)
 
-    def tackle_taken(self, seat: int) -> None:
+    def tackle_taken(self, seat: int, foul: bool = False) -> None:
         self.ball_catcher = None
         for referee in self.referees:
-            referee.tackle_taken(seat)
+            if isinstance(referee, FoulRef):
+                referee.tackle_taken(seat, foul)
+            else:
+                referee.tackle_taken(seat)
 
     def dashed(self, seat: int) -> bool:
         """``Player::dashed``: a dash this cycle or the last."""
@@ -1407,7 +1411,13 @@ class FoulRef(Referee):
         super().__init__(match)
         self.after_foul_time = 0
 
-    def tackle_taken(self, seat: int) -> None:
+    def tackle_taken(self, seat: int, foul: bool = False) -> None:
+        """``FoulRef::tackleTaken`` and ``Referee::checkFoul``: ``foul`` is the tackle command's
+        intentional-foul flag (``(tackle power on)``), which rcssserver keeps only when an opponent
+        has the ball within its kickable area; each such opponent is charged, and the referee sees
+        it with probability ``foul_detect_probability``. Without the flag, an opponent on the ball
+        that dashed this cycle or the last, stands between the tackler and the ball and faces it
+        is charged with that probability too."""
         match = self.match
         side = match.side_of(seat)
         params = match.params
@@ -1418,7 +1428,12 @@ class FoulRef(Referee):
         charge = False
         for other in match.seats(-side):
             p = match.player(other)
-            if float(np.sum((ball - p) ** 2)) > reach**2 or not match.dashed(other):
+            if float(np.sum((ball - p) ** 2)) > reach**2:
+                continue  # the ball is not kickable for it
+            if foul:
+                charge |= bool(match.rng.random() < match.rules.foul_detect_probability)
+                continue
+            if not match.dashed(other):
                 continue
             rel = p - tackler
             if float(np.sum(rel**2)) > ball_dist2:
@@ -1430,8 +1445,7 @@ class FoulRef(Referee):
             body = math.radians(match.world.body_angle[other])
             if abs(math.remainder(body - ball_angle, 2 * math.pi)) > math.pi / 2:
                 continue
-            if match.rng.random() < match.rules.foul_detect_probability:
-                charge = True
+            charge |= bool(match.rng.random() < match.rules.foul_detect_probability)
         if charge:
             self._call_foul(seat)
 
