@@ -86,7 +86,7 @@ def test_a_goal_scores_stops_play_and_the_other_side_kicks_off():
     assert match.mode == M.AFTER_GOAL_L and match.score == [1, 0]
     assert "goal_l_1" in [message for _, message in match.messages]
     stopped_at = match.time
-    run(match, 49)
+    run(match, 50)
     assert match.time == stopped_at and match.mode == M.AFTER_GOAL_L  # the clock stands for 50 cycles
     run(match, 1)
     assert match.mode == M.KICK_OFF_R and match.time == stopped_at + 1
