@@ -102,6 +102,12 @@ class GameLog:
     player_param: dict[str, str] = field(default_factory=dict)
     player_types: list[dict[str, str]] = field(default_factory=list)
     messages: list[tuple[int, str]] = field(default_factory=list)
+    #: for each entry of ``playmodes``, ``teams`` and ``messages``: the row of the first show written
+    #: after it in the file (``len(times)`` when none follows). Shows repeat a cycle while time is
+    #: stopped, so the file's order, not the cycle, says which shows a play mode covers.
+    playmode_rows: list[int] = field(default_factory=list)
+    team_rows: list[int] = field(default_factory=list)
+    message_rows: list[int] = field(default_factory=list)
 
     def index(self, cycle: int) -> int:
         """The row of the (last) show of ``cycle``; ``KeyError`` if the log has none."""
@@ -122,6 +128,17 @@ class GameLog:
             if time <= cycle:
                 mode = name
         return mode
+
+    def playmode_of_rows(self) -> list[str]:
+        """Each show's play mode: the last ``(playmode ...)`` line written before it in the file (the
+        mode in force at the end of the show's step; one line can name several repeated cycles)."""
+        modes, mode, entry = [], "before_kick_off", 0
+        for row in range(len(self.times)):
+            while entry < len(self.playmodes) and self.playmode_rows[entry] <= row:
+                mode = self.playmodes[entry][1]
+                entry += 1
+            modes.append(mode)
+        return modes
 
     def param(self, name: str) -> float:
         return float(self.server_param[name])
@@ -192,12 +209,15 @@ def parse_rcg_text(text: str) -> GameLog:
         elif line.startswith("(playmode "):
             _, cycle, mode = line.strip("()").split(maxsplit=2)
             playmodes.append((int(cycle), mode.strip()))
+            log.playmode_rows.append(len(times))
         elif line.startswith("(team "):
             parts = line.strip("()").split()
             teams.append((int(parts[1]), parts[2], parts[3], int(parts[4]), int(parts[5])))
+            log.team_rows.append(len(times))
         elif line.startswith("(msg "):
             cycle = int(line[5 : line.index(" ", 5)])
             messages.append((cycle, line[line.index('"') + 1 : line.rindex('"')] if '"' in line else ""))
+            log.message_rows.append(len(times))
         elif line.startswith("(server_param "):
             log.server_param = _params(line)
         elif line.startswith("(player_param "):
