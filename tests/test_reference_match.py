@@ -19,6 +19,7 @@ from sim.reference.record_match import (
     build_golden,
     load_match,
     main,
+    match_from_logs,
     play_match,
     summary,
 )
@@ -36,8 +37,14 @@ def _other(side: str) -> str:
     return "r" if side == "l" else "l"
 
 
-@pytest.fixture(scope="module", params=[p.name for p in MATCHES])
+RAW = Path(__file__).parent / "golden" / "raw"
+
+
+@pytest.fixture(scope="module", params=[p.name for p in MATCHES] + ["raw/match_short"])
 def match(request):
+    """Each committed match, and a short one built here from its committed raw logs (the conversion)."""
+    if request.param.startswith("raw/"):
+        return match_from_logs(RAW / "match_short.rcg.gz", RAW / "match_short.rcl.gz")
     return load_match(Path(__file__).parent / "golden" / "matches" / request.param)
 
 
@@ -47,7 +54,7 @@ def test_the_matches_are_committed():
 
 def test_the_arrays_have_one_row_per_show(match):
     rows = len(match.time)
-    assert rows > 1000
+    assert rows >= 2 * match.meta["options"]["half_time"] - 1, "a show a cycle, less the one at half time"
     assert match.ball.shape == (rows, 4) and match.ball.dtype == np.float32
     assert match.players.shape == (rows, 22, 5) and match.players.dtype == np.float32
     assert match.state.shape == (rows, 22) and match.counts.shape == (rows, 22, len(COUNT_NAMES))
@@ -83,7 +90,7 @@ def test_time_never_decreases_and_repeats_only_while_stopped(match):
         (mode,) = stopped
         if mode.startswith("goal_"):  # found by the step's referees, after the cycle's movement
             assert len(rows) == 51 and modes[rows[0]] == mode
-        else:  # called at a command between steps (a tackle's foul, a catch's back pass)
+        else:  # called at a command between steps: a tackle's foul, a catch's back pass, an offside kick
             assert len(rows) == 31 and modes[rows[0]] == "play_on"
 
 

@@ -13,8 +13,9 @@ and command log (``.rcl``) into one file:
   otherwise; while time is stopped (``goal_X``, ``offside_X``, ``foul_charge_X``, ``foul_push_X``,
   ``back_pass_X``, ``free_kick_fault_X``, ``catch_fault_X``: ``Stadium::step``) the objects still
   move and the cycle repeats: a goal, found by the step's referees, gives 51 shows of ``goal_X`` at
-  one cycle; a foul or a back pass, called at a command between steps, a ``play_on`` show and 30 of
-  the stopped mode at one cycle (the default waits);
+  one cycle; a foul, a back pass or an offside, called at a command between steps (a tackle, a
+  goalie's catch, an offside player's kick), a ``play_on`` show and 30 of the stopped mode at one
+  cycle (the default waits);
 - ``playmode`` (rows,): the play mode in force at the end of the show's step (the last
   ``(playmode ...)`` line before the show; the game log writes a change with the next show, at that
   show's cycle), as an index into ``playmode_names``, which is rcssserver's ``PlayMode`` enum
@@ -517,11 +518,25 @@ def load_match(path: str | os.PathLike) -> Match:
     if not path.exists():
         raise FileNotFoundError(f"no golden match file {path}")
     with np.load(path, allow_pickle=False) as data:
-        wanted = Match.__dataclass_fields__
-        missing = [name for name in wanted if name not in data.files]
+        missing = [name for name in Match.__dataclass_fields__ if name not in data.files]
         if missing:
             raise ValueError(f"{path} is not a golden match file: missing {', '.join(missing)}")
-        values = {name: data[name] for name in wanted}
+        return _match(data)
+
+
+def match_from_logs(rcg: str | os.PathLike, rcl: str | os.PathLike, meta: dict | None = None) -> Match:
+    """A match straight from its game and command logs (plain or ``.gz``), as its golden file would
+    hold it; ``meta["options"]["half_time"]`` is taken from the log's ``server_param`` unless given."""
+    log = parse_rcg(rcg)
+    meta = dict(meta or {})
+    options = dict(meta.get("options", {}))
+    options.setdefault("half_time", int(log.server_param["half_time"]) * CYCLES_PER_SECOND)
+    meta["options"] = options
+    return _match(golden_arrays(log, Path(rcl), meta))
+
+
+def _match(data) -> Match:
+    values = {name: np.asarray(data[name]) for name in Match.__dataclass_fields__}
     values["playmode_names"] = [str(v) for v in values["playmode_names"]]
     values["count_names"] = [str(v) for v in values["count_names"]]
     values["meta"] = json.loads(str(values["meta"]))
