@@ -933,6 +933,8 @@ class OffsideRef(Referee):
             self.candidates.clear()
 
     def play_mode_change(self, mode: PlayMode) -> None:
+        if mode in (M.OFFSIDE_L, M.OFFSIDE_R):
+            self.after_offside_time = 0  # as callOffside does right after the call
         if mode != M.PLAY_ON:
             self.candidates.clear()
 
@@ -1209,6 +1211,8 @@ class TouchRef(Referee):
     ball_touched = kick_taken
 
     def play_mode_change(self, mode: PlayMode) -> None:
+        if mode in (M.AFTER_GOAL_L, M.AFTER_GOAL_R):
+            self.after_goal_time = 0  # rcssserver zeroes it just before (checkGoal): the same count
         if mode != M.PLAY_ON:
             self.last_touched = None
         if mode in (M.INDIRECT_FREE_KICK_L, M.INDIRECT_FREE_KICK_R):

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import argparse
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -35,6 +35,7 @@ from sim.reference.record_match import load_match
 
 M = PlayMode
 _FOULS = {M.FOUL_CHARGE_L, M.FOUL_CHARGE_R}
+_BY_TOUCH = {M.KICK_IN_L, M.KICK_IN_R, M.CORNER_KICK_L, M.CORNER_KICK_R, M.GOAL_KICK_L, M.GOAL_KICK_R, M.AFTER_GOAL_L}
 
 
 @dataclass
@@ -99,6 +100,13 @@ class _Replay:
         for row in range(1, len(time)):
             self.stoppage[row] = self.stoppage[row - 1] + 1 if time[row] == time[row - 1] else 0
         self.dash_column = self.rec.count_names.index("dash")
+        self.tolerance = 2e-3
+        self.contested = False  #: whether both sides touched the ball in the last cycle anyone did
+
+    def sent(self, command: str, row: int) -> np.ndarray:
+        """Which players' ``command`` the server executed in the cycle of show ``row``."""
+        column = self.rec.count_names.index(command)
+        return self.rec.counts[row, :, column] > self.rec.counts[row - 1, :, column]
 
     def mode(self, row: int) -> PlayMode:
         return PlayMode.from_log(self.names[self.rec.playmode[row]])
@@ -147,18 +155,25 @@ class _Replay:
             match.dash_count += dashed
             match.last_dash[dashed] = rec.time[row]
             mode = match.mode
-            kicked = _bit(state, "kick") & ~_bit(state, "kick_fault")
-            tackled = _bit(state, "tackle") & ~_bit(state, "tackle_fault")
-            caught = _bit(state, "catch") & ~_bit(state, "catch_fault")
+            # a command of this cycle: its counter went up (a tackle's bit stays on while it lasts)
+            sent = {name: self.sent(name, row) for name in ("kick", "tackle", "catch")}
+            kicked = sent["kick"] & _bit(state, "kick") & ~_bit(state, "kick_fault")
+            tackled = sent["tackle"] & _bit(state, "tackle") & ~_bit(state, "tackle_fault")
+            caught = sent["catch"] & _bit(state, "catch") & ~_bit(state, "catch_fault")
             for seat in np.flatnonzero(kicked):
                 match.kick_taken(int(seat))
             if mode not in NO_KICK:
-                for seat in np.flatnonzero(_bit(state, "kick_fault")):
+                for seat in np.flatnonzero(sent["kick"] & _bit(state, "kick_fault")):
                     match.failed_kick_taken(int(seat))
                 # an intentional foul charges the opponents on the ball (their foul_charged bit)
+                # rcssserver's draw of whether the referee sees a foul is the log's: seen where it
+                # called one (the replay must then find the foul), unseen elsewhere
                 charged = _bit(state, "foul_charged")
+                seen = after in _FOULS and before not in _FOULS
+                match.rules = replace(match.rules, foul_detect_probability=1.0 if seen else 0.0)
                 for seat in np.flatnonzero(tackled):
                     foul = bool(np.any(charged & (match.sides != match.sides[seat])))
+                    report.unseen_fouls += foul and not seen
                     match.tackle_taken(int(seat), foul)
             for seat in np.flatnonzero(caught):
                 match.ball_caught(int(seat))
@@ -173,12 +188,17 @@ class _Replay:
                     continue
                 ball = rec.ball[row - 1, :2] + rec.ball[row - 1, 2:]
             self.put(row, ball)
+            self.tolerance = 2e-3 if ball is None else self._slack(row - 1)
             if ball is not None and self._noise_decides(ball, row - 1):
                 report.open += 1
                 self.sync(row)
                 continue
-            for seat in np.flatnonzero(_bit(state, "ball_collide")):
+            collided = _bit(state, "ball_collide")
+            for seat in np.flatnonzero(collided):
                 match.ball_touched(int(seat))
+            touching = kicked | tackled | caught | collided
+            if touching.any():  # the log does not say in which order two sides' touches came
+                self.contested = len(set(match.sides[touching].tolist())) > 1
             # the clock as rcssserver has it while the referees judge (Stadium::step)
             now = match.mode
             if now == M.BEFORE_KICK_OFF or now in STOPPED:
@@ -192,16 +212,32 @@ class _Replay:
             self.sync(row)
         return report
 
+    def _slack(self, row: int) -> float:
+        """How far rcssserver's ball noise can move the ball in the cycle after show ``row``."""
+        return self.ball_rand * float(np.hypot(*self.rec.ball[row, 2:])) * 1.5 + 2.0e-3
+
     def _noise_decides(self, ball, row: int) -> bool:
-        """Whether rcssserver's ball noise could have put the ball on the other side of a line."""
-        speed = float(np.hypot(*self.rec.ball[row, 2:]))
-        slack = self.ball_rand * speed * 1.5 + 1.0e-3
+        """Whether rcssserver's ball noise could have put the ball on the other side of a line, or
+        its path on the other side of a goal post (tried at the corners of the noise's square)."""
+        slack = self._slack(row)
         bs = self.match.params.ball_size
         x, y = abs(float(ball[0])), abs(float(ball[1]))
         lines_x, lines_y = (52.5 + bs, 52.5 - bs), (34.0 + bs,)
-        near = any(abs(x - line) < slack for line in lines_x) or any(abs(y - line) < slack for line in lines_y)
+        if any(abs(x - line) < slack for line in lines_x) or any(abs(y - line) < slack for line in lines_y):
+            return True
+        if x <= 52.5 + bs:
+            return False
         mouth = self.match.params.goal_width / 2 + self.match.params.goal_post_radius
-        return near or (x > 52.5 and abs(y - mouth) < slack)
+        (x0, y0), line = self.rec.ball[row, :2].astype(np.float64), 52.5 + bs
+        inside = set()
+        for dx in (-slack, slack):
+            for dy in (-slack, slack):
+                bx, by = float(ball[0]) + dx, float(ball[1]) + dy
+                if bx == x0:
+                    continue
+                crossing = y0 + (by - y0) / (bx - x0) * (np.sign(bx) * line - x0)
+                inside.add(abs(crossing) <= mouth)
+        return len(inside) > 1
 
     def _compare(self, row: int, before: PlayMode, after: PlayMode, report: Report) -> None:
         match, rec = self.match, self.rec
@@ -210,6 +246,10 @@ class _Replay:
             report.changes[after] += 1
         if got in _FOULS and before not in _FOULS and after not in _FOULS:
             report.unseen_fouls += 1  # a foul the replay sees at probability 1, rcssserver did not draw
+            return
+        if got != after and self.contested and {got, after} <= _BY_TOUCH:
+            report.judged -= 1  # decided by which side touched last, in a cycle both sides did
+            report.open += 1
             return
         if got != after:
             report.mismatches.append(
@@ -222,7 +262,7 @@ class _Replay:
             report.mismatches.append(f"row {row}: score {match.score}, log {rec.score[row].tolist()}")
         if after != before and match.world.velocity[0].tolist() == [0.0, 0.0] and match.ball_catcher is None:
             report.ball_checked += 1
-            if not np.allclose(match.ball, rec.ball[row, :2], atol=2e-3):
+            if not np.allclose(match.ball, rec.ball[row, :2], atol=self.tolerance):
                 report.mismatches.append(
                     f"row {row} {after.log_name}: ball at {np.round(match.ball, 3).tolist()}, "
                     f"log {np.round(rec.ball[row, :2], 3).tolist()}"
