@@ -1,4 +1,4 @@
-"""Touchline's match referees against rcssserver's: every call of two recorded agent2d matches
+"""Touchline's match referees against rcssserver's: every call of three recorded agent2d matches
 (tests/golden/matches, ``python -m sim.reference.record_match``), replayed show by show
 (``sim.reference.referee_check``)."""
 
