@@ -34,12 +34,12 @@ and command log (``.rcl``) into one file:
   ``move_time`` (m, 2) its cycle and stoppage step, ``move_player`` (m,) the mover's column (0..21),
   ``move_xy`` (m, 2) its arguments (in the mover's own coordinates: its own half has x < 0);
 - ``meta``: JSON with the match's options, the server's command line and version, the team names,
-  the log's whole ``server_param``, ``player_param`` and ``player_types`` (rcssserver gives every
-  player a random heterogeneous type at the first kick-off when no coach chose one,
-  ``Team::assignPlayerTypes``; ``player_type`` holds the ids), the command log's referee calls
-  (``referee``: cycle, stoppage step, message: play modes, ``goal_l_1``, ``yellow_card_r_6``,
-  ``goalie_catch_ball_r``, ``half_time``, ``time_up``, ...) and the game log's messages
-  (``messages``: row of the next show, cycle, text).
+  the log's whole ``server_param``, ``player_param`` and ``player_types`` (the heterogeneous types,
+  drawn when the server starts; with no coach to choose, ``Team::assignPlayerTypes`` gives each
+  side's goalie type 0 and uniform numbers 2..11 types 1..10 at the first kick-off:
+  ``player_type``), the command log's referee calls (``referee``: cycle, stoppage step, message:
+  play modes, ``goal_l_1``, ``yellow_card_r_6``, ``goalie_catch_ball_r``, ``half_time``,
+  ``time_up``, ...) and the game log's messages (``messages``: row of the next show, cycle, text).
 
 ``python -m sim.reference.record_match --summary FILE`` prints how often each play mode was entered
 and the final score. rcssserver's ``half_time`` is in seconds of 10 cycles; ``--half-time`` here is
