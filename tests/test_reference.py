@@ -35,7 +35,9 @@ def test_every_scenario_has_its_traces_and_the_placements_are_there():
     names = {trace.name.rsplit("_", 1)[0] if trace.name[-1].isdigit() else trace.name for trace in TRACES}
     assert names == {scenario.name for scenario in scenarios()}
     assert {p.name for p in PLACEMENTS} == {"placements_1v1", "placements_2v2", "placements_4v3"}
-    total = sum(path.stat().st_size for path in GOLDEN.rglob("*") if path.is_file())
+    # the full matches (matches/, raw/match_*) have their own budget in tests/test_reference_match.py
+    traces = [p for p in GOLDEN.rglob("*") if p.is_file() and "matches" not in p.parts and "match_" not in p.name]
+    total = sum(path.stat().st_size for path in traces)
     assert total < 1_200_000, f"the golden files must stay small, they take {total} bytes"
 
 

@@ -48,8 +48,10 @@ def match(request):
     return load_match(Path(__file__).parent / "golden" / "matches" / request.param)
 
 
-def test_the_matches_are_committed():
+def test_the_matches_are_committed_and_stay_small():
     assert len(MATCHES) >= 2
+    sizes = {path.name: path.stat().st_size for path in MATCHES + sorted(RAW.glob("match_*"))}
+    assert max(sizes.values()) < 3_200_000 and sum(sizes.values()) < 10_000_000, sizes
 
 
 def test_the_arrays_have_one_row_per_show(match):
