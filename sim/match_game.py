@@ -1,0 +1,279 @@
+"""A full match played by two teams, each player deciding from its own view.
+
+``sim.match.Match`` is the engine and the referees; ``MatchGame`` adds what the players know
+(``sim.perception.Perception``: the view cone, noise and memory HFO's seats have, the left team as
+its "offense" and the right as its "defense", each in its own team's frame) and asks each team
+for its players' commands once a cycle. A team is any object with ``reset(side, players, seed)``
+and ``act(views) -> commands`` (``Team``); ``views`` has one ``PlayerView`` per player of the team,
+built from that player's own beliefs only, and a command is a ``sim.actions.Action`` (the server's
+meaning, directions relative to the body) or a ``Move`` (rcssserver's ``move``, before a kick-off
+and after a goal). Everything a view holds is in the team's frame: its own goal at ``x = -52.5``,
+whichever side it plays on (rcssserver turns the right team's sensations round the same way).
+
+``play_match(left, right, rules=..., seed=...)`` plays one match to its end and returns a
+``MatchRecord`` (the score, the referee's calls, cycles and wall time).
+"""
+
+from __future__ import annotations
+
+import math
+import time as clock
+from dataclasses import dataclass, field
+from typing import NamedTuple, Protocol
+
+import numpy as np
+
+from sim.actions import NOOP, sanitize
+from sim.match import LEFT, MODE_NAMES, TAKER, Call, Match, MatchRules, PlayMode
+from sim.params import ServerParams
+from sim.perception import Perception
+
+#: how many cycles old a belief may be and still be given to the player (librcsc's validity window
+#: for the ball is 10; players are forgotten after ``memory_cycles``)
+BALL_VALID = 10
+
+
+class Move(NamedTuple):
+    """rcssserver's ``move`` command: put the player at ``(x, y)`` of its team's frame."""
+
+    x: float
+    y: float
+
+
+@dataclass
+class PlayerView:
+    """What one player knows this cycle, in its team's frame (own goal at x = -52.5)."""
+
+    index: int  #: the player's index in its team (0: the goalie when the team has one)
+    goalie: bool
+    side: int  #: LEFT (1) or RIGHT (-1), for the record; nothing else here depends on it
+    mode: PlayMode  #: the play mode as the referee announced it
+    ours: bool | None  #: whose set play it is: True ours, False theirs, None neither (play on, drop ball)
+    time: int
+    score: tuple[int, int]  #: (ours, theirs)
+    position: np.ndarray  #: where it believes it is
+    velocity: np.ndarray  #: its own velocity as it senses it
+    body: float  #: the direction it believes it faces (degrees)
+    stamina: float
+    ball: np.ndarray | None  #: where it believes the ball is (None: not seen within ``BALL_VALID`` cycles)
+    ball_velocity: np.ndarray | None
+    ball_age: int  #: cycles since it saw the ball
+    kickable: bool  #: the ball within its kickable area, as it believes
+    teammates: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  #: believed positions (m, 2)
+    teammate_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))  #: their team indices
+    opponents: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    opponent_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    holding: bool = False  #: it is the goalie holding the ball after a catch
+
+
+class Team(Protocol):
+    name: str
+
+    def reset(self, side: int, players: int, seed: int) -> None: ...
+
+    def act(self, views: list[PlayerView]) -> list: ...
+
+
+@dataclass
+class MatchRecord:
+    left: str
+    right: str
+    score: tuple[int, int]
+    calls: list[Call]
+    cycles: int  #: server cycles played (the clock's and the stopped ones)
+    seconds: float
+    seed: int
+    invalid: tuple[int, int] = (0, 0)  #: commands each team sent that had to be changed or dropped
+
+    @property
+    def cycles_per_second(self) -> float:
+        return self.cycles / max(self.seconds, 1e-9)
+
+    def summary(self) -> dict:
+        return {
+            "left": self.left,
+            "right": self.right,
+            "score": list(self.score),
+            "cycles": self.cycles,
+            "seconds": round(self.seconds, 3),
+            "cycles_per_s": round(self.cycles_per_second, 1),
+            "calls": {name: sum(1 for c in self.calls if c.mode.log_name == name) for name in _CALLED},
+            "invalid": list(self.invalid),
+        }
+
+
+_CALLED = [name for name in MODE_NAMES if name and not name.startswith(("penalty", "foul_push", "foul_multiple"))]
+
+
+class MatchGame:
+    """A ``Match`` with every player's perception, stepped with commands from two teams' views."""
+
+    def __init__(
+        self,
+        left: int = 11,
+        right: int = 11,
+        rules: MatchRules | None = None,
+        params: ServerParams | None = None,
+        *,
+        seed: int = 0,
+        deterministic: bool = False,
+        fullstate: bool = False,
+    ):
+        self.params = params or ServerParams()
+        self.match = Match(left, right, rules, self.params, seed=seed, deterministic=deterministic)
+        self.counts = (left, right)
+        self.perception = Perception(self.params, left, right, fullstate=fullstate)
+        self.perception.reset(seed)
+        self.perception.update(self.match.world)
+        self.invalid = [0, 0]
+        self.last_invalid: list[str | None] = [None] * (left + right)
+        reach = self.params.player_size + self.params.ball_size + self.params.kickable_margin
+        self._reach2 = reach * reach
+
+    def team_seats(self, side: int) -> range:
+        left, right = self.counts
+        return range(left) if side == LEFT else range(left, left + right)
+
+    def views(self, side: int) -> list[PlayerView]:
+        """Every player of ``side``'s view, from its own beliefs only."""
+        match, perception = self.match, self.perception
+        seats = self.team_seats(side)
+        sign = 1.0 if side == LEFT else -1.0
+        flip = 0.0 if side == LEFT else 180.0
+        mode = match.mode
+        taker = TAKER.get(mode)
+        ours = None if taker is None else taker == side
+        score = (match.score[0], match.score[1]) if side == LEFT else (match.score[1], match.score[0])
+        first, last = seats[0], seats[-1] + 1
+        sign_xy = np.array([sign, sign])
+        if perception.fullstate:  # no self-estimate is kept: the player knows itself exactly
+            world = match.world
+            estimates = np.column_stack(
+                [
+                    world.position[first + 1 : last + 1],
+                    world.velocity[first + 1 : last + 1],
+                    world.body_angle[first:last],
+                ]
+            )
+        else:
+            estimates = perception.estimate[first:last]
+        positions = estimates[:, 0:2] * sign_xy
+        bodies = (estimates[:, 4] + flip + 180.0) % 360.0 - 180.0
+        believed = perception.memory_position[first:last] * sign
+        velocities = perception.memory_velocity[first:last, 0] * sign
+        ages = perception.memory_age[first:last]
+        known = (ages < self.params.memory_cycles) & perception.identified[first:last]
+        known[:, 0] = False
+        ids = np.arange(match.num_players) - np.where(np.arange(match.num_players) < self.counts[0], 0, self.counts[0])
+        mine = np.zeros(match.num_players, dtype=bool)
+        mine[first:last] = True
+        stamina = match.world.stamina
+        out = []
+        for k, seat in enumerate(seats):
+            position = positions[k]
+            age = int(ages[k, 0])
+            ball = ball_velocity = None
+            kickable = False
+            if age < BALL_VALID:
+                ball = believed[k, 0]
+                ball_velocity = velocities[k]
+                dx, dy = ball[0] - position[0], ball[1] - position[1]
+                kickable = dx * dx + dy * dy <= self._reach2
+            row = known[k, 1:]
+            row[seat] = False
+            mates, rivals = row & mine, row & ~mine
+            places = believed[k, 1:]
+            out.append(
+                PlayerView(
+                    index=k,
+                    goalie=bool(match.goalie_flags[seat]),
+                    side=side,
+                    mode=mode,
+                    ours=ours,
+                    time=match.time,
+                    score=score,
+                    position=position,
+                    velocity=estimates[k, 2:4] * sign_xy,
+                    body=float(bodies[k]),
+                    stamina=float(stamina[seat]),
+                    ball=ball,
+                    ball_velocity=ball_velocity,
+                    ball_age=age,
+                    kickable=kickable,
+                    teammates=places[mates],
+                    teammate_ids=ids[mates],
+                    opponents=places[rivals],
+                    opponent_ids=ids[rivals],
+                    holding=match.ball_catcher == seat,
+                )
+            )
+        return out
+
+    def step(self, left_commands, right_commands) -> None:
+        """One cycle: each team's commands (one per player: an ``Action``, a ``Move`` or anything a
+        team returned, which is sanitized; a broken one plays NOOP and is counted)."""
+        match = self.match
+        commands = np.empty((match.num_players, 3))
+        for team, (side, given) in enumerate(((LEFT, left_commands), (-LEFT, right_commands))):
+            seats = self.team_seats(side)
+            given = list(given) if given is not None else []
+            for k, seat in enumerate(seats):
+                command = given[k] if k < len(given) else NOOP
+                if isinstance(command, Move):
+                    x, y = float(command.x), float(command.y)
+                    if not match.move(seat, x, y) and not (math.isfinite(x) and math.isfinite(y)):
+                        self.invalid[team] += 1
+                    command = NOOP
+                clean, reason = sanitize(command)
+                self.last_invalid[seat] = reason
+                if reason is not None:
+                    self.invalid[team] += 1
+                commands[seat] = clean
+        match.step(commands)
+        self.perception.update(match.world)
+
+
+def _safe(team: Team, views: list[PlayerView]) -> list:
+    try:
+        return team.act(views)
+    except Exception as error:  # a broken team plays NOOP for the cycle, counted as invalid
+        return [error] * len(views)
+
+
+def play_match(
+    left: Team,
+    right: Team,
+    *,
+    rules: MatchRules | None = None,
+    seed: int = 0,
+    players: tuple[int, int] = (11, 11),
+    deterministic: bool = False,
+    fullstate: bool = False,
+    max_cycles: int | None = None,
+) -> MatchRecord:
+    """Play a match to its end (time over) and return its record."""
+    game = MatchGame(*players, rules, seed=seed, deterministic=deterministic, fullstate=fullstate)
+    left.reset(LEFT, players[0], seed)
+    right.reset(-LEFT, players[1], seed + 1)
+    rules = game.match.rules
+    limit = max_cycles if max_cycles is not None else 4 * (rules.maximum_time + 500)
+    start = clock.perf_counter()
+    cycles = 0
+    while not game.match.over and cycles < limit:
+        game.step(_safe(left, game.views(LEFT)), _safe(right, game.views(-LEFT)))
+        cycles += 1
+    seconds = clock.perf_counter() - start
+    match = game.match
+    return MatchRecord(
+        left=getattr(left, "name", type(left).__name__),
+        right=getattr(right, "name", type(right).__name__),
+        score=(match.score[0], match.score[1]),
+        calls=list(match.calls),
+        cycles=cycles,
+        seconds=seconds,
+        seed=seed,
+        invalid=(game.invalid[0], game.invalid[1]),
+    )
+
+
+__all__ = ["BALL_VALID", "MatchGame", "MatchRecord", "Move", "PlayerView", "Team", "play_match"]

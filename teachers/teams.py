@@ -1,0 +1,276 @@
+"""Hand-coded teams for full matches (``sim.match_game``): a formation team and a weaker and a
+stronger variant, so that a league has a ladder.
+
+Every player decides from its own ``PlayerView`` (what it believes, in its team's frame: own goal
+at x = -52.5): the positions of a 4-4-2 formation shifted with the ball; the player of its team it
+believes nearest the ball goes for it; with the ball it shoots when near the goal, passes to an open
+teammate ahead (nobody believed within a few metres of the pass's path) or dribbles; set plays are
+taken with a pass or a shot (a second touch after dashing would be a free-kick fault); the goalie
+keeps between the ball and its goal, catches in its area and clears. Before a kick-off each player
+``move``s to its kick-off place. Variants (``TEAMS``):
+
+- ``formation``: the above;
+- ``formation-weak``: no passes, slower (dashes at 70), goes for the ball only within 20 m;
+- ``formation-strong``: shoots at the far post from the goalie it believes, leads its passes and
+  presses with the two nearest players.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sim.actions import NOOP, Action, Catch, Dash, Kick, Turn
+from sim.match import PlayMode
+from sim.match_game import Move, PlayerView
+from sim.params import ServerParams
+
+M = PlayMode
+GOAL = np.array([52.5, 0.0])
+OWN_GOAL = np.array([-52.5, 0.0])
+
+#: a 4-4-2 in the team's frame: the goalie, four defenders, four midfielders, two forwards
+FORMATION = np.array(
+    [
+        (-50.0, 0.0),
+        (-36.0, -20.0),
+        (-38.0, -7.0),
+        (-38.0, 7.0),
+        (-36.0, 20.0),
+        (-18.0, -22.0),
+        (-20.0, -7.0),
+        (-20.0, 7.0),
+        (-18.0, 22.0),
+        (-4.0, -8.0),
+        (-4.0, 8.0),
+    ]
+)
+KICK_OFF = np.array(
+    [
+        (-50.0, 0.0),
+        (-35.0, -18.0),
+        (-38.0, -6.0),
+        (-38.0, 6.0),
+        (-35.0, 18.0),
+        (-18.0, -20.0),
+        (-20.0, -6.0),
+        (-20.0, 6.0),
+        (-18.0, 20.0),
+        (-0.4, 0.0),  # the kick-off taker, next to the ball (moved out of the circle when it is theirs)
+        (-1.0, 10.0),
+    ]
+)
+_PARAMS = ServerParams()
+_KICK_RATE = _PARAMS.kick_power_rate
+_MARGIN = _PARAMS.kickable_margin
+_SIZES = _PARAMS.player_size + _PARAMS.ball_size
+#: a believed distance to the ball at which a kick surely reaches it (the belief's error kept clear of the edge)
+_SURE_REACH = _SIZES + _MARGIN - 0.15
+_STOPPED = {M.BEFORE_KICK_OFF, M.AFTER_GOAL_L, M.AFTER_GOAL_R}
+
+
+def _angle(vector) -> float:
+    return math.degrees(math.atan2(vector[1], vector[0]))
+
+
+def _relative(angle: float, body: float) -> float:
+    return (angle - body + 180.0) % 360.0 - 180.0
+
+
+def go_to(view: PlayerView, target, power: float = 100.0, tolerance: float = 1.0) -> Action | None:
+    """Turn towards ``target``, then dash; None when already within ``tolerance``."""
+    offset = np.asarray(target) - view.position
+    distance = math.hypot(offset[0], offset[1])
+    if distance < tolerance:
+        return None
+    turn = _relative(_angle(offset), view.body)
+    if abs(turn) > max(8.0, math.degrees(math.atan2(1.0, distance))):
+        return turn_by(view, turn)
+    return Dash(power if distance > 3.0 else min(power, 30.0 + 20.0 * distance))
+
+
+def turn_by(view: PlayerView, angle: float) -> Action:
+    """A turn by ``angle`` degrees: rcssserver divides the moment by ``1 + inertia_moment * speed``."""
+    speed = math.hypot(view.velocity[0], view.velocity[1])
+    return Turn(max(-180.0, min(180.0, angle * (1.0 + _PARAMS.inertia_moment * speed))))
+
+
+def face(view: PlayerView, point, tolerance: float = 30.0) -> Action | None:
+    """Turn to face ``point`` when more than ``tolerance`` degrees off."""
+    turn = _relative(_angle(np.asarray(point) - view.position), view.body)
+    return turn_by(view, turn) if abs(turn) > tolerance else None
+
+
+def kick_to(view: PlayerView, target, speed: float) -> Action:
+    """A kick that sends the ball towards ``target`` at about ``speed`` m/cycle (rcssserver's
+    kick: the power times ``kick_power_rate``, less for a ball behind or far from the body)."""
+    ball = view.ball
+    wanted = np.asarray(target, dtype=np.float64) - ball
+    wanted *= speed / max(math.hypot(wanted[0], wanted[1]), 1e-9)
+    push = wanted - (view.ball_velocity if view.ball_velocity is not None else 0.0)
+    offset = ball - view.position
+    gap = max(math.hypot(offset[0], offset[1]) - _SIZES, 0.0)
+    behind = abs(_relative(_angle(offset), view.body))
+    rate = _KICK_RATE * (1.0 - 0.25 * behind / 180.0 - 0.25 * gap / _MARGIN)
+    power = min(100.0, math.hypot(push[0], push[1]) / max(rate, 1e-6))
+    return Kick(power, _relative(_angle(push), view.body))
+
+
+class FormationTeam:
+    """The formation team (the module's doc); ``weak`` and ``strong`` make the variants."""
+
+    def __init__(self, name: str = "formation", *, passes: bool = True, power: float = 100.0, chase_range=None):
+        self.name = name
+        self.passes = passes
+        self.power = power
+        self.chase_range = chase_range
+        self.pressers = 1
+        self.far_post = False
+        self.lead = 0.0
+        self.side = 1
+
+    def reset(self, side: int, players: int, seed: int) -> None:
+        self.side = side
+        self.players = players
+
+    # -- the team's cycle: each player from its own view -------------------------------------------
+    def act(self, views: list[PlayerView]) -> list:
+        return [self.decide(view) or NOOP for view in views]
+
+    def decide(self, view: PlayerView):
+        k = min(view.index, len(FORMATION) - 1)
+        if view.mode in _STOPPED:
+            place = KICK_OFF[k].copy()
+            if view.mode != M.BEFORE_KICK_OFF or view.ours is False:
+                place[0] = min(place[0], -10.0) if k >= 9 else place[0]
+            if math.hypot(*(place - view.position)) > 0.5:
+                return Move(float(place[0]), float(place[1]))
+            return face(view, view.position + np.array([1.0, 0.0]), 10.0)
+        if view.ball is None:
+            return Turn(60.0)  # look for it
+        if view.goalie:
+            return self.goalie(view)
+        if view.kickable and view.ours is not False:
+            if math.hypot(*(view.ball - view.position)) < _SURE_REACH:
+                return self.with_ball(view)
+            return go_to(view, view.ball, 40.0, tolerance=0.4) or self.with_ball(view)
+        if view.ours is not False and self.chases(view):
+            return self.intercept(view)
+        return self.position(view, k) or face(view, view.ball)
+
+    def chases(self, view: PlayerView) -> bool:
+        mine = math.hypot(*(view.ball - view.position))
+        if self.chase_range is not None and mine > self.chase_range:
+            return False
+        field_players = view.teammate_ids != 0
+        distances = np.hypot(*(view.teammates[field_players] - view.ball).T)
+        return int(np.count_nonzero(distances < mine - 0.5)) < self.pressers
+
+    def intercept(self, view: PlayerView):
+        velocity = view.ball_velocity if view.ball_velocity is not None else np.zeros(2)
+        distance = math.hypot(*(view.ball - view.position))
+        lead = min(distance / 1.0, 10.0)
+        target = view.ball + velocity * (1.0 - 0.94**lead) / 0.06
+        return go_to(view, target, self.power, tolerance=0.5) or face(view, view.ball, 10.0)
+
+    def position(self, view: PlayerView, k: int):
+        ball = view.ball
+        home = FORMATION[k].copy()
+        home[0] = min(max(home[0] + 0.5 * (ball[0] + 10.0), -48.0), 40.0)
+        home[1] = min(max(0.8 * home[1] + 0.35 * ball[1], -32.0), 32.0)
+        return go_to(view, home, 0.6 * self.power, tolerance=2.0)
+
+    def with_ball(self, view: PlayerView):
+        me = view.position
+        to_goal = GOAL - me
+        set_play = view.mode != M.PLAY_ON
+        if math.hypot(*to_goal) < 25.0:
+            return kick_to(view, self.shot_target(view), 3.0)
+        if self.passes or set_play:
+            target = self.pass_target(view, forward=not set_play)
+            if target is not None:
+                distance = math.hypot(*(target - view.ball))
+                return kick_to(view, target, min(2.7, 0.9 + 0.065 * distance))
+        if set_play:
+            return kick_to(view, GOAL, 2.5)
+        ahead = me + np.array([8.0, -0.15 * me[1]])
+        return kick_to(view, ahead, 0.9)
+
+    def shot_target(self, view: PlayerView) -> np.ndarray:
+        if self.far_post:
+            goalies = view.opponents[view.opponent_ids == 0]
+            if len(goalies):
+                return np.array([52.5, -5.5 if goalies[0][1] > 0 else 5.5])
+        return np.array([52.5, 4.0 if view.position[1] < 0 else -4.0])
+
+    def pass_target(self, view: PlayerView, forward: bool = True) -> np.ndarray | None:
+        me, best, best_x = view.position, None, -math.inf
+        for index, place in zip(view.teammate_ids.tolist(), view.teammates, strict=True):
+            if index == 0:
+                continue
+            distance = math.hypot(place[0] - me[0], place[1] - me[1])
+            if not 5.0 < distance < 30.0 or (forward and place[0] < me[0] - 3.0):
+                continue
+            if self._blocked(me, place, view.opponents):
+                continue
+            if place[0] > best_x:
+                best, best_x = place, place[0]
+        if best is None:
+            return None
+        return best + np.array([self.lead, 0.0])
+
+    @staticmethod
+    def _blocked(start, end, others, width: float = 2.5) -> bool:
+        """Whether any of ``others`` stands near the path from ``start`` to ``end``."""
+        if not len(others):
+            return False
+        path = end - start
+        length = max(math.hypot(path[0], path[1]), 1e-9)
+        rel = others - start
+        along = rel @ path / length
+        across = np.abs(path[0] * rel[:, 1] - path[1] * rel[:, 0]) / length
+        return bool(np.any((along >= 0.0) & (along <= length) & (across < width + 0.1 * along)))
+
+    def goalie(self, view: PlayerView):
+        ball, me = view.ball, view.position
+        if view.holding:
+            target = self.pass_target(view, forward=True)
+            return kick_to(view, target if target is not None else np.array([0.0, 25.0 * np.sign(me[1] or 1)]), 2.7)
+        if view.kickable:
+            return kick_to(view, np.array([0.0, 30.0 if ball[1] >= 0 else -30.0]), 3.0)
+        offset = ball - me
+        distance = math.hypot(offset[0], offset[1])
+        in_box = ball[0] < -36.0 and abs(ball[1]) < 20.0
+        if in_box and distance < 1.8 and view.mode == M.PLAY_ON:
+            return Catch(_relative(_angle(offset), view.body))
+        if in_box and distance < 8.0 and view.ours is not False:
+            return self.intercept(view)
+        line = ball - OWN_GOAL
+        spot = OWN_GOAL + line * (2.0 / max(math.hypot(line[0], line[1]), 1e-9))
+        spot[0] = max(spot[0], -51.5)
+        return go_to(view, spot, 60.0, tolerance=0.7) or face(view, ball)
+
+
+def weak() -> FormationTeam:
+    return FormationTeam("formation-weak", passes=False, power=70.0, chase_range=20.0)
+
+
+def strong() -> FormationTeam:
+    team = FormationTeam("formation-strong")
+    team.far_post, team.lead, team.pressers = True, 2.0, 2
+    return team
+
+
+#: the team names every command takes
+TEAMS = {"formation": FormationTeam, "formation-weak": weak, "formation-strong": strong}
+
+
+def make_team(name: str):
+    try:
+        return TEAMS[name]()
+    except KeyError:
+        raise ValueError(f"unknown team {name!r}; teams: {', '.join(TEAMS)}") from None
+
+
+__all__ = ["FORMATION", "KICK_OFF", "TEAMS", "FormationTeam", "go_to", "kick_to", "make_team", "strong", "weak"]
