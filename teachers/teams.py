@@ -12,7 +12,8 @@ keeps between the ball and its goal, catches in its area and clears. Before a ki
 - ``formation``: the above;
 - ``formation-weak``: no passes, slower (dashes at 70), goes for the ball only within 20 m;
 - ``formation-strong``: shoots at the far post from the goalie it believes, leads its passes and
-  presses with the two nearest players.
+  presses with the two nearest players;
+- ``chasers``: every field player runs for the ball and kicks it at the goal.
 """
 
 from __future__ import annotations
@@ -262,8 +263,22 @@ def strong() -> FormationTeam:
     return team
 
 
+class Chasers(FormationTeam):
+    """Kick-and-rush: every field player runs for the ball it believes in and kicks it at the goal;
+    only the goalie keeps its place (the ladder's bottom rung)."""
+
+    def __init__(self):
+        super().__init__("chasers", passes=False)
+
+    def chases(self, view: PlayerView) -> bool:
+        return True
+
+    def with_ball(self, view: PlayerView):
+        return kick_to(view, GOAL, 2.5)
+
+
 #: the team names every command takes
-TEAMS = {"formation": FormationTeam, "formation-weak": weak, "formation-strong": strong}
+TEAMS = {"formation": FormationTeam, "formation-weak": weak, "formation-strong": strong, "chasers": Chasers}
 
 
 def make_team(name: str):
@@ -273,4 +288,15 @@ def make_team(name: str):
         raise ValueError(f"unknown team {name!r}; teams: {', '.join(TEAMS)}") from None
 
 
-__all__ = ["FORMATION", "KICK_OFF", "TEAMS", "FormationTeam", "go_to", "kick_to", "make_team", "strong", "weak"]
+__all__ = [
+    "FORMATION",
+    "KICK_OFF",
+    "TEAMS",
+    "Chasers",
+    "FormationTeam",
+    "go_to",
+    "kick_to",
+    "make_team",
+    "strong",
+    "weak",
+]
