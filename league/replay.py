@@ -172,11 +172,33 @@ def _circle(radius: float, points: int = 33) -> np.ndarray:
 
 def log_static(rec, params, seats: list[dict], *, cones: bool = True) -> None:
     """The blueprint, the pitch, the goals and every entity's style (static): what a recording logs once."""
+    rec.send_blueprint(blueprint())
+    log_styles(
+        rec,
+        params,
+        seat_labels({"seats": seats}),
+        [str(seat["unum"]) for seat in seats],
+        seat_colours(seats),
+        cones=cones,
+        scoreboard_at=(PITCH.half_length / 2, -PITCH.half_width - 2.5),
+    )
+
+
+def log_styles(
+    rec,
+    params,
+    labels: list[str],
+    numbers: list[str],
+    colours: np.ndarray,
+    *,
+    cones: bool,
+    scoreboard_at: tuple[float, float],
+) -> None:
+    """The pitch, the goals and every entity's style (static), for players named ``labels`` (the
+    plots' series), numbered ``numbers`` (on their discs) and drawn in ``colours`` (RGBA rows)."""
     import rerun as rr
 
-    labels, colours = seat_labels({"seats": seats}), seat_colours(seats)
-    numbers = [str(seat["unum"]) for seat in seats]
-    rec.send_blueprint(blueprint())
+    seats = len(labels)
     rec.log(
         "pitch/lines",
         rr.LineStrips2D(_pitch_lines(params), colors=rgba(render.LINE), radii=0.12, draw_order=1.0),
@@ -194,8 +216,8 @@ def log_static(rec, params, seats: list[dict], *, cones: bool = True) -> None:
     rec.log(
         "pitch/kickable",
         rr.Ellipses2D.from_fields(
-            half_sizes=[(kickable, kickable)] * len(seats),
-            colors=np.concatenate([colours[:, :3], np.full((len(seats), 1), 160, np.uint8)], axis=1),
+            half_sizes=[(kickable, kickable)] * seats,
+            colors=np.concatenate([colours[:, :3], np.full((seats, 1), 160, np.uint8)], axis=1),
             line_radii=0.05,
             draw_order=4.0,
         ),
@@ -225,11 +247,7 @@ def log_static(rec, params, seats: list[dict], *, cones: bool = True) -> None:
     rec.log(
         "pitch/scoreboard",
         rr.Points2D.from_fields(
-            positions=[(PITCH.half_length / 2, -PITCH.half_width - 2.5)],
-            colors=(20, 20, 20, 255),
-            radii=0.01,
-            show_labels=True,
-            draw_order=9.0,
+            positions=[scoreboard_at], colors=(20, 20, 20, 255), radii=0.01, show_labels=True, draw_order=9.0
         ),
         static=True,
     )
@@ -237,7 +255,7 @@ def log_static(rec, params, seats: list[dict], *, cones: bool = True) -> None:
         rec.log(
             "pitch/view_cones",
             rr.LineStrips2D.from_fields(
-                colors=np.concatenate([colours[:, :3], np.full((len(seats), 1), 90, np.uint8)], axis=1),
+                colors=np.concatenate([colours[:, :3], np.full((seats, 1), 90, np.uint8)], axis=1),
                 radii=0.05,
                 draw_order=2.0,
             ),

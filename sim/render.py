@@ -17,11 +17,23 @@ DEFENSE = (40, 90, 220)
 GOALIE = (250, 200, 30)
 BALL = (255, 255, 255)
 HEADING = (0, 0, 0)
+#: a full match's goalies (``sim.match``): the left team's in yellow, the right team's in cyan; the
+#: field players wear their side's colour, the left team red (``OFFENSE``) and the right blue (``DEFENSE``)
+LEFT_GOALIE = GOALIE
+RIGHT_GOALIE = (40, 210, 210)
 
 
 def player_colour(team: str, goalie: bool) -> tuple[int, int, int]:
     """A player's colour: the goalie's, or its team's (``"offense"`` or ``"defense"``)."""
     return GOALIE if goalie else OFFENSE if team == "offense" else DEFENSE
+
+
+def side_colour(side: int, goalie: bool) -> tuple[int, int, int]:
+    """A full-match player's colour: ``side`` 1 is the left team (red, its goalie yellow), -1 the right
+    team (blue, its goalie cyan)."""
+    if side == 1:
+        return LEFT_GOALIE if goalie else OFFENSE
+    return RIGHT_GOALIE if goalie else DEFENSE
 
 
 def render_pitch(world, offense: int, half: bool = True, scale: float = 8.0) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""``touchline replay REF [--save PATH]``: render stored trials in Rerun from their match logs."""
+"""``touchline replay REF [--save PATH]``: render stored trials, or a full match, in Rerun from their match
+logs (the kind of log is read from its header)."""
 
 from __future__ import annotations
 
@@ -13,8 +14,8 @@ from league.commands import bounded
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "ref",
-        help="a tournament file or results store (narrow with --pairing/--trial), or a "
-        "match log: LOG.npz or LOG.npz#TRIAL",
+        help="a tournament file or results store (narrow with --pairing/--trial), a "
+        "match log of HFO trials: LOG.npz or LOG.npz#TRIAL, or a full match's log (touchline match --log)",
     )
     parser.add_argument("--pairing", help="offense line-up name, 'OFFENSE v DEFENSE' or the pairing id")
     parser.add_argument("--trial", type=bounded(0), help="trial number within the pairing")
@@ -35,9 +36,47 @@ def _file_name(title: str) -> str:
     return re.sub(r"[^A-Za-z0-9._-]+", "_", title).strip("_") + ".rrd"
 
 
+def _full_match(reference: str) -> bool:
+    from sim import match_log
+
+    return (
+        reference.endswith(".npz") and Path(reference).is_file() and match_log.log_format(reference) == match_log.FORMAT
+    )
+
+
+def _replay_match(args: argparse.Namespace) -> int:
+    """A full match's log: one recording (``--save`` a file, or a folder for it), or ``--check``."""
+    from league.match_replay import record_match
+    from league.replay import open_viewer, temporary_folder
+    from sim import match_log
+
+    log = match_log.read(args.ref)
+    title = Path(args.ref).stem
+    failures = 0
+    if args.check:
+        problems = match_log.check(log)
+        failures = bool(problems)
+        print(f"{title}: " + ("re-simulates bit for bit" if not problems else "; ".join(problems)))
+        if failures:
+            print("touchline replay: the match failed the check", file=sys.stderr)
+        if not args.save:
+            return 1 if failures else 0
+    if args.save and args.save.endswith(".rrd"):
+        path = Path(args.save)
+    else:
+        path = (Path(args.save) if args.save else temporary_folder()) / _file_name(title)
+    record_match(log, path, cones=not args.no_cones, title=title)
+    print(path, file=sys.stderr)
+    if not args.save:
+        return open_viewer([path])
+    return 1 if failures else 0
+
+
 def run(args: argparse.Namespace) -> int:
     from league.replay import check, open_viewer, record_trial, select_trials, temporary_folder
 
+    if _full_match(args.ref):
+        return _replay_match(args)
     selected = select_trials(args.ref, pairing=args.pairing, trial=args.trial, limit=args.limit or None)
     failures = 0
     if args.check:
