@@ -21,6 +21,7 @@ from sim.params import ConfigError
 #: name -> (module, one-line help)
 COMMANDS = {
     "hfo": ("league.commands.hfo", "run HFO trials in-process and print the outcome table"),
+    "match": ("league.commands.match", "play one full match between two hand-coded teams, optionally logged"),
     "serve": ("league.commands.serve", "run an HFO session that network agents join over zenoh"),
     "play": ("league.commands.play", "connect a policy to a running server as a network agent"),
     "record": ("league.commands.record", "record demonstrations of a policy"),
@@ -29,7 +30,7 @@ COMMANDS = {
     "reproduce": ("league.commands.reproduce", "regenerate a results page: hfo, navigation or baselines"),
     "tournament": ("league.commands.tournament", "run (or resume) an HFO tournament from a TOML file"),
     "report": ("league.commands.report", "print and write the report of a tournament"),
-    "replay": ("league.commands.replay", "open a stored trial in Rerun or save it as .rrd"),
+    "replay": ("league.commands.replay", "open a stored trial or a full match in Rerun or save it as .rrd"),
 }
 
 
