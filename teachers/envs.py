@@ -41,6 +41,16 @@ def make_hfo_env(offense_agents: int = 1, defense_agents: int = 1, **kwargs) -> 
     return HFOSingleAgentEnv(others, offense_agents=offense_agents, defense_agents=defense_agents, **kwargs)
 
 
+def soccer_env(opponent="formation", *, parallel: bool = False, **kwargs):
+    """``sim.soccer_v0``'s AEC env (``parallel=True``: the parallel one) with ``opponent`` a team of
+    ``teachers.teams.TEAMS`` by name (or a team object) playing ``opponent_side`` ("right")."""
+    from sim import soccer_v0
+    from teachers.teams import make_team  # imported on demand: ``import teachers`` stays light
+
+    team = make_team(opponent) if isinstance(opponent, str) else opponent
+    return (soccer_v0.parallel_env if parallel else soccer_v0.env)(opponent=team, **kwargs)
+
+
 def register() -> None:
     """Register every id (once; a second call changes nothing)."""
     for env_id, kwargs in HFO_IDS.items():
