@@ -29,6 +29,7 @@ COMMANDS = {
     "evaluate": ("league.commands.evaluate", "evaluate and compare policies over seeded trials"),
     "reproduce": ("league.commands.reproduce", "regenerate a results page: hfo, navigation or baselines"),
     "tournament": ("league.commands.tournament", "run (or resume) an HFO tournament from a TOML file"),
+    "league": ("league.commands.league", "play (or resume) a season of full matches into a league table"),
     "report": ("league.commands.report", "print and write the report of a tournament"),
     "replay": ("league.commands.replay", "open a stored trial or a full match in Rerun or save it as .rrd"),
 }

@@ -15,6 +15,7 @@ __all__ = [
     "adjust_pvalues",
     "bootstrap_ratings",
     "bradley_terry",
+    "match_ratings",
     "format_table",
     "outcome_summary",
     "pairwise_comparisons",
@@ -116,6 +117,40 @@ def bootstrap_ratings(
         resampled = [(o, d, int(rng.binomial(n, w / n)) if n else 0, n) for o, d, w, n in games]
         for name, value in bradley_terry(resampled).items():
             draws[name].append(value)
+    tail = (1 - confidence) / 2
+    return {
+        name: {
+            "rating": estimate[name],
+            "low": float(np.quantile(draws[name], tail)),
+            "high": float(np.quantile(draws[name], 1 - tail)),
+        }
+        for name in estimate
+    }
+
+
+def match_ratings(
+    matches: Sequence[tuple[str, str, int, int]], *, samples: int = 200, seed: int = 0, confidence: float = 0.95
+) -> dict[str, dict]:
+    """Bradley-Terry strengths from full matches, ``(home, away, home_goals, away_goals)`` rows: a
+    win counts as two half-games won, a draw as one of two (a draw as half a win), and the
+    intervals are percentile bootstrap over the matches (each sample redraws the season's matches
+    with replacement and refits)."""
+
+    def games(rows):
+        out = []
+        for home, away, hg, ag in rows:
+            out.append((home, away, 2 if hg > ag else 1 if hg == ag else 0, 2))
+        return out
+
+    rows = list(matches)
+    estimate = bradley_terry(games(rows))
+    rng = np.random.default_rng(seed)
+    draws = {name: [] for name in estimate}
+    for _ in range(samples):
+        sample = [rows[k] for k in rng.integers(len(rows), size=len(rows))]
+        fitted = bradley_terry(games(sample))
+        for name in estimate:
+            draws[name].append(fitted.get(name, 0.0))
     tail = (1 - confidence) / 2
     return {
         name: {
