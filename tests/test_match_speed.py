@@ -1,0 +1,110 @@
+"""The fast match loop plays the same matches: a short seeded match of two formation teams, with
+the views built from perception and with ``fullstate``, gives the commands, calls, score and world
+state recorded in tests/golden/matches/formation_short.npz, which was written by this module
+(``python -m tests.test_match_speed --write``) from the code before the match loop, the views and
+the formation team were made faster (commit 5db7471). Run with ``--write`` only to record a
+deliberate change of behaviour."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sim.match import MatchRules
+from sim.match_game import MatchGame, Move, _safe
+from teachers.teams import make_team
+
+GOLDEN = Path(__file__).parent / "golden" / "matches" / "formation_short.npz"
+RULES = MatchRules(half_time=500, nr_extra_halfs=0)
+#: the cases: whether the players know the state exactly, the teams (every variant plays) and the seed;
+#: between them goals for either side, a drop ball, a goalie's catch and its free kick
+CASES = {
+    "views": (False, "formation", "formation", 5),
+    "views_variants": (False, "formation", "formation-strong", 7),
+    "fullstate": (True, "formation-weak", "formation", 0),
+}
+MOVE = -1.0  #: the command type a ``Move`` is recorded with: (-1, x, y)
+
+
+def _as_row(command) -> tuple[float, float, float]:
+    if isinstance(command, Move):
+        return (MOVE, command.x, command.y)
+    kind, power, direction = command
+    return (float(kind), float(power), float(direction))
+
+
+def play(fullstate: bool, left_team: str, right_team: str, seed: int) -> dict[str, np.ndarray]:
+    """The short match, every cycle's commands and play mode and ball, and its end."""
+    game = MatchGame(rules=RULES, seed=seed, fullstate=fullstate)
+    left, right = make_team(left_team), make_team(right_team)
+    left.reset(1, 11, seed)
+    right.reset(-1, 11, seed + 1)
+    commands, modes, balls = [], [], []
+    while not game.match.over:
+        given = _safe(left, game.views(1)), _safe(right, game.views(-1))
+        commands.append([_as_row(c) for c in given[0]] + [_as_row(c) for c in given[1]])
+        game.step(*given)
+        modes.append(int(game.match.mode))
+        balls.append(game.match.ball.copy())
+    match, world = game.match, game.match.world
+    calls = np.array([(c.time, c.stoppage, int(c.mode), c.ball[0], c.ball[1]) for c in match.calls])
+    return {
+        "commands": np.array(commands),
+        "modes": np.array(modes, dtype=np.int64),
+        "ball": np.array(balls),
+        "calls": calls,
+        "score": np.array(match.score, dtype=np.int64),
+        "invalid": np.array(game.invalid, dtype=np.int64),
+        "position": world.position.copy(),
+        "velocity": world.velocity.copy(),
+        "body_angle": world.body_angle.copy(),
+        "stamina": world.stamina.copy(),
+        "ball_catcher": np.array(-1 if match.ball_catcher is None else match.ball_catcher),
+    }
+
+
+def _load() -> dict[str, dict[str, np.ndarray]]:
+    with np.load(GOLDEN) as data:
+        out: dict[str, dict[str, np.ndarray]] = {case: {} for case in CASES}
+        for key in data.files:
+            case, name = key.split("/", 1)
+            out[case][name] = data[key]
+    return out
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_a_seeded_match_plays_as_recorded(case):
+    expected = _load()[case]
+    got = play(*CASES[case])
+    assert got["commands"].shape == expected["commands"].shape, "the match lasted another number of cycles"
+    for name in ("modes", "score", "invalid", "ball_catcher"):
+        np.testing.assert_array_equal(got[name], expected[name], err_msg=name)
+    np.testing.assert_array_equal(got["calls"][:, :3], expected["calls"][:, :3], err_msg="calls")
+    for name in ("commands", "ball", "calls", "position", "velocity", "body_angle", "stamina"):
+        np.testing.assert_allclose(got[name], expected[name], rtol=0, atol=1e-9, err_msg=name)
+
+
+def test_the_recorded_matches_have_goals_and_set_plays():
+    for expected in _load().values():
+        modes = set(expected["calls"][:, 2].astype(int).tolist())
+        assert len(modes) >= 6 and expected["commands"].shape[0] > 2 * RULES.half_time
+        assert (expected["commands"][:, :, 0] == MOVE).any()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--write", action="store_true", help="record the golden file from the code as it is")
+    args = parser.parse_args()
+    if not args.write:
+        parser.error("nothing to do without --write (the test is run by pytest)")
+    arrays = {f"{case}/{name}": value for case, how in CASES.items() for name, value in play(*how).items()}
+    GOLDEN.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(GOLDEN, **arrays)
+    print(f"{GOLDEN}: {GOLDEN.stat().st_size} bytes")
+
+
+if __name__ == "__main__":
+    main()
