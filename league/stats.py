@@ -117,6 +117,11 @@ def bootstrap_ratings(
         resampled = [(o, d, int(rng.binomial(n, w / n)) if n else 0, n) for o, d, w, n in games]
         for name, value in bradley_terry(resampled).items():
             draws[name].append(value)
+    return _with_intervals(estimate, draws, confidence)
+
+
+def _with_intervals(estimate: dict[str, float], draws: dict[str, list[float]], confidence: float) -> dict[str, dict]:
+    """Each rating with the percentile interval of its bootstrap draws."""
     tail = (1 - confidence) / 2
     return {
         name: {
@@ -151,12 +156,4 @@ def match_ratings(
         fitted = bradley_terry(games(sample))
         for name in estimate:
             draws[name].append(fitted.get(name, 0.0))
-    tail = (1 - confidence) / 2
-    return {
-        name: {
-            "rating": estimate[name],
-            "low": float(np.quantile(draws[name], tail)),
-            "high": float(np.quantile(draws[name], 1 - tail)),
-        }
-        for name in estimate
-    }
+    return _with_intervals(estimate, draws, confidence)

@@ -81,6 +81,16 @@ class PlayMode(IntEnum):
     CATCH_FAULT_R = 37
     INDIRECT_FREE_KICK_L = 38
     INDIRECT_FREE_KICK_R = 39
+    PENALTY_SETUP_L = 40  # the penalty shoot-out's modes (PenaltyRef, not built: docs/MATCHES.md)
+    PENALTY_SETUP_R = 41
+    PENALTY_READY_L = 42
+    PENALTY_READY_R = 43
+    PENALTY_TAKEN_L = 44
+    PENALTY_TAKEN_R = 45
+    PENALTY_MISS_L = 46
+    PENALTY_MISS_R = 47
+    PENALTY_SCORE_L = 48
+    PENALTY_SCORE_R = 49
 
     @property
     def log_name(self) -> str:
@@ -137,6 +147,16 @@ MODE_NAMES = (
     "catch_fault_r",
     "indirect_free_kick_l",
     "indirect_free_kick_r",
+    "penalty_setup_l",
+    "penalty_setup_r",
+    "penalty_ready_l",
+    "penalty_ready_r",
+    "penalty_taken_l",
+    "penalty_taken_r",
+    "penalty_miss_l",
+    "penalty_miss_r",
+    "penalty_score_l",
+    "penalty_score_r",
 )
 
 LEFT, NEUTRAL, RIGHT = 1, 0, -1  #: rcssserver's ``Side`` values: x * side points to the side's attack

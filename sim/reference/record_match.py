@@ -65,6 +65,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sim.match import MODE_NAMES
 from sim.reference.launcher import HFOError, _exit_on_sigterm, _group_alive, _udp_port_free, free_port_block
 from sim.reference.locate import find_hfo
 from sim.reference.rcg import GameLog, parse_rcg
@@ -86,58 +87,7 @@ COUNT_NAMES = (
 )
 #: rcssserver's play modes in the order of its ``PlayMode`` enum (``src/types.h`` ``PLAYMODE_STRINGS``):
 #: a file's ``playmode`` values are these indices, so they are rcssserver's own numbers
-PLAYMODE_NAMES = (
-    "",
-    "before_kick_off",
-    "time_over",
-    "play_on",
-    "kick_off_l",
-    "kick_off_r",
-    "kick_in_l",
-    "kick_in_r",
-    "free_kick_l",
-    "free_kick_r",
-    "corner_kick_l",
-    "corner_kick_r",
-    "goal_kick_l",
-    "goal_kick_r",
-    "goal_l",
-    "goal_r",
-    "drop_ball",
-    "offside_l",
-    "offside_r",
-    "penalty_kick_l",
-    "penalty_kick_r",
-    "first_half_over",
-    "pause",
-    "human_judge",
-    "foul_charge_l",
-    "foul_charge_r",
-    "foul_push_l",
-    "foul_push_r",
-    "foul_multiple_attack_l",
-    "foul_multiple_attack_r",
-    "foul_ballout_l",
-    "foul_ballout_r",
-    "back_pass_l",
-    "back_pass_r",
-    "free_kick_fault_l",
-    "free_kick_fault_r",
-    "catch_fault_l",
-    "catch_fault_r",
-    "indirect_free_kick_l",
-    "indirect_free_kick_r",
-    "penalty_setup_l",
-    "penalty_setup_r",
-    "penalty_ready_l",
-    "penalty_ready_r",
-    "penalty_taken_l",
-    "penalty_taken_r",
-    "penalty_miss_l",
-    "penalty_miss_r",
-    "penalty_score_l",
-    "penalty_score_r",
-)
+PLAYMODE_NAMES = MODE_NAMES
 FIRST_PORT = 7400  #: far from HFO's usual 6000 block
 CYCLES_PER_SECOND = 10  #: rcssserver's default sim_step of 100 ms: half_time is in seconds
 
