@@ -83,7 +83,6 @@ colour), ``params`` (``ServerParams``).
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 from gymnasium import spaces
@@ -133,6 +132,7 @@ SLOT = 3  #: valid, relative x, relative y
 HALF = (52.5, 34.0)
 PITCH_SIZE = (105.0, 68.0)
 SCORE_SCALE = 5.0
+_PITCH = np.array(PITCH_SIZE)
 
 _STOPPED_FOR_PLACEMENT = (PlayMode.BEFORE_KICK_OFF, PlayMode.AFTER_GOAL_L, PlayMode.AFTER_GOAL_R)
 
@@ -144,43 +144,65 @@ def observation_size(team: int, others: int) -> int:
 
 def observe(view: PlayerView, team: int, others: int, normal_time: int, params: ServerParams) -> np.ndarray:
     """The observation vector of one player's view (docs/ENVS.md, "soccer_v0")."""
-    out = np.zeros(observation_size(team, others), dtype=np.float32)
-    x, y = float(view.position[0]), float(view.position[1])
-    vx, vy = float(view.velocity[0]), float(view.velocity[1])
-    angle = math.radians(view.body)
-    speed, ball_speed = params.player_speed_max, params.ball_speed_max
-    fixed = [x / HALF[0], y / HALF[1], vx / speed, vy / speed, math.sin(angle), math.cos(angle)]
-    fixed += [view.stamina / params.stamina_max]
-    if view.ball is None:
-        fixed += [0.0] * 6
-    else:
-        bx, by = (float(view.ball[0]) - x) / PITCH_SIZE[0], (float(view.ball[1]) - y) / PITCH_SIZE[1]
-        moving = view.ball_velocity if view.ball_velocity is not None else (0.0, 0.0)
-        fixed += [1.0, bx, by, float(moving[0]) / ball_speed, float(moving[1]) / ball_speed, float(view.kickable)]
-    mode = [0.0] * 4
-    if view.mode == PlayMode.PLAY_ON:
-        mode[MODE_PLAY_ON - MODE_STOPPED] = 1.0
-    elif view.ours is True:
-        mode[MODE_OURS - MODE_STOPPED] = 1.0
-    elif view.ours is False:
-        mode[MODE_THEIRS - MODE_STOPPED] = 1.0
-    else:
-        mode[0] = 1.0
-    fixed += mode
-    fixed += [max(normal_time - view.time, 0) / normal_time, (view.score[0] - view.score[1]) / SCORE_SCALE]
-    fixed += [float(view.goalie), float(view.holding)]
-    out[:FIXED] = fixed
-    for base, ids, places in (
-        (FIXED, view.teammate_ids, view.teammates),
-        (FIXED + SLOT * team, view.opponent_ids, view.opponents),
-    ):
-        if len(ids):
-            rows = base + SLOT * ids
-            out[rows] = 1.0
-            out[rows + 1] = (places[:, 0] - x) / PITCH_SIZE[0]
-            out[rows + 2] = (places[:, 1] - y) / PITCH_SIZE[1]
-    np.minimum(out, 1.0, out=out)
-    return np.maximum(out, -1.0, out=out)
+    return observe_team([view], team, others, normal_time, params)[0]
+
+
+def observe_team(views: list[PlayerView], team: int, others: int, normal_time: int, params: ServerParams) -> np.ndarray:
+    """The observation vectors of a team's views, one row each (``observe`` of each)."""
+    count = len(views)
+    out = np.zeros((count, observation_size(team, others)), dtype=np.float64)
+    me = np.array([view.position for view in views], dtype=np.float64).reshape(count, 2)
+    out[:, SELF_X : SELF_Y + 1] = me / HALF
+    out[:, SELF_VX : SELF_VY + 1] = np.array([view.velocity for view in views]) / params.player_speed_max
+    angle = np.radians([view.body for view in views])
+    out[:, BODY_SIN], out[:, BODY_COS] = np.sin(angle), np.cos(angle)
+    rest = [
+        (
+            view.stamina,
+            view.ball is not None,
+            view.kickable,
+            view.mode == PlayMode.PLAY_ON,
+            view.ours is True,
+            view.ours is False,
+            view.time,
+            view.score[0] - view.score[1],
+            view.goalie,
+            view.holding,
+        )
+        for view in views
+    ]
+    stamina, seen, kickable, play_on, ours, theirs, time, lead, goalie, holding = np.array(rest, dtype=np.float64).T
+    out[:, STAMINA] = stamina / params.stamina_max
+    out[:, BALL_VALID] = seen
+    out[:, KICKABLE] = kickable
+    out[:, MODE_PLAY_ON] = play_on
+    out[:, MODE_OURS] = ours * (1.0 - play_on)
+    out[:, MODE_THEIRS] = theirs * (1.0 - play_on)
+    out[:, MODE_STOPPED] = 1.0 - out[:, MODE_OURS : MODE_PLAY_ON + 1].sum(axis=1)
+    out[:, TIME_LEFT] = np.maximum(normal_time - time, 0.0) / normal_time
+    out[:, SCORE_DIFF] = lead / SCORE_SCALE
+    out[:, IS_GOALIE] = goalie
+    out[:, HOLDING] = holding
+    seen_rows = [row for row, view in enumerate(views) if view.ball is not None]
+    if seen_rows:
+        ball = np.array([views[row].ball for row in seen_rows], dtype=np.float64)
+        out[seen_rows, BALL_X : BALL_Y + 1] = (ball - me[seen_rows]) / _PITCH
+        moving = [row for row in seen_rows if views[row].ball_velocity is not None]
+        if moving:
+            velocity = np.array([views[row].ball_velocity for row in moving], dtype=np.float64)
+            out[moving, BALL_VX : BALL_VY + 1] = velocity / params.ball_speed_max
+    # the slots: every believed player of every view at once
+    ids = [view.teammate_ids for view in views] + [view.opponent_ids + team for view in views]
+    counts = [len(index) for index in ids]
+    if sum(counts):
+        believed = np.concatenate([view.teammates for view in views] + [view.opponents for view in views])
+        rows = np.repeat(np.tile(np.arange(count), 2), counts)
+        columns = FIXED + SLOT * np.concatenate(ids)
+        relative = (believed.reshape(-1, 2) - me[rows]) / _PITCH
+        out[rows, columns] = 1.0
+        out[rows, columns + 1] = relative[:, 0]
+        out[rows, columns + 2] = relative[:, 1]
+    return np.clip(out, -1.0, 1.0).astype(np.float32)
 
 
 class SoccerParallelEnv(ParallelEnv):
@@ -373,10 +395,12 @@ class SoccerParallelEnv(ParallelEnv):
     # -- helpers ---------------------------------------------------------------------------------------
     def _observe(self) -> dict:
         normal = self.rules.normal_time
-        return {
-            agent: observe(self._views[side][k], *self._sizes(side), normal, self.params)
-            for agent, (side, k, _) in self._seats.items()
+        rows = {
+            side: observe_team(views, *self._sizes(side), normal, self.params)
+            for side, views in self._views.items()
+            if side != self.opponent_side
         }
+        return {agent: rows[side][k] for agent, (side, k, _) in self._seats.items()}
 
     def _info(self, agent: str, invalid: str | None, done: bool) -> dict:
         side = self._seats[agent][0]
@@ -420,4 +444,13 @@ def env(left: int = 11, right: int = 11, **kwargs) -> OrderEnforcingWrapper:
     return OrderEnforcingWrapper(raw_env(left, right, **kwargs))
 
 
-__all__ = ["KICK_OFF", "SoccerParallelEnv", "env", "observation_size", "observe", "parallel_env", "raw_env"]
+__all__ = [
+    "KICK_OFF",
+    "SoccerParallelEnv",
+    "env",
+    "observation_size",
+    "observe",
+    "observe_team",
+    "parallel_env",
+    "raw_env",
+]
