@@ -129,6 +129,10 @@ class MatchGame:
         self.last_invalid: list[str | None] = [None] * (left + right)
         reach = self.params.player_size + self.params.ball_size + self.params.kickable_margin
         self._reach2 = reach * reach
+        n = left + right
+        self._ids = np.arange(n) - np.where(np.arange(n) < left, 0, left)  #: each seat's index in its team
+        self._mine = {side: np.arange(n) < left if side else np.arange(n) >= left for side in (True, False)}
+        self._goalies = self.match.goalie_flags.tolist()
 
     def team_seats(self, side: int) -> range:
         left, right = self.counts
@@ -137,83 +141,86 @@ class MatchGame:
     def views(self, side: int) -> list[PlayerView]:
         """Every player of ``side``'s view, from its own beliefs only."""
         match, perception = self.match, self.perception
-        seats = self.team_seats(side)
-        sign = 1.0 if side == LEFT else -1.0
-        flip = 0.0 if side == LEFT else 180.0
+        left = side == LEFT
+        first, last = (0, self.counts[0]) if left else (self.counts[0], self.counts[0] + self.counts[1])
+        sign = 1.0 if left else -1.0
         mode = match.mode
         taker = TAKER.get(mode)
         ours = None if taker is None else taker == side
-        score = (match.score[0], match.score[1]) if side == LEFT else (match.score[1], match.score[0])
-        first, last = seats[0], seats[-1] + 1
-        sign_xy = np.array([sign, sign])
+        score = (match.score[0], match.score[1]) if left else (match.score[1], match.score[0])
         if perception.fullstate:  # no self-estimate is kept: the player knows itself exactly
             world = match.world
-            estimates = np.column_stack(
-                [
-                    world.position[first + 1 : last + 1],
-                    world.velocity[first + 1 : last + 1],
-                    world.body_angle[first:last],
-                ]
-            )
+            own = world.position[first + 1 : last + 1] * sign
+            own_velocity = world.velocity[first + 1 : last + 1] * sign
+            body = world.body_angle[first:last]
         else:
             estimates = perception.estimate[first:last]
-        positions = estimates[:, 0:2] * sign_xy
-        bodies = (estimates[:, 4] + flip + 180.0) % 360.0 - 180.0
+            own, own_velocity, body = estimates[:, 0:2] * sign, estimates[:, 2:4] * sign, estimates[:, 4]
+        bodies = ((body + (0.0 if left else 180.0) + 180.0) % 360.0 - 180.0).tolist()
         believed = perception.memory_position[first:last] * sign
         velocities = perception.memory_velocity[first:last, 0] * sign
         ages = perception.memory_age[first:last]
-        known = (ages < self.params.memory_cycles) & perception.identified[first:last]
-        known[:, 0] = False
-        ids = np.arange(match.num_players) - np.where(np.arange(match.num_players) < self.counts[0], 0, self.counts[0])
-        mine = np.zeros(match.num_players, dtype=bool)
-        mine[first:last] = True
-        stamina = match.world.stamina
+        known = (ages[:, 1:] < self.params.memory_cycles) & perception.identified[first:last, 1:]
+        count = last - first
+        known[np.arange(count), np.arange(first, last)] = False  # not itself
+        mine, ids = self._mine[side == LEFT], self._ids
+        mates, rivals = known & mine, known & ~mine
+        places = believed[:, 1:]
+        mate_places, rival_places = places[mates], places[rivals]
+        every_id = np.broadcast_to(ids, mates.shape)
+        mate_ids, rival_ids = every_id[mates], every_id[rivals]
+        mate_ends = np.cumsum(np.count_nonzero(mates, axis=1)).tolist()
+        rival_ends = np.cumsum(np.count_nonzero(rivals, axis=1)).tolist()
+        ball_ages = ages[:, 0].tolist()
+        own_xy, ball_xy = own.tolist(), believed[:, 0].tolist()
+        stamina = match.world.stamina[first:last].tolist()
+        goalies, catcher, now, reach2 = self._goalies, match.ball_catcher, match.time, self._reach2
         out = []
-        for k, seat in enumerate(seats):
-            position = positions[k]
-            age = int(ages[k, 0])
+        mate_start = rival_start = 0
+        for k in range(count):
+            seat = first + k
+            age = ball_ages[k]
             ball = ball_velocity = None
             kickable = False
             if age < BALL_VALID:
                 ball = believed[k, 0]
                 ball_velocity = velocities[k]
-                dx, dy = ball[0] - position[0], ball[1] - position[1]
-                kickable = dx * dx + dy * dy <= self._reach2
-            row = known[k, 1:]
-            row[seat] = False
-            mates, rivals = row & mine, row & ~mine
-            places = believed[k, 1:]
+                (bx, by), (px, py) = ball_xy[k], own_xy[k]
+                dx, dy = bx - px, by - py
+                kickable = dx * dx + dy * dy <= reach2
+            mate_end, rival_end = mate_ends[k], rival_ends[k]
             out.append(
                 PlayerView(
                     index=k,
-                    goalie=bool(match.goalie_flags[seat]),
+                    goalie=goalies[seat],
                     side=side,
                     mode=mode,
                     ours=ours,
-                    time=match.time,
+                    time=now,
                     score=score,
-                    position=position,
-                    velocity=estimates[k, 2:4] * sign_xy,
-                    body=float(bodies[k]),
-                    stamina=float(stamina[seat]),
+                    position=own[k],
+                    velocity=own_velocity[k],
+                    body=bodies[k],
+                    stamina=stamina[k],
                     ball=ball,
                     ball_velocity=ball_velocity,
                     ball_age=age,
                     kickable=kickable,
-                    teammates=places[mates],
-                    teammate_ids=ids[mates],
-                    opponents=places[rivals],
-                    opponent_ids=ids[rivals],
-                    holding=match.ball_catcher == seat,
+                    teammates=mate_places[mate_start:mate_end],
+                    teammate_ids=mate_ids[mate_start:mate_end],
+                    opponents=rival_places[rival_start:rival_end],
+                    opponent_ids=rival_ids[rival_start:rival_end],
+                    holding=catcher == seat,
                 )
             )
+            mate_start, rival_start = mate_end, rival_end
         return out
 
     def step(self, left_commands, right_commands) -> None:
         """One cycle: each team's commands (one per player: an ``Action``, a ``Move`` or anything a
         team returned, which is sanitized; a broken one plays NOOP and is counted)."""
-        match = self.match
-        commands = np.empty((match.num_players, 3))
+        match, last_invalid = self.match, self.last_invalid
+        commands = []
         for team, (side, given) in enumerate(((LEFT, left_commands), (-LEFT, right_commands))):
             seats = self.team_seats(side)
             given = list(given) if given is not None else []
@@ -225,11 +232,11 @@ class MatchGame:
                         self.invalid[team] += 1
                     command = NOOP
                 clean, reason = sanitize(command)
-                self.last_invalid[seat] = reason
+                last_invalid[seat] = reason
                 if reason is not None:
                     self.invalid[team] += 1
-                commands[seat] = clean
-        match.step(commands)
+                commands.append(clean)
+        match.step(np.array(commands, dtype=np.float64))
         self.perception.update(match.world)
 
 

@@ -69,6 +69,16 @@ _SIZES = _PARAMS.player_size + _PARAMS.ball_size
 #: a believed distance to the ball at which a kick surely reaches it (the belief's error kept clear of the edge)
 _SURE_REACH = _SIZES + _MARGIN - 0.15
 _STOPPED = {M.BEFORE_KICK_OFF, M.AFTER_GOAL_L, M.AFTER_GOAL_R}
+# the decisions below work on floats, not on numpy's 2-vectors (a small array's every operation costs
+# more than the arithmetic); each sum and product is the one numpy made elementwise, so the results
+# are the same to the bit (tests/test_match_speed.py)
+_FORMATION = FORMATION.tolist()
+_KICK_OFF = KICK_OFF.tolist()
+
+
+def _xy(point) -> tuple[float, float]:
+    """A point or vector as two floats (an array of two, a tuple, a list)."""
+    return float(point[0]), float(point[1])
 
 
 def _angle(vector) -> float:
@@ -81,11 +91,16 @@ def _relative(angle: float, body: float) -> float:
 
 def go_to(view: PlayerView, target, power: float = 100.0, tolerance: float = 1.0) -> Action | None:
     """Turn towards ``target``, then dash; None when already within ``tolerance``."""
-    offset = np.asarray(target) - view.position
-    distance = math.hypot(offset[0], offset[1])
+    tx, ty = _xy(target)
+    px, py = _xy(view.position)
+    return _go_to(view, tx - px, ty - py, power, tolerance)
+
+
+def _go_to(view: PlayerView, dx: float, dy: float, power: float, tolerance: float) -> Action | None:
+    distance = math.hypot(dx, dy)
     if distance < tolerance:
         return None
-    turn = _relative(_angle(offset), view.body)
+    turn = _relative(math.degrees(math.atan2(dy, dx)), view.body)
     if abs(turn) > max(8.0, math.degrees(math.atan2(1.0, distance))):
         return turn_by(view, turn)
     return Dash(power if distance > 3.0 else min(power, 30.0 + 20.0 * distance))
@@ -99,23 +114,36 @@ def turn_by(view: PlayerView, angle: float) -> Action:
 
 def face(view: PlayerView, point, tolerance: float = 30.0) -> Action | None:
     """Turn to face ``point`` when more than ``tolerance`` degrees off."""
-    turn = _relative(_angle(np.asarray(point) - view.position), view.body)
+    tx, ty = _xy(point)
+    px, py = _xy(view.position)
+    return _face(view, tx - px, ty - py, tolerance)
+
+
+def _face(view: PlayerView, dx: float, dy: float, tolerance: float) -> Action | None:
+    turn = _relative(math.degrees(math.atan2(dy, dx)), view.body)
     return turn_by(view, turn) if abs(turn) > tolerance else None
 
 
 def kick_to(view: PlayerView, target, speed: float) -> Action:
     """A kick that sends the ball towards ``target`` at about ``speed`` m/cycle (rcssserver's
     kick: the power times ``kick_power_rate``, less for a ball behind or far from the body)."""
-    ball = view.ball
-    wanted = np.asarray(target, dtype=np.float64) - ball
-    wanted *= speed / max(math.hypot(wanted[0], wanted[1]), 1e-9)
-    push = wanted - (view.ball_velocity if view.ball_velocity is not None else 0.0)
-    offset = ball - view.position
-    gap = max(math.hypot(offset[0], offset[1]) - _SIZES, 0.0)
-    behind = abs(_relative(_angle(offset), view.body))
+    bx, by = _xy(view.ball)
+    tx, ty = _xy(target)
+    wx, wy = tx - bx, ty - by
+    scale = speed / max(math.hypot(wx, wy), 1e-9)
+    wx, wy = wx * scale, wy * scale
+    if view.ball_velocity is not None:
+        vx, vy = _xy(view.ball_velocity)
+        push_x, push_y = wx - vx, wy - vy
+    else:
+        push_x, push_y = wx - 0.0, wy - 0.0
+    px, py = _xy(view.position)
+    ox, oy = bx - px, by - py
+    gap = max(math.hypot(ox, oy) - _SIZES, 0.0)
+    behind = abs(_relative(math.degrees(math.atan2(oy, ox)), view.body))
     rate = _KICK_RATE * (1.0 - 0.25 * behind / 180.0 - 0.25 * gap / _MARGIN)
-    power = min(100.0, math.hypot(push[0], push[1]) / max(rate, 1e-6))
-    return Kick(power, _relative(_angle(push), view.body))
+    power = min(100.0, math.hypot(push_x, push_y) / max(rate, 1e-6))
+    return Kick(power, _relative(math.degrees(math.atan2(push_y, push_x)), view.body))
 
 
 class FormationTeam:
@@ -141,46 +169,67 @@ class FormationTeam:
 
     def decide(self, view: PlayerView):
         k = min(view.index, len(FORMATION) - 1)
+        px, py = _xy(view.position)
         if view.mode in _STOPPED:
-            place = KICK_OFF[k].copy()
+            x, y = _KICK_OFF[k]
             if view.mode != M.BEFORE_KICK_OFF or view.ours is False:
-                place[0] = min(place[0], -10.0) if k >= 9 else place[0]
-            if math.hypot(*(place - view.position)) > 0.5:
-                return Move(float(place[0]), float(place[1]))
-            return face(view, view.position + np.array([1.0, 0.0]), 10.0)
+                x = min(x, -10.0) if k >= 9 else x
+            if math.hypot(x - px, y - py) > 0.5:
+                return Move(x, y)
+            return _face(view, (px + 1.0) - px, (py + 0.0) - py, 10.0)
         if view.ball is None:
             return Turn(60.0)  # look for it
         if view.goalie:
             return self.goalie(view)
+        bx, by = _xy(view.ball)
         if view.kickable and view.ours is not False:
-            if math.hypot(*(view.ball - view.position)) < _SURE_REACH:
+            if math.hypot(bx - px, by - py) < _SURE_REACH:
                 return self.with_ball(view)
-            return go_to(view, view.ball, 40.0, tolerance=0.4) or self.with_ball(view)
+            return _go_to(view, bx - px, by - py, 40.0, 0.4) or self.with_ball(view)
         if view.ours is not False and self.chases(view):
             return self.intercept(view)
-        return self.position(view, k) or face(view, view.ball)
+        return self.position(view, k) or _face(view, bx - px, by - py, 30.0)
 
     def chases(self, view: PlayerView) -> bool:
-        mine = math.hypot(*(view.ball - view.position))
+        bx, by = _xy(view.ball)
+        px, py = _xy(view.position)
+        mine = math.hypot(bx - px, by - py)
         if self.chase_range is not None and mine > self.chase_range:
             return False
-        field_players = view.teammate_ids != 0
-        distances = np.hypot(*(view.teammates[field_players] - view.ball).T)
-        return int(np.count_nonzero(distances < mine - 0.5)) < self.pressers
+        limit = mine - 0.5
+        nearer = 0
+        if limit > 0.0:  # else nobody is nearer (a distance is never negative)
+            square = limit * limit
+            low, high = square * (1.0 - 1e-12), square * (1.0 + 1e-12)
+            for index, (x, y) in zip(view.teammate_ids.tolist(), view.teammates.tolist(), strict=True):
+                if index == 0:
+                    continue  # the goalie does not chase
+                dx, dy = x - bx, y - by
+                d2 = dx * dx + dy * dy
+                # the squares decide unless within rounding of the limit; there numpy's hypot does
+                if d2 < low or (d2 <= high and float(np.hypot(dx, dy)) < limit):
+                    nearer += 1
+                    if nearer >= self.pressers:
+                        return False
+        return nearer < self.pressers
 
     def intercept(self, view: PlayerView):
-        velocity = view.ball_velocity if view.ball_velocity is not None else np.zeros(2)
-        distance = math.hypot(*(view.ball - view.position))
+        bx, by = _xy(view.ball)
+        px, py = _xy(view.position)
+        vx, vy = _xy(view.ball_velocity) if view.ball_velocity is not None else (0.0, 0.0)
+        distance = math.hypot(bx - px, by - py)
         lead = min(distance / 1.0, 10.0)
-        target = view.ball + velocity * (1.0 - 0.94**lead) / 0.06
-        return go_to(view, target, self.power, tolerance=0.5) or face(view, view.ball, 10.0)
+        reach = 1.0 - 0.94**lead
+        tx, ty = bx + vx * reach / 0.06, by + vy * reach / 0.06
+        return _go_to(view, tx - px, ty - py, self.power, 0.5) or _face(view, bx - px, by - py, 10.0)
 
     def position(self, view: PlayerView, k: int):
-        ball = view.ball
-        home = FORMATION[k].copy()
-        home[0] = min(max(home[0] + 0.5 * (ball[0] + 10.0), -48.0), 40.0)
-        home[1] = min(max(0.8 * home[1] + 0.35 * ball[1], -32.0), 32.0)
-        return go_to(view, home, 0.6 * self.power, tolerance=2.0)
+        bx, by = _xy(view.ball)
+        px, py = _xy(view.position)
+        x, y = _FORMATION[k]
+        x = min(max(x + 0.5 * (bx + 10.0), -48.0), 40.0)
+        y = min(max(0.8 * y + 0.35 * by, -32.0), 32.0)
+        return _go_to(view, x - px, y - py, 0.6 * self.power, 2.0)
 
     def with_ball(self, view: PlayerView):
         me = view.position
@@ -240,17 +289,19 @@ class FormationTeam:
             return kick_to(view, target if target is not None else np.array([0.0, 25.0 * np.sign(me[1] or 1)]), 2.7)
         if view.kickable:
             return kick_to(view, np.array([0.0, 30.0 if ball[1] >= 0 else -30.0]), 3.0)
-        offset = ball - me
-        distance = math.hypot(offset[0], offset[1])
-        in_box = ball[0] < -36.0 and abs(ball[1]) < 20.0
+        bx, by = _xy(ball)
+        px, py = _xy(me)
+        ox, oy = bx - px, by - py
+        distance = math.hypot(ox, oy)
+        in_box = bx < -36.0 and abs(by) < 20.0
         if in_box and distance < 1.8 and view.mode == M.PLAY_ON:
-            return Catch(_relative(_angle(offset), view.body))
+            return Catch(_relative(math.degrees(math.atan2(oy, ox)), view.body))
         if in_box and distance < 8.0 and view.ours is not False:
             return self.intercept(view)
-        line = ball - OWN_GOAL
-        spot = OWN_GOAL + line * (2.0 / max(math.hypot(line[0], line[1]), 1e-9))
-        spot[0] = max(spot[0], -51.5)
-        return go_to(view, spot, 60.0, tolerance=0.7) or face(view, ball)
+        lx, ly = bx - -52.5, by - 0.0  # from the middle of its goal line
+        scale = 2.0 / max(math.hypot(lx, ly), 1e-9)
+        x, y = max(-52.5 + lx * scale, -51.5), 0.0 + ly * scale
+        return _go_to(view, x - px, y - py, 60.0, 0.7) or _face(view, ox, oy, 30.0)
 
 
 def weak() -> FormationTeam:
