@@ -227,3 +227,21 @@ def test_render_draws_the_whole_pitch():
     assert image.ndim == 3 and image.shape[2] == 3 and image.shape[1] > image.shape[0]
     with pytest.raises(ValueError, match="render_mode"):
         soccer_v0.parallel_env(render_mode="human")
+
+
+def test_the_default_kick_off_places_are_the_formation_teams():
+    """sim cannot import teachers: the env keeps its own copy of the places, which must not drift."""
+    from teachers.teams import KICK_OFF
+
+    assert np.array_equal(soccer_v0.KICK_OFF, KICK_OFF)
+
+
+def test_supersuit_makes_a_vector_env_of_the_players():
+    import supersuit
+
+    env = soccer_v0.parallel_env(2, 2, rules=SHORT, action_set="low_box")
+    vec = supersuit.pettingzoo_env_to_vec_env_v1(env)
+    observations, _ = vec.reset(seed=0)
+    assert observations.shape == (4, soccer_v0.observation_size(2, 2))
+    observations, rewards, terminations, truncations, _ = vec.step(np.zeros((4, 8), np.float32))
+    assert observations.shape == (4, 33) and rewards.shape == (4,)
