@@ -11,6 +11,9 @@
 - the navigation arenas of ``sim.arenas.ENV_IDS`` (``touchline/Grid-v0``, ``touchline/RoomFlag-v0``,
   ...), whose envs need no policy.
 
+``soccer_env(opponent="formation")`` is ``sim.soccer_v0`` (full matches in PettingZoo) with one side
+played by a team of ``teachers.teams`` named here (nothing registered).
+
 ``gymnasium.make("teachers:touchline/Grid-v0")`` imports this package on demand.
 """
 

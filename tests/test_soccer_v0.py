@@ -9,7 +9,7 @@ import pickle
 import numpy as np
 import pytest
 from pettingzoo import AECEnv
-from pettingzoo.test import api_test, parallel_api_test
+from pettingzoo.test import api_test, parallel_api_test, state_test
 
 from sim import soccer_v0
 from sim.actions import Action, ActionType, Kick
@@ -30,6 +30,12 @@ def test_api_test_passes_on_the_aec_env():
 def test_parallel_api_test_passes_11_v_11_and_with_the_box_actions():
     parallel_api_test(soccer_v0.parallel_env(rules=SHORT), num_cycles=60)
     parallel_api_test(soccer_v0.parallel_env(2, 3, rules=SHORT, action_set="low_box"), num_cycles=100)
+
+
+def test_state_passes_the_state_test():
+    state_test(soccer_v0.env(2, 2, rules=SHORT), soccer_v0.parallel_env(2, 2, rules=SHORT))
+    with pytest.raises(RuntimeError, match="reset"):
+        soccer_v0.parallel_env().state()
 
 
 def test_a_short_match_plays_to_time_over_with_random_actions():
