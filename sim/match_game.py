@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from typing import NamedTuple, Protocol
 
 import numpy as np
+from numba import njit
 
 from sim.actions import NOOP, sanitize
 from sim.match import LEFT, MODE_NAMES, TAKER, Call, Match, MatchRules, PlayMode
@@ -129,9 +130,6 @@ class MatchGame:
         self.last_invalid: list[str | None] = [None] * (left + right)
         reach = self.params.player_size + self.params.ball_size + self.params.kickable_margin
         self._reach2 = reach * reach
-        n = left + right
-        self._ids = np.arange(n) - np.where(np.arange(n) < left, 0, left)  #: each seat's index in its team
-        self._mine = {side: np.arange(n) < left if side else np.arange(n) >= left for side in (True, False)}
         self._goalies = self.match.goalie_flags.tolist()
 
     def team_seats(self, side: int) -> range:
@@ -157,22 +155,24 @@ class MatchGame:
             estimates = perception.estimate[first:last]
             own, own_velocity, body = estimates[:, 0:2] * sign, estimates[:, 2:4] * sign, estimates[:, 4]
         bodies = ((body + (0.0 if left else 180.0) + 180.0) % 360.0 - 180.0).tolist()
-        believed = perception.memory_position[first:last] * sign
-        velocities = perception.memory_velocity[first:last, 0] * sign
-        ages = perception.memory_age[first:last]
-        known = (ages[:, 1:] < self.params.memory_cycles) & perception.identified[first:last, 1:]
+        balls, ball_velocities, ages, mate_places, mate_ids, mate_ends, rival_places, rival_ids, rival_ends = (
+            _team_beliefs(
+                perception.memory_position,
+                perception.memory_velocity,
+                perception.memory_age,
+                perception.identified,
+                first,
+                last,
+                self.counts[0],
+                sign,
+                self.params.memory_cycles,
+            )
+        )
         count = last - first
-        known[np.arange(count), np.arange(first, last)] = False  # not itself
-        mine, ids = self._mine[side == LEFT], self._ids
-        mates, rivals = known & mine, known & ~mine
-        places = believed[:, 1:]
-        mate_places, rival_places = places[mates], places[rivals]
-        every_id = np.broadcast_to(ids, mates.shape)
-        mate_ids, rival_ids = every_id[mates], every_id[rivals]
-        mate_ends = np.cumsum(np.count_nonzero(mates, axis=1)).tolist()
-        rival_ends = np.cumsum(np.count_nonzero(rivals, axis=1)).tolist()
-        ball_ages = ages[:, 0].tolist()
-        own_xy, ball_xy = own.tolist(), believed[:, 0].tolist()
+        ball_ages, mate_ends, rival_ends = ages.tolist(), mate_ends.tolist(), rival_ends.tolist()
+        own_xy, ball_xy = own.tolist(), balls.tolist()
+        own_rows, own_velocity_rows = list(own), list(own_velocity)  # each row a view, as own[k] is
+        ball_rows, ball_velocity_rows = list(balls), list(ball_velocities)
         stamina = match.world.stamina[first:last].tolist()
         goalies, catcher, now, reach2 = self._goalies, match.ball_catcher, match.time, self._reach2
         out = []
@@ -183,8 +183,8 @@ class MatchGame:
             ball = ball_velocity = None
             kickable = False
             if age < BALL_VALID:
-                ball = believed[k, 0]
-                ball_velocity = velocities[k]
+                ball = ball_rows[k]
+                ball_velocity = ball_velocity_rows[k]
                 (bx, by), (px, py) = ball_xy[k], own_xy[k]
                 dx, dy = bx - px, by - py
                 kickable = dx * dx + dy * dy <= reach2
@@ -198,8 +198,8 @@ class MatchGame:
                     ours=ours,
                     time=now,
                     score=score,
-                    position=own[k],
-                    velocity=own_velocity[k],
+                    position=own_rows[k],
+                    velocity=own_velocity_rows[k],
                     body=bodies[k],
                     stamina=stamina[k],
                     ball=ball,
@@ -238,6 +238,59 @@ class MatchGame:
                 commands.append(clean)
         match.step(np.array(commands, dtype=np.float64))
         self.perception.update(match.world)
+
+
+@njit(cache=True)
+def _team_beliefs(
+    memory_position, memory_velocity, memory_age, identified, first, last, left_count, sign, memory_cycles
+):
+    """What the players ``first..last-1`` (one team) believe, in their team's frame (``sign``): the
+    ball's place and velocity and its age, and the other players each one knows (seen within
+    ``memory_cycles`` and identified), its teammates' places and team indices one player after the
+    other, each player's run ending at ``*_ends[k]``, and the same for its opponents."""
+    count, n = last - first, memory_position.shape[1] - 1
+    balls = np.empty((count, 2))
+    ball_velocities = np.empty((count, 2))
+    ages = np.empty(count, dtype=np.int64)
+    mate_places = np.empty((count * n, 2))
+    rival_places = np.empty((count * n, 2))
+    mate_ids = np.empty(count * n, dtype=np.int64)
+    rival_ids = np.empty(count * n, dtype=np.int64)
+    mate_ends = np.empty(count, dtype=np.int64)
+    rival_ends = np.empty(count, dtype=np.int64)
+    mates = rivals = 0
+    for k in range(count):
+        i = first + k
+        for c in range(2):
+            balls[k, c] = memory_position[i, 0, c] * sign
+            ball_velocities[k, c] = memory_velocity[i, 0, c] * sign
+        ages[k] = memory_age[i, 0]
+        for j in range(n):
+            if j == i or not (memory_age[i, j + 1] < memory_cycles and identified[i, j + 1]):
+                continue
+            index = j if j < left_count else j - left_count
+            if (j < left_count) == (i < left_count):
+                mate_places[mates, 0] = memory_position[i, j + 1, 0] * sign
+                mate_places[mates, 1] = memory_position[i, j + 1, 1] * sign
+                mate_ids[mates] = index
+                mates += 1
+            else:
+                rival_places[rivals, 0] = memory_position[i, j + 1, 0] * sign
+                rival_places[rivals, 1] = memory_position[i, j + 1, 1] * sign
+                rival_ids[rivals] = index
+                rivals += 1
+        mate_ends[k], rival_ends[k] = mates, rivals
+    return (
+        balls,
+        ball_velocities,
+        ages,
+        mate_places[:mates],
+        mate_ids[:mates],
+        mate_ends,
+        rival_places[:rivals],
+        rival_ids[:rivals],
+        rival_ends,
+    )
 
 
 def _safe(team: Team, views: list[PlayerView]) -> list:
