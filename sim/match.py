@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
+from numba import njit
 
 from sim.actions import ActionType
 from sim.config import ConfigError, check_ranges, ranged
@@ -224,6 +225,31 @@ KICK_OFF_CLEAR_DISTANCE = 9.15  # CENTER_CIRCLE_R
 CLEAR_PLAYER_TIME = 5  # referee.cpp: the last cycles of a stop in which the players are cleared from the ball
 AFTER_GOAL_WAIT = 50  # TouchRef
 AFTER_STOP_WAIT = 30  # OffsideRef, FreeKickRef (faults), CatchRef (back pass, catch fault)
+# the hot paths' constants as plain values (an enum member looked up on its class costs more than a global)
+_DASH, _TURN, _TACKLE, _KICK, _CATCH = (
+    int(ActionType.DASH),
+    int(ActionType.TURN),
+    int(ActionType.TACKLE),
+    int(ActionType.KICK),
+    int(ActionType.CATCH),
+)
+_NOOP_ROW = (float(ActionType.NOOP), 0.0, 0.0)
+_PLAY_ON, _BEFORE_KICK_OFF, _TIME_OVER = M.PLAY_ON, M.BEFORE_KICK_OFF, M.TIME_OVER
+_STILL = frozenset({M.BEFORE_KICK_OFF, M.TIME_OVER})
+_FIELD_X, _FIELD_Y = PITCH_LENGTH / 2 + PITCH_MARGIN, PITCH_WIDTH / 2 + PITCH_MARGIN  # placePlayersInField's
+_FOULS = frozenset({M.FOUL_CHARGE_L, M.FOUL_PUSH_L, M.FOUL_CHARGE_R, M.FOUL_PUSH_R})
+_CATCH_STOPS = frozenset({M.BACK_PASS_L, M.BACK_PASS_R, M.CATCH_FAULT_L, M.CATCH_FAULT_R})
+_NO_CATCH_FAULT = frozenset({M.AFTER_GOAL_L, M.AFTER_GOAL_R, M.TIME_OVER})
+_AFTER_GOAL = frozenset({M.AFTER_GOAL_L, M.AFTER_GOAL_R})
+
+
+@njit(cache=True)
+def _all_within(position, x, y):
+    """Every player (``position[1:]``) within ``|x|`` and ``|y|`` (False for a NaN, as numpy's ``<=``)."""
+    for i in range(1, position.shape[0]):
+        if not (abs(position[i, 0]) <= x and abs(position[i, 1]) <= y):
+            return False
+    return True
 
 
 @dataclass(frozen=True)
@@ -497,11 +523,9 @@ class Match:
 
     def place_players_in_field(self) -> None:
         """``Stadium::placePlayersInField``: nobody beyond the pitch's 5 m margin."""
-        limits = np.array([PITCH_LENGTH / 2 + PITCH_MARGIN, PITCH_WIDTH / 2 + PITCH_MARGIN])
-        players = self.world.position[1:]
-        if np.all(np.abs(players) <= limits):
+        if _all_within(self.world.position, _FIELD_X, _FIELD_Y):
             return
-        left, right, top, bottom = -limits[0], limits[0], -limits[1], limits[1]
+        left, right, top, bottom = -_FIELD_X, _FIELD_X, -_FIELD_Y, _FIELD_Y
         for seat in range(self.num_players):
             p = self.player(seat)
             if not _in_rect(p, left, right, top, bottom):
@@ -586,40 +610,52 @@ class Match:
         before a kick-off."""
         world, mode = self.world, self.mode
         commands = np.array(commands, dtype=np.float64)
-        kinds = commands[:, 0].astype(np.int64)
-        if mode in NO_KICK:  # Player::kick fails, Player::tackle leaves the ball alone
-            commands[(kinds == ActionType.KICK) | (kinds == ActionType.TACKLE)] = (ActionType.NOOP, 0.0, 0.0)
-        if mode != M.PLAY_ON:
-            commands[kinds == ActionType.CATCH] = (ActionType.NOOP, 0.0, 0.0)
-        if mode in (M.BEFORE_KICK_OFF, M.TIME_OVER):  # nothing moves: only turns take effect
-            commands[kinds != ActionType.TURN] = (ActionType.NOOP, 0.0, 0.0)
+        # the command types as ints and plain lists: numpy's per-call cost on 22 rows, and on an
+        # enum member, is more than the work (the same tests as whole-array masks, seat by seat)
+        kinds = commands[:, 0].astype(np.int64).tolist()
+        present = set(kinds)
+        if mode in NO_KICK and (_KICK in present or _TACKLE in present):  # Player::kick fails, Player::tackle
+            for seat, kind in enumerate(kinds):  # leaves the ball alone
+                if kind == _KICK or kind == _TACKLE:
+                    commands[seat] = _NOOP_ROW
+        if mode != _PLAY_ON and _CATCH in present:
+            for seat, kind in enumerate(kinds):
+                if kind == _CATCH:
+                    commands[seat] = _NOOP_ROW
+        if mode in _STILL:  # nothing moves: only turns take effect
+            commands[np.array(kinds) != _TURN] = _NOOP_ROW
         draws = world.draws(None if self.deterministic else self.rng)
-        active = world.frozen == 0
+        active = (world.frozen == 0).tolist()
         world.caught_by = -1  # the held ball is this class's (ball_catcher), not the world's
         world.actuate(commands, draws, not self.deterministic)
-        dashing = (kinds == ActionType.DASH) & active & (commands[:, 0] == ActionType.DASH)
-        self.dash_count += dashing
-        self.last_dash[dashing] = self.time
+        executed = commands[:, 0].tolist()
+        dashing = [
+            seat for seat, kind in enumerate(kinds) if kind == _DASH and active[seat] and executed[seat] == _DASH
+        ]
+        if dashing:
+            self.dash_count[dashing] += 1
+            self.last_dash[dashing] = self.time
         touched = set(world.kicked_by)
         caught = world.caught_by
         world.caught_by = -1
         for seat in world.kicked_by:
             if seat == caught:
                 continue
-            if kinds[seat] == ActionType.TACKLE:
+            if kinds[seat] == _TACKLE:
                 self.tackle_taken(seat)
             else:
                 self.kick_taken(seat)
-        for seat in np.flatnonzero(active & (kinds == ActionType.KICK) & (commands[:, 0] == ActionType.KICK)):
-            if seat not in touched:
-                self.failed_kick_taken(int(seat))
-        for seat in np.flatnonzero(active & (kinds == ActionType.TACKLE)):
-            if seat not in touched:
-                self.failed_tackle_taken(int(seat))
+        if _KICK in present or _TACKLE in present:
+            for seat, kind in enumerate(kinds):
+                if kind == _KICK and active[seat] and executed[seat] == _KICK and seat not in touched:
+                    self.failed_kick_taken(seat)
+            for seat, kind in enumerate(kinds):
+                if kind == _TACKLE and active[seat] and seat not in touched:
+                    self.failed_tackle_taken(seat)
         if caught >= 0:
             self.ball_caught(caught)
         noisy = not self.deterministic
-        if self.mode == M.BEFORE_KICK_OFF:
+        if self.mode == _BEFORE_KICK_OFF:
             world.advance(draws, noisy, move=False)
             self.stoppage += 1
             self.analyse()
@@ -632,7 +668,7 @@ class Match:
             if self.mode != before:
                 self.time += 1
                 self.stoppage = 0
-        elif self.mode != M.TIME_OVER:
+        elif self.mode != _TIME_OVER:
             self._move_objects(draws, noisy)
             self.time += 1
             self.stoppage = 0
@@ -659,7 +695,7 @@ class Match:
     def _auto_kick_off(self) -> None:
         """``Stadium::checkAutoMode``: before a kick-off with time left, kick off after
         ``kick_off_wait`` cycles."""
-        if self.mode == M.BEFORE_KICK_OFF and self.time < self.rules.maximum_time:
+        if self.mode == _BEFORE_KICK_OFF and self.time < self.rules.maximum_time:
             if self._kick_off_wait > 0:
                 self._kick_off_wait -= 1
             if self._kick_off_wait <= 0:
@@ -838,7 +874,7 @@ class TimeRef(Referee):
 
     def analyse(self) -> None:
         match, rules = self.match, self.match.rules
-        if match.mode in STOPPED or match.mode in (M.BEFORE_KICK_OFF, M.TIME_OVER):
+        if match.mode in STOPPED or match.mode in _STILL:
             return
         time, normal = match.time, rules.normal_time
         if time >= rules.maximum_time:
@@ -881,10 +917,12 @@ class BallStuckRef(Referee):
         if rules.ball_stuck_area <= 0.0 or rules.drop_ball_time <= 0:
             return
         ball = match.ball.copy()
-        if match.mode != M.PLAY_ON:
+        if match.mode != _PLAY_ON:
             self.last_ball, self.counter = ball, 0
             return
-        if float(np.sum((ball - self.last_ball) ** 2)) <= rules.ball_stuck_area**2:
+        (x, y), (last_x, last_y) = ball.tolist(), self.last_ball.tolist()
+        dx, dy = x - last_x, y - last_y  # numpy's sum of the squares, on floats
+        if dx * dx + dy * dy <= rules.ball_stuck_area**2:
             self.counter += 1
             if self.counter >= rules.drop_ball_time:
                 self.last_ball, self.counter = ball, 0
@@ -936,6 +974,8 @@ class OffsideRef(Referee):
         if not match.rules.use_offside:
             return
         mode = match.mode
+        if mode == _PLAY_ON:
+            return  # nothing to count down, and the marks stand
         if mode in (M.BEFORE_KICK_OFF, M.KICK_OFF_L, M.KICK_OFF_R):
             if match.rules.kick_off_offside:
                 self.place_players_in_their_field()
@@ -1112,6 +1152,9 @@ class FreeKickRef(Referee):
     def analyse(self) -> None:
         match = self.match
         mode = match.mode
+        if mode == _PLAY_ON:  # what the rest does in play on
+            match.place_players_in_field()
+            return
         for fault, free_kick, side in (
             (M.FREE_KICK_FAULT_L, M.FREE_KICK_R, LEFT),
             (M.FREE_KICK_FAULT_R, M.FREE_KICK_L, RIGHT),
@@ -1249,6 +1292,10 @@ class TouchRef(Referee):
     def _analyse(self) -> None:
         match = self.match
         mode = match.mode
+        x, y = match.world.position[0].tolist()
+        ball_size = match.params.ball_size
+        if mode not in _AFTER_GOAL and abs(x) <= PITCH_LENGTH / 2 + ball_size and abs(y) <= PITCH_WIDTH / 2 + ball_size:
+            return  # the ball in the pitch: no goal, nothing out (what the rest finds then)
         for after_goal, kick_off, side in ((M.AFTER_GOAL_L, M.KICK_OFF_R, RIGHT), (M.AFTER_GOAL_R, M.KICK_OFF_L, LEFT)):
             if mode == after_goal:
                 self.after_goal_time += 1
@@ -1373,23 +1420,24 @@ class CatchRef(Referee):
         match = self.match
         mode = match.mode
         self.left_touched = self.right_touched = False
-        for stop, free_kick, side, counter in (
-            (M.BACK_PASS_L, M.INDIRECT_FREE_KICK_R, LEFT, "after_back_pass_time"),
-            (M.BACK_PASS_R, M.INDIRECT_FREE_KICK_L, RIGHT, "after_back_pass_time"),
-            (M.CATCH_FAULT_L, M.FREE_KICK_R, LEFT, "after_catch_fault_time"),
-            (M.CATCH_FAULT_R, M.FREE_KICK_L, RIGHT, "after_catch_fault_time"),
-        ):
-            if mode == stop:
-                setattr(self, counter, getattr(self, counter) + 1)
-                if getattr(self, counter) > AFTER_STOP_WAIT - CLEAR_PLAYER_TIME:
-                    self.clear_players_from_ball(side)
-                if getattr(self, counter) > AFTER_STOP_WAIT:
-                    match.change_mode(free_kick)
-                return
+        if mode in _CATCH_STOPS:
+            for stop, free_kick, side, counter in (
+                (M.BACK_PASS_L, M.INDIRECT_FREE_KICK_R, LEFT, "after_back_pass_time"),
+                (M.BACK_PASS_R, M.INDIRECT_FREE_KICK_L, RIGHT, "after_back_pass_time"),
+                (M.CATCH_FAULT_L, M.FREE_KICK_R, LEFT, "after_catch_fault_time"),
+                (M.CATCH_FAULT_R, M.FREE_KICK_L, RIGHT, "after_catch_fault_time"),
+            ):
+                if mode == stop:
+                    setattr(self, counter, getattr(self, counter) + 1)
+                    if getattr(self, counter) > AFTER_STOP_WAIT - CLEAR_PLAYER_TIME:
+                        self.clear_players_from_ball(side)
+                    if getattr(self, counter) > AFTER_STOP_WAIT:
+                        match.change_mode(free_kick)
+                    return
         catcher = match.ball_catcher
         if (
             catcher is not None
-            and mode not in (M.AFTER_GOAL_L, M.AFTER_GOAL_R, M.TIME_OVER)
+            and mode not in _NO_CATCH_FAULT
             and not in_penalty_area(match.side_of(catcher), match.ball, match.params.ball_size)
         ):
             self._call_catch_fault(match.side_of(catcher), match.ball.copy())
@@ -1484,6 +1532,8 @@ class FoulRef(Referee):
 
     def analyse(self) -> None:
         match = self.match
+        if match.mode not in _FOULS:
+            return
         for foul, side in (
             (M.FOUL_CHARGE_L, LEFT),
             (M.FOUL_PUSH_L, LEFT),

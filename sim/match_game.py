@@ -235,8 +235,9 @@ class MatchGame:
                 last_invalid[seat] = reason
                 if reason is not None:
                     self.invalid[team] += 1
-                commands.append(clean)
-        match.step(np.array(commands, dtype=np.float64))
+                kind, power, direction = clean
+                commands += (int(kind), power, direction)  # a flat list of plain numbers converts fastest
+        match.step(np.array(commands, dtype=np.float64).reshape(match.num_players, 3))
         self.perception.update(match.world)
 
 
