@@ -69,9 +69,10 @@ _SIZES = _PARAMS.player_size + _PARAMS.ball_size
 #: a believed distance to the ball at which a kick surely reaches it (the belief's error kept clear of the edge)
 _SURE_REACH = _SIZES + _MARGIN - 0.15
 _STOPPED = {M.BEFORE_KICK_OFF, M.AFTER_GOAL_L, M.AFTER_GOAL_R}
+_PLAY_ON, _BEFORE_KICK_OFF = M.PLAY_ON, M.BEFORE_KICK_OFF
 # the decisions below work on floats, not on numpy's 2-vectors (a small array's every operation costs
-# more than the arithmetic); each sum and product is the one numpy made elementwise, so the results
-# are the same to the bit (tests/test_match_speed.py)
+# more than the arithmetic): a view's arrays read with ``tolist``, each sum and product the one numpy
+# made elementwise, so the results are the same to the bit (tests/test_match_speed.py)
 _FORMATION = FORMATION.tolist()
 _KICK_OFF = KICK_OFF.tolist()
 
@@ -92,7 +93,7 @@ def _relative(angle: float, body: float) -> float:
 def go_to(view: PlayerView, target, power: float = 100.0, tolerance: float = 1.0) -> Action | None:
     """Turn towards ``target``, then dash; None when already within ``tolerance``."""
     tx, ty = _xy(target)
-    px, py = _xy(view.position)
+    px, py = view.position.tolist()
     return _go_to(view, tx - px, ty - py, power, tolerance)
 
 
@@ -108,14 +109,15 @@ def _go_to(view: PlayerView, dx: float, dy: float, power: float, tolerance: floa
 
 def turn_by(view: PlayerView, angle: float) -> Action:
     """A turn by ``angle`` degrees: rcssserver divides the moment by ``1 + inertia_moment * speed``."""
-    speed = math.hypot(view.velocity[0], view.velocity[1])
+    vx, vy = view.velocity.tolist()
+    speed = math.hypot(vx, vy)
     return Turn(max(-180.0, min(180.0, angle * (1.0 + _PARAMS.inertia_moment * speed))))
 
 
 def face(view: PlayerView, point, tolerance: float = 30.0) -> Action | None:
     """Turn to face ``point`` when more than ``tolerance`` degrees off."""
     tx, ty = _xy(point)
-    px, py = _xy(view.position)
+    px, py = view.position.tolist()
     return _face(view, tx - px, ty - py, tolerance)
 
 
@@ -127,17 +129,17 @@ def _face(view: PlayerView, dx: float, dy: float, tolerance: float) -> Action | 
 def kick_to(view: PlayerView, target, speed: float) -> Action:
     """A kick that sends the ball towards ``target`` at about ``speed`` m/cycle (rcssserver's
     kick: the power times ``kick_power_rate``, less for a ball behind or far from the body)."""
-    bx, by = _xy(view.ball)
+    bx, by = view.ball.tolist()
     tx, ty = _xy(target)
     wx, wy = tx - bx, ty - by
     scale = speed / max(math.hypot(wx, wy), 1e-9)
     wx, wy = wx * scale, wy * scale
     if view.ball_velocity is not None:
-        vx, vy = _xy(view.ball_velocity)
+        vx, vy = view.ball_velocity.tolist()
         push_x, push_y = wx - vx, wy - vy
     else:
         push_x, push_y = wx - 0.0, wy - 0.0
-    px, py = _xy(view.position)
+    px, py = view.position.tolist()
     ox, oy = bx - px, by - py
     gap = max(math.hypot(ox, oy) - _SIZES, 0.0)
     behind = abs(_relative(math.degrees(math.atan2(oy, ox)), view.body))
@@ -169,10 +171,10 @@ class FormationTeam:
 
     def decide(self, view: PlayerView):
         k = min(view.index, len(FORMATION) - 1)
-        px, py = _xy(view.position)
+        px, py = view.position.tolist()
         if view.mode in _STOPPED:
             x, y = _KICK_OFF[k]
-            if view.mode != M.BEFORE_KICK_OFF or view.ours is False:
+            if view.mode != _BEFORE_KICK_OFF or view.ours is False:
                 x = min(x, -10.0) if k >= 9 else x
             if math.hypot(x - px, y - py) > 0.5:
                 return Move(x, y)
@@ -181,7 +183,7 @@ class FormationTeam:
             return Turn(60.0)  # look for it
         if view.goalie:
             return self.goalie(view)
-        bx, by = _xy(view.ball)
+        bx, by = view.ball.tolist()
         if view.kickable and view.ours is not False:
             if math.hypot(bx - px, by - py) < _SURE_REACH:
                 return self.with_ball(view)
@@ -191,8 +193,8 @@ class FormationTeam:
         return self.position(view, k) or _face(view, bx - px, by - py, 30.0)
 
     def chases(self, view: PlayerView) -> bool:
-        bx, by = _xy(view.ball)
-        px, py = _xy(view.position)
+        bx, by = view.ball.tolist()
+        px, py = view.position.tolist()
         mine = math.hypot(bx - px, by - py)
         if self.chase_range is not None and mine > self.chase_range:
             return False
@@ -214,9 +216,9 @@ class FormationTeam:
         return nearer < self.pressers
 
     def intercept(self, view: PlayerView):
-        bx, by = _xy(view.ball)
-        px, py = _xy(view.position)
-        vx, vy = _xy(view.ball_velocity) if view.ball_velocity is not None else (0.0, 0.0)
+        bx, by = view.ball.tolist()
+        px, py = view.position.tolist()
+        vx, vy = view.ball_velocity.tolist() if view.ball_velocity is not None else (0.0, 0.0)
         distance = math.hypot(bx - px, by - py)
         lead = min(distance / 1.0, 10.0)
         reach = 1.0 - 0.94**lead
@@ -224,8 +226,8 @@ class FormationTeam:
         return _go_to(view, tx - px, ty - py, self.power, 0.5) or _face(view, bx - px, by - py, 10.0)
 
     def position(self, view: PlayerView, k: int):
-        bx, by = _xy(view.ball)
-        px, py = _xy(view.position)
+        bx, by = view.ball.tolist()
+        px, py = view.position.tolist()
         x, y = _FORMATION[k]
         x = min(max(x + 0.5 * (bx + 10.0), -48.0), 40.0)
         y = min(max(0.8 * y + 0.35 * by, -32.0), 32.0)
@@ -234,7 +236,7 @@ class FormationTeam:
     def with_ball(self, view: PlayerView):
         me = view.position
         to_goal = GOAL - me
-        set_play = view.mode != M.PLAY_ON
+        set_play = view.mode != _PLAY_ON
         if math.hypot(*to_goal) < 25.0:
             return kick_to(view, self.shot_target(view), 3.0)
         if self.passes or set_play:
@@ -294,7 +296,7 @@ class FormationTeam:
         ox, oy = bx - px, by - py
         distance = math.hypot(ox, oy)
         in_box = bx < -36.0 and abs(by) < 20.0
-        if in_box and distance < 1.8 and view.mode == M.PLAY_ON:
+        if in_box and distance < 1.8 and view.mode == _PLAY_ON:
             return Catch(_relative(math.degrees(math.atan2(oy, ox)), view.body))
         if in_box and distance < 8.0 and view.ours is not False:
             return self.intercept(view)
