@@ -102,8 +102,10 @@ def blueprint():
 
 
 def half_name(time: int, rules) -> str:
-    """The half the clock is in: ``1st half``, ``2nd half`` ..., ``extra half 1`` ..."""
-    if time < rules.normal_time or rules.extra_half_time <= 0:
+    """The half the clock is in: ``1st half``, ``2nd half`` ..., ``extra half 1`` ... (the clock at a
+    half's end, waiting for the next kick-off, is shown in the next half; the normal time's end in
+    the last normal half)."""
+    if time <= rules.normal_time or rules.extra_half_time <= 0:
         half = min(time // rules.half_time, rules.nr_normal_halfs - 1) + 1
         return {1: "1st half", 2: "2nd half", 3: "3rd half"}.get(half, f"{half}th half")
     return f"extra half {min((time - rules.normal_time) // rules.extra_half_time, rules.nr_extra_halfs - 1) + 1}"

@@ -303,8 +303,9 @@ def log_frames(
     radians = np.radians(body.astype(np.float64))
     heading = np.stack([np.cos(radians), np.sin(radians)], axis=2)
     body_strips = np.stack([where, where + BODY_LINE * heading], axis=2).reshape(-1, 2, 2)
+    # strips go to rerun as one (strips, points, 2) array: its numpy path, not a conversion per strip
     rec.send_columns(
-        "pitch/bodies", indexes=times, columns=rr.LineStrips2D.columns(strips=list(body_strips)).partition(every)
+        "pitch/bodies", indexes=times, columns=rr.LineStrips2D.columns(strips=body_strips).partition(every)
     )
     length, below, _ = STAMINA_BAR
     start = where + np.array([-length / 2, below])
@@ -312,18 +313,21 @@ def log_frames(
     full = np.stack([start, start + np.array([length, 0.0])], axis=2).reshape(-1, 2, 2)
     level = np.stack([start, start + np.stack([length * share, np.zeros_like(share)], axis=2)], axis=2)
     rec.send_columns(
-        "pitch/stamina/empty", indexes=times, columns=rr.LineStrips2D.columns(strips=list(full)).partition(every)
+        "pitch/stamina/empty", indexes=times, columns=rr.LineStrips2D.columns(strips=full).partition(every)
     )
     rec.send_columns(
         "pitch/stamina/level",
         indexes=times,
         columns=rr.LineStrips2D.columns(
-            strips=list(level.reshape(-1, 2, 2)), colors=stamina_colours(stamina.reshape(-1), params.stamina_max)
+            strips=level.reshape(-1, 2, 2), colors=stamina_colours(stamina.reshape(-1), params.stamina_max)
         ).partition(every),
     )
     history = ball[:, :2] if ball_before is None else np.concatenate((ball_before[:, :2], ball[:, :2]))
+    # each trail TRAIL + 1 points, the first position repeated before the history starts
+    history = np.concatenate((np.repeat(history[:1], TRAIL, axis=0), history)).astype(np.float64)
     before = len(history) - frames
-    trails = [history[max(0, before + k - TRAIL) : before + k + 1] for k in range(frames)]
+    trails = np.lib.stride_tricks.sliding_window_view(history, TRAIL + 1, axis=0)[before - TRAIL :]
+    trails = np.ascontiguousarray(trails.transpose(0, 2, 1))
     rec.send_columns("pitch/ball_trail", indexes=times, columns=rr.LineStrips2D.columns(strips=trails))
     rec.send_columns("pitch/scoreboard", indexes=times, columns=rr.Points2D.columns(labels=list(scoreboard)))
     if cones:
@@ -332,7 +336,7 @@ def log_frames(
         right = np.stack([np.cos(radians + half), np.sin(radians + half)], axis=2) * CONE_LENGTH
         cone = np.stack([where + left, where, where + right], axis=2).reshape(-1, 3, 2)
         rec.send_columns(
-            "pitch/view_cones", indexes=times, columns=rr.LineStrips2D.columns(strips=list(cone)).partition(every)
+            "pitch/view_cones", indexes=times, columns=rr.LineStrips2D.columns(strips=cone).partition(every)
         )
     for seat, label in enumerate(labels):
         rec.send_columns(

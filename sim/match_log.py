@@ -426,8 +426,8 @@ def _shape_problems(header: dict, arrays: dict[str, np.ndarray]) -> list[str]:
         problems.append("move_at's cycles are not in order within the match")
     elif len(move_at) and (move_at[:, 1].min() < 0 or move_at[:, 1].max() >= n):
         problems.append(f"move_at names a seat outside 0..{n - 1}")
-    if not problems and tuple(arrays["score"][-1]) != tuple(header["score"]):
-        problems.append(f"the last score row {tuple(arrays['score'][-1])} is not the header's {tuple(header['score'])}")
+    if not problems and arrays["score"][-1].tolist() != list(header["score"]):
+        problems.append(f"the last score row {arrays['score'][-1].tolist()} is not the header's {header['score']}")
     return problems
 
 

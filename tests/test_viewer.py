@@ -234,3 +234,70 @@ def test_replay_check_opens_no_viewer_and_fails_when_it_cannot_verify(match_log,
         assert message in result.stdout
         assert "trials failed the check" in result.stderr and "Traceback" not in result.stderr
     assert not list((tmp_path / "tmp").iterdir())
+
+
+@pytest.fixture(scope="module")
+def full_match(tmp_path_factory):
+    from sim import match_log
+    from sim.match import MatchRules
+    from teachers.teams import make_team
+
+    rules = MatchRules(half_time=60, nr_extra_halfs=0)
+    _, log = match_log.play_logged_match(make_team("formation"), make_team("formation-weak"), rules=rules, seed=5)
+    return match_log.write(tmp_path_factory.mktemp("full") / "match.npz", log)
+
+
+def test_a_full_match_replay_draws_both_teams_score_clock_and_calls(full_match, tmp_path):
+    from league.match_replay import scoreboard_texts
+    from sim import match_log
+
+    out = tmp_path / "match.rrd"
+    result = subprocess.run(
+        [*TOUCHLINE, "replay", str(full_match), "--save", str(out), "--check"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "match: re-simulates bit for bit" in result.stdout
+    verify = subprocess.run([RERUN, "rrd", "verify", str(out)], capture_output=True, text=True, timeout=60)
+    assert verify.returncode == 0, verify.stdout + verify.stderr
+    views, static, temporal = assert_views_show_logged_entities(out)
+
+    log = match_log.read(full_match)
+    arrays, rows = log.arrays, log.cycles + 1
+    pitch = next(view for view in views if view["class"] == "2D")
+    assert pitch["origin"] == "/pitch" and background_colour(out) == packed(render.GRASS)
+    # the whole pitch: both goal lines, penalty areas (fronts at 36 m) and goal areas (47 m), both goals
+    xs = {float(x) for strip in static["/pitch/lines"]["LineStrips2D:strips"][0] for x in np.round(strip, 1)[:, 0]}
+    assert {-52.5, -47.0, -36.0, 0.0, 36.0, 47.0, 52.5} <= xs
+    assert len(static["/pitch/goals"]["LineStrips2D:strips"][0]) == 2
+    # both teams in their colours, goalies marked, numbered 1..11 each
+    colours = static["/pitch/players"]["Points2D:colors"][0]
+    assert colours == [packed(render.side_colour(1, k == 0)) for k in range(11)] + [
+        packed(render.side_colour(-1, k == 0)) for k in range(11)
+    ]
+    assert len(set(colours)) == 4
+    assert static["/pitch/players"]["Points2D:labels"][0] == [str(k) for k in range(1, 12)] * 2
+    positions = temporal["/pitch/players"]["Points2D:positions"]
+    assert len(positions) == rows and np.allclose(positions[-1], arrays["players"][-1, :, :2])
+    level = np.array(temporal["/pitch/stamina/level"]["LineStrips2D:strips"][-1])
+    assert level[:, 1, 0] - level[:, 0, 0] == pytest.approx(2.0 * arrays["stamina"][-1] / 8000.0, abs=1e-4)
+    # the scoreboard: teams, score, half, clock with stoppage, play mode, every row
+    boards = [labels[0] for labels in temporal["/pitch/scoreboard"]["Points2D:labels"]]
+    assert boards == scoreboard_texts(log)
+    assert boards[0].startswith("formation 0 : 0 formation-weak  |  1st half  |  cycle 0  |  before_kick_off")
+    stopped = int(np.flatnonzero(arrays["stoppage"] > 0)[1])
+    assert f"cycle {arrays['time'][stopped]} +{arrays['stoppage'][stopped]}" in boards[stopped]
+    assert "2nd half" in boards[-1] and boards[-1].endswith("time_over")
+    # the referee's calls as they happen, and the match panel at each call
+    texts = [t[0] for t in temporal["/referee"]["TextLog:text"]]
+    for call in ("kick_off_l", "play_on", "half_time", "kick_off_r", "time_up", "time_over"):
+        assert any(text.endswith(f": {call}") for text in texts), call
+    assert texts[-1].startswith("final score: formation")
+    documents = [d[0] for d in temporal["/match"]["TextDocument:text"]]
+    assert len(documents) == len({0, log.cycles, *(c[0] for c in log.header["calls"])})
+    assert "| kick_off_l | 1 |" in documents[-1] and "time_over" in documents[-1] and "`formation-weak`" in documents[0]
+    # each player's executed commands
+    types = [v[0] for v in temporal["/action/type/R11"]["Scalars:scalars"]]
+    assert types == arrays["commands"][:, 21, 0].tolist()
