@@ -185,3 +185,10 @@ def test_touchline_match_plays_prints_and_logs(tmp_path, capsys):
             code = exit.code
         error = capsys.readouterr().err
         assert code == 2 and "Traceback" not in error and needle in error.strip().splitlines()[-1]
+
+
+def test_replay_check_reads_a_full_match_log(saved, capsys):
+    assert main(["replay", str(saved), "--check"]) == 0
+    assert capsys.readouterr().out.strip() == "match: re-simulates bit for bit"
+    assert main(["replay", f"{saved}#0", "--check"]) == 2
+    assert "holds one match" in capsys.readouterr().err

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from league.commands import bounded
+from sim.params import ConfigError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -39,9 +40,14 @@ def _file_name(title: str) -> str:
 def _full_match(reference: str) -> bool:
     from sim import match_log
 
-    return (
-        reference.endswith(".npz") and Path(reference).is_file() and match_log.log_format(reference) == match_log.FORMAT
-    )
+    file_part, mark, _ = reference.partition("#")
+    if not (file_part.endswith(".npz") and Path(file_part).is_file()):
+        return False
+    if match_log.log_format(file_part) != match_log.FORMAT:
+        return False
+    if mark:
+        raise ConfigError(f"{reference}: a full match's log holds one match; name the file alone, without '#'")
+    return True
 
 
 def _replay_match(args: argparse.Namespace) -> int:
