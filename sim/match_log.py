@@ -45,12 +45,13 @@ import json
 import os
 import time as clock
 import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from sim.match import LEFT, Match, MatchRules, PlayMode
+from sim.match import LEFT, Match, MatchRules
 from sim.match_game import MatchGame, MatchRecord, Team, _safe
 from sim.matchlog import COMPRESS_LEVEL, _package_version
 from sim.params import ConfigError, ServerParams
@@ -105,9 +106,6 @@ class FullMatchLog:
     @property
     def params(self) -> ServerParams:
         return ServerParams(**self.header["server"])
-
-    def modes(self) -> list[PlayMode]:
-        return [PlayMode(int(m)) for m in self.arrays["mode"]]
 
 
 class MatchRecorder:
@@ -338,7 +336,7 @@ def _header(archive, path: Path) -> dict:
         header = json.loads(archive["header"].tobytes().decode())
     except KeyError:
         raise ConfigError(f"{path}: not a Touchline match log (no header)") from None
-    except (ValueError, UnicodeDecodeError, OSError, zipfile.BadZipFile) as error:
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile, zlib.error) as error:
         raise ConfigError(f"{path}: damaged match log: its header cannot be read ({error})") from error
     if not isinstance(header, dict):
         raise ConfigError(f"{path}: damaged match log: its header is not a JSON object")
@@ -386,7 +384,7 @@ def read(path: str | Path) -> FullMatchLog:
                 arrays[name] = archive[name]
             except KeyError:
                 raise ConfigError(f"{path}: damaged match log: no {name!r} array") from None
-            except (OSError, ValueError, EOFError, zipfile.BadZipFile) as error:
+            except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as error:
                 raise ConfigError(f"{path}: damaged match log: its {name!r} array cannot be read ({error})") from error
     problems = _shape_problems(header, arrays)
     if problems:
