@@ -85,6 +85,6 @@ def test_the_same_seed_plays_the_same_match():
 def test_team_names_are_refused_with_the_known_ones():
     with pytest.raises(ValueError, match="formation-strong"):
         make_team("nope")
-    assert set(TEAMS) == {"formation", "formation-weak", "formation-strong"}
+    assert set(TEAMS) == {"formation", "formation-weak", "formation-strong", "chasers"}
     assert isinstance(make_team("formation-strong"), FormationTeam)
     assert RIGHT == -LEFT
