@@ -8,7 +8,7 @@ A season file is TOML::
     teams = ["formation", "formation-weak", "formation-strong", "chasers"]   # teachers.teams.TEAMS
     legs = 2                  # 2: home and away (the home team plays on the left), 1: single round robin
     store = "ladder.sqlite"   # relative to this file (default: <name>.sqlite)
-    match_logs = false        # keep every match as a log beside the store (sim.match_log)
+    match_logs = false        # keep every match as a log in <store>_logs/ (sim.match_log; touchline replay)
     workers = 2               # processes playing matches at once (0: one per core)
 
     [match]                   # sim.match.MatchRules fields (times in cycles)
@@ -61,7 +61,7 @@ CREATE TABLE IF NOT EXISTS fixtures (
     invalid     INTEGER,                 -- commands the two teams sent that had to be changed
     status      TEXT NOT NULL DEFAULT 'PENDING',   -- PENDING | DONE | ERROR
     detail      TEXT,
-    match_log   TEXT,                    -- relative to the store's folder, or NULL
+    match_log   TEXT,                    -- the match's log in the season's log folder, or NULL
     PRIMARY KEY (season_id, fixture)
 );
 """
@@ -239,11 +239,13 @@ class SeasonStore:
 # -- playing ---------------------------------------------------------------------------------------------
 def play_fixture(home: str, away: str, seed: int, rules: MatchRules, log_path: str | None = None) -> dict:
     """One fixture's match (in a worker process): the home team on the left."""
-    from sim.match_game import play_match
+    from sim import match_log
     from teachers.teams import make_team
 
     try:
-        record = play_match(make_team(home), make_team(away), rules=rules, seed=seed)
+        record, log = match_log.play_logged_match(make_team(home), make_team(away), rules=rules, seed=seed)
+        if log_path is not None:
+            match_log.write(log_path, log)
     except Exception as error:  # a team that breaks the engine: the fixture is marked, the season goes on
         return {"status": "ERROR", "detail": f"{type(error).__name__}: {error}"}
     return {
@@ -253,7 +255,7 @@ def play_fixture(home: str, away: str, seed: int, rules: MatchRules, log_path: s
         "cycles": record.cycles,
         "seconds": record.seconds,
         "invalid": sum(record.invalid),
-        "match_log": log_path,
+        "match_log": None if log_path is None else str(Path(log_path).name),
     }
 
 
@@ -272,13 +274,21 @@ def run_season(season: Season, *, resume: bool = False, workers: int | None = No
     with SeasonStore(season.store, create=True) as store:
         season_id = store.season(season, resume=resume)
         pending = [row for row in store.fixtures(season_id) if row["status"] != "DONE"]
+        if season.spec.match_logs:
+            season.log_dir.mkdir(parents=True, exist_ok=True)
+
+        def log_path(row) -> str | None:
+            if not season.spec.match_logs:
+                return None
+            return str(season.log_dir / f"{row['fixture']:03d}_{row['home']}_v_{row['away']}.npz")
+
         count = workers if workers is not None else season.spec.workers
         count = count or os.cpu_count() or 1
         errors = []
         played = 0
         if count <= 1 or len(pending) <= 1:
             for row in pending:
-                result = play_fixture(row["home"], row["away"], row["seed"], season.rules)
+                result = play_fixture(row["home"], row["away"], row["seed"], season.rules, log_path(row))
                 store.record(season_id, row["fixture"], result)
                 played += 1
                 if progress:
@@ -286,7 +296,7 @@ def run_season(season: Season, *, resume: bool = False, workers: int | None = No
         else:
             with ProcessPoolExecutor(max_workers=min(count, len(pending))) as pool:
                 futures = {
-                    pool.submit(play_fixture, row["home"], row["away"], row["seed"], season.rules): row
+                    pool.submit(play_fixture, row["home"], row["away"], row["seed"], season.rules, log_path(row)): row
                     for row in pending
                 }
                 for future in as_completed(futures):

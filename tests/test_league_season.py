@@ -98,6 +98,17 @@ def test_a_season_killed_midway_resumes_to_the_same_table(tmp_path):
     assert seasons.table(seasons.results(fresh.store, "test")[0]) == resumed
 
 
+def test_a_season_keeps_each_match_as_a_log_that_replays_bit_for_bit(tmp_path):
+    from sim import match_log
+
+    season = seasons.load(season_file(tmp_path, teams=("formation", "chasers"), match_logs=True))
+    seasons.run_season(season)
+    rows, _ = seasons.results(season.store, "test")
+    log = match_log.read(season.log_dir / rows[0]["match_log"])
+    assert log.score == (rows[0]["home_goals"], rows[0]["away_goals"])
+    assert match_log.check(log) == []  # re-simulated from its commands: the same match
+
+
 def test_bad_season_files_are_refused_with_the_reason(tmp_path):
     with pytest.raises(ConfigError, match="unknown.*nope"):
         seasons.load(season_file(tmp_path, teams=("formation", "nope")))
