@@ -1,9 +1,9 @@
-"""The fast match loop plays the same matches: a short seeded match of two formation teams, with
-the views built from perception and with ``fullstate``, gives the commands, calls, score and world
-state recorded in tests/golden/matches/formation_short.npz, which was written by this module
-(``python -m tests.test_match_speed --write``) from the code before the match loop, the views and
-the formation team were made faster (commit 5db7471). Run with ``--write`` only to record a
-deliberate change of behaviour."""
+"""The fast match loop plays the same matches: three short seeded matches of the formation teams
+(every variant), with the views built from perception and with ``fullstate``, give the commands,
+play modes, calls, score and world state recorded in tests/golden/matches/formation_short.npz,
+written by this module (``python -m tests.test_match_speed --write``) from the code before the
+match loop, the views and the formation team were made faster (the tree of commit 2b3764b, which
+added the file). Run with ``--write`` only to record a deliberate change of behaviour."""
 
 from __future__ import annotations
 
