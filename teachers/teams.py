@@ -82,10 +82,6 @@ def _xy(point) -> tuple[float, float]:
     return float(point[0]), float(point[1])
 
 
-def _angle(vector) -> float:
-    return math.degrees(math.atan2(vector[1], vector[0]))
-
-
 def _relative(angle: float, body: float) -> float:
     return (angle - body + 180.0) % 360.0 - 180.0
 
