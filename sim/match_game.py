@@ -65,6 +65,7 @@ class PlayerView:
     opponents: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     opponent_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     holding: bool = False  #: it is the goalie holding the ball after a catch
+    kicks_off: bool = False  #: its team takes the next (or the current) kick-off
 
 
 class Team(Protocol):
@@ -145,6 +146,7 @@ class MatchGame:
         mode = match.mode
         taker = TAKER.get(mode)
         ours = None if taker is None else taker == side
+        kicks_off = match.kick_off_side == side  # before a kick-off and after a goal: the next kick-off's
         score = (match.score[0], match.score[1]) if left else (match.score[1], match.score[0])
         if perception.fullstate:  # no self-estimate is kept: the player knows itself exactly
             world = match.world
@@ -211,6 +213,7 @@ class MatchGame:
                     opponents=rival_places[rival_start:rival_end],
                     opponent_ids=rival_ids[rival_start:rival_end],
                     holding=catcher == seat,
+                    kicks_off=kicks_off,
                 )
             )
             mate_start, rival_start = mate_end, rival_end

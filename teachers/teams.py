@@ -11,8 +11,7 @@ keeps between the ball and its goal, catches in its area and clears. Before a ki
 
 - ``formation``: the above;
 - ``formation-weak``: no passes, slower (dashes at 70), goes for the ball only within 20 m;
-- ``formation-strong``: shoots at the far post from the goalie it believes, leads its passes and
-  presses with the two nearest players;
+- ``formation-strong``: presses with the two players nearest the ball;
 - ``chasers``: every field player runs for the ball and kicks it at the goal.
 """
 
@@ -165,13 +164,21 @@ class FormationTeam:
     def act(self, views: list[PlayerView]) -> list:
         return [self.decide(view) or NOOP for view in views]
 
+    def row(self, index: int) -> int:
+        """The formation's row a player takes: its index, but in a team of fewer than ten the last
+        player is the forward who takes the kick-off (row 9)."""
+        players = getattr(self, "players", 11)
+        if players < 10 and index == players - 1 and index > 0:
+            return 9
+        return min(index, len(FORMATION) - 1)
+
     def decide(self, view: PlayerView):
-        k = min(view.index, len(FORMATION) - 1)
+        k = self.row(view.index)
         px, py = view.position.tolist()
         if view.mode in _STOPPED:
             x, y = _KICK_OFF[k]
-            if view.mode != _BEFORE_KICK_OFF or view.ours is False:
-                x = min(x, -10.0) if k >= 9 else x
+            if not view.kicks_off and k >= 9:  # the other side's kick-off: out of the centre circle
+                x = min(x, -10.0)
             if math.hypot(x - px, y - py) > 0.5:
                 return Move(x, y)
             return _face(view, (px + 1.0) - px, (py + 0.0) - py, 10.0)
@@ -307,8 +314,11 @@ def weak() -> FormationTeam:
 
 
 def strong() -> FormationTeam:
+    """The formation team pressing with its two nearest players. (Aiming at the far post and leading
+    the passes were tried too: against ``formation`` they did not help, and leading the passes lost
+    more than it won, so they are left to ``far_post`` and ``lead`` for other teams to use.)"""
     team = FormationTeam("formation-strong")
-    team.far_post, team.lead, team.pressers = True, 2.0, 2
+    team.pressers = 2
     return team
 
 

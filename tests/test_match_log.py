@@ -25,9 +25,9 @@ from sim.params import ConfigError, ServerParams
 from teachers.teams import make_team
 
 TOUCHLINE = [sys.executable, "-m", "league.cli"]
-#: a short match with a goal, a goalie's catch and its free kick (seed 5), no extra time
-RULES = MatchRules(half_time=150, nr_extra_halfs=0)
-SEED = 5
+#: a short match with goals, a goalie's catch and its free kick (seed 29), no extra time
+RULES = MatchRules(half_time=250, nr_extra_halfs=0)
+SEED = 29
 
 
 @pytest.fixture(scope="module")
@@ -55,13 +55,13 @@ def test_a_saved_match_re_simulates_bit_for_bit(played, saved):
     _, log = played
     back = match_log.read(saved)
     assert match_log.compare(log, back) == []  # the file holds what was recorded
-    assert back.header["rules"]["half_time"] == 150 and back.header["seed"] == SEED
+    assert back.header["rules"]["half_time"] == RULES.half_time and back.header["seed"] == SEED
     n, rows = 22, back.cycles + 1
     assert back.arrays["commands"].shape == (back.cycles, n, 3) and back.arrays["players"].shape == (rows, n, 4)
     # the match had a goal, a catch, kick-offs moved into place: the replay covers them
     modes = {PlayMode(int(m)) for m in back.arrays["mode"]}
     assert {PlayMode.BEFORE_KICK_OFF, PlayMode.KICK_OFF_L, PlayMode.AFTER_GOAL_L, PlayMode.TIME_OVER} <= modes
-    assert back.score == (1, 0) and back.arrays["score"][-1].tolist() == [1, 0]
+    assert back.score == (2, 0) and back.arrays["score"][-1].tolist() == [2, 0]
     assert any(text.startswith("goalie_catch_ball") for _, _, text in back.header["messages"])
     assert len(back.arrays["moves"]) > 22
     assert match_log.check(back) == []
@@ -128,7 +128,7 @@ def test_damaged_and_mismatched_files_are_refused_with_their_reason(saved, tmp_p
         ("counts", {"counts": [11, 10]}, "players has shape"),
         ("cycles", {"cycles": header["cycles"] + 3}, "commands has shape"),
         ("version", {"schema_version": 7}, "schema version 7"),
-        ("score", {"score": [0, 4]}, r"the last score row \[1, 0\] is not the header's \[0, 4\]"),
+        ("score", {"score": [0, 4]}, r"the last score row \[2, 0\] is not the header's \[0, 4\]"),
     ):
         path = _rewrite(saved, tmp_path / f"{name}.npz", {"header.npy": _header_bytes({**header, **change})})
         with pytest.raises(ConfigError, match=message):

@@ -1,9 +1,12 @@
 """The fast match loop plays the same matches: three short seeded matches of the formation teams
 (every variant), with the views built from perception and with ``fullstate``, give the commands,
 play modes, calls, score and world state recorded in tests/golden/matches/formation_short.npz,
-written by this module (``python -m tests.test_match_speed --write``) from the code before the
-match loop, the views and the formation team were made faster (the tree of commit 2b3764b, which
-added the file). Run with ``--write`` only to record a deliberate change of behaviour."""
+written by this module (``python -m tests.test_match_speed --write``). It was first written from the
+code before the match loop, the views and the formation team were made faster (commit 2b3764b), and
+the faster code played the same matches. It was written again for two deliberate changes of
+behaviour: the teams' kick-off places follow ``PlayerView.kicks_off``, and ``formation-strong``
+presses with two players and no more aims at the far post or leads its passes. Run with ``--write``
+only to record such a change."""
 
 from __future__ import annotations
 
@@ -22,8 +25,8 @@ RULES = MatchRules(half_time=500, nr_extra_halfs=0)
 #: the cases: whether the players know the state exactly, the teams (every variant plays) and the seed;
 #: between them goals for either side, a drop ball, a goalie's catch and its free kick
 CASES = {
-    "views": (False, "formation", "formation", 5),
-    "views_variants": (False, "formation", "formation-strong", 7),
+    "views": (False, "formation", "formation", 9),
+    "views_variants": (False, "formation", "formation-strong", 5),
     "fullstate": (True, "formation-weak", "formation", 0),
 }
 MOVE = -1.0  #: the command type a ``Move`` is recorded with: (-1, x, y)
