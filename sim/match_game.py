@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time as clock
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import NamedTuple, Protocol
 
@@ -314,9 +315,13 @@ def play_match(
     deterministic: bool = False,
     fullstate: bool = False,
     max_cycles: int | None = None,
+    on_start: Callable[[MatchGame], None] | None = None,
 ) -> MatchRecord:
-    """Play a match to its end (time over) and return its record."""
+    """Play a match to its end (time over) and return its record. ``on_start`` is handed the game
+    before the first cycle (``sim.match_log`` attaches its recorder so)."""
     game = MatchGame(*players, rules, seed=seed, deterministic=deterministic, fullstate=fullstate)
+    if on_start is not None:
+        on_start(game)
     left.reset(LEFT, players[0], seed)
     right.reset(-LEFT, players[1], seed + 1)
     rules = game.match.rules

@@ -43,7 +43,6 @@ import dataclasses
 import hashlib
 import json
 import os
-import time as clock
 import zipfile
 import zlib
 from dataclasses import dataclass, field
@@ -51,8 +50,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.match import LEFT, Match, MatchRules
-from sim.match_game import MatchGame, MatchRecord, Team, _safe
+from sim.match import Match, MatchRules
+from sim.match_game import MatchGame, MatchRecord, Team, play_match
 from sim.matchlog import COMPRESS_LEVEL, _package_version
 from sim.params import ConfigError, ServerParams
 
@@ -230,34 +229,26 @@ def play_logged_match(
     fullstate: bool = False,
     max_cycles: int | None = None,
 ) -> tuple[MatchRecord, FullMatchLog]:
-    """``sim.match_game.play_match`` with the match recorded: the same game, teams' resets and
-    calls each cycle, so the same match for the same seed; returns its record and its log."""
-    game = MatchGame(*players, rules, seed=seed, deterministic=deterministic, fullstate=fullstate)
+    """``sim.match_game.play_match`` with the match recorded (its ``on_start`` attaches the
+    recorder): the same match for the same seed; returns its record and its log."""
     names = (getattr(left, "name", type(left).__name__), getattr(right, "name", type(right).__name__))
-    recorder = MatchRecorder(game.match, teams=names, seed=seed, fullstate=fullstate)
-    left.reset(LEFT, players[0], seed)
-    right.reset(-LEFT, players[1], seed + 1)
-    rules = game.match.rules
-    limit = max_cycles if max_cycles is not None else 4 * (rules.maximum_time + 500)
-    start = clock.perf_counter()
-    cycles = 0
-    while not game.match.over and cycles < limit:
-        game.step(_safe(left, game.views(LEFT)), _safe(right, game.views(-LEFT)))
-        cycles += 1
-    seconds = clock.perf_counter() - start
-    match = game.match
-    invalid = (game.invalid[0], game.invalid[1])
-    record = MatchRecord(
-        left=names[0],
-        right=names[1],
-        score=(match.score[0], match.score[1]),
-        calls=list(match.calls),
-        cycles=cycles,
-        seconds=seconds,
+    recorders = []
+
+    def attach(game: MatchGame) -> None:
+        recorders.append(MatchRecorder(game.match, teams=names, seed=seed, fullstate=fullstate))
+
+    record = play_match(
+        left,
+        right,
+        rules=rules,
         seed=seed,
-        invalid=invalid,
+        players=players,
+        deterministic=deterministic,
+        fullstate=fullstate,
+        max_cycles=max_cycles,
+        on_start=attach,
     )
-    return record, recorder.finish(invalid=invalid, seconds=seconds)
+    return record, recorders[0].finish(invalid=record.invalid, seconds=record.seconds)
 
 
 def resimulate(log: FullMatchLog) -> FullMatchLog:
