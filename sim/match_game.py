@@ -35,6 +35,26 @@ from sim.perception import Perception
 BALL_VALID = 10
 
 
+#: the default kick-off places, team frame (own goal at x = -52.5), row k for team index k: a 4-4-2
+#: with the kick-off taker (row 9) next to the ball; the side not kicking off has x at most -10 m.
+#: (``teachers.teams``' formation teams and ``sim.soccer_v0``'s kick-off placement use them.)
+KICK_OFF = np.array(
+    [
+        (-50.0, 0.0),
+        (-35.0, -18.0),
+        (-38.0, -6.0),
+        (-38.0, 6.0),
+        (-35.0, 18.0),
+        (-18.0, -20.0),
+        (-20.0, -6.0),
+        (-20.0, 6.0),
+        (-18.0, 20.0),
+        (-0.4, 0.0),
+        (-1.0, 10.0),
+    ]
+)
+
+
 class Move(NamedTuple):
     """rcssserver's ``move`` command: put the player at ``(x, y)`` of its team's frame."""
 
@@ -345,4 +365,4 @@ def play_match(
     )
 
 
-__all__ = ["BALL_VALID", "MatchGame", "MatchRecord", "Move", "PlayerView", "Team", "play_match"]
+__all__ = ["BALL_VALID", "KICK_OFF", "MatchGame", "MatchRecord", "Move", "PlayerView", "Team", "play_match"]

@@ -37,7 +37,7 @@ its free kick). Unreadable actions play NOOP and ``infos[agent]["invalid_action"
 ## Kick-off placement
 The space has no MOVE. With ``auto_place=True`` (default), in every cycle of ``before_kick_off`` and
 after a goal, the env moves each agent whose action is not a ``Move`` to its kick-off place
-(``KICK_OFF``, a 4-4-2, row k for team index k, or ``kick_off_places``; the side not kicking off keeps
+(``sim.match_game.KICK_OFF``, a 4-4-2, row k for team index k, or ``kick_off_places``; the side not kicking off keeps
 out of the centre circle: x at most -10 m), then plays its action (only turns take effect before a
 kick-off). ``auto_place=False`` leaves the placement to the agents' ``Move``s.
 
@@ -94,31 +94,13 @@ from sim.actions import NOOP, Action
 from sim.config import ConfigError
 from sim.hfo_v0 import STATE_SCALE, _action_space, _from_box, _from_tuple
 from sim.match import LEFT, RIGHT, TAKER, MatchRules, PlayMode
-from sim.match_game import MatchGame, Move, PlayerView
+from sim.match_game import KICK_OFF, MatchGame, Move, PlayerView
 from sim.params import ServerParams
 from sim.trial import trial_seed
 
 ACTION_SETS = ("low", "low_box")
 SIDES = {"left": LEFT, "right": RIGHT}
 
-#: the default kick-off places, team frame (own goal at x = -52.5), row k for team index k: a 4-4-2
-#: with the kick-off taker (row 9) next to the ball; the side not kicking off has x at most -10 m.
-#: (The same places as the formation team of ``teachers.teams``, which ``sim`` cannot import.)
-KICK_OFF = np.array(
-    [
-        (-50.0, 0.0),
-        (-35.0, -18.0),
-        (-38.0, -6.0),
-        (-38.0, 6.0),
-        (-35.0, 18.0),
-        (-18.0, -20.0),
-        (-20.0, -6.0),
-        (-20.0, 6.0),
-        (-18.0, 20.0),
-        (-0.4, 0.0),
-        (-1.0, 10.0),
-    ]
-)
 NOT_KICKING_X = -10.0
 
 #: observation layout: the fixed part's indices (docs/ENVS.md lists them), then the slots

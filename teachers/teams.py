@@ -23,7 +23,7 @@ import numpy as np
 
 from sim.actions import NOOP, Action, Catch, Dash, Kick, Turn
 from sim.match import PlayMode
-from sim.match_game import Move, PlayerView
+from sim.match_game import KICK_OFF, Move, PlayerView
 from sim.params import ServerParams
 
 M = PlayMode
@@ -44,21 +44,6 @@ FORMATION = np.array(
         (-18.0, 22.0),
         (-4.0, -8.0),
         (-4.0, 8.0),
-    ]
-)
-KICK_OFF = np.array(
-    [
-        (-50.0, 0.0),
-        (-35.0, -18.0),
-        (-38.0, -6.0),
-        (-38.0, 6.0),
-        (-35.0, 18.0),
-        (-18.0, -20.0),
-        (-20.0, -6.0),
-        (-20.0, 6.0),
-        (-18.0, 20.0),
-        (-0.4, 0.0),  # the kick-off taker, next to the ball (moved out of the circle when it is theirs)
-        (-1.0, 10.0),
     ]
 )
 _PARAMS = ServerParams()

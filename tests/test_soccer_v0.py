@@ -235,13 +235,6 @@ def test_render_draws_the_whole_pitch():
         soccer_v0.parallel_env(render_mode="human")
 
 
-def test_the_default_kick_off_places_are_the_formation_teams():
-    """sim cannot import teachers: the env keeps its own copy of the places, which must not drift."""
-    from teachers.teams import KICK_OFF
-
-    assert np.array_equal(soccer_v0.KICK_OFF, KICK_OFF)
-
-
 def test_supersuit_makes_a_vector_env_of_the_players():
     import supersuit
 
