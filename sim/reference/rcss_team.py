@@ -357,7 +357,9 @@ class Belief:
                 anonymous.append((ours, where))
         self.anonymous, self.anonymous_time = anonymous, seen.time
 
-    def view(self, index: int, side: int, mode: PlayMode, ours, score, now: int, holding: bool) -> PlayerView:
+    def view(
+        self, index: int, side: int, mode: PlayMode, ours, score, now: int, holding: bool, kicks_off: bool = False
+    ) -> PlayerView:
         age = now - self.ball_time
         ball = ball_velocity = None
         kickable = False
@@ -403,6 +405,7 @@ class Belief:
             opponents=np.array(rivals, dtype=np.float64).reshape(-1, 2),
             opponent_ids=np.array(rival_ids, dtype=np.int64),
             holding=holding,
+            kicks_off=kicks_off,
         )
 
 
@@ -439,6 +442,7 @@ class RcssTeam:
         self.beliefs: list[Belief] = []
         self.side = LEFT
         self.mode = PlayMode.BEFORE_KICK_OFF
+        self.kick_off_side = LEFT  #: who takes the next kick-off (rcssserver's first is the left's)
         self.score = [0, 0]  #: left, right
         self.time = 0
         self.holding = False
@@ -482,6 +486,13 @@ class RcssTeam:
         if goal:
             self.score[0 if goal.group(1) == "l" else 1] = int(goal.group(2))
             message = f"goal_{goal.group(1)}"
+            self.kick_off_side = RIGHT if goal.group(1) == "l" else LEFT  # the side that conceded
+        if message == "half_time":  # TimeRef: the second half's kick-off is the right team's
+            self.kick_off_side = RIGHT
+        elif message == "time_extended":  # extra halves alternate
+            self.kick_off_side = -self.kick_off_side
+        if message in ("kick_off_l", "kick_off_r"):
+            self.kick_off_side = LEFT if message.endswith("l") else RIGHT
         catch = re.fullmatch(r"goalie_catch_ball_([lr])", message)
         if catch:
             self.holding = (catch.group(1) == "l") == (self.side == LEFT)
@@ -532,7 +543,16 @@ class RcssTeam:
         ours = None if taker is None else taker == self.side
         score = (self.score[0], self.score[1]) if self.side == LEFT else (self.score[1], self.score[0])
         return [
-            belief.view(k, self.side, self.mode, ours, score, self.time, self.holding and belief.goalie)
+            belief.view(
+                k,
+                self.side,
+                self.mode,
+                ours,
+                score,
+                self.time,
+                self.holding and belief.goalie,
+                self.kick_off_side == self.side,
+            )
             for k, belief in enumerate(self.beliefs)
         ]
 
