@@ -22,8 +22,9 @@ from sim.params import ConfigError
 COMMANDS = {
     "hfo": ("league.commands.hfo", "run HFO trials in-process and print the outcome table"),
     "match": ("league.commands.match", "play one full match between two hand-coded teams, optionally logged"),
-    "serve": ("league.commands.serve", "run an HFO session that network agents join over zenoh"),
+    "serve": ("league.commands.serve", "run an HFO, arena or full-match session that network agents join over zenoh"),
     "play": ("league.commands.play", "connect a policy to a running server as a network agent"),
+    "play-team": ("league.commands.play_team", "play one team of a served full match: all its seats from one process"),
     "record": ("league.commands.record", "record demonstrations of a policy"),
     "train": ("league.commands.train", "train a learned policy from a TOML config"),
     "evaluate": ("league.commands.evaluate", "evaluate and compare policies over seeded trials"),

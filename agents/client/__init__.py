@@ -13,6 +13,9 @@ The modules, one job each:
   ``Seat`` (what the join granted), ``Message``, ``JoinError``;
 - ``team``: ``Team``, several seats of one team played from one process over one zenoh session,
   by default in one bundle (one observation and one action message a cycle for the team);
+- ``full_match``: ``MatchTeamClient``, one team of a served full match (``sim.server.MatchSession``):
+  every seat of its side in one bundle, the team's ``act(views)`` called once a cycle on the
+  ``PlayerView``s rebuilt from the messages;
 - ``arena_mirror``: ``ArenaMirror``, the served arena copied on the agent's side for policies that
   read its state rather than its frames (the navigation teachers), and ``MirrorDiverged``;
 - ``hfo_facade``: ``HFOEnvironment``, HFO's Python agent API (``connectToServer``, ``getState``,
@@ -25,6 +28,7 @@ Every public name is importable from ``agents.client``.
 """
 
 from agents.client.arena_mirror import ArenaMirror, MirrorDiverged
+from agents.client.full_match import MatchTeamClient
 from agents.client.hfo_facade import (
     CAPTURED_BY_DEFENSE,
     CATCH,
@@ -88,6 +92,7 @@ __all__ = [
     "Client",
     "HFOEnvironment",
     "JoinError",
+    "MatchTeamClient",
     "Message",
     "MirrorDiverged",
     "Seat",

@@ -85,9 +85,9 @@ class Seat:
     unum: int
     goalie: bool
     key: bytes  #: the seat key: signs every action, checks every message from the server
-    spec: SeatSpec | None  #: None for an arena seat
+    spec: SeatSpec | None  #: None for an arena seat and a full match's
     reply: dict
-    kind: str = "hfo"  #: "hfo" or "arena"
+    kind: str = "hfo"  #: "hfo", "arena" or "match" (a full match: ``agents.client.MatchTeamClient``)
     layout: dict | None = None  #: the join reply's observation layout
     arena: dict | None = None  #: arena seats: the served arena (task id, env kwargs, rounds, seed)
     action_set: str = "low"  #: HFO seats: the action set granted ("low", "high", "mid"); "" in an arena
@@ -260,7 +260,7 @@ class Client:
         observation = reply["observation"]
         kind = reply.get("kind", "hfo")
         self._frame_shape = tuple(observation["shape"]) if kind == "arena" else None
-        if kind == "arena":
+        if kind != "hfo":  # an arena's frame, a full match's player view: no HFO seat spec
             spec = None
         else:
             spec = SeatSpec(
@@ -284,7 +284,7 @@ class Client:
             kind,
             observation,
             reply.get("arena"),
-            "" if kind == "arena" else reply.get("action_set", "low"),
+            "" if kind != "hfo" else reply.get("action_set", "low"),
         )
         self.rejoin = self.seat.credentials
         if check is not None:

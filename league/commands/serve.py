@@ -1,4 +1,4 @@
-"""``touchline serve``: run an HFO or arena session whose remote seats are played by network agents.
+"""``touchline serve``: run an HFO, arena or full-match session whose remote seats are played by network agents.
 
 The config file has ``[hfo]`` (HFO's options: ``sim.hfo.HFOConfig``), ``[server]`` (rcssserver's
 physical parameters: ``sim.params.ServerParams``, rcssserver 15's defaults), ``[serve]`` (names,
@@ -17,6 +17,8 @@ step_limit, rounds, seed) instead of ``[hfo]`` and ``[server]``, and one seat::
     arena = "remote"              # "remote", an arena teacher (grid-teacher, room-teacher,
                                   # room-teacher-memoryless) or module:Class
     fallback = "noop"             # "noop": a departed agent's round waits for it; or a policy
+
+A full match has ``[match]`` (``sim.server.MatchConfig``) and ``[serve]`` only: league/commands/serve_match.py.
 
 Any other table is refused, and so is a key, type or range that does not fit (``sim.config``). See
 examples/serve_1v1.toml, examples/serve_grid.toml and docs/PROTOCOL.md.
@@ -78,6 +80,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, help="override [hfo] seed (or [arena] seed)")
     parser.add_argument("--results", metavar="FILE", help="append one JSON line per trial as trials end")
     parser.add_argument("--trajectories", metavar="FILE.npz", help="save every trial's trajectory at the end")
+    parser.add_argument(
+        "--match-logs",
+        metavar="DIR",
+        help="full matches ([match]): write each match's log to DIR/match_<k>.npz (sim.match_log; touchline replay)",
+    )
     parser.add_argument("--quiet", action="store_true", help="no per-event log lines on stderr")
     parser.add_argument(
         "--live",
@@ -288,7 +295,15 @@ def run_arena(args: argparse.Namespace) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    if "arena" in load_toml(args.config):
+    document = load_toml(args.config)
+    if "match" in document:  # a full match: league/commands/serve_match.py
+        from league.commands.serve_match import run_match
+
+        return run_match(args)
+    if args.match_logs:
+        print("touchline serve: --match-logs is for full matches (a [match] table)", file=sys.stderr)
+        return 2
+    if "arena" in document:
         return run_arena(args)
     config, params, options, names, fallback_name = load_session(args.config)
     config = config.replace(**{k: v for k, v in (("trials", args.trials), ("seed", args.seed)) if v is not None})

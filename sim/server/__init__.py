@@ -12,7 +12,8 @@ this docstring documents the Python API. The modules:
 
 - ``protocol``: the protocol version, keys, message fields and limits, signing, ``BadMessage`` and its codes;
 - ``session``: the ``Session`` interface a kind of session implements, and ``SeatInfo``;
-- ``hfo_session``, ``arena_session``: the two kinds (``HFOSession``, ``ArenaSession``);
+- ``hfo_session``, ``arena_session``, ``match_session``: the three kinds (``HFOSession``,
+  ``ArenaSession``, ``MatchSession``: full matches, m v n, teams joined as bundles);
 - ``action_sets``: the action sets an HFO seat may play over the network (HFO's low-, high- and
   mid-level sets, ``ACTION_SETS``), how the join reply describes each and how an action is checked;
 - ``options``: ``ServeOptions`` (the ``[serve]`` table) and ``zenoh_config``;
@@ -36,6 +37,13 @@ Python API (for the league and for tests)::
     arena = ArenaSession(ArenaConfig(task="Grid", size=5, rounds=3, seed=1))
     with MatchServer(arena, [None], options=options) as server:
         records = server.run()                   # list[ArenaRecord]
+
+    from teachers.teams import make_team
+    match = MatchSession(MatchConfig(half_time=300, seed=3))       # 22 seats: left 0..10, right 11..21
+    local = match.team_policies(1, make_team("formation"))         # the left team played in-process
+    fallback = dict(enumerate(match.team_policies(-1, make_team("formation")), start=11))
+    with MatchServer(match, [*local, *[None] * 11], options=options, fallback=fallback) as server:
+        records = server.run()                   # list[MatchSessionRecord]
 
 - ``config``: an ``HFOConfig`` (an HFO session is built from it, with ``params``) or a ``Session``.
 - ``seats``: one entry per seat (HFO: per player, offense first then defense, the first defender
@@ -64,6 +72,7 @@ every connected remote seat has acted. Nothing is queried per cycle; publishers 
 from sim.server.action_sets import ACTION_SETS
 from sim.server.arena_session import ArenaConfig, ArenaRecord, ArenaSession, make_arena_env
 from sim.server.hfo_session import ACTION_NAMES, OBSERVATION_ENCODINGS, HFOSession, parse_action
+from sim.server.match_session import MatchConfig, MatchSession, MatchSessionRecord
 from sim.server.options import MODES, ServeOptions, zenoh_config
 from sim.server.protocol import (
     DEFAULT_ENDPOINT,
@@ -95,7 +104,10 @@ __all__ = [
     "BadMessage",
     "HFOSession",
     "Keys",
+    "MatchConfig",
     "MatchServer",
+    "MatchSession",
+    "MatchSessionRecord",
     "SeatInfo",
     "SeatTable",
     "ServeOptions",

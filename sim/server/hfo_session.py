@@ -31,6 +31,7 @@ class HFOSession(Session):
     action_sets = tuple(ACTION_SETS)  # "low" first: the default
     idle_action = NOOP
     idle_name = "NOOP"
+    bundle_encodings = ("f64",)
 
     def __init__(
         self,

@@ -163,11 +163,12 @@ class SeatTable:
             raise BadMessage("wrong_type", f"unum must be an integer, got {unum!r:.40}")
         name = str(request["name"] or "")[:NAME_CHARS]
         bundle = request["bundle"] or ""
-        if bundle and (session.kind != "hfo" or encoding != "f64"):
+        if bundle and encoding not in session.bundle_encodings:
+            offered = " or ".join(map(repr, session.bundle_encodings)) or "nothing: this session has no bundles"
             raise BadMessage(
                 "wrong_schema",
-                "bundle needs observation_encoding 'f64' in an HFO match "
-                f"(this is a {session.kind} session, encoding {encoding!r})",
+                f"bundle needs observation_encoding {offered} in this {session.kind} session "
+                f"(the join's encoding: {encoding!r})",
             )
         with self.lock:
             if request["seat"] is not None:

@@ -574,7 +574,7 @@ class MatchServer:
         try:
             if self.remote_seats and not self.started:
                 self._emit({"event": "waiting", "seats": [s.index for s in self.remote_seats if not s.connected]})
-                self.wait_for_seats()
+                self.wait_for_seats(self.session.join_wait_s)
             self.started = True
             for trial in range(self.first_trial, self.first_trial + count):
                 if self._stop_reason is not None:

@@ -1,7 +1,7 @@
 """What a match server serves: the ``Session`` interface (the game behind the server) and
-``SeatInfo`` (who a seat plays). ``HFOSession`` (sim/server/hfo_session.py) and ``ArenaSession``
-(sim/server/arena_session.py) implement it; the server (sim/server/server.py) talks to a session
-through these methods only."""
+``SeatInfo`` (who a seat plays). ``HFOSession`` (sim/server/hfo_session.py), ``ArenaSession``
+(sim/server/arena_session.py) and ``MatchSession`` (sim/server/match_session.py, full matches)
+implement it; the server (sim/server/server.py) talks to a session through these methods only."""
 
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ class Session(ABC):
     session owns the game, how an observation goes on the wire, what an action is and what a trial
     (round) leaves behind. Subclasses: ``HFOSession``, ``ArenaSession``."""
 
-    kind = "session"  #: "hfo" or "arena": the join reply's ``kind``
+    kind = "session"  #: "hfo", "arena" or "match": the join reply's ``kind``
     seats: Sequence[SeatInfo] = ()
     teams: tuple[str, ...] = ()  #: what a join request may name as its team
     #: what a join request may name as its ``action_set``, the default first (empty: one set, not named)
@@ -47,6 +47,11 @@ class Session(ABC):
     #: what a seat without an action plays; ``None``: the cycle is not played but sent again
     idle_action: object = None
     idle_name = "nothing"  #: ``idle_action`` in error replies and events
+    #: the observation encodings whose seats may join as a bundle (docs/PROTOCOL.md, "Bundles"); empty: none
+    bundle_encodings: tuple[str, ...] = ()
+    #: how long ``MatchServer.run`` waits for the remote seats before starting without the missing
+    #: ones (their fallback, or the idle action, plays them); None: until every remote seat is taken
+    join_wait_s: float | None = None
 
     def warm_up(self) -> None:
         """Load what the game compiles or loads on its first cycles before the match waits on it
