@@ -5,7 +5,8 @@ A season file is TOML::
     [season]
     name = "ladder"           # names the season in its store and report
     seed = 1                  # fixture k is seeded trial_seed(seed, k)
-    teams = ["formation", "formation-weak", "formation-strong", "chasers"]   # teachers.teams.TEAMS
+    teams = ["formation", "formation-weak", "formation-strong", "chasers"]   # teachers.teams.TEAMS,
+                                    # or a learned team's checkpoint: "../runs/teams/formation_mlp.pt"
     legs = 2                  # 2: home and away (the home team plays on the left), 1: single round robin
     store = "ladder.sqlite"   # relative to this file (default: <name>.sqlite)
     match_logs = false        # keep every match as a log in <store>_logs/ (sim.match_log; touchline replay)
@@ -95,10 +96,28 @@ class Season:
     def __post_init__(self):
         from teachers.teams import TEAMS
 
-        unknown = [team for team in self.spec.teams if team not in TEAMS]
+        base = self.source.parent if self.source else Path.cwd()
+        #: each team's name in the table -> what ``make_team`` loads: a built-in name, or a learned
+        #: team's checkpoint (``agents.match_team``), named by its file's stem
+        self.sources: dict[str, str] = {}
+        unknown = []
+        for team in self.spec.teams:
+            if team.endswith(".pt"):
+                path = Path(team) if Path(team).is_absolute() else base / team
+                if not path.exists():
+                    unknown.append(team)
+                self.sources[Path(team).stem] = str(path)
+            elif team in TEAMS:
+                self.sources[team] = team
+            else:
+                unknown.append(team)
         if unknown:
-            raise ConfigError(f"[season] teams: unknown {unknown}; teams: {', '.join(TEAMS)}")
-        self.fixtures = schedule(self.spec.teams, self.spec.legs, self.spec.seed)
+            raise ConfigError(
+                f"[season] teams: unknown {unknown}; teams: {', '.join(TEAMS)}, or a learned team's .pt checkpoint"
+            )
+        if len(self.sources) != len(self.spec.teams):
+            raise ConfigError(f"[season] teams: two teams share a name: {list(self.spec.teams)}")
+        self.fixtures = schedule(list(self.sources), self.spec.legs, self.spec.seed)
 
     @property
     def name(self) -> str:
@@ -237,10 +256,21 @@ class SeasonStore:
 
 
 # -- playing ---------------------------------------------------------------------------------------------
+def make_team(source: str):
+    """A team by its name (``teachers.teams.TEAMS``) or a learned team's checkpoint path (``.pt``)."""
+    if source.endswith(".pt"):
+        from agents.match_team import LearnedTeam
+
+        return LearnedTeam(source, name=Path(source).stem)
+    from teachers.teams import make_team as built_in
+
+    return built_in(source)
+
+
 def play_fixture(home: str, away: str, seed: int, rules: MatchRules, log_path: str | None = None) -> dict:
-    """One fixture's match (in a worker process): the home team on the left."""
+    """One fixture's match (in a worker process): the home team on the left; ``home`` and
+    ``away`` as ``make_team`` takes them."""
     from sim import match_log
-    from teachers.teams import make_team
 
     try:
         record, log = match_log.play_logged_match(make_team(home), make_team(away), rules=rules, seed=seed)
@@ -288,7 +318,9 @@ def run_season(season: Season, *, resume: bool = False, workers: int | None = No
         played = 0
         if count <= 1 or len(pending) <= 1:
             for row in pending:
-                result = play_fixture(row["home"], row["away"], row["seed"], season.rules, log_path(row))
+                result = play_fixture(
+                    season.sources[row["home"]], season.sources[row["away"]], row["seed"], season.rules, log_path(row)
+                )
                 store.record(season_id, row["fixture"], result)
                 played += 1
                 if progress:
@@ -296,7 +328,14 @@ def run_season(season: Season, *, resume: bool = False, workers: int | None = No
         else:
             with ProcessPoolExecutor(max_workers=min(count, len(pending))) as pool:
                 futures = {
-                    pool.submit(play_fixture, row["home"], row["away"], row["seed"], season.rules, log_path(row)): row
+                    pool.submit(
+                        play_fixture,
+                        season.sources[row["home"]],
+                        season.sources[row["away"]],
+                        row["seed"],
+                        season.rules,
+                        log_path(row),
+                    ): row
                     for row in pending
                 }
                 for future in as_completed(futures):

@@ -178,7 +178,7 @@ def test_touchline_match_plays_prints_and_logs(tmp_path, capsys):
     text = capsys.readouterr().out.splitlines()
     assert text[0] == f"formation {summary['score'][0]} : {summary['score'][1]} formation-weak  (seed 3)"
     assert f"{summary['cycles']} cycles in" in text[1] and "cycles/s" in text[1] and "kick_off_l 1" in text[2]
-    for bad, needle in ((["--left", "nobody"], "invalid choice: 'nobody'"), (["--log", "x.txt"], "an .npz file")):
+    for bad, needle in ((["--left", "nobody"], "unknown team 'nobody'"), (["--log", "x.txt"], "an .npz file")):
         try:
             code = main(["match", "--half-time", "1", *bad])
         except SystemExit as exit:  # argparse's errors

@@ -13,8 +13,11 @@ from teachers.teams import TEAMS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--left", default="formation", choices=list(TEAMS), help="the left team (default formation)")
-    parser.add_argument("--right", default="formation", choices=list(TEAMS), help="the right team (default formation)")
+    teams = ", ".join(TEAMS)
+    parser.add_argument(
+        "--left", default="formation", help=f"the left team: {teams}, or a learned team's .pt (default formation)"
+    )
+    parser.add_argument("--right", default="formation", help="the right team, as --left (default formation)")
     parser.add_argument("--half-time", type=bounded(1), default=3000, help="cycles per half (default 3000)")
     parser.add_argument(
         "--extra-halves",
@@ -31,8 +34,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from league.season import make_team
     from sim import match_log
-    from teachers.teams import make_team
+
+    for team in (args.left, args.right):
+        if team not in TEAMS and not team.endswith(".pt"):
+            raise ConfigError(f"unknown team {team!r}; teams: {', '.join(TEAMS)}, or a learned team's .pt checkpoint")
 
     if args.log and not args.log.endswith(".npz"):
         raise ConfigError(f"--log {args.log}: a match log is an .npz file")
