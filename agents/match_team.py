@@ -6,7 +6,9 @@ teacher's command for it, as one sequence per player between two kick-offs. ``tr
 thesis's 100-50 networks (``agents.hfo.models``: ``mlp`` on single cycles, ``lstm`` on segments of
 ``segment`` cycles) with the typed action encoding (``agents.hfo.encoding``: the command's type,
 its power as a class and an offset, its direction as sine and cosine), either per role (the
-goalie's own network, one shared by the field players) or one network shared by all. ``dagger``
+goalie's own network, one shared by the field players), per position (each of the eleven places
+of the formation its own network) or one network shared by all; a network's input is the
+observation and the player's seat as one-hot (the place in the formation it keeps). ``dagger``
 (Ross et al. 2011, as the thesis uses it) lets the learned team play against the teacher, labels
 the states its players reach with the teacher's command for the same view, adds them to the data
 and trains again.
@@ -16,7 +18,7 @@ from its own history since the last kick-off). The ``move`` command before a kic
 goal is not learned (it is legal only there, and the recordings leave those cycles out): the
 players take the formation's kick-off places, as the hand-coded teams do.
 
-    python -m agents.match_team --out runs/teams/mlp_roles.pt [--model lstm] [--shared] [--dagger 2]
+    python -m agents.match_team --out runs/teams/mlp_roles.pt [--model lstm] [--groups roles] [--dagger 2]
 """
 
 from __future__ import annotations
@@ -35,16 +37,65 @@ from sim.actions import Action, sanitize
 from sim.match import LEFT, RIGHT, MatchRules, PlayMode
 from sim.match_game import MatchGame, Move, PlayerView, _safe
 from sim.params import ConfigError, ServerParams
-from sim.soccer_v0 import observe_team
+from sim.soccer_v0 import (
+    BALL_VALID,
+    BALL_X,
+    BALL_Y,
+    BODY_COS,
+    BODY_SIN,
+    HALF,
+    PITCH_SIZE,
+    SELF_X,
+    SELF_Y,
+    observe_team,
+)
 from sim.trial import trial_seed
 from teachers.teams import TEAMS, FormationTeam, make_team
 
 KIND = "touchline-match-team"
 ROLES = ("goalie", "field")
 MODELS = ("mlp", "lstm")
+SEATS = 11
+#: which seats share a network: one for all, the goalie's own and one for the field, or one a seat
+GROUPS = {
+    "all": {"all": tuple(range(SEATS))},
+    "roles": {"goalie": (0,), "field": tuple(range(1, SEATS))},
+    "positions": {str(seat): (seat,) for seat in range(SEATS)},
+}
 _PLACING = {PlayMode.BEFORE_KICK_OFF, PlayMode.AFTER_GOAL_L, PlayMode.AFTER_GOAL_R}
 
-Sequences = dict[str, list[tuple[np.ndarray, np.ndarray]]]  #: role -> [(observations (T, 87), commands (T, 3))]
+Sequences = dict[int, list[tuple[np.ndarray, np.ndarray]]]  #: seat -> [(observations (T, 87), commands (T, 3))]
+
+
+EXTRA = SEATS + 5  #: what ``features`` adds to an observation
+
+
+def features(observations: np.ndarray, seats) -> np.ndarray:
+    """A network's input: each observation, then the ball's and the opponents' goal's directions
+    from the body (sine and cosine of the angle off the body's heading: what a player turns by, which
+    a small network hardly computes from the world-frame vectors), the goal's distance, and the
+    player's seat as one-hot (its place in the formation)."""
+    obs = observations.astype(np.float32)
+    count = len(obs)
+    body_sin, body_cos = obs[:, BODY_SIN], obs[:, BODY_COS]
+
+    def off_body(dx, dy):
+        norm = np.hypot(dx, dy)
+        norm = np.where(norm > 1e-9, norm, 1.0)
+        ux, uy = dx / norm, dy / norm
+        return uy * body_cos - ux * body_sin, ux * body_cos + uy * body_sin
+
+    ball_sin, ball_cos = off_body(obs[:, BALL_X] * PITCH_SIZE[0], obs[:, BALL_Y] * PITCH_SIZE[1])
+    seen = obs[:, BALL_VALID]
+    goal_dx = (1.0 - obs[:, SELF_X]) * HALF[0]
+    goal_dy = -obs[:, SELF_Y] * HALF[1]
+    goal_sin, goal_cos = off_body(goal_dx, goal_dy)
+    extra = np.zeros((count, EXTRA), dtype=np.float32)
+    extra[:, 0], extra[:, 1] = ball_sin * seen, ball_cos * seen
+    extra[:, 2], extra[:, 3] = goal_sin, goal_cos
+    extra[:, 4] = np.hypot(goal_dx, goal_dy) / PITCH_SIZE[0]
+    extra[np.arange(count), 5 + np.asarray(seats)] = 1.0
+    return np.concatenate([obs, extra], axis=1)
 
 
 def record(
@@ -64,7 +115,7 @@ def record(
         raise ConfigError(f"unknown teacher {teacher!r}; teams: {', '.join(TEAMS)}")
     params = ServerParams()
     rules = MatchRules(half_time=half_time, nr_extra_halfs=0)
-    sequences: Sequences = {role: [] for role in ROLES}
+    sequences: Sequences = {seat: [] for seat in range(SEATS)}
     for k in range(matches):
         match_seed = trial_seed(seed, k)
         game = MatchGame(rules=rules, seed=match_seed)
@@ -81,9 +132,7 @@ def record(
         def close(rows=open_rows):
             for (_, seat), (obs, acts) in rows.items():
                 if obs:
-                    sequences["goalie" if seat == 0 else "field"].append(
-                        (np.array(obs, dtype=np.float32), np.array(acts, dtype=np.float64))
-                    )
+                    sequences[seat].append((np.array(obs, dtype=np.float32), np.array(acts, dtype=np.float64)))
                     obs.clear()
                     acts.clear()
 
@@ -112,42 +161,49 @@ def record(
 
 
 def samples(data: Sequences) -> dict[str, int]:
-    return {role: int(sum(len(obs) for obs, _ in data[role])) for role in ROLES}
+    """Recorded cycles per role (the goalie's, the field players')."""
+    count = {seat: int(sum(len(obs) for obs, _ in data[seat])) for seat in range(SEATS)}
+    return {"goalie": count[0], "field": sum(count.values()) - count[0]}
 
 
 def merge(first: Sequences, second: Sequences) -> Sequences:
-    return {role: first[role] + second[role] for role in ROLES}
+    return {seat: first[seat] + second[seat] for seat in range(SEATS)}
 
 
 def train(
     data: Sequences,
     *,
     model: str = "mlp",
-    shared: bool = False,
+    groups: str = "roles",
     epochs: int = 8,
     seed: int = 0,
     batch: int = 512,
     segment: int = 32,
     lr: float = 1e-3,
     normal_time: int | None = None,
+    threads: int = 1,
 ) -> dict:
     """Fit the networks on ``record``'s sequences; returns the checkpoint's contents (``save`` writes it).
     An LSTM trains on segments of ``segment`` cycles (its state from zeros at each), ``batch // segment``
     segments a batch, so that a batch holds about as many cycles as an MLP's."""
     if model not in MODELS:
         raise ConfigError(f"unknown model {model!r}; models: {', '.join(MODELS)}")
-    if not any(data[role] for role in ROLES):
+    if groups not in GROUPS:
+        raise ConfigError(f"unknown groups {groups!r}; groups: {', '.join(GROUPS)}")
+    if not any(data.get(seat) for seat in range(SEATS)):
         raise ConfigError("no demonstrations to train on")
+    torch.set_num_threads(max(1, threads))  # batches of 512 cycles: more threads mostly contend
     torch.manual_seed(seed)
     encoding = make_encoding("typed")
-    groups = {"all": ROLES} if shared else {role: (role,) for role in ROLES}
     networks, losses = {}, {}
-    input_size = next(obs.shape[1] for role in ROLES for obs, _ in data[role])
-    for name, roles in groups.items():
-        pieces = [(obs, encoding.encode(acts)) for role in roles for obs, acts in data[role]]
+    input_size = next(obs.shape[1] for seat in range(SEATS) for obs, _ in data[seat])
+    for name, seats in GROUPS[groups].items():
+        pieces = [
+            (features(obs, [seat] * len(obs)), encoding.encode(acts)) for seat in seats for obs, acts in data[seat]
+        ]
         if not pieces:
             raise ConfigError(f"no demonstrations for the {name} network")
-        network = make_model(model, input_size, encoding.output_size)
+        network = make_model(model, input_size + EXTRA, encoding.output_size)
         optimizer = torch.optim.Adam(network.parameters(), lr=lr)
         rng = np.random.default_rng(seed)
         if model == "mlp":
@@ -184,7 +240,7 @@ def train(
     return {
         "kind": KIND,
         "model": model,
-        "shared": shared,
+        "groups": groups,
         "input_size": int(input_size),
         "encoding": "typed",
         "hidden": [100, 50],
@@ -247,7 +303,7 @@ def load(path: str | Path) -> dict:
 
 
 class LearnedTeam:
-    """A team whose players act by a checkpoint of ``train`` (one network per role, or shared)."""
+    """A team whose players act by a checkpoint of ``train``: each player by its group's network."""
 
     def __init__(self, path: str | Path, name: str | None = None):
         self._build(load(path), str(path))
@@ -267,14 +323,16 @@ class LearnedTeam:
             self.networks = {}
             for group, weights in checkpoint["networks"].items():
                 network = make_model(
-                    self.model, checkpoint["input_size"], self.encoding.output_size, checkpoint["hidden"]
+                    self.model, checkpoint["input_size"] + EXTRA, self.encoding.output_size, checkpoint["hidden"]
                 )
                 network.load_state_dict(weights)
                 network.eval()
                 self.networks[group] = network
-            self.shared = bool(checkpoint["shared"])
-            if set(self.networks) != ({"all"} if self.shared else set(ROLES)):
-                raise ValueError(f"networks {sorted(self.networks)} for shared={self.shared}")
+            self.groups = checkpoint["groups"]
+            if self.groups not in GROUPS or set(self.networks) != set(GROUPS[self.groups]):
+                raise ValueError(f"networks {sorted(self.networks)} for groups {self.groups!r}")
+            #: seat -> its network's name
+            self.group_of = {seat: name for name, seats in GROUPS[self.groups].items() for seat in seats}
             #: the match length the observations' "time left" was learned at
             self.normal_time = int(checkpoint.get("normal_time", MatchRules().normal_time))
             self.input_size = int(checkpoint["input_size"])
@@ -293,7 +351,7 @@ class LearnedTeam:
 
     def _run(self, group: str, observations: np.ndarray, seats: tuple) -> np.ndarray:
         network = self.networks[group]
-        x = torch.from_numpy(observations.astype(np.float32))
+        x = torch.from_numpy(features(observations, seats))
         if self.model == "mlp":
             outputs, _ = network(x)
             return outputs.numpy()
@@ -312,16 +370,14 @@ class LearnedTeam:
             raise ValueError(
                 f"the checkpoint takes {self.input_size} observation values, a view gives {observations.shape[1]}"
             )
+        outputs = np.empty((len(views), self.encoding.output_size), dtype=np.float32)
+        chosen: dict[str, list[int]] = {}
+        for row, view in enumerate(views):
+            chosen.setdefault(self.group_of[min(view.index, SEATS - 1)], []).append(row)
         with torch.no_grad():
-            if self.shared:
-                outputs = self._run("all", observations, tuple(view.index for view in views))
-            else:
-                outputs = np.empty((len(views), self.encoding.output_size), dtype=np.float32)
-                goalie = np.array([view.goalie for view in views])
-                for role, rows in (("goalie", goalie), ("field", ~goalie)):
-                    if rows.any():
-                        seats = tuple(view.index for view, chosen in zip(views, rows, strict=True) if chosen)
-                        outputs[rows] = self._run(role, observations[rows], seats)
+            for group, rows in chosen.items():
+                seats = tuple(min(views[row].index, SEATS - 1) for row in rows)
+                outputs[rows] = self._run(group, observations[rows], seats)
         actions = self.encoding.decode(outputs)
         return [Action(int(kind), float(power), float(direction)) for kind, power, direction in actions]
 
@@ -330,7 +386,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m agents.match_team", description=__doc__.split("\n")[0])
     parser.add_argument("--teacher", default="formation", choices=list(TEAMS))
     parser.add_argument("--model", default="mlp", choices=MODELS)
-    parser.add_argument("--shared", action="store_true", help="one network for every player, the goalie too")
+    parser.add_argument(
+        "--groups",
+        default="roles",
+        choices=list(GROUPS),
+        help="which players share a network: roles (the goalie's own, one for the field; default), "
+        "positions (one a seat) or all",
+    )
     parser.add_argument("--matches", type=int, default=2, help="matches recorded (and per DAgger round)")
     parser.add_argument("--half-time", type=int, default=3000)
     parser.add_argument("--epochs", type=int, default=8)
@@ -347,7 +409,7 @@ def main(argv: list[str] | None = None) -> int:
         half_time=args.half_time,
         seed=args.seed,
         model=args.model,
-        shared=args.shared,
+        groups=args.groups,
         epochs=args.epochs,
     )
     meta = {"teacher": args.teacher, "matches": args.matches, "half_time": args.half_time}

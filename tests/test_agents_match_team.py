@@ -31,47 +31,45 @@ def demos():
 @pytest.fixture(scope="module")
 def checkpoints(demos):
     return {
-        (model, shared): match_team.train(
-            demos, model=model, shared=shared, epochs=20 if model == "mlp" else 4, normal_time=2 * HALF
+        (model, groups): match_team.train(
+            demos, model=model, groups=groups, epochs=20 if model == "mlp" else 4, normal_time=2 * HALF
         )
-        for model in match_team.MODELS
-        for shared in (False, True)
+        for model, groups in (("mlp", "roles"), ("mlp", "all"), ("mlp", "positions"), ("lstm", "roles"))
     }
 
 
 def test_demonstrations_are_each_players_in_play_commands_by_role(demos):
-    goalie, field = demos["goalie"], demos["field"]
-    assert len(goalie) >= 2 and len(field) >= 20  # every player, at least one stretch between kick-offs
-    for role, sequences in demos.items():
+    assert sorted(demos) == list(range(11))
+    for seat, sequences in demos.items():
+        assert len(sequences) >= 2  # both sides' player of this seat, at least one stretch each
         for observations, commands in sequences:
             assert observations.shape == (len(commands), 87) and commands.shape[1] == 3
-            assert np.all(observations[:, IS_GOALIE] == (1.0 if role == "goalie" else 0.0))
+            assert np.all(observations[:, IS_GOALIE] == (1.0 if seat == 0 else 0.0))
             assert set(commands[:, 0].astype(int)) <= {int(kind) for kind in ActionType}
             assert np.all(np.abs(commands[:, 1]) <= 100.0) and np.all(np.abs(commands[:, 2]) <= 180.0)
     # only the goalie may catch
-    assert not any((c[:, 0] == ActionType.CATCH).any() for _, c in field)
+    assert not any((c[:, 0] == ActionType.CATCH).any() for seat in range(1, 11) for _, c in demos[seat])
     assert match_team.samples(demos)["field"] > 5 * match_team.samples(demos)["goalie"]
 
 
 def test_the_networks_learn_the_teachers_command_types_better_than_the_commonest(demos, checkpoints):
     encoding = make_encoding("typed")
     held_out = match_team.record("formation", matches=1, half_time=HALF, seed=11)
-    observations = np.concatenate([obs for obs, _ in held_out["field"]])
-    kinds = np.concatenate([c for _, c in held_out["field"]])[:, 0].astype(int)
+    pieces = [(obs, c, seat) for seat in range(1, 11) for obs, c in held_out[seat]]
+    inputs = np.concatenate([match_team.features(obs, [seat] * len(obs)) for obs, _, seat in pieces])
+    kinds = np.concatenate([c for _, c, _ in pieces])[:, 0].astype(int)
     commonest = np.bincount(kinds).max() / len(kinds)
-    checkpoint = checkpoints[("mlp", False)]
-    team = match_team.LearnedTeam.from_checkpoint(checkpoint)
+    team = match_team.LearnedTeam.from_checkpoint(checkpoints[("mlp", "roles")])
     with torch.no_grad():
-        outputs, _ = team.networks["field"](torch.from_numpy(observations))
+        outputs, _ = team.networks["field"](torch.from_numpy(inputs))
     predicted = encoding.decode(outputs.numpy())[:, 0].astype(int)
     accuracy = float((predicted == kinds).mean())
     assert accuracy > commonest + 0.1, (accuracy, commonest)
 
 
-@pytest.mark.parametrize("model", match_team.MODELS)
-@pytest.mark.parametrize("shared", [False, True], ids=["per_role", "shared"])
-def test_a_saved_team_plays_a_match_of_legal_commands_the_same_way_twice(tmp_path, checkpoints, model, shared):
-    path = match_team.save(checkpoints[(model, shared)], tmp_path / f"{model}.pt")
+@pytest.mark.parametrize("model,groups", [("mlp", "roles"), ("mlp", "all"), ("mlp", "positions"), ("lstm", "roles")])
+def test_a_saved_team_plays_a_match_of_legal_commands_the_same_way_twice(tmp_path, checkpoints, model, groups):
+    path = match_team.save(checkpoints[(model, groups)], tmp_path / f"{model}.pt")
     rules = MatchRules(half_time=60, nr_extra_halfs=0, kick_off_wait=5)
     first = play_match(match_team.LearnedTeam(path), make_team("formation"), rules=rules, seed=2).summary()
     again = play_match(match_team.LearnedTeam(path), make_team("formation"), rules=rules, seed=2).summary()
@@ -81,7 +79,7 @@ def test_a_saved_team_plays_a_match_of_legal_commands_the_same_way_twice(tmp_pat
 
 
 def test_the_learned_team_takes_the_kick_off_places_and_its_lstm_state_restarts_there(checkpoints):
-    team = match_team.LearnedTeam.from_checkpoint(checkpoints[("lstm", False)])
+    team = match_team.LearnedTeam.from_checkpoint(checkpoints[("lstm", "roles")])
     game = MatchGame(rules=MatchRules(half_time=60, nr_extra_halfs=0), seed=1)
     team.reset(0, 11, 1)
     commands = team.act(game.views(0))
@@ -115,17 +113,21 @@ def test_bad_checkpoints_are_refused_by_name(tmp_path, checkpoints):
     torch.save({"kind": "something-else"}, other)
     with pytest.raises(ConfigError, match="not a learned team checkpoint"):
         match_team.LearnedTeam(other)
-    broken = dict(checkpoints[("mlp", False)], input_size=12)
+    broken = dict(checkpoints[("mlp", "roles")], input_size=12)
     torch.save(broken, tmp_path / "broken.pt")
     with pytest.raises(ConfigError, match="broken.pt: a broken team checkpoint"):
         match_team.LearnedTeam(tmp_path / "broken.pt")
     with pytest.raises(ConfigError, match="unknown model"):
-        match_team.train({"goalie": [], "field": []}, model="gru")
+        match_team.train({seat: [] for seat in range(11)}, model="gru")
+    with pytest.raises(ConfigError, match="unknown groups"):
+        match_team.train({seat: [] for seat in range(11)}, groups="lines")
+    with pytest.raises(ConfigError, match="no demonstrations"):
+        match_team.train({seat: [] for seat in range(11)})
 
 
 def test_a_learned_team_plays_in_a_league_season_by_its_checkpoint_path(tmp_path, checkpoints):
     (tmp_path / "teams").mkdir()
-    match_team.save(checkpoints[("mlp", True)], tmp_path / "teams" / "cloned.pt")
+    match_team.save(checkpoints[("mlp", "all")], tmp_path / "teams" / "cloned.pt")
     path = tmp_path / "season.toml"
     lines = [
         "[season]",
