@@ -2,16 +2,16 @@
 
 ``record`` plays matches of a hand-coded team (``teachers.teams``) and keeps, for every player and
 cycle in play, its observation (``sim.soccer_v0``'s 87-value vector of its own view) and the
-teacher's command for it, as one sequence per player between two kick-offs. ``train`` fits the
-thesis's 100-50 networks (``agents.hfo.models``: ``mlp`` on single cycles, ``lstm`` on segments of
-``segment`` cycles) with the typed action encoding (``agents.hfo.encoding``: the command's type,
-its power as a class and an offset, its direction as sine and cosine), either per role (the
-goalie's own network, one shared by the field players), per position (each of the eleven places
-of the formation its own network) or one network shared by all; a network's input is the
-observation and the player's seat as one-hot (the place in the formation it keeps). ``dagger``
-(Ross et al. 2011, as the thesis uses it) lets the learned team play against the teacher, labels
-the states its players reach with the teacher's command for the same view, adds them to the data
-and trains again.
+teacher's command for it, as one sequence per player between two kick-offs. ``train`` fits
+networks of ``agents.hfo.models`` (``mlp`` on single cycles, ``lstm`` on segments of ``segment``
+cycles) with the typed action encoding (``agents.hfo.encoding``: the command's type, its power as
+a class and an offset, its direction as sine and cosine). Players share networks by ``groups``:
+``roles`` (the goalie's own network, one for the field players), ``positions`` (one network for
+each of the eleven places) or ``all``. A network's input is the observation, the ball's and the
+goal's directions off the player's body, and its seat as one-hot (``features``). ``dagger`` (Ross
+et al. 2011, as the thesis uses it) lets the learned team play against the teacher, labels the
+states its players reach with the teacher's command for the same view, adds them to the data and
+trains again.
 
 ``LearnedTeam`` plays a checkpoint: each player decides from its own observation (an LSTM player
 from its own history since the last kick-off). The ``move`` command before a kick-off and after a
@@ -19,6 +19,8 @@ goal is not learned (it is legal only there, and the recordings leave those cycl
 players take the formation's kick-off places, as the hand-coded teams do.
 
     python -m agents.match_team --out runs/teams/mlp_roles.pt [--model lstm] [--groups roles] [--dagger 2]
+
+docs/MATCHES.md ("Learned teams") has the measured league.
 """
 
 from __future__ import annotations
@@ -182,6 +184,7 @@ def train(
     lr: float = 1e-3,
     normal_time: int | None = None,
     threads: int = 1,
+    hidden: tuple[int, ...] = (100, 50),
 ) -> dict:
     """Fit the networks on ``record``'s sequences; returns the checkpoint's contents (``save`` writes it).
     An LSTM trains on segments of ``segment`` cycles (its state from zeros at each), ``batch // segment``
@@ -203,7 +206,7 @@ def train(
         ]
         if not pieces:
             raise ConfigError(f"no demonstrations for the {name} network")
-        network = make_model(model, input_size + EXTRA, encoding.output_size)
+        network = make_model(model, input_size + EXTRA, encoding.output_size, tuple(hidden))
         optimizer = torch.optim.Adam(network.parameters(), lr=lr)
         rng = np.random.default_rng(seed)
         if model == "mlp":
@@ -243,7 +246,7 @@ def train(
         "groups": groups,
         "input_size": int(input_size),
         "encoding": "typed",
-        "hidden": [100, 50],
+        "hidden": list(hidden),
         "networks": networks,
         "final_loss": losses,
         "samples": samples(data),
@@ -395,7 +398,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--matches", type=int, default=2, help="matches recorded (and per DAgger round)")
     parser.add_argument("--half-time", type=int, default=3000)
-    parser.add_argument("--epochs", type=int, default=8)
+    parser.add_argument("--epochs", type=int, default=24)
+    parser.add_argument(
+        "--hidden",
+        default="256,256",
+        help="the hidden layers' widths (default 256,256: the thesis's 100,50 turns too seldom here)",
+    )
     parser.add_argument("--dagger", type=int, default=0, metavar="N", help="DAgger rounds after cloning (default 0)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", required=True)
@@ -411,6 +419,7 @@ def main(argv: list[str] | None = None) -> int:
         model=args.model,
         groups=args.groups,
         epochs=args.epochs,
+        hidden=tuple(int(width) for width in args.hidden.split(",")),
     )
     meta = {"teacher": args.teacher, "matches": args.matches, "half_time": args.half_time}
     path = save(checkpoint, args.out, **meta)
