@@ -144,3 +144,16 @@ def test_version():
 
     result = touchline("--version", timeout=60)
     assert result.returncode == 0 and result.stdout.strip() == f"touchline {metadata.version('touchline')}"
+
+
+def test_play_team_names_a_missing_or_broken_checkpoint(tmp_path, capsys):
+    """``touchline play-team --team X.pt`` loads a learned team (league.season.make_team): a missing
+    or broken checkpoint is a one-line error naming it, before any connection is tried."""
+    broken = tmp_path / "broken.pt"
+    broken.write_bytes(b"not a checkpoint")
+    for path, needle in ((tmp_path / "missing.pt", "no such team checkpoint"), (broken, "not a team checkpoint")):
+        assert main(["play-team", "--team", str(path), "--side", "left", "--wait", "0.1"]) == 2
+        err = capsys.readouterr().err
+        assert str(path) in err and needle in err, err
+    assert main(["play-team", "--team", "nobody", "--side", "left", "--wait", "0.1"]) == 2
+    assert ".pt checkpoint" in capsys.readouterr().err

@@ -9,13 +9,17 @@ import json
 import threading
 import time
 
+import numpy as np
+import pytest
 from server_support import TOUCHLINE, Process, free_endpoint, start_server
 
+from agents.client import JoinError
 from agents.client.full_match import MatchSeatClient
 from sim import match_log
-from sim.match import RIGHT
+from sim.match import LEFT, RIGHT
+from sim.match_game import MatchGame, PlayerView
 from sim.server import MatchConfig, MatchServer, MatchSession, ServeOptions
-from sim.server.match_session import view_from_json
+from sim.server.match_session import view_from_f64, view_from_json
 from sim.trial import trial_seed
 from teachers.teams import make_team
 
@@ -33,8 +37,8 @@ def _config(path, match: dict, serve: dict):
     return path
 
 
-def _team(endpoint: str, team: str, side: str) -> Process:
-    return Process(TOUCHLINE + ["play-team", "--team", team, "--side", side, "--connect", endpoint])
+def _team(endpoint: str, team: str, side: str, *extra: str) -> Process:
+    return Process(TOUCHLINE + ["play-team", "--team", team, "--side", side, "--connect", endpoint, *extra])
 
 
 def _serve(tmp_path, match: dict, teams: list[tuple[str, str]], serve: dict | None = None):
@@ -43,7 +47,7 @@ def _serve(tmp_path, match: dict, teams: list[tuple[str, str]], serve: dict | No
     config = _config(tmp_path / "serve.toml", match, serve or {"deadline_ms": 30000})
     endpoint = free_endpoint()
     logs = tmp_path / "logs"
-    players = [_team(endpoint, team, side) for team, side in teams]  # first: they wait for the server
+    players = [_team(endpoint, *team) for team in teams]  # first: they wait for the server
     server = start_server(
         config, endpoint, "--results", str(tmp_path / "results.jsonl"), "--match-logs", str(logs), "--quiet"
     )
@@ -67,10 +71,12 @@ def _in_process(config: MatchConfig, k: int, left="formation", right="formation"
 
 
 def test_two_team_clients_play_the_in_process_matches_cycle_for_cycle(tmp_path):
-    """formation v formation, each team one process: two matches (each team reset with the
-    match's seed), the same score and the same state after every cycle as ``play_match``."""
+    """formation v formation, each team one process (the left one's views in "f64" blocks, the
+    right one's as JSON): two matches (each team reset with the match's seed), the same score and
+    the same state after every cycle as ``play_match``."""
     match = {**SHORT, "matches": 2}
-    results, logs, outputs = _serve(tmp_path, match, [("formation", "left"), ("formation", "right")])
+    teams = [("formation", "left", "--encoding", "f64"), ("formation", "right", "--encoding", "json")]
+    results, logs, outputs = _serve(tmp_path, match, teams)
     config = MatchConfig(**match)
     assert [r["trial"] for r in results] == [0, 1]
     for k, (result, log) in enumerate(zip(results, logs, strict=True)):
@@ -184,3 +190,63 @@ def test_realtime_mode_paces_the_cycles(tmp_path):
     assert stamps[20] - stamps[0] >= 1.9, stamps
     assert stamps[-1] - stamps[0] < 0.1 * (cycles - 1) * 2.0, stamps  # pacing, not just slowness
     assert late <= 3, (late, team.output)
+
+
+def _same_view(served: PlayerView, expected: PlayerView) -> None:
+    for name in PlayerView.__dataclass_fields__:
+        got, want = getattr(served, name), getattr(expected, name)
+        if isinstance(want, np.ndarray) or isinstance(got, np.ndarray):
+            assert got is not None and want is not None, name
+            assert np.asarray(got).shape == np.asarray(want).shape and np.array_equal(got, want), (name, got, want)
+            assert np.asarray(got).dtype == np.asarray(want).dtype, name
+        else:
+            assert got == want, (name, got, want)
+
+
+def test_an_f64_seat_gets_the_in_process_views():
+    """A seat joined with ``observation_encoding="f64"`` (1 v 1, the right player in-process): every
+    view it rebuilds with ``view_from_f64`` is the in-process game's view of that cycle, to the bit
+    (positions, beliefs, the ball's absence, the play mode), the seed its team's."""
+    endpoint = free_endpoint()
+    config = MatchConfig(half_time=40, kick_off_wait=10, left_players=1, right_players=1, seed=3)
+    session = MatchSession(config)
+    seats = [None, *session.team_policies(RIGHT, make_team("formation"))]
+    seed = trial_seed(config.seed, 0)
+    game, right = MatchGame(1, 1, config.rules, seed=seed), make_team("formation")
+    right.reset(RIGHT, 1, seed + 1)
+    records: list = []
+    checked = unseen = 0
+    with MatchServer(session, seats, options=ServeOptions(listen=(endpoint,), deadline_ms=5000)) as server:
+        runner = threading.Thread(target=lambda: records.extend(server.run()), daemon=True)
+        runner.start()
+        with MatchSeatClient([endpoint], team="left", observation_encoding="f64", wait_s=20) as client:
+            seat = client.join()
+            assert seat.reply["observation"]["encoding"] == "f64"
+            assert seat.reply["observation"]["fields"][:2] == ["index", "goalie"]
+            while True:
+                message = client.receive(timeout=20)
+                if message.kind == "end" or message.status != "IN_GAME":
+                    break
+                assert message.seed == seed
+                view = view_from_f64(message.observation)
+                _same_view(view, game.views(LEFT)[0])
+                checked, unseen = checked + 1, unseen + (view.ball is None)
+                action = [5, 0.0, 0.0] if message.cycle % 3 else [0, 60.0, 0.0]  # NOOP, a dash now and then
+                client.send_raw(json.dumps({"trial": message.trial, "cycle": message.cycle, "action": action}).encode())
+                game.step([session.parse_action(action, None)], right.act(game.views(RIGHT)))
+        runner.join(30)
+    assert checked == records[0].cycles and checked >= 2 * config.half_time, (checked, records)
+    assert client.error_counts.get("late", 0) == 0
+
+
+def test_an_unknown_encoding_is_refused_naming_the_full_match_ones():
+    endpoint = free_endpoint()
+    config = MatchConfig(half_time=10, left_players=1, right_players=1)
+    session = MatchSession(config)
+    seats = [None, *session.team_policies(RIGHT, make_team("formation"))]
+    with MatchServer(session, seats, options=ServeOptions(listen=(endpoint,))):
+        with MatchSeatClient([endpoint], team="left", observation_encoding="f32", wait_s=20) as client:
+            with pytest.raises(JoinError) as refused:
+                client.join()
+    assert refused.value.code == "wrong_schema"
+    assert "'json', 'f64'" in str(refused.value)

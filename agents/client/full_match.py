@@ -10,12 +10,14 @@ program.
         results = client.play(make_team("formation"))
 
 Each cycle the server sends the team one message with every seat's ``PlayerView`` (docs/PROTOCOL.md,
-"Full matches"); the client rebuilds the views, calls the team's ``act(views)`` once for all of them
-(in zenoh's receiving thread, in the callback that received the message) and answers with one
-message holding every seat's command. At each match's first message the team is reset with
-``reset(side, players, seed)``, the seed the server sends (the one ``play_match`` gives that team),
-so a served match between two clients is ``play_match``'s match. A team is any object with
-``reset(side, players, seed)`` and ``act(views) -> commands`` (``sim.match_game.Team``).
+"Full matches"; by default each view as one block of float64 values, ``observation_encoding="f64"``,
+or ``"json"``, the view as a JSON object); the client rebuilds the views, calls the team's
+``act(views)`` once for all of them (in zenoh's receiving thread, in the callback that received
+the message) and answers with one message holding every seat's command. At each match's first
+message the team is reset with ``reset(side, players, seed)``, the seed the server sends (the one
+``play_match`` gives that team), so a served match between two clients is ``play_match``'s match.
+A team is any object with ``reset(side, players, seed)`` and ``act(views) -> commands``
+(``sim.match_game.Team``).
 """
 
 from __future__ import annotations
@@ -28,12 +30,13 @@ import time
 from collections import Counter
 from collections.abc import Callable, Sequence
 
+import numpy as np
 import zenoh
 
 from agents.client.network import Client, JoinError, Message, Seat
 from sim.match import LEFT, RIGHT
 from sim.server import DEFAULT_ENDPOINT, Keys
-from sim.server.match_session import command_value, view_from_json
+from sim.server.match_session import ENCODINGS, F64, command_value, view_from_f64, view_from_json
 from sim.server.protocol import (
     BUNDLE_ACT,
     BUNDLE_OBS,
@@ -47,9 +50,10 @@ from sim.server.protocol import (
 
 
 class MatchSeatClient(Client):
-    """One seat of a full match: a ``Client`` whose observations carry the seat's view (the JSON
-    object, ``Message.observation``; ``view_from_json`` makes it a ``PlayerView``) instead of a
-    vector. ``MatchTeamClient`` joins one per seat; alone (without a bundle) its observations come
+    """One seat of a full match: a ``Client`` whose observations carry the seat's view instead of a
+    vector (``Message.observation``: with ``observation_encoding="json"`` the JSON object, which
+    ``view_from_json`` makes a ``PlayerView``; with ``"f64"`` the block of float64 values, which
+    ``view_from_f64`` makes one). ``MatchTeamClient`` joins one per seat; alone (without a bundle) its observations come
     on the seat's own key and it answers with ``send_raw``."""
 
     def _decode(self, raw, header):
@@ -74,9 +78,15 @@ class MatchTeamClient:
         wait_s: float = 60.0,
         zenoh_config_file: str | None = None,
         on_waiting: Callable[[str], None] | None = None,
+        observation_encoding: str = F64,
     ):
+        """``observation_encoding``: how the views come, ``"f64"`` (one float64 block per view,
+        ~10 us to rebuild a view) or ``"json"`` (~65 us); the views are the same to the bit."""
         if side not in ("left", "right"):
             raise ValueError(f"side must be 'left' or 'right', got {side!r}")
+        if observation_encoding not in ENCODINGS:
+            raise ValueError(f"observation_encoding must be one of {ENCODINGS}, got {observation_encoding!r}")
+        self.encoding = observation_encoding
         self.connect, self.side, self.name = tuple(connect), side, name
         self._options = {"server": server, "match": match, "wait_s": wait_s, "zenoh_config_file": zenoh_config_file}
         self.on_waiting = on_waiting
@@ -121,7 +131,7 @@ class MatchTeamClient:
                 name=f"{self.name}/{unum}",
                 session=shared,
                 direct=False,
-                observation_encoding="json",
+                observation_encoding=self.encoding,
                 bundle=self.bundle_id,
                 on_waiting=self.on_waiting if not self.clients else None,
                 **self._options,
@@ -180,11 +190,17 @@ class MatchTeamClient:
             self.rejected["malformed"] += 1
             return
         data = sample.payload.to_bytes()
+        f64 = self.encoding == F64
+        if f64:  # every part's float64 values, in one array (its parts' arrays are views of it)
+            if len(data) % 8 or any(size % 8 for size in sizes):
+                self.rejected["malformed"] += 1
+                return
+            numbers = np.frombuffer(data, dtype="<f8").astype(np.float64)
         members, views = [], []
         offset = 0
         for index, size, mac in zip(seats, sizes, macs, strict=True):
             part = data[offset : offset + size]
-            offset += size
+            start, offset = offset, offset + size
             client = self._by_seat.get(index)
             if client is None or client.seat is None:
                 continue
@@ -196,7 +212,9 @@ class MatchTeamClient:
                 continue
             client._last_seq = seq
             try:
-                views.append(view_from_json(json.loads(part)))
+                views.append(
+                    view_from_f64(numbers[start // 8 : offset // 8]) if f64 else view_from_json(json.loads(part))
+                )
             except (ValueError, KeyError, TypeError):
                 self.rejected["malformed"] += 1
                 continue

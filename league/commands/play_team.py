@@ -12,6 +12,7 @@ import sys
 
 from agents.client import JoinError, MatchTeamClient
 from sim.server import DEFAULT_ENDPOINT
+from sim.server.match_session import ENCODINGS, F64
 
 LOST = 3  #: the exit code when the server was lost (as ``touchline play``'s)
 LOST_REASONS = ("server down", "timeout", "replaced by a rejoin", "join void")
@@ -21,8 +22,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--team",
         required=True,
-        help="the team: a teachers.teams name (formation, formation-weak, formation-strong, chasers) or "
-        "module:Class (any class whose instances have reset(side, players, seed) and act(views))",
+        help="the team: a teachers.teams name (formation, formation-weak, formation-strong, chasers), a "
+        "learned team's checkpoint (.pt, python -m agents.match_team) or module:Class (any class whose "
+        "instances have reset(side, players, seed) and act(views))",
     )
     parser.add_argument("--side", required=True, choices=("left", "right"), help="the side to play")
     parser.add_argument(
@@ -38,6 +40,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--zenoh-config", metavar="FILE", help="zenoh JSON5 config to start from (TLS, user/password; docs/DEPLOY.md)"
     )
     parser.add_argument("--wait", type=float, default=60.0, help="seconds to wait for the server to come up")
+    parser.add_argument(
+        "--encoding",
+        choices=ENCODINGS,
+        default=F64,
+        help="how the views come: f64 (one float64 block per view, the default: the fastest) or json",
+    )
     parser.epilog = (
         f"exit codes: 0 the match is over (or the server was shut down); {LOST} the server was lost; "
         "1 the join failed; 2 the team cannot be made."
@@ -45,16 +53,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def resolve_team(spec: str):
-    """A team object: a ``teachers.teams`` name or ``module:Class``."""
+    """A team object: a ``teachers.teams`` name, a learned team's ``.pt`` checkpoint (a missing or
+    broken one raises ``ConfigError`` naming it) or ``module:Class``."""
     if ":" in spec:
         module_name, _, class_name = spec.partition(":")
         try:
             return getattr(importlib.import_module(module_name), class_name)()
         except (ImportError, AttributeError) as error:
             raise ValueError(f"cannot load team {spec!r}: {error}") from None
-    from teachers.teams import make_team
+    from league.season import make_team  # built-in names and .pt checkpoints (agents.match_team.LearnedTeam)
 
-    return make_team(spec)
+    try:
+        return make_team(spec)
+    except ValueError as error:
+        raise ValueError(f"{error}, or a learned team's .pt checkpoint, or module:Class") from None
 
 
 def _interrupt(signum, frame):
@@ -78,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
         name=args.name or args.team,
         wait_s=args.wait,
         zenoh_config_file=args.zenoh_config,
+        observation_encoding=args.encoding,
         on_waiting=lambda what: print(f"touchline play-team: waiting for the server ({what})", flush=True),
     )
     signal.signal(signal.SIGTERM, _interrupt)

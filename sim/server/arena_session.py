@@ -162,7 +162,7 @@ class ArenaSession(Session):
             )
         return FRAME_ENCODING
 
-    def join_fields(self, index: int, action_set: str) -> dict:
+    def join_fields(self, index: int, action_set: str, encoding: str = "") -> dict:
         height, width = self.shape
         return {
             "observation": {

@@ -66,7 +66,7 @@ class HFOSession(Session):
             )
         return encoding
 
-    def join_fields(self, index: int, action_set: str) -> dict:
+    def join_fields(self, index: int, action_set: str, encoding: str = "") -> dict:
         spec = self.game.specs[index]
         return {
             "side": "left" if spec.team == "offense" else "right",

@@ -5,7 +5,8 @@ team's seats, docs/PROTOCOL.md "Full matches") or teams played in-process.
 A served match is the in-process one: match ``k`` is a ``MatchGame(rules=..., seed=s)`` with
 ``s = trial_seed(config.seed, k)``, the left team reset with ``(LEFT, left_players, s)`` and the
 right one with ``(RIGHT, right_players, s + 1)``, exactly as ``sim.match_game.play_match`` does;
-each cycle every seat gets its own ``PlayerView`` (every field, as JSON) and answers with one
+each cycle every seat gets its own ``PlayerView`` (every field: as JSON, or with
+``observation_encoding = "f64"`` as one block of float64 values, ``view_f64``) and answers with one
 command, so two team clients that run ``teachers.teams`` teams on the views they receive play
 ``play_match``'s match, cycle for cycle (tests/test_server_full_match.py).
 
@@ -39,7 +40,9 @@ from sim.trial import trial_seed
 
 MOVE = len(LOW_LEVEL_NAMES)  #: the move command's type number (6), after the low-level set's 0..5
 ACTION_NAMES = {**LOW_LEVEL_NAMES, "MOVE": MOVE}
-ENCODING = "json"  #: a full-match seat's observations: the view as a JSON object
+ENCODING = "json"  #: a full-match seat's observations by default: the view as a JSON object
+F64 = "f64"  #: the view as one block of little-endian float64 values (``view_f64``), the JSON head beside it
+ENCODINGS = (ENCODING, F64)  #: the encodings a full-match seat may ask for (both may join a bundle)
 #: where a move may put a player: the pitch and 5 m round it (rcssserver's pitch margin), team frame
 MOVE_BOUNDS = (57.5, 39.0)
 #: the play modes in which every player may move (the goalie holding the ball may in its free kick too)
@@ -69,6 +72,38 @@ VIEW_FIELDS = (
     "holding",
     "kicks_off",
 )
+#: the fixed head of a view's "f64" block, one float64 each (flags 1.0 or 0.0; ``ours`` 1 ours, 0
+#: theirs, -1 neither; ``ball`` and ``ball_velocity`` zeros unless ``ball_seen``); after it come
+#: ``teammates`` (2m values: x, y per player), ``teammate_ids`` (m), ``opponents`` (2n), ``opponent_ids`` (n)
+F64_HEAD = (
+    "index",
+    "goalie",
+    "side",
+    "mode",
+    "ours",
+    "time",
+    "score_ours",
+    "score_theirs",
+    "x",
+    "y",
+    "vx",
+    "vy",
+    "body",
+    "stamina",
+    "ball_seen",
+    "ball_x",
+    "ball_y",
+    "ball_vx",
+    "ball_vy",
+    "ball_age",
+    "kickable",
+    "holding",
+    "kicks_off",
+    "teammates_count",
+    "opponents_count",
+)
+F64_FIELDS = (*F64_HEAD, "teammates", "teammate_ids", "opponents", "opponent_ids")
+HEAD = len(F64_HEAD)
 
 
 @dataclass(frozen=True)
@@ -206,7 +241,7 @@ class MatchSession(Session):
     action_sets = ()
     idle_action = NOOP
     idle_name = "NOOP"
-    bundle_encodings = (ENCODING,)
+    bundle_encodings = ENCODINGS
 
     def __init__(self, config: MatchConfig, *, logs: bool = False, on_cycle: Callable | None = None):
         """``logs``: every match is recorded (``sim.match_log.MatchRecorder``) and its record holds
@@ -247,19 +282,24 @@ class MatchSession(Session):
 
     # -- the wire ----------------------------------------------------------------------------------
     def encoding(self, requested) -> str:
-        if requested not in (None, ENCODING):
+        if requested is None:
+            return ENCODING
+        if requested not in ENCODINGS:
             raise BadMessage(
                 "wrong_schema",
-                f"observation_encoding must be {ENCODING!r} (or left out) in a full match, got {requested!r:.40}",
+                f"observation_encoding must be one of {', '.join(map(repr, ENCODINGS))} (or left out: "
+                f"{ENCODING!r}) in a full match, got {requested!r:.40}",
             )
-        return ENCODING
+        return requested
 
-    def join_fields(self, index: int, action_set: str) -> dict:
+    def join_fields(self, index: int, action_set: str, encoding: str = "") -> dict:
         left = index < self.counts[0]
         config = self.config
+        encoding = encoding or ENCODING
+        fields = F64_FIELDS if encoding == F64 else VIEW_FIELDS
         return {
             "side": "left" if left else "right",
-            "observation": {"kind": "player_view", "encoding": ENCODING, "fields": list(VIEW_FIELDS)},
+            "observation": {"kind": "player_view", "encoding": encoding, "fields": list(fields)},
             "actions": ACTION_NAMES,
             "match": {
                 "names": list(self.names),
@@ -309,15 +349,21 @@ class MatchSession(Session):
         return Move(*numbers)
 
     def encode(self, seat, head: str, seed: int, observation: PlayerView) -> tuple[bytes, bytes]:
-        left = seat.index < self.counts[0]
-        return (
-            f'{head}{seed if left else seed + 1},{self._state},"view":{view_json(observation)}}}'.encode(),
-            b"",
-        )
+        seed = seed if seat.index < self.counts[0] else seed + 1
+        if seat.encoding == F64:  # the block's bytes are the payload, the JSON head rides in the attachment
+            block = view_f64(observation)
+            return block.tobytes(), f'{head}{seed},{self._state},"size":{len(block)}}}'.encode()
+        return f'{head}{seed},{self._state},"view":{view_json(observation)}}}'.encode(), b""
 
     def encode_bundle(self, seats, head: str, seed: int, observations) -> tuple[list, bytes]:
-        # every seat's view as its JSON object; the header lists the seats and the parts' lengths in bytes
-        parts = [view_json(observations[seat.index]).encode() for seat in seats]
+        # every seat's view in its seat's encoding (the JSON object, or the "f64" block's bytes);
+        # the header lists the seats and the parts' lengths in bytes
+        parts = [
+            view_f64(observations[seat.index]).tobytes()
+            if seat.encoding == F64
+            else view_json(observations[seat.index]).encode()
+            for seat in seats
+        ]
         left = seats[0].index < self.counts[0]  # a bundle is one team's
         indices = ",".join(str(seat.index) for seat in seats)
         sizes = ",".join(str(len(part)) for part in parts)
@@ -482,6 +528,93 @@ def view_from_json(data: dict) -> PlayerView:
     )
 
 
+def _xy(value) -> list:
+    return value.tolist() if isinstance(value, np.ndarray) else [float(value[0]), float(value[1])]
+
+
+def view_f64(view: PlayerView) -> np.ndarray:
+    """A ``PlayerView`` as a full-match observation's "f64" block (``view_from_f64`` reads it back):
+    the ``F64_HEAD`` values, then the teammates' places and indices and the opponents'; every
+    number exact (the floats are the view's float64 values, the integers small enough for a float64)."""
+    ball, ball_velocity, ours = view.ball, view.ball_velocity, view.ours
+    seen = ball is not None
+    bx, by = _xy(ball) if seen else (0.0, 0.0)
+    bvx, bvy = _xy(ball_velocity) if seen and ball_velocity is not None else (0.0, 0.0)
+    mates = np.asarray(view.teammates, dtype=np.float64).reshape(-1)
+    rivals = np.asarray(view.opponents, dtype=np.float64).reshape(-1)
+    head = np.array(
+        [
+            view.index,
+            view.goalie,
+            view.side,
+            int(view.mode),
+            -1.0 if ours is None else float(ours),
+            view.time,
+            view.score[0],
+            view.score[1],
+            *_xy(view.position),
+            *_xy(view.velocity),
+            view.body,
+            view.stamina,
+            seen,
+            bx,
+            by,
+            bvx,
+            bvy,
+            view.ball_age,
+            view.kickable,
+            view.holding,
+            view.kicks_off,
+            len(mates) // 2,
+            len(rivals) // 2,
+        ],
+        dtype=np.float64,
+    )
+    return np.concatenate((head, mates, view.teammate_ids, rivals, view.opponent_ids)).astype("<f8", copy=False)
+
+
+def view_from_f64(block: np.ndarray) -> PlayerView:
+    """The ``PlayerView`` an "f64" block describes (``view_f64``'s inverse; a float64 array, e.g.
+    ``numpy.frombuffer(part, "<f8")``). Its arrays are views of ``block``. ``ValueError`` for a
+    block whose length does not fit its counts."""
+    if len(block) < HEAD:
+        raise ValueError(f"an f64 view has at least {HEAD} values, got {len(block)}")
+    h = block[:HEAD].tolist()
+    m, n = int(h[23]), int(h[24])
+    if m < 0 or n < 0 or len(block) != HEAD + 3 * (m + n):
+        raise ValueError(
+            f"an f64 view of {m} teammates and {n} opponents has {HEAD + 3 * (m + n)} values, got {len(block)}"
+        )
+    a = HEAD + 2 * m
+    b = a + m
+    c = b + 2 * n
+    seen = h[14] != 0.0
+    ours = h[4]
+    return PlayerView(
+        index=int(h[0]),
+        goalie=h[1] != 0.0,
+        side=int(h[2]),
+        mode=PlayMode(int(h[3])),
+        ours=None if ours < 0 else ours > 0,
+        time=int(h[5]),
+        score=(int(h[6]), int(h[7])),
+        position=block[8:10],
+        velocity=block[10:12],
+        body=h[12],
+        stamina=h[13],
+        ball=block[15:17] if seen else None,
+        ball_velocity=block[17:19] if seen else None,
+        ball_age=int(h[19]),
+        kickable=h[20] != 0.0,
+        teammates=block[HEAD:a].reshape(m, 2),
+        teammate_ids=block[a:b].astype(np.int64),
+        opponents=block[b:c].reshape(n, 2),
+        opponent_ids=block[c:].astype(np.int64),
+        holding=h[21] != 0.0,
+        kicks_off=h[22] != 0.0,
+    )
+
+
 def command_value(command, view: PlayerView) -> list:
     """A team's command for ``view``'s player as an action message's ``action``: ``[type, power,
     direction]``, ``["MOVE", x, y]``; a move the play mode does not allow, or anything that is no
@@ -507,6 +640,10 @@ def command_value(command, view: PlayerView) -> list:
 __all__ = [
     "ACTION_NAMES",
     "ENCODING",
+    "ENCODINGS",
+    "F64",
+    "F64_FIELDS",
+    "F64_HEAD",
     "MOVE",
     "OVER",
     "VIEW_FIELDS",
@@ -515,6 +652,8 @@ __all__ = [
     "MatchSessionRecord",
     "TeamSeat",
     "command_value",
+    "view_f64",
+    "view_from_f64",
     "view_from_json",
     "view_json",
 ]

@@ -273,7 +273,7 @@ class MatchServer:
             "liveliness": self.keys.agent_alive(seat.index, reservation.presence),
             "join_grace_s": whole_ms(options.join_grace_s),
             "keys": self.keys.seat_keys(seat.index) | self._bundle_keys(seat.team, reservation.bundle),
-            **session.join_fields(seat.index, reservation.action_set),
+            **session.join_fields(seat.index, reservation.action_set, reservation.encoding),
             "mode": options.mode,
             "deadline_ms": whole_ms(options.deadline_ms),
             "cycle_ms": whole_ms(options.cycle_ms),

@@ -79,9 +79,10 @@ class Session(ABC):
         return requested
 
     @abstractmethod
-    def join_fields(self, index: int, action_set: str) -> dict:
-        """The session's part of the join reply for seat ``index`` playing ``action_set``: at least
-        ``observation`` (the layout) and ``actions``."""
+    def join_fields(self, index: int, action_set: str, encoding: str = "") -> dict:
+        """The session's part of the join reply for seat ``index`` playing ``action_set``, its
+        observations in ``encoding`` (the one ``encoding`` granted): at least ``observation`` (the
+        layout) and ``actions``."""
 
     @abstractmethod
     def begin(self, trial: int) -> tuple[int, list]:
