@@ -106,29 +106,36 @@ def record(
     half_time: int = 3000,
     seed: int = 0,
     learner: LearnedTeam | None = None,
+    opponents: tuple[str, ...] = (),
 ) -> Sequences:
     """Each player's sequences of (observation, teacher's command) over ``matches`` matches.
 
-    Without ``learner`` the teacher plays itself and both sides are recorded. With it the learner
-    plays the left side against the teacher (the right side in odd matches) and only its players'
-    states are recorded, labelled with what the teacher would command in the same view (DAgger).
+    The teacher plays match k on the left when k is even, on the right when odd. Its opponent is
+    ``opponents[k % len(opponents)]`` (default: the teacher itself, both sides recorded then), and
+    only the teacher's side is recorded. With ``learner`` the learner is the opponent and only its
+    players' states are recorded, labelled with what the teacher would command in the same view
+    (DAgger).
     """
-    if teacher not in TEAMS:
-        raise ConfigError(f"unknown teacher {teacher!r}; teams: {', '.join(TEAMS)}")
+    for name in (teacher, *opponents):
+        if name not in TEAMS:
+            raise ConfigError(f"unknown team {name!r}; teams: {', '.join(TEAMS)}")
     params = ServerParams()
     rules = MatchRules(half_time=half_time, nr_extra_halfs=0)
     sequences: Sequences = {seat: [] for seat in range(SEATS)}
     for k in range(matches):
         match_seed = trial_seed(seed, k)
         game = MatchGame(rules=rules, seed=match_seed)
-        learner_side = (LEFT if k % 2 == 0 else RIGHT) if learner is not None else None
-        teams = {side: (learner if side == learner_side else make_team(teacher)) for side in (LEFT, RIGHT)}
+        side = LEFT if k % 2 == 0 else RIGHT
+        other = opponents[k % len(opponents)] if opponents else teacher
+        teams = {side: make_team(teacher), -side: learner if learner is not None else make_team(other)}
+        for offset, each in enumerate((LEFT, RIGHT)):
+            teams[each].reset(each, 11, match_seed + offset)
         labeller = make_team(teacher)
-        for offset, side in enumerate((LEFT, RIGHT)):
-            teams[side].reset(side, 11, match_seed + offset)
-        if learner_side is not None:
-            labeller.reset(learner_side, 11, match_seed)
-        recorded = [side for side in (LEFT, RIGHT) if learner_side in (None, side)]
+        labeller.reset(-side, 11, match_seed)
+        if learner is not None:
+            recorded, learner_side = [-side], -side
+        else:
+            recorded, learner_side = ([LEFT, RIGHT] if other == teacher else [side]), None
         open_rows = {(side, seat): ([], []) for side in recorded for seat in range(11)}
 
         def close(rows=open_rows):
@@ -143,18 +150,18 @@ def record(
             placing = game.match.mode in _PLACING
             if placing:
                 close()
-            for side, team in teams.items():
-                views = game.views(side)
-                commands[side] = _safe(team, views)
-                if placing or side not in recorded:
+            for each, team in teams.items():
+                views = game.views(each)
+                commands[each] = _safe(team, views)
+                if placing or each not in recorded:
                     continue
-                labels = commands[side] if team is not learner else _safe(labeller, views)
+                labels = commands[each] if each != learner_side else _safe(labeller, views)
                 observations = observe_team(views, 11, 11, rules.normal_time, params)
                 for view, observation, command in zip(views, observations, labels, strict=True):
                     if isinstance(command, Move | Exception):
                         continue
                     clean, _ = sanitize(command)
-                    obs, acts = open_rows[(side, view.index)]
+                    obs, acts = open_rows[(each, view.index)]
                     obs.append(observation)
                     acts.append(clean)
             game.step(commands[LEFT], commands[RIGHT])
@@ -262,14 +269,16 @@ def dagger(
     half_time: int = 3000,
     seed: int = 0,
     data: Sequences | None = None,
+    opponents: tuple[str, ...] = (),
     log=print,
     **train_args,
 ) -> dict:
     """Behaviour cloning on the teacher's own matches, then ``iterations`` rounds of DAgger: the
     learned team plays ``matches`` against the teacher, its states labelled by the teacher are added,
-    and the networks are trained again on everything. ``data``: the first demonstrations, if recorded."""
+    and the networks are trained again on everything. ``data``: the first demonstrations, if recorded
+    (else ``record``'s, against ``opponents``)."""
     normal_time = 2 * half_time
-    data = data if data is not None else record(teacher, matches, half_time, seed)
+    data = data if data is not None else record(teacher, matches, half_time, seed, opponents=opponents)
     checkpoint = train(data, normal_time=normal_time, **train_args)
     log(f"behaviour cloning: {checkpoint['samples']} samples, loss {checkpoint['final_loss']}")
     for iteration in range(1, iterations + 1):
@@ -397,6 +406,11 @@ def main(argv: list[str] | None = None) -> int:
         "positions (one a seat) or all",
     )
     parser.add_argument("--matches", type=int, default=2, help="matches recorded (and per DAgger round)")
+    parser.add_argument(
+        "--opponents",
+        default="",
+        help="the teacher's opponents in the recorded matches, in turn, comma-separated (default: itself)",
+    )
     parser.add_argument("--half-time", type=int, default=3000)
     parser.add_argument("--epochs", type=int, default=24)
     parser.add_argument(
@@ -420,8 +434,9 @@ def main(argv: list[str] | None = None) -> int:
         groups=args.groups,
         epochs=args.epochs,
         hidden=tuple(int(width) for width in args.hidden.split(",")),
+        opponents=tuple(name for name in args.opponents.split(",") if name),
     )
-    meta = {"teacher": args.teacher, "matches": args.matches, "half_time": args.half_time}
+    meta = {"teacher": args.teacher, "matches": args.matches, "half_time": args.half_time, "opponents": args.opponents}
     path = save(checkpoint, args.out, **meta)
     print(f"{path}: {checkpoint['samples']} samples, {time.perf_counter() - start:.0f} s")
     return 0

@@ -52,6 +52,15 @@ def test_demonstrations_are_each_players_in_play_commands_by_role(demos):
     assert match_team.samples(demos)["field"] > 5 * match_team.samples(demos)["goalie"]
 
 
+def test_against_other_opponents_only_the_teachers_side_is_recorded(demos):
+    against = match_team.record("formation", matches=1, half_time=HALF, seed=4, opponents=("chasers",))
+    # the same match length, one side of eleven instead of two
+    assert 0.3 < match_team.samples(against)["field"] / match_team.samples(demos)["field"] < 0.7
+    assert all(len(against[seat]) >= 1 for seat in range(11))
+    with pytest.raises(ConfigError, match="unknown team 'nobody'"):
+        match_team.record("formation", matches=1, half_time=HALF, opponents=("nobody",))
+
+
 def test_the_networks_learn_the_teachers_command_types_better_than_the_commonest(demos, checkpoints):
     encoding = make_encoding("typed")
     held_out = match_team.record("formation", matches=1, half_time=HALF, seed=11)
