@@ -3,15 +3,18 @@
 process (its eleven seats in one bundle), against the same match played in-process by
 ``sim.match_game.play_match`` on the same machine.
 
-    python bench/net_full_match.py [--half-time 500] [--repeats 3] [--seed 5]
+    python bench/net_full_match.py [--half-time 500] [--repeats 3] [--seed 5] [--encodings f64,json]
 
 Each repeat plays the in-process match, then the served one, back to back (a busy spell of the
 machine hits both), and checks that the served match ended as the in-process one (score and
 cycles). Prints ``name: value`` lines, medians over the repeats with their spread (the slowest and
 the fastest run): ``inprocess_full_match_cycles_per_s``, ``net_full_match_cycles_per_s`` (the
 served match's cycles over the seconds from its first cycle to its end, joining left out) and
-``net_full_match_ratio`` (net over in-process, per repeat, then the median); then where a served
-cycle's time goes, summed over the repeats: the game's step (engine, referees, perception, the views),
+``net_full_match_ratio`` (net over in-process, per repeat, then the median), one set per
+observation encoding the team clients ask for (``--encodings``: each repeat serves one match per
+encoding, right after its in-process match, so that a busy spell hits them alike; the names get
+``_json`` when more than one is measured, e.g. ``net_full_match_cycles_per_s_json``); then where a
+served cycle's time goes, summed over the repeats: the game's step (engine, referees, perception, the views),
 the wait for the two teams' actions (their decisions, the views' JSON on both ends, zenoh) and the
 server's own rest (publishing, encoding the 22 views, checking the actions). ``--half-time 3000``
 is a real match (about 6,100 cycles).
@@ -50,12 +53,12 @@ def in_process(config: MatchConfig) -> tuple[float, tuple, int]:
     return record.cycles / record.seconds, record.score, record.cycles
 
 
-def served(config: MatchConfig) -> tuple[float, tuple, int, dict]:
+def served(config: MatchConfig, encoding: str = "f64") -> tuple[float, tuple, int, dict]:
     endpoint = free_endpoint()
     teams = [
         subprocess.Popen(
             [sys.executable, "-m", "league.cli", "play-team", "--team", "formation", "--side", side]
-            + ["--connect", endpoint],
+            + ["--connect", endpoint, "--encoding", encoding],
             cwd=ROOT,
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
@@ -108,39 +111,54 @@ def main() -> None:
     parser.add_argument(
         "--seed", type=int, default=5, help="the session's seed (the match is seeded trial_seed(seed, 0))"
     )
+    parser.add_argument(
+        "--encodings",
+        default="f64",
+        help="comma-separated observation encodings the team clients ask for (f64, json), each measured",
+    )
     args = parser.parse_args()
     if args.half_time < 1 or args.repeats < 1:
         parser.error("--half-time and --repeats must be at least 1")
+    encodings = args.encodings.split(",")
+    if not encodings or any(e not in ("f64", "json") for e in encodings):
+        parser.error(f"--encodings takes f64 and/or json, got {args.encodings!r}")
     os.environ.setdefault("PYTHONUNBUFFERED", "1")
     config = MatchConfig(half_time=args.half_time, seed=args.seed)
     in_process(MatchConfig(half_time=10, kick_off_wait=5))  # compile the kernels before timing
     gc.collect()
     gc.freeze()
-    local, net, ratios = [], [], []
-    totals = {"step": 0.0, "wait": 0.0, "seconds": 0.0, "cycles": 0}
+    local = []
+    net: dict = {e: [] for e in encodings}
+    ratios: dict = {e: [] for e in encodings}
+    totals = {e: {"step": 0.0, "wait": 0.0, "seconds": 0.0, "cycles": 0} for e in encodings}
     for _ in range(args.repeats):
         rate, score, cycles = in_process(config)
-        net_rate, net_score, net_cycles, split = served(config)
-        if (net_score, net_cycles) != (score, cycles):
-            raise SystemExit(
-                f"the served match ended {net_score} after {net_cycles}, in-process {score} after {cycles}"
-            )
         local.append(rate)
-        net.append(net_rate)
-        ratios.append(net_rate / rate)
-        for key in ("step", "wait", "seconds"):
-            totals[key] += split[key]
-        totals["cycles"] += net_cycles
+        for encoding in encodings:
+            net_rate, net_score, net_cycles, split = served(config, encoding)
+            if (net_score, net_cycles) != (score, cycles):
+                raise SystemExit(
+                    f"the served match ({encoding}) ended {net_score} after {net_cycles}, in-process {score} "
+                    f"after {cycles}"
+                )
+            net[encoding].append(net_rate)
+            ratios[encoding].append(net_rate / rate)
+            for key in ("step", "wait", "seconds"):
+                totals[encoding][key] += split[key]
+            totals[encoding]["cycles"] += net_cycles
     print(f"full match: formation v formation, 11 v 11, half_time {args.half_time}, {cycles} cycles, score {score}")
     print(spread("inprocess_full_match_cycles_per_s", local))
-    print(spread("net_full_match_cycles_per_s", net))
-    print(spread("net_full_match_ratio", ratios, 3))
-    per = 1e3 / totals["cycles"]
-    other = totals["seconds"] - totals["step"] - totals["wait"]
-    print(
-        f"net_full_match_split_per_cycle: step {totals['step'] * per:.3f} ms, waiting for the teams "
-        f"{totals['wait'] * per:.3f} ms, the server's rest {other * per:.3f} ms"
-    )
+    for encoding in encodings:
+        tag = f"_{encoding}" if len(encodings) > 1 else ""
+        print(spread(f"net_full_match_cycles_per_s{tag}", net[encoding]))
+        print(spread(f"net_full_match_ratio{tag}", ratios[encoding], 3))
+        total = totals[encoding]
+        per = 1e3 / total["cycles"]
+        other = total["seconds"] - total["step"] - total["wait"]
+        print(
+            f"net_full_match_split_per_cycle{tag}: step {total['step'] * per:.3f} ms, waiting for the teams "
+            f"{total['wait'] * per:.3f} ms, the server's rest {other * per:.3f} ms"
+        )
 
 
 if __name__ == "__main__":
