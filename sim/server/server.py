@@ -227,7 +227,10 @@ class MatchServer:
     # -- joining and presence --------------------------------------------------------------------
     def _emit(self, event: dict) -> None:
         log.info("%s", event)
-        self._events.put(json.dumps(event))
+        try:
+            self._events.put(json.dumps(event))
+        except zenoh.ZError:  # undeclared by close(): a team that leaves as the server closes
+            pass
         if self.on_event is not None:
             self.on_event(event)
 
