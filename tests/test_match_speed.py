@@ -78,10 +78,37 @@ def _load() -> dict[str, dict[str, np.ndarray]]:
     return out
 
 
+def _rounding_divergence(got: dict, expected: dict) -> int | None:
+    """The cycle from which the two matches may part by rounding alone, or None if they never differ.
+
+    A machine whose maths library rounds a sine or an arctangent one unit differently (numpy picks
+    its routines by the CPU's instruction set) plays the same match only until that last-place
+    difference has grown: the play is chaotic, and it grows past 1e-9 in a few hundred cycles. A
+    change of the rules or of a team differs by far more at its first cycle. So the first cycle
+    that differs must differ by less than 1e-12; the match is compared exactly up to the cycle where
+    the difference reaches 1e-9."""
+    cycles = min(len(got["ball"]), len(expected["ball"]))
+    ball = np.abs(got["ball"][:cycles] - expected["ball"][:cycles]).max(axis=1)
+    commands = np.abs(got["commands"][:cycles] - expected["commands"][:cycles]).reshape(cycles, -1).max(axis=1)
+    difference = np.maximum(ball, commands)
+    if not difference.any():
+        assert len(got["ball"]) == len(expected["ball"]), "the match lasted another number of cycles"
+        return None
+    first = int(np.argmax(difference > 0))
+    assert difference[first] < 1e-12, f"cycle {first} differs by {difference[first]:.3g}: a change of play"
+    grown = difference >= 1e-9
+    return int(np.argmax(grown)) if grown.any() else cycles
+
+
 @pytest.mark.parametrize("case", list(CASES))
 def test_a_seeded_match_plays_as_recorded(case):
     expected = _load()[case]
     got = play(*CASES[case])
+    parted = _rounding_divergence(got, expected)
+    if parted is not None:  # the same match up to where rounding alone parted them
+        assert parted >= 100, f"rounding parted the matches at cycle {parted}"
+        np.testing.assert_array_equal(got["modes"][:parted], expected["modes"][:parted], err_msg="modes")
+        return
     assert got["commands"].shape == expected["commands"].shape, "the match lasted another number of cycles"
     for name in ("modes", "score", "invalid", "ball_catcher"):
         np.testing.assert_array_equal(got[name], expected[name], err_msg=name)
