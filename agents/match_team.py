@@ -58,6 +58,10 @@ KIND = "touchline-match-team"
 ROLES = ("goalie", "field")
 MODELS = ("mlp", "lstm")
 SEATS = 11
+#: the networks' hidden widths and epochs by default: the thesis's 100-50 over 8 epochs matched 76% of
+#: the formation's command types on held-out cycles and 27% of its turns, 256-256 over 24 epochs 84%
+#: and 67% (docs/MATCHES.md, "Learned teams")
+HIDDEN, EPOCHS = (256, 256), 24
 #: which seats share a network: one for all, the goalie's own and one for the field, or one a seat
 GROUPS = {
     "all": {"all": tuple(range(SEATS))},
@@ -130,10 +134,10 @@ def record(
         teams = {side: make_team(teacher), -side: learner if learner is not None else make_team(other)}
         for offset, each in enumerate((LEFT, RIGHT)):
             teams[each].reset(each, 11, match_seed + offset)
-        labeller = make_team(teacher)
-        labeller.reset(-side, 11, match_seed)
-        if learner is not None:
+        if learner is not None:  # DAgger: the teacher labels the learner's views
             recorded, learner_side = [-side], -side
+            labeller = make_team(teacher)
+            labeller.reset(-side, 11, match_seed)
         else:
             recorded, learner_side = ([LEFT, RIGHT] if other == teacher else [side]), None
         open_rows = {(side, seat): ([], []) for side in recorded for seat in range(11)}
@@ -184,14 +188,14 @@ def train(
     *,
     model: str = "mlp",
     groups: str = "roles",
-    epochs: int = 8,
+    epochs: int = EPOCHS,
     seed: int = 0,
     batch: int = 512,
     segment: int = 32,
     lr: float = 1e-3,
     normal_time: int | None = None,
     threads: int = 1,
-    hidden: tuple[int, ...] = (100, 50),
+    hidden: tuple[int, ...] = HIDDEN,
 ) -> dict:
     """Fit the networks on ``record``'s sequences; returns the checkpoint's contents (``save`` writes it).
     An LSTM trains on segments of ``segment`` cycles (its state from zeros at each), ``batch // segment``
@@ -412,11 +416,11 @@ def main(argv: list[str] | None = None) -> int:
         help="the teacher's opponents in the recorded matches, in turn, comma-separated (default: itself)",
     )
     parser.add_argument("--half-time", type=int, default=3000)
-    parser.add_argument("--epochs", type=int, default=24)
+    parser.add_argument("--epochs", type=int, default=EPOCHS)
     parser.add_argument(
         "--hidden",
-        default="256,256",
-        help="the hidden layers' widths (default 256,256: the thesis's 100,50 turns too seldom here)",
+        default=",".join(map(str, HIDDEN)),
+        help="the hidden layers' widths (default %(default)s: the thesis's 100,50 turns too seldom here)",
     )
     parser.add_argument("--dagger", type=int, default=0, metavar="N", help="DAgger rounds after cloning (default 0)")
     parser.add_argument("--seed", type=int, default=0)

@@ -32,7 +32,12 @@ def demos():
 def checkpoints(demos):
     return {
         (model, groups): match_team.train(
-            demos, model=model, groups=groups, epochs=20 if model == "mlp" else 4, normal_time=2 * HALF
+            demos,
+            model=model,
+            groups=groups,
+            epochs=20 if model == "mlp" else 4,
+            hidden=(100, 50),
+            normal_time=2 * HALF,
         )
         for model, groups in (("mlp", "roles"), ("mlp", "all"), ("mlp", "positions"), ("lstm", "roles"))
     }
@@ -103,7 +108,7 @@ def test_the_learned_team_takes_the_kick_off_places_and_its_lstm_state_restarts_
 def test_dagger_adds_the_learners_states_labelled_by_the_teacher(demos):
     logged = []
     checkpoint = match_team.dagger(
-        "formation", iterations=1, matches=1, half_time=HALF, data=demos, epochs=1, log=logged.append
+        "formation", iterations=1, matches=1, half_time=HALF, data=demos, epochs=1, hidden=(100, 50), log=logged.append
     )
     before, after = match_team.samples(demos), checkpoint["samples"]
     # one side's eleven players over one match were added: about half of the teacher's two sides
