@@ -26,6 +26,7 @@ intervals over the matches.
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import sqlite3
@@ -257,14 +258,26 @@ class SeasonStore:
 
 # -- playing ---------------------------------------------------------------------------------------------
 def make_team(source: str):
-    """A team by its name (``teachers.teams.TEAMS``) or a learned team's checkpoint path (``.pt``)."""
+    """The one way a command turns a team's name into a team: a built-in name (``teachers.teams.TEAMS``),
+    a learned team's checkpoint path (``.pt``, ``agents.match_team``) or ``module:Class`` (any class
+    whose objects have ``reset`` and ``act(views)``). ``ConfigError`` names what cannot be loaded."""
     if source.endswith(".pt"):
         from agents.match_team import LearnedTeam
 
         return LearnedTeam(source, name=Path(source).stem)
-    from teachers.teams import make_team as built_in
+    if ":" in source:
+        module_name, _, class_name = source.partition(":")
+        try:
+            return getattr(importlib.import_module(module_name), class_name)()
+        except (ImportError, AttributeError) as error:
+            raise ConfigError(f"cannot load team {source!r}: {error}") from None
+    from teachers.teams import TEAMS
 
-    return built_in(source)
+    if source not in TEAMS:
+        raise ConfigError(
+            f"unknown team {source!r}; teams: {', '.join(TEAMS)}, or a learned team's .pt checkpoint, or module:Class"
+        )
+    return TEAMS[source]()
 
 
 def play_fixture(home: str, away: str, seed: int, rules: MatchRules, log_path: str | None = None) -> dict:

@@ -37,10 +37,6 @@ def run(args: argparse.Namespace) -> int:
     from league.season import make_team
     from sim import match_log
 
-    for team in (args.left, args.right):
-        if team not in TEAMS and not team.endswith(".pt"):
-            raise ConfigError(f"unknown team {team!r}; teams: {', '.join(TEAMS)}, or a learned team's .pt checkpoint")
-
     if args.log and not args.log.endswith(".npz"):
         raise ConfigError(f"--log {args.log}: a match log is an .npz file")
     rules = MatchRules(half_time=args.half_time, nr_extra_halfs=args.extra_halves)

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import argparse
 import gc
-import importlib
 import signal
 import sys
 
 from agents.client import JoinError, MatchTeamClient
+from league.season import make_team
 from sim.server import DEFAULT_ENDPOINT
 from sim.server.match_session import ENCODINGS, F64
 
@@ -52,30 +52,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def resolve_team(spec: str):
-    """A team object: a ``teachers.teams`` name, a learned team's ``.pt`` checkpoint (a missing or
-    broken one raises ``ConfigError`` naming it) or ``module:Class``."""
-    if ":" in spec:
-        module_name, _, class_name = spec.partition(":")
-        try:
-            return getattr(importlib.import_module(module_name), class_name)()
-        except (ImportError, AttributeError) as error:
-            raise ValueError(f"cannot load team {spec!r}: {error}") from None
-    from league.season import make_team  # built-in names and .pt checkpoints (agents.match_team.LearnedTeam)
-
-    try:
-        return make_team(spec)
-    except ValueError as error:
-        raise ValueError(f"{error}, or a learned team's .pt checkpoint, or module:Class") from None
-
-
 def _interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
 def run(args: argparse.Namespace) -> int:
     try:
-        team = resolve_team(args.team)
+        team = make_team(args.team)
     except ValueError as error:
         print(f"touchline play-team: {error}", file=sys.stderr)
         return 2

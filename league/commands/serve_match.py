@@ -24,8 +24,8 @@ import logging
 import sys
 from pathlib import Path
 
-from league.commands.play_team import resolve_team
 from league.commands.serve import _marked, _options, _report_errors, _serve
+from league.season import make_team
 from sim.config import ConfigError, check_tables, load_toml
 from sim.match import LEFT, RIGHT
 from sim.server import MatchConfig, MatchServer, MatchSession, MatchSessionRecord, ServeOptions
@@ -56,10 +56,10 @@ def seat_policies(session: MatchSession, config: MatchConfig) -> tuple[list, dic
         if who == "remote":
             seats += [None] * count
             if config.fallback != "none":
-                players = session.team_policies(side, resolve_team(config.fallback))
+                players = session.team_policies(side, make_team(config.fallback))
                 fallback.update({first + k: player for k, player in enumerate(players)})
         else:
-            seats += session.team_policies(side, resolve_team(who))
+            seats += session.team_policies(side, make_team(who))
         first += count
     return seats, fallback
 
