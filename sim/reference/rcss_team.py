@@ -49,9 +49,7 @@ import re
 import select
 import shutil
 import socket
-import subprocess
 import sys
-import tempfile
 import threading
 import time
 from dataclasses import dataclass, field
@@ -63,10 +61,10 @@ from sim.actions import ActionType, sanitize
 from sim.match import LEFT, RIGHT, TAKER, PlayMode
 from sim.match_game import BALL_VALID, Move, PlayerView
 from sim.params import ServerParams
-from sim.reference.launcher import HFOError, _exit_on_sigterm, _udp_port_free, free_port_block
+from sim.reference.launcher import HFOError, free_port_block
 from sim.reference.locate import find_hfo
 from sim.reference.rcg import parse_rcg
-from sim.reference.record_match import FIRST_PORT, MatchOptions, _player_command, _stop_groups
+from sim.reference.record_match import FIRST_PORT, MatchOptions, RcssServer
 
 VERSION = 15
 OPPONENT = "base"  #: agent2d's team name here
@@ -664,92 +662,38 @@ def play_against_base(
     if port is None:
         port = free_port_block(FIRST_PORT)
     timeout = 120.0 + 0.2 * options.cycles * (1 + options.extra_halves)
-    scratch = Path(tempfile.mkdtemp(prefix="touchline-rcssteam-"))
-    logs = scratch / "logs"
-    logs.mkdir()
-    prefix = ["nice", "-n", str(nice)] if nice else []
-    command = [str(root / "bin" / "rcssserver"), *options.server_arguments(port, logs)]
-    output_path = scratch / "server.out"
-    server = None
-    players: list[subprocess.Popen] = []
     client = RcssTeam(team, port=port)
     thread = None
-    _exit_on_sigterm(True)
     start = time.monotonic()
-    try:
-        with output_path.open("wb") as output:
-            server = subprocess.Popen(
-                prefix + command,
-                cwd=scratch,
-                stdout=output,
-                stderr=subprocess.STDOUT,
-                stdin=subprocess.DEVNULL,
-                start_new_session=True,
-            )
-
-        def server_output() -> str:
-            return output_path.read_text(errors="replace")
-
-        deadline = time.monotonic() + 30.0
-        while _udp_port_free(port):
-            if server.poll() is not None or time.monotonic() > deadline:
-                raise HFOError("rcssserver did not open its port:\n" + server_output()[-2000:])
-            time.sleep(0.05)
-        client.connect(seed=options.seed)
-        thread = threading.Thread(target=client.run, name="rcss-team", daemon=True)
-        thread.start()
-        players_log = scratch / "players"
-        players_log.mkdir()
-        for unum in range(1, 12):
-            with open(os.devnull, "wb") as devnull:
-                players.append(
-                    subprocess.Popen(
-                        prefix + _player_command(root, OPPONENT, port, unum == 1, players_log),
-                        cwd=scratch,
-                        stdout=devnull,
-                        stderr=devnull,
-                        stdin=subprocess.DEVNULL,
-                        start_new_session=True,
-                    )
-                )
-            deadline = time.monotonic() + 60.0
-            while f"player ({OPPONENT} {unum}) connected." not in server_output():
-                if server.poll() is not None or time.monotonic() > deadline:
-                    raise HFOError(f"agent2d player {unum} did not connect:\n" + server_output()[-2000:])
-                time.sleep(0.05)
+    with RcssServer(root, options, port, nice=nice) as server:
         try:
-            server.wait(timeout=timeout)
-        except subprocess.TimeoutExpired as error:
-            raise HFOError(f"the match did not end within {timeout:.0f} s") from error
-        wall = time.monotonic() - start
-        if server.returncode != 0 or "Game Over" not in server_output():
-            raise HFOError(
-                f"rcssserver ended with code {server.returncode} before the game was over:\n"
-                + "\n".join(server_output().splitlines()[-20:])
-            )
-        rcg = logs / "match.rcg"
+            client.connect(seed=options.seed)
+            thread = threading.Thread(target=client.run, name="rcss-team", daemon=True)
+            thread.start()
+            for unum in range(1, 12):
+                server.add_agent2d(OPPONENT, unum)
+            server.wait_over(timeout)
+            wall = time.monotonic() - start
+        finally:  # the client goes before the server's processes are stopped
+            client.stop()
+            if thread is not None:
+                thread.join(timeout=5.0)
+            client.close()
+        logs = server.log_dir
         if keep is not None:
             keep.mkdir(parents=True, exist_ok=True)
-            shutil.copy(rcg, keep / f"match_{number}.rcg")
+            shutil.copy(logs / "match.rcg", keep / f"match_{number}.rcg")
             shutil.copy(logs / "match.rcl", keep / f"match_{number}.rcl")
-        log = parse_rcg(rcg)
-        _, left, right, goals_l, goals_r = log.teams[-1]
-        if (left, right) != (client.name, OPPONENT):
-            raise HFOError(f"the game log has teams {left} and {right}, not {client.name} and {OPPONENT}")
-        moved = 0.0
-        for unum in range(2, 12):
-            track = log.players.get(f"l{unum}")
-            if track is not None and len(track.position):
-                moved = max(moved, float(np.max(np.hypot(*(track.position - track.position[0]).T))))
-        return Result(number, (goals_l, goals_r), wall, client.cycles, client.sent, moved, options.seed)
-    finally:
-        client.stop()
-        if thread is not None:
-            thread.join(timeout=5.0)
-        client.close()
-        _stop_groups([process for process in (server, *players) if process is not None])
-        _exit_on_sigterm(False)
-        shutil.rmtree(scratch, ignore_errors=True)
+        log = parse_rcg(logs / "match.rcg")
+    _, left, right, goals_l, goals_r = log.teams[-1]
+    if (left, right) != (client.name, OPPONENT):
+        raise HFOError(f"the game log has teams {left} and {right}, not {client.name} and {OPPONENT}")
+    moved = 0.0
+    for unum in range(2, 12):
+        track = log.players.get(f"l{unum}")
+        if track is not None and len(track.position):
+            moved = max(moved, float(np.max(np.hypot(*(track.position - track.position[0]).T))))
+    return Result(number, (goals_l, goals_r), wall, client.cycles, client.sent, moved, options.seed)
 
 
 def tally(results: list[Result]) -> dict:

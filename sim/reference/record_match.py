@@ -220,6 +220,94 @@ def _stop_groups(processes: list[subprocess.Popen], grace: float = 3.0) -> None:
             pass
 
 
+class RcssServer:
+    """rcssserver playing one match from a scratch directory (it writes its configuration into a
+    folder named ``~`` there), and agent2d players joining it; each process in its own process
+    group, and every group stopped on leaving, whatever happens. ``log_dir``: where its ``.rcg``
+    and ``.rcl`` go (default: ``logs`` in the scratch directory, removed with it)."""
+
+    def __init__(self, root: Path, options: MatchOptions, port: int, log_dir: Path | None = None, *, nice: int = 10):
+        self.root, self.port = root, port
+        self.scratch = Path(tempfile.mkdtemp(prefix="touchline-match-"))
+        self.log_dir = log_dir if log_dir is not None else self.scratch / "logs"
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        self.prefix = ["nice", "-n", str(nice)] if nice else []
+        self.command = [str(root / "bin" / "rcssserver"), *options.server_arguments(port, self.log_dir)]
+        self.output_path = self.scratch / "server.out"
+        self.server: subprocess.Popen | None = None
+        self.players: list[subprocess.Popen] = []
+        self.players_log = self.scratch / "players"
+
+    def __enter__(self) -> RcssServer:
+        _exit_on_sigterm(True)
+        try:
+            with self.output_path.open("wb") as output:
+                self.server = subprocess.Popen(
+                    self.prefix + self.command,
+                    cwd=self.scratch,
+                    stdout=output,
+                    stderr=subprocess.STDOUT,
+                    stdin=subprocess.DEVNULL,
+                    start_new_session=True,
+                )
+            deadline = time.monotonic() + 30.0
+            while _udp_port_free(self.port):  # its output is buffered: the bound port says it is up
+                if self.server.poll() is not None or time.monotonic() > deadline:
+                    raise HFOError("rcssserver did not open its port:\n" + self.output()[-2000:])
+                time.sleep(0.05)
+            self.players_log.mkdir()
+        except BaseException:
+            self.__exit__()
+            raise
+        return self
+
+    def __exit__(self, *exc) -> None:
+        _stop_groups([process for process in (self.server, *self.players) if process is not None])
+        _exit_on_sigterm(False)
+        shutil.rmtree(self.scratch, ignore_errors=True)
+
+    def output(self) -> str:
+        return self.output_path.read_text(errors="replace")
+
+    def tail(self, lines: int = 20) -> str:
+        return "\n".join(self.output().splitlines()[-lines:])
+
+    def add_agent2d(self, team: str, unum: int) -> None:
+        """Start agent2d's player ``unum`` of ``team`` (1 the goalie) and wait until the server has
+        connected it under that number."""
+        with open(os.devnull, "wb") as devnull:
+            self.players.append(
+                subprocess.Popen(
+                    self.prefix + _player_command(self.root, team, self.port, unum == 1, self.players_log),
+                    cwd=self.scratch,
+                    stdout=devnull,
+                    stderr=devnull,
+                    stdin=subprocess.DEVNULL,
+                    start_new_session=True,
+                )
+            )
+        deadline = time.monotonic() + 60.0
+        while f"player ({team} {unum}) connected." not in self.output():
+            if self.server.poll() is not None:
+                raise HFOError("rcssserver stopped early:\n" + self.tail())
+            if time.monotonic() > deadline:
+                raise HFOError(f"agent2d player {team} {unum} did not connect:\n" + self.output()[-2000:])
+            time.sleep(0.05)
+
+    def wait_over(self, timeout: float) -> str:
+        """Wait for the match to end; its output, or ``HFOError`` if it ended before the game was over."""
+        try:
+            self.server.wait(timeout=timeout)
+        except subprocess.TimeoutExpired as error:
+            raise HFOError(f"the match did not end within {timeout:.0f} s") from error
+        text = self.output()
+        if self.server.returncode != 0 or "Game Over" not in text:
+            raise HFOError(
+                f"rcssserver ended with code {self.server.returncode} before the game was over:\n" + self.tail()
+            )
+        return text
+
+
 def play_match(
     hfo_dir: str | os.PathLike | None,
     options: MatchOptions,
@@ -229,11 +317,8 @@ def play_match(
     timeout: float | None = None,
     nice: int = 10,
 ) -> Recorded:
-    """Play one match on the real rcssserver; its ``match.rcg`` and ``match.rcl`` go to ``log_dir``.
-
-    Everything runs from a scratch directory (rcssserver writes its configuration into a folder
-    named ``~`` there), each process in its own process group, and every group is stopped whatever
-    happens."""
+    """Play one match of agent2d against itself on the real rcssserver (``RcssServer``); its
+    ``match.rcg`` and ``match.rcl`` go to ``log_dir``."""
     root = find_hfo(hfo_dir)
     log_dir = Path(log_dir).resolve()
     log_dir.mkdir(parents=True, exist_ok=True)
@@ -243,79 +328,15 @@ def play_match(
         port = free_port_block(FIRST_PORT)
     if timeout is None:  # about 50 cycles/s on two loaded cores; four times that margin
         timeout = 120.0 + 0.08 * options.cycles * (1 + options.extra_halves)
-    scratch = Path(tempfile.mkdtemp(prefix="touchline-match-"))
-    prefix = ["nice", "-n", str(nice)] if nice else []
-    command = [str(root / "bin" / "rcssserver"), *options.server_arguments(port, log_dir)]
-    output_path = scratch / "server.out"
-    server = None
-    players: list[subprocess.Popen] = []
-    _exit_on_sigterm(True)
     start = time.monotonic()
-    try:
-        with output_path.open("wb") as output:
-            server = subprocess.Popen(
-                prefix + command,
-                cwd=scratch,
-                stdout=output,
-                stderr=subprocess.STDOUT,
-                stdin=subprocess.DEVNULL,
-                start_new_session=True,
-            )
-
-        def server_output() -> str:
-            return output_path.read_text(errors="replace")
-
-        def wait_for(text: str, count: int, limit: float) -> None:
-            deadline = time.monotonic() + limit
-            while time.monotonic() < deadline:
-                if server.poll() is not None:
-                    raise HFOError("rcssserver stopped early:\n" + "\n".join(server_output().splitlines()[-20:]))
-                if server_output().count(text) >= count:
-                    return
-                time.sleep(0.05)
-            raise HFOError(f"rcssserver did not print {text!r} {count} times within {limit:.0f} s")
-
-        deadline = time.monotonic() + 30.0
-        while _udp_port_free(port):  # its output is buffered: the bound port says it is up
-            if server.poll() is not None or time.monotonic() > deadline:
-                raise HFOError("rcssserver did not open its port:\n" + server_output()[-2000:])
-            time.sleep(0.05)
-        players_log = scratch / "players"
-        players_log.mkdir()
-        connected = 0
+    with RcssServer(root, options, port, log_dir, nice=nice) as server:
         for team in TEAMS:
             for unum in range(1, 12):
-                with open(os.devnull, "wb") as devnull:
-                    player = subprocess.Popen(
-                        prefix + _player_command(root, team, port, unum == 1, players_log),
-                        cwd=scratch,
-                        stdout=devnull,
-                        stderr=devnull,
-                        stdin=subprocess.DEVNULL,
-                        start_new_session=True,
-                    )
-                players.append(player)
-                connected += 1
-                wait_for(") connected.", connected, 60.0)
-                if f"player ({team} {unum}) connected." not in server_output():
-                    raise HFOError(f"player {team} {unum} connected under another uniform number")
-        try:
-            server.wait(timeout=timeout)
-        except subprocess.TimeoutExpired as error:
-            raise HFOError(f"the match did not end within {timeout:.0f} s") from error
+                server.add_agent2d(team, unum)
+        text = server.wait_over(timeout)
         wall = time.monotonic() - start
-        text = server_output()
-        if server.returncode != 0 or "Game Over" not in text:
-            raise HFOError(
-                f"rcssserver ended with code {server.returncode} before the game was over:\n"
-                + "\n".join(text.splitlines()[-20:])
-            )
-        version = next((line.strip() for line in text.splitlines() if line.startswith("rcssserver-")), "")
-        return Recorded(log_dir / "match.rcg", log_dir / "match.rcl", command, version, wall, options, port)
-    finally:
-        _stop_groups([process for process in (server, *players) if process is not None])
-        _exit_on_sigterm(False)
-        shutil.rmtree(scratch, ignore_errors=True)
+    version = next((line.strip() for line in text.splitlines() if line.startswith("rcssserver-")), "")
+    return Recorded(log_dir / "match.rcg", log_dir / "match.rcl", server.command, version, wall, options, port)
 
 
 def player_columns() -> list[tuple[str, int]]:
