@@ -58,9 +58,9 @@ KIND = "touchline-match-team"
 ROLES = ("goalie", "field")
 MODELS = ("mlp", "lstm")
 SEATS = 11
-#: the networks' hidden widths and epochs by default: the thesis's 100-50 over 8 epochs matched 76% of
-#: the formation's command types on held-out cycles and 27% of its turns, 256-256 over 24 epochs 84%
-#: and 67% (docs/MATCHES.md, "Learned teams")
+#: the networks' hidden widths and epochs by default: the thesis's 100-50 over 8 epochs matched 79.9%
+#: of the formation's command types on held-out cycles and 29.3% of its turns, 256-256 over 24 epochs
+#: 86.1% and 65.1% (bench/match_team_fit.py; docs/MATCHES.md, "Learned teams")
 HIDDEN, EPOCHS = (256, 256), 24
 #: which seats share a network: one for all, the goalie's own and one for the field, or one a seat
 GROUPS = {
